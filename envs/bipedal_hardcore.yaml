@@ -1,0 +1,17 @@
+# Task card (SPEC §2). In this project envs/ holds task cards, not conda environments.
+id: bipedal_hardcore
+make: BipedalWalker-v3
+kwargs: {hardcore: true}
+max_episode_steps: 2000
+success_threshold: 300
+r_max: 300                   # I_R = 150
+t_h: 2
+wrappers:
+  # paper §V-D: the -100 fall reward is replaced by -1 for training; logs keep the raw return too
+  - {name: fall_reward, fall_reward: -100, replacement: -1}
+expert_target: 300           # rarely reached by TD3: the best checkpoint is kept and the record says so
+subexpert_target: 100
+budgets:
+  ci: 3000
+  default: 30000
+  paper: 3000000

@@ -1,0 +1,15 @@
+# Task card (SPEC §2). In this project envs/ holds task cards, not conda environments.
+id: lunarlander
+make: LunarLander-v3
+kwargs: {continuous: true}
+max_episode_steps: 1000
+success_threshold: 200
+r_max: 300                   # I_R = r_max / t_h = 150
+t_h: 2
+wrappers: []
+expert_target: 200
+subexpert_target: 150
+budgets:
+  ci: 3000
+  default: 100000
+  paper: 400000              # about 800 episodes

@@ -1,0 +1,14 @@
+# Task card (SPEC §2). In this project envs/ holds task cards, not conda environments.
+id: pendulum
+make: Pendulum-v1
+kwargs: {}
+max_episode_steps: 200
+success_threshold: -200      # an episode succeeds when its raw return exceeds this
+return_gate: -800            # I_R, given directly by the paper (§V-B)
+wrappers: []
+expert_target: -200          # moving-average training return at which expert.pt is taken
+subexpert_target: -400       # ... and subexpert.pt
+budgets:                     # env steps per seed for each profile
+  ci: 1500
+  default: 20000
+  paper: 40000               # 200 episodes x 200 steps

@@ -1,0 +1,205 @@
+"""The `qdp` command line: train, pretrain, evaluate, tasks, keys (and bench).
+
+Bad input (unknown task, method or config key, wrong type, missing or corrupt expert) ends with one
+line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from qdp.config import ConfigError, flat_keys, make_config, parse_sets
+
+EPILOG = "Config keys for --set: run `qdp keys`. Task cards: `qdp tasks`."
+
+
+def _overrides(args, **extra) -> dict:
+    sets = parse_sets(args.set or [])
+    base = {"task": args.task, "seeds": tuple(args.seeds), "total_steps": args.total_steps, **extra}
+    if args.device:
+        base["device"] = args.device
+    return {**base, **sets}
+
+
+def cmd_train(args) -> int:
+    from qdp.tasks import get_card
+    from qdp.train import Trainer
+
+    card = get_card(args.task)
+    config = make_config(_overrides(args, method=args.method))
+    out = Path(args.out)
+    if (out / f"seed{config.seeds[-1]}" / "episodes.csv").exists() and not args.force:
+        print(f"{out} already holds a completed run; use --force to train it again", file=sys.stderr)
+        return 0
+    trainer = Trainer(config, card, out, expert=args.expert, checkpoint_every=args.checkpoint_every)
+    try:
+        trainer.run()
+    finally:
+        trainer.close()
+    print(f"done: {out}")
+    return 0
+
+
+def cmd_pretrain(args) -> int:
+    from qdp.pretrain import pretrain
+    from qdp.tasks import get_card
+
+    card = get_card(args.task)
+    config = make_config(_overrides(args, method="td3"))
+    record = pretrain(config, card, Path(args.out), eval_episodes=args.eval_episodes,
+                      checkpoint_every=args.checkpoint_every)
+    for name in ("expert", "subexpert"):
+        r = record[name]
+        reached = "reached" if r["target_reached"] else "NOT reached (best checkpoint kept)"
+        print(f"{name}: target {r['target']} {reached} at step {r['step']} (seed {r['seed']}); "
+              f"eval {r['eval_mean']:.1f} ± {r['eval_std']:.1f} over {record['evaluation']['episodes']} episodes")
+    return 0
+
+
+def cmd_evaluate(args) -> int:
+    import numpy as np
+
+    from qdp.evaluate import Evaluator, eval_reset_seeds
+    from qdp.policy_io import load_policy
+    from qdp.tasks import env_dims, get_card
+
+    card = get_card(args.task)
+    obs_dim, act_dim = env_dims(card)
+    actor = load_policy(Path(args.policy), card.id, obs_dim, act_dim)
+    evaluator = Evaluator(card, 1, actor.weights[0].device)
+    result = evaluator.run(actor, eval_reset_seeds(args.seed, args.episodes))
+    evaluator.close()
+    raw = result["return_raw"][0]
+    summary = {"task": card.id, "policy": args.policy, "episodes": args.episodes, "first_reset_seed": args.seed,
+               "mean": float(raw.mean()), "std": float(raw.std()),
+               "stderr": float(raw.std(ddof=1) / np.sqrt(len(raw))) if len(raw) > 1 else float("nan"),
+               "shaped_mean": float(result["return"][0].mean()), "returns": [float(x) for x in raw]}
+    print(f"{card.id}: {summary['mean']:.2f} ± {summary['std']:.2f} (raw return, {args.episodes} episodes, "
+          f"reset seeds {args.seed}..{args.seed + args.episodes - 1})")
+    if args.json:
+        from qdp.runlog import write_json
+
+        write_json(Path(args.json), summary)
+    return 0
+
+
+def cmd_tasks(args) -> int:
+    from qdp.tasks import get_card, known_tasks
+
+    for task in known_tasks():
+        c = get_card(task)
+        print(f"{c.id:18s} {c.make:18s} max {c.max_episode_steps:5d}  success > {c.success_threshold:g}  "
+              f"I_R {c.return_gate:g}  experts {c.expert_target:g}/{c.subexpert_target:g}")
+    return 0
+
+
+def cmd_keys(args) -> int:
+    import typing
+
+    from qdp import config as cfg
+
+    def docs(cls, prefix=""):
+        import ast
+        import inspect
+
+        tree = ast.parse(inspect.getsource(cls))
+        body = tree.body[0].body
+        out = {}
+        for a, b in zip(body, body[1:]):
+            if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant):
+                out[prefix + a.target.id] = b.value.value
+        for name, tp in typing.get_type_hints(cls).items():
+            if hasattr(tp, "__dataclass_fields__"):
+                out |= docs(tp, f"{prefix}{name}.")
+        return out
+
+    documentation = docs(cfg.RunConfig)
+    defaults = make_config()
+    for key in flat_keys():
+        value = defaults
+        for part in key.split("."):
+            value = getattr(value, part)
+        print(f"{key:30s} {value!s:12s} {documentation.get(key, '')}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from qdp.bench import main as bench_main
+
+    return bench_main(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="qdp", description="QDP-HRL replication harness (Luo et al., TNNLS 2024).",
+                                     epilog=EPILOG)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def run_args(p, method: bool):
+        p.add_argument("--task", required=True, help="task card id (see `qdp tasks`)")
+        if method:
+            p.add_argument("--method", required=True, help="td3, phrl, qdp-hrl or qdp-subhrl")
+        p.add_argument("--seeds", type=int, nargs="+", default=[0], help="seeds trained together, batched")
+        p.add_argument("--total-steps", type=int, required=True, help="env steps per seed")
+        p.add_argument("--out", required=True, help="output folder")
+        p.add_argument("--device", default=None, help="torch device (default cpu)")
+        p.add_argument("--set", nargs="*", metavar="KEY=VALUE", help="config overrides, e.g. advice.queue_prefill=10")
+        p.add_argument("--checkpoint-every", type=int, default=10_000, help="env steps between checkpoints")
+
+    p = sub.add_parser("train", help="train one method on one task over seeds", epilog=EPILOG)
+    run_args(p, method=True)
+    p.add_argument("--expert", default=None, help="advisor policy file (default experts/<task>/expert.pt, "
+                                                  "subexpert.pt for qdp-subhrl)")
+    p.add_argument("--force", action="store_true", help="train again even if --out holds a completed run")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("pretrain", help="pretrain the expert and sub-optimal expert of a task", epilog=EPILOG)
+    run_args(p, method=False)
+    p.add_argument("--eval-episodes", type=int, default=20, help="episodes of the record's evaluation")
+    p.set_defaults(func=cmd_pretrain)
+
+    p = sub.add_parser("evaluate", help="deterministic evaluation of a policy file")
+    p.add_argument("--task", required=True)
+    p.add_argument("--policy", required=True, help="policy file (.pt)")
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--seed", type=int, default=100_000, help="reset seed of the first episode (the record's default)")
+    p.add_argument("--json", default=None, help="also write the result as JSON here")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("tasks", help="list the task cards")
+    p.set_defaults(func=cmd_tasks)
+    p = sub.add_parser("keys", help="list every config key with its default and meaning")
+    p.set_defaults(func=cmd_keys)
+
+    p = sub.add_parser("bench", help="steps/s of this engine vs Stable-Baselines3 TD3")
+    p.add_argument("--task", default="walker2d")
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 4, 8], help="E values to time")
+    p.add_argument("--quick", action="store_true", help="fewer steps and repeats (under 3 minutes)")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--json", default=None)
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    from qdp.train import Interrupted, NonFinite
+
+    try:
+        return args.func(args)
+    except ConfigError as err:
+        print(f"qdp: error: {err}", file=sys.stderr)
+        return 2
+    except Interrupted as err:
+        print(f"qdp: {err}; run the same command again to resume", file=sys.stderr)
+        return 130
+    except NonFinite as err:
+        print(f"qdp: non-finite value: {err}", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+

@@ -1,0 +1,289 @@
+"""Run configuration: frozen dataclasses, one docstring per field, and the method deltas.
+
+Every reading of the paper that SPEC.md fixes is a field here. A method (``td3``, ``phrl``,
+``qdp-hrl``, ``qdp-subhrl``) is a small dict of overrides on top of the defaults, never a subclass,
+so an ablation can not drift from the method it ablates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from dataclasses import dataclass, field, fields
+
+
+class ConfigError(ValueError):
+    """A user-facing configuration problem; the CLI prints it as one line."""
+
+
+@dataclass(frozen=True)
+class TD3Config:
+    """TD3 hyper-parameters (paper Table I, SPEC §3)."""
+
+    hidden: int = 256
+    """Width of both hidden layers of the actor and of each critic."""
+    actor_lr: float = 1e-4
+    """Adam learning rate of the actor."""
+    critic_lr: float = 1e-4
+    """Adam learning rate of the twin critics."""
+    batch_size: int = 256
+    """Mini-batch size for B and for B_h."""
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 0.005
+    """Polyak factor of the target networks."""
+    policy_delay: int = 2
+    """Actor and target updates happen every `policy_delay` critic updates."""
+    target_noise: float = 0.2
+    """Std of the target-policy smoothing noise sigma' (normalised action units)."""
+    target_noise_clip: float = 0.5
+    """Clip c of the target-policy smoothing noise."""
+    buffer_size: int = 1_000_000
+    """Capacity of the replay buffer B per seed (capped at the run's total steps)."""
+    learning_starts_episodes: float = 2.0
+    """Updates start after this many times the task's max episode steps."""
+    exploration_sigma: float = 0.4
+    """Initial std of the Gaussian exploration noise (normalised action units)."""
+    exploration_decay: float = 0.998
+    """Factor applied to sigma every `exploration_decay_every` env steps."""
+    exploration_decay_every: int = 2000
+    """Env steps between two sigma decays."""
+
+
+@dataclass(frozen=True)
+class AdviceConfig:
+    """When to ask for advice, who answers, and how advice enters the critic (SPEC §4)."""
+
+    gate: str = "never"
+    """Query rule: `never` (TD3), `bernoulli` (PHRL) or `qdp` (paper eq. 6-8)."""
+    advisor: str = "expert"
+    """Which pretrained policy answers: `expert` or `subexpert`."""
+    bernoulli_p: float = 0.2
+    """Probability of asking each step under the `bernoulli` gate."""
+    queue_len: int = 15
+    """Length n of the sliding window Que of recent disagreements (Table I)."""
+    queue_prefill: int = 0
+    """Number of zeros the queue starts with (the authors' code used 10)."""
+    disagreement_abs: bool = False
+    """Use |Q1 - Q2| instead of the signed Q1 - Q2 of eq. 6."""
+    return_gate: float | None = None
+    """I_R; None takes the task card's value (R_max / t_h or its given I_R)."""
+    return_average: str = "ema"
+    """R_episode: `ema` (R <- 0.9 R + 0.1 G) or `last` (last completed return)."""
+    return_ema: float = 0.9
+    """Weight of the old value in the R_episode moving average."""
+    advice_min_gap: float = 0.0
+    """Advice counts only if mean |a_h - a| exceeds this (the authors' code: 0.2)."""
+    advantage_loss: bool = False
+    """Add the advantage loss of eq. 9 to the critic update."""
+    advantage_weight: float = 0.1
+    """lambda, the weight of the advantage loss."""
+    advantage_clamp: float | None = None
+    """Clamp each per-sample advantage to [-c, c] (None: no clamp)."""
+    advantage_critics: str = "q1"
+    """Which critics the advantage loss pushes: `q1` (paper text) or `both` (authors' code)."""
+    advisor_noise: float = 0.0
+    """Std of Gaussian noise added to the advisor's action (noise model)."""
+    advisor_epsilon: float = 0.0
+    """Probability that the advisor answers with a uniformly random action."""
+    advisor_abstain: float = 0.0
+    """Probability that the advisor gives no advice when asked."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One training run: a task, a method, seeds and budgets."""
+
+    task: str = "pendulum"
+    """Task card id (see `qdp tasks`)."""
+    method: str = "td3"
+    """Method id: td3, phrl, qdp-hrl or qdp-subhrl."""
+    seeds: tuple[int, ...] = (0,)
+    """Seeds trained together in one process, batched."""
+    total_steps: int = 10_000
+    """Environment steps per seed."""
+    eval_every: int = 5000
+    """Env steps between deterministic evaluations (0: only at the end)."""
+    eval_episodes: int = 10
+    """Episodes per deterministic evaluation."""
+    device: str = "cpu"
+    """Torch device."""
+    threads: int = 0
+    """torch.set_num_threads; 0 keeps torch's default."""
+    rng_chunk: int = 256
+    """Steps of random numbers drawn per seed at a time (performance only; results do not depend on it)."""
+    td3: TD3Config = field(default_factory=TD3Config)
+    """TD3 hyper-parameters."""
+    advice: AdviceConfig = field(default_factory=AdviceConfig)
+    """Advice settings."""
+
+
+METHODS: dict[str, dict[str, object]] = {
+    "td3": {"advice.gate": "never", "advice.advantage_loss": False},
+    "phrl": {"advice.gate": "bernoulli", "advice.advisor": "expert", "advice.advantage_loss": False},
+    "qdp-hrl": {"advice.gate": "qdp", "advice.advisor": "expert", "advice.advantage_loss": True},
+    "qdp-subhrl": {"advice.gate": "qdp", "advice.advisor": "subexpert", "advice.advantage_loss": True},
+}
+"""Each method as a delta over the defaults (SPEC §4)."""
+
+_CHOICES = {
+    "advice.gate": ("never", "bernoulli", "qdp"),
+    "advice.advisor": ("expert", "subexpert"),
+    "advice.return_average": ("ema", "last"),
+    "advice.advantage_critics": ("q1", "both"),
+}
+
+
+def _field_types(cls) -> dict[str, object]:
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints[f.name] for f in fields(cls)}
+
+
+def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
+    """All settable dotted keys of a config class, mapped to their type."""
+    out: dict[str, object] = {}
+    for name, tp in _field_types(cls).items():
+        if dataclasses.is_dataclass(tp):
+            out.update(flat_keys(tp, f"{prefix}{name}."))
+        else:
+            out[f"{prefix}{name}"] = tp
+    return out
+
+
+def _coerce(key: str, value, tp):
+    """Convert `value` (a string from the command line or a YAML scalar) to type `tp`."""
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)) and type(None) in args:
+        if value is None or (isinstance(value, str) and value.lower() in ("none", "null")):
+            return None
+        (tp,) = [a for a in args if a is not type(None)]
+    if origin is tuple:
+        items = value.split(",") if isinstance(value, str) else list(value)
+        return tuple(_coerce(key, v, args[0]) for v in items)
+    try:
+        if tp is bool:
+            if isinstance(value, bool):
+                return value
+            if str(value).lower() in ("true", "1", "yes"):
+                return True
+            if str(value).lower() in ("false", "0", "no"):
+                return False
+            raise ValueError
+        if tp is int:
+            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+                raise ValueError
+            return int(float(value)) if isinstance(value, str) and "e" in value.lower() else int(value)
+        if tp is float:
+            if isinstance(value, bool):
+                raise ValueError
+            return float(value)
+        if tp is str:
+            if not isinstance(value, str):
+                raise ValueError
+            return value
+    except (TypeError, ValueError):
+        raise ConfigError(f"config key '{key}' expects {tp.__name__}, got {value!r}") from None
+    raise ConfigError(f"config key '{key}' has an unsupported type {tp}")
+
+
+def _nest(flat: dict[str, object]) -> dict[str, object]:
+    nested: dict[str, dict] = {}
+    for key, value in flat.items():
+        head, _, rest = key.partition(".")
+        if rest:
+            nested.setdefault(head, {})[rest] = value
+        else:
+            nested[head] = value
+    return nested
+
+
+def _build(cls, values: dict[str, object]):
+    kwargs = {}
+    for name, tp in _field_types(cls).items():
+        if name in values:
+            kwargs[name] = _build(tp, values[name]) if dataclasses.is_dataclass(tp) else values[name]
+    return cls(**kwargs)
+
+
+def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
+    """Resolve a RunConfig: defaults, then the method's delta, then the user's overrides.
+
+    `overrides` maps dotted keys (``advice.queue_prefill``) to values, either typed or strings.
+    Unknown keys, wrong types and invalid choices raise ConfigError naming the key.
+    """
+    overrides = dict(overrides or {})
+    known = flat_keys()
+    for key in overrides:
+        if key not in known:
+            close = [k for k in known if k.split(".")[-1] == key.split(".")[-1]]
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(f"unknown config key '{key}'{hint}; see `qdp keys`")
+    method = str(overrides.get("method", RunConfig.method))
+    if method not in METHODS:
+        raise ConfigError(f"unknown method '{method}'; known methods: {', '.join(METHODS)}")
+    merged = {**METHODS[method], **overrides}
+    typed = {key: _coerce(key, value, known[key]) for key, value in merged.items()}
+    for key, choices in _CHOICES.items():
+        if key in typed and typed[key] not in choices:
+            raise ConfigError(f"config key '{key}' must be one of {', '.join(choices)}, got {typed[key]!r}")
+    config = _build(RunConfig, _nest(typed))
+    validate(config)
+    return config
+
+
+def validate(config: RunConfig) -> None:
+    """Range checks that types alone do not catch."""
+    checks = [
+        ("total_steps", config.total_steps > 0, "must be > 0"),
+        ("seeds", len(config.seeds) > 0, "needs at least one seed"),
+        ("seeds", len(set(config.seeds)) == len(config.seeds), "must not repeat a seed"),
+        ("eval_episodes", config.eval_episodes > 0, "must be > 0"),
+        ("eval_every", config.eval_every >= 0, "must be >= 0"),
+        ("rng_chunk", config.rng_chunk > 0, "must be > 0"),
+        ("td3.batch_size", config.td3.batch_size > 0, "must be > 0"),
+        ("td3.policy_delay", config.td3.policy_delay > 0, "must be > 0"),
+        ("td3.gamma", 0.0 <= config.td3.gamma <= 1.0, "must be in [0, 1]"),
+        ("td3.tau", 0.0 < config.td3.tau <= 1.0, "must be in (0, 1]"),
+        ("advice.queue_len", config.advice.queue_len > 0, "must be > 0"),
+        ("advice.queue_prefill", 0 <= config.advice.queue_prefill <= config.advice.queue_len,
+         "must be in [0, queue_len]"),
+        ("advice.bernoulli_p", 0.0 <= config.advice.bernoulli_p <= 1.0, "must be in [0, 1]"),
+        ("advice.advisor_epsilon", 0.0 <= config.advice.advisor_epsilon <= 1.0, "must be in [0, 1]"),
+        ("advice.advisor_abstain", 0.0 <= config.advice.advisor_abstain <= 1.0, "must be in [0, 1]"),
+        ("advice.return_ema", 0.0 <= config.advice.return_ema < 1.0, "must be in [0, 1)"),
+    ]
+    for key, ok, message in checks:
+        if not ok:
+            raise ConfigError(f"config key '{key}' {message}")
+
+
+def to_dict(config: RunConfig) -> dict:
+    """A JSON-ready nested dict of the config."""
+    return dataclasses.asdict(config)
+
+
+def from_dict(data: dict) -> RunConfig:
+    """Inverse of to_dict, validated (used when a run is resumed)."""
+    flat: dict[str, object] = {}
+
+    def walk(prefix: str, node: dict) -> None:
+        for key, value in node.items():
+            if isinstance(value, dict):
+                walk(f"{prefix}{key}.", value)
+            else:
+                flat[f"{prefix}{key}"] = value
+
+    walk("", data)
+    return make_config(flat)
+
+
+def parse_sets(pairs: list[str]) -> dict[str, str]:
+    """Turn ``["advice.queue_prefill=10", ...]`` into a dict, naming a malformed item."""
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"--set expects key=value, got '{pair}'")
+        out[key.strip()] = value.strip()
+    return out

@@ -1,0 +1,51 @@
+"""Deterministic evaluation of E policies (one per seed) on their own env copies, in lockstep."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from qdp.networks import Actor
+from qdp.tasks import TaskCard, make_env
+
+
+class Evaluator:
+    """Holds E evaluation envs; `run` plays episodes with the actor's mean action (no noise)."""
+
+    def __init__(self, card: TaskCard, seeds: int, device: torch.device):
+        self.card, self.device = card, device
+        self.envs = [make_env(card) for _ in range(seeds)]
+
+    def run(self, actor: Actor, reset_seeds: np.ndarray) -> dict[str, np.ndarray]:
+        """reset_seeds (E, episodes) -> {"return", "return_raw", "length"} each (E, episodes).
+
+        Group g of `actor` plays env g; a one-group actor (an expert) plays every env.
+        """
+        seeds, episodes = reset_seeds.shape
+        out = {k: np.zeros((seeds, episodes)) for k in ("return", "return_raw", "length")}
+        for ep in range(episodes):
+            obs = np.stack([env.reset(seed=int(reset_seeds[k, ep]))[0] for k, env in enumerate(self.envs)])
+            alive = np.ones(seeds, dtype=bool)
+            while alive.any():
+                with torch.no_grad():
+                    x = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+                    x = x.unsqueeze(0) if actor.groups == 1 else x.unsqueeze(1)
+                    act = actor(x).reshape(seeds, -1).cpu().numpy()
+                for k in np.flatnonzero(alive):
+                    o2, r, term, trunc, info = self.envs[k].step(act[k])
+                    obs[k] = o2
+                    out["return"][k, ep] += r
+                    out["return_raw"][k, ep] += info["reward_raw"]
+                    out["length"][k, ep] += 1
+                    if term or trunc:
+                        alive[k] = False
+        return out
+
+    def close(self) -> None:
+        for env in self.envs:
+            env.close()
+
+
+def eval_reset_seeds(base: int, episodes: int, rows: int = 1) -> np.ndarray:
+    """Reset seeds base, base + 1, ... for `episodes` episodes, repeated for `rows` policies."""
+    return np.tile(np.arange(base, base + episodes, dtype=np.int64), (rows, 1))

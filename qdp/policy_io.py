@@ -1,0 +1,71 @@
+"""Policy files (experts, final actors): save one seed's actor, load it back with checks."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+import torch
+
+from qdp.config import ConfigError
+from qdp.networks import Actor
+
+FORMAT = "qdp-policy/1"
+
+
+def file_sha256(path: Path) -> str:
+    """Hex SHA-256 of a file."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def atomic_torch_save(obj, path: Path) -> None:
+    """torch.save through a temporary file and a rename: the file appears whole or not at all."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        torch.save(obj, tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def actor_state(actor: Actor, seed_index: int) -> dict[str, torch.Tensor]:
+    """One seed's actor parameters, unbatched copies."""
+    return {name: p.detach()[seed_index].clone().cpu() for name, p in actor.named_parameters()}
+
+
+def save_policy(path: Path, actor_params: dict[str, torch.Tensor], task: str, obs_dim: int, act_dim: int,
+                hidden: int, meta: dict | None = None) -> None:
+    """Write a policy file holding one actor (parameters as returned by `actor_state`)."""
+    atomic_torch_save({"format": FORMAT, "task": task, "obs_dim": obs_dim, "act_dim": act_dim,
+                       "hidden": hidden, "params": actor_params, "meta": meta or {}}, path)
+
+
+def load_policy(path: Path, task: str, obs_dim: int, act_dim: int, how_to_make: str = "") -> Actor:
+    """A one-group Actor from a policy file; a missing, corrupt or mismatched file is a ConfigError."""
+    path = Path(path)
+    hint = f" ({how_to_make})" if how_to_make else ""
+    if not path.is_file():
+        raise ConfigError(f"policy file {path} does not exist{hint}")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many types for a damaged file
+        raise ConfigError(f"policy file {path} is corrupt or not a policy ({type(err).__name__}){hint}") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ConfigError(f"policy file {path} is not a {FORMAT} file{hint}")
+    if (data["obs_dim"], data["act_dim"]) != (obs_dim, act_dim):
+        raise ConfigError(
+            f"policy file {path} was made for obs/action sizes {data['obs_dim']}/{data['act_dim']} "
+            f"(task '{data['task']}'), but task '{task}' has {obs_dim}/{act_dim}")
+    actor = Actor(obs_dim, act_dim, data["hidden"], [torch.Generator()])
+    try:
+        actor.load_state_dict({k: v.unsqueeze(0) for k, v in data["params"].items()})
+    except (RuntimeError, KeyError) as err:
+        raise ConfigError(f"policy file {path} has unexpected parameters: {str(err).splitlines()[0]}") from None
+    actor.requires_grad_(False)
+    return actor

@@ -1,0 +1,127 @@
+"""Expert pretraining (SPEC §4 "Experts"): TD3 until the moving-average return reaches the card's targets.
+
+The expert is the actor of the first seed whose R_episode (EMA of training returns) first reaches
+`expert_target`; the sub-optimal expert likewise at `subexpert_target`. A target never reached is
+filled by the best checkpoint seen (highest R_episode), and the record says so.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from qdp.config import RunConfig, to_dict
+from qdp.evaluate import Evaluator, eval_reset_seeds
+from qdp.policy_io import actor_state, file_sha256, load_policy, save_policy
+from qdp.runlog import write_json
+from qdp.tasks import TaskCard
+from qdp.train import Trainer
+
+RECORD_EVAL_SEED = 100_000
+"""First reset seed of the record's evaluation episodes (episode i uses RECORD_EVAL_SEED + i)."""
+
+
+class TargetWatcher:
+    """on_episode hook: saves candidates into the run's .partial folder as targets are reached."""
+
+    def __init__(self, card: TaskCard, folder: Path):
+        self.card, self.folder = card, folder
+        self.state_path = folder / "pretrain.json"
+        self.state = json.loads(self.state_path.read_text()) if self.state_path.exists() else {
+            "expert": None, "subexpert": None, "best": None}
+
+    def __call__(self, trainer: Trainer, k: int, row: dict) -> None:
+        ema, seed = row["r_episode"], trainer.config.seeds[k]
+        info = {"seed": seed, "step": row["step"], "episode": row["episode"], "r_episode": ema}
+        changed = False
+        for name, target in (("subexpert", self.card.subexpert_target), ("expert", self.card.expert_target)):
+            if self.state[name] is None and ema >= target:
+                self._save(trainer, k, f"{name}_candidate.pt")
+                self.state[name] = info | {"target_reached": True}
+                changed = True
+        if self.state["best"] is None or ema > self.state["best"]["r_episode"]:
+            self._save(trainer, k, "best_candidate.pt")
+            self.state["best"] = info
+            changed = True
+        if changed:
+            write_json(self.state_path, self.state)
+        if self.state["expert"] is not None and self.state["subexpert"] is not None:
+            trainer.finish_early = True
+
+    def _save(self, trainer: Trainer, k: int, name: str) -> None:
+        save_policy(self.folder / name, actor_state(trainer.learner.actor, k), self.card.id, trainer.obs_dim,
+                    trainer.act_dim, trainer.config.td3.hidden, meta={"seed": trainer.config.seeds[k]})
+
+
+def pretrain(config: RunConfig, card: TaskCard, out: Path, eval_episodes: int = 20,
+             checkpoint_every: int = 10_000) -> dict:
+    """Train, then write out/expert.pt, out/subexpert.pt and out/expert.json; returns the record.
+
+    The training logs go to out/run/; candidates live in out/.candidates/ until the record is written,
+    so an interrupted pretraining resumes with what it had found.
+    """
+    out = Path(out)
+    candidates = out / ".candidates"
+    candidates.mkdir(parents=True, exist_ok=True)
+    watcher = TargetWatcher(card, candidates)
+    trainer = Trainer(config, card, out / "run", on_episode=watcher, checkpoint_every=checkpoint_every)
+    try:
+        if not (out / "run" / f"seed{config.seeds[-1]}" / "episodes.csv").exists():
+            trainer.run()
+        record = finish(config, card, out, watcher.state, trainer.obs_dim, trainer.act_dim, eval_episodes, trainer.step)
+    finally:
+        trainer.close()
+    return record
+
+
+def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: int, act_dim: int,
+           eval_episodes: int, steps: int) -> dict:
+    """Evaluate the candidates, move them to expert.pt / subexpert.pt and write expert.json."""
+    candidates = out / ".candidates"
+    if found["best"] is None:
+        raise RuntimeError(f"pretraining of '{card.id}' completed no episode; raise --total-steps")
+    record = {"task": card.id, "config": to_dict(config), "steps_trained": steps,
+              "evaluation": {"episodes": eval_episodes, "first_reset_seed": RECORD_EVAL_SEED,
+                             "deterministic": True, "return": "raw environment return"}}
+    for name in ("expert", "subexpert"):
+        info = found[name]
+        source = candidates / f"{name}_candidate.pt"
+        if info is None:  # target never reached: the best checkpoint stands in
+            info, source = found["best"] | {"target_reached": False}, candidates / "best_candidate.pt"
+        actor = load_policy(source, card.id, obs_dim, act_dim)
+        evaluator = Evaluator(card, 1, actor.weights[0].device)
+        result = evaluator.run(actor, eval_reset_seeds(RECORD_EVAL_SEED, eval_episodes))
+        evaluator.close()
+        dest = out / f"{name}.pt"
+        save_policy(dest, {k: v[0] for k, v in actor.state_dict().items()}, card.id, obs_dim, act_dim,
+                    config.td3.hidden, meta=info)
+        raw = result["return_raw"][0]
+        record[name] = info | {
+            "target": card.expert_target if name == "expert" else card.subexpert_target,
+            "eval_mean": float(raw.mean()), "eval_std": float(raw.std()),
+            "eval_shaped_mean": float(result["return"][0].mean()),
+            "eval_returns": [float(x) for x in raw], "file": dest.name, "sha256": file_sha256(dest),
+        }
+    write_json(out / "expert.json", record)
+    return record
+
+
+def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED) -> tuple[float, float]:
+    """Mean and std of the raw return of uniformly random actions (for score normalisation)."""
+    from qdp.tasks import make_env
+
+    env = make_env(card)
+    rng = np.random.default_rng(seed)
+    returns = []
+    for i in range(episodes):
+        env.reset(seed=seed + i)
+        total, done = 0.0, False
+        while not done:
+            _, _, term, trunc, info = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+            total += info["reward_raw"]
+            done = term or trunc
+        returns.append(total)
+    env.close()
+    return float(np.mean(returns)), float(np.std(returns))

@@ -1,0 +1,136 @@
+"""Task cards (``envs/<task>.yaml``) and the environment they make.
+
+A card names any Gymnasium environment with a Box action space plus the numbers the study needs
+(success threshold, I_R, expert targets, budgets). Adding a task is adding a card.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import yaml
+
+from qdp.config import ConfigError
+from qdp.wrappers import WRAPPERS, RawReward
+
+_CARD_KEYS = {
+    "id": str, "make": str, "kwargs": dict, "max_episode_steps": int, "success_threshold": (int, float),
+    "return_gate": (int, float), "r_max": (int, float), "t_h": (int, float), "wrappers": list,
+    "expert_target": (int, float), "subexpert_target": (int, float), "budgets": dict,
+}
+_REQUIRED = ("id", "make", "max_episode_steps", "success_threshold", "expert_target", "subexpert_target")
+
+
+def cards_dir() -> Path:
+    """Where task cards live: $QDP_ENVS, else ``envs/`` at the project root."""
+    return Path(os.environ.get("QDP_ENVS", Path(__file__).resolve().parent.parent / "envs"))
+
+
+@dataclass(frozen=True)
+class TaskCard:
+    """One task (SPEC §2)."""
+
+    id: str
+    """Task id, the card's file name."""
+    make: str
+    """Gymnasium id passed to gymnasium.make."""
+    max_episode_steps: int
+    """Time limit; reaching it truncates (and bootstraps)."""
+    success_threshold: float
+    """An episode succeeds when its raw return exceeds this."""
+    return_gate: float
+    """I_R of eq. 8: advice only while R_episode < I_R."""
+    expert_target: float
+    """Moving-average training return at which the expert checkpoint is taken."""
+    subexpert_target: float
+    """Moving-average training return at which the sub-optimal expert checkpoint is taken."""
+    kwargs: dict = field(default_factory=dict)
+    """Keyword arguments for gymnasium.make."""
+    wrappers: tuple = ()
+    """Reward/observation wrappers, each a dict with `name` and its arguments."""
+    budgets: dict = field(default_factory=dict)
+    """Env steps per seed for each profile (ci, default, paper)."""
+
+
+def load_card(path: Path) -> TaskCard:
+    """Read and validate one card; every problem names the file and the key."""
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise ConfigError(f"task card {path} is not valid YAML: {err}") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"task card {path} must be a mapping")
+    for key, value in raw.items():
+        if key not in _CARD_KEYS:
+            raise ConfigError(f"task card {path}: unknown key '{key}' (known: {', '.join(_CARD_KEYS)})")
+        if not isinstance(value, _CARD_KEYS[key]) or isinstance(value, bool):
+            raise ConfigError(f"task card {path}: key '{key}' has the wrong type ({type(value).__name__})")
+    for key in _REQUIRED:
+        if key not in raw:
+            raise ConfigError(f"task card {path}: missing key '{key}'")
+    if raw["id"] != path.stem:
+        raise ConfigError(f"task card {path}: id '{raw['id']}' differs from the file name")
+    if "return_gate" in raw:
+        gate = float(raw["return_gate"])
+    elif "r_max" in raw and "t_h" in raw:
+        gate = float(raw["r_max"]) / float(raw["t_h"])
+    else:
+        raise ConfigError(f"task card {path}: needs 'return_gate' or both 'r_max' and 't_h'")
+    wrappers = tuple(raw.get("wrappers", []))
+    for spec in wrappers:
+        if not isinstance(spec, dict) or spec.get("name") not in WRAPPERS:
+            raise ConfigError(f"task card {path}: wrapper {spec!r} unknown (known: {', '.join(WRAPPERS)})")
+    return TaskCard(
+        id=raw["id"], make=raw["make"], max_episode_steps=raw["max_episode_steps"],
+        success_threshold=float(raw["success_threshold"]), return_gate=gate,
+        expert_target=float(raw["expert_target"]), subexpert_target=float(raw["subexpert_target"]),
+        kwargs=dict(raw.get("kwargs", {})), wrappers=wrappers, budgets=dict(raw.get("budgets", {})),
+    )
+
+
+def known_tasks() -> list[str]:
+    """Ids of every card in the cards folder."""
+    return sorted(p.stem for p in cards_dir().glob("*.yaml"))
+
+
+def get_card(task: str) -> TaskCard:
+    """The card for `task`, or a ConfigError listing the known tasks."""
+    path = cards_dir() / f"{task}.yaml"
+    if not path.is_file():
+        raise ConfigError(f"unknown task '{task}'; known tasks: {', '.join(known_tasks())}")
+    return load_card(path)
+
+
+def make_env(card: TaskCard) -> gym.Env:
+    """The card's env: raw-reward record, card wrappers, actions rescaled from [-1, 1].
+
+    ``info["reward_raw"]`` always holds the environment's own reward; the returned reward is the
+    training (shaped) reward.
+    """
+    try:
+        env = gym.make(card.make, max_episode_steps=card.max_episode_steps, **card.kwargs)
+    except gym.error.Error as err:
+        raise ConfigError(f"task '{card.id}': gymnasium.make('{card.make}') failed: {err}") from None
+    if not isinstance(env.action_space, gym.spaces.Box):
+        raise ConfigError(f"task '{card.id}': action space must be Box, got {env.action_space}")
+    env = RawReward(env)
+    for spec in card.wrappers:
+        args = {k: v for k, v in spec.items() if k != "name"}
+        env = WRAPPERS[spec["name"]](env, **args)
+    low, high = env.action_space.low, env.action_space.high
+    if not (np.all(low == -1.0) and np.all(high == 1.0)):
+        ones = np.ones(env.action_space.shape, dtype=np.float32)
+        env = gym.wrappers.RescaleAction(env, min_action=-ones, max_action=ones)
+    return env
+
+
+def env_dims(card: TaskCard) -> tuple[int, int]:
+    """(observation size, action size) of the card's env."""
+    env = make_env(card)
+    dims = int(np.prod(env.observation_space.shape)), int(np.prod(env.action_space.shape))
+    env.close()
+    return dims

@@ -1,0 +1,27 @@
+"""Shared fixtures: tiny configs and a stand-in advisor policy per task."""
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from qdp.networks import Actor
+from qdp.policy_io import actor_state, save_policy
+from qdp.tasks import env_dims, get_card
+
+TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 0.25, "eval_episodes": 1,
+        "eval_every": 0}
+"""Settings that keep an engine run to seconds; every code path still runs."""
+
+
+def make_policy_file(path: Path, task: str, seed: int = 123, hidden: int = 32) -> Path:
+    """An untrained actor saved as a policy file: a stand-in advisor for plumbing tests."""
+    obs_dim, act_dim = env_dims(get_card(task))
+    actor = Actor(obs_dim, act_dim, hidden, [torch.Generator().manual_seed(seed)])
+    save_policy(path, actor_state(actor, 0), task, obs_dim, act_dim, hidden)
+    return path
+
+
+@pytest.fixture
+def policy_file(tmp_path):
+    return lambda task: make_policy_file(tmp_path / f"{task}_advisor.pt", task)

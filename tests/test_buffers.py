@@ -1,0 +1,30 @@
+"""Replay buffers: the shared pointer of B, the per-seed sizes and scratch slot of B_h."""
+
+import torch
+
+from qdp.buffers import AdviceBuffer, ReplayBuffer
+
+
+def test_replay_buffer_wraps_and_samples_valid_rows():
+    buf = ReplayBuffer(2, 3, obs_dim=1, act_dim=1, device=torch.device("cpu"))
+    for i in range(5):
+        x = torch.tensor([[float(i)], [100.0 + i]])
+        buf.add(x, x, x[:, 0], x, torch.zeros(2))
+    assert buf.size == 3 and buf.ptr == 2
+    obs, *_ = buf.sample(torch.tensor([[0.0, 0.5, 0.999], [0.0, 0.5, 0.999]], dtype=torch.float64))
+    assert obs[0, :, 0].tolist() == [3.0, 4.0, 2.0]  # slots 0,1,2 hold steps 3,4,2
+    assert obs[1, :, 0].tolist() == [103.0, 104.0, 102.0]
+
+
+def test_advice_buffer_counts_only_advised_seeds():
+    buf = AdviceBuffer(2, 2, obs_dim=1, act_dim=1, device=torch.device("cpu"))
+    buf.add(torch.tensor([[1.0], [9.0]]), torch.tensor([[1.0], [9.0]]), torch.tensor([True, False]))
+    buf.add(torch.tensor([[2.0], [8.0]]), torch.tensor([[2.0], [8.0]]), torch.tensor([True, True]))
+    assert buf.size.tolist() == [2, 1]
+    obs, _ = buf.sample(torch.tensor([[0.0, 0.75], [0.0, 0.75]], dtype=torch.float64))
+    assert obs[0, :, 0].tolist() == [2.0, 1.0]   # newest first
+    assert obs[1, :, 0].tolist() == [8.0, 8.0]   # the 9.0 of step one was never kept
+    # full: the oldest pair is overwritten, scratch slot never holds a valid pair
+    buf.add(torch.tensor([[3.0], [7.0]]), torch.tensor([[3.0], [7.0]]), torch.tensor([True, False]))
+    obs, _ = buf.sample(torch.tensor([[0.0, 0.75], [0.0, 0.75]], dtype=torch.float64))
+    assert obs[0, :, 0].tolist() == [3.0, 2.0]

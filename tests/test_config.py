@@ -1,0 +1,43 @@
+"""Config resolution: method deltas, --set parsing, and the errors that name the key."""
+
+import pytest
+
+from qdp.config import ConfigError, make_config, parse_sets
+
+
+def test_methods_are_deltas_over_one_default():
+    td3 = make_config({"method": "td3"})
+    qdp = make_config({"method": "qdp-hrl"})
+    sub = make_config({"method": "qdp-subhrl"})
+    phrl = make_config({"method": "phrl"})
+    assert td3.advice.gate == "never" and not td3.advice.advantage_loss
+    assert phrl.advice.gate == "bernoulli" and not phrl.advice.advantage_loss
+    assert qdp.advice.gate == "qdp" and qdp.advice.advantage_loss and qdp.advice.advisor == "expert"
+    assert sub.advice.advisor == "subexpert" and sub.td3 == qdp.td3
+    assert sub.advice.__class__(**{**qdp.advice.__dict__, "advisor": "subexpert"}) == sub.advice
+
+
+def test_set_values_are_typed():
+    c = make_config(parse_sets(["advice.queue_prefill=10", "td3.tau=0.01", "advice.advantage_clamp=none",
+                                "advice.disagreement_abs=true"]))
+    assert c.advice.queue_prefill == 10 and c.td3.tau == 0.01 and c.advice.advantage_clamp is None
+    assert c.advice.disagreement_abs is True
+
+
+@pytest.mark.parametrize("sets, message", [
+    ({"advice.queue_prefil": "3"}, "unknown config key 'advice.queue_prefil'"),
+    ({"queue_prefill": "3"}, "did you mean 'advice.queue_prefill'"),
+    ({"td3.batch_size": "big"}, "'td3.batch_size' expects int"),
+    ({"td3.batch_size": "2.5"}, "'td3.batch_size' expects int"),
+    ({"advice.gate": "sometimes"}, "'advice.gate' must be one of"),
+    ({"method": "qdp"}, "unknown method 'qdp'"),
+    ({"advice.queue_prefill": "20"}, "'advice.queue_prefill' must be in"),
+])
+def test_bad_values_name_the_key(sets, message):
+    with pytest.raises(ConfigError, match=message):
+        make_config(sets)
+
+
+def test_malformed_set_item():
+    with pytest.raises(ConfigError, match="key=value"):
+        parse_sets(["advice.queue_prefill"])

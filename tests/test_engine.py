@@ -1,0 +1,110 @@
+"""The engine end to end: batched seeds equal solo seeds, determinism, every method on every task, resume."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from conftest import TINY
+from qdp.config import make_config
+from qdp.runlog import EPISODE_COLUMNS
+from qdp.tasks import get_card
+from qdp.train import Trainer
+
+METHODS = ["td3", "phrl", "qdp-hrl", "qdp-subhrl"]
+TASKS = ["pendulum", "lunarlander", "bipedal_hardcore", "walker2d"]
+
+
+def train(tmp_path, name, task="pendulum", method="qdp-hrl", seeds=(0,), steps=600, expert=None, **sets):
+    config = make_config({"task": task, "method": method, "seeds": tuple(seeds), "total_steps": steps, **TINY, **sets})
+    out = tmp_path / name
+    trainer = Trainer(config, get_card(task), out, expert=expert)
+    trainer.run()
+    trainer.close()
+    return out
+
+
+def test_batched_seeds_match_solo_runs(tmp_path, policy_file):
+    expert = policy_file("pendulum")
+    batched = train(tmp_path, "batched", seeds=(0, 1, 2), expert=expert)
+    solo = train(tmp_path, "solo", seeds=(1,), expert=expert)
+    a = pd.read_csv(batched / "seed1" / "episodes.csv")
+    b = pd.read_csv(solo / "seed1" / "episodes.csv")
+    assert len(a) == len(b) == 3
+    cols = ["return", "advice", "queries", "r_episode"]
+    np.testing.assert_allclose(a[cols].to_numpy(float), b[cols].to_numpy(float), rtol=1e-4, atol=1e-3)
+    pa = torch.load(batched / "seed1" / "final.pt")["params"]
+    pb = torch.load(solo / "seed1" / "final.pt")["params"]
+    for k in pa:
+        torch.testing.assert_close(pa[k], pb[k], rtol=1e-3, atol=1e-4)
+    # and seeds really differ from one another
+    c = pd.read_csv(batched / "seed0" / "episodes.csv")
+    assert not np.allclose(a["return"], c["return"])
+
+
+def test_same_seed_is_byte_identical(tmp_path, policy_file):
+    expert = policy_file("pendulum")
+    one = train(tmp_path, "one", seeds=(4,), expert=expert)
+    two = train(tmp_path, "two", seeds=(4,), expert=expert)
+    drop = lambda p: pd.read_csv(p).drop(columns="wall_time")
+    pd.testing.assert_frame_equal(drop(one / "seed4" / "episodes.csv"), drop(two / "seed4" / "episodes.csv"))
+
+
+@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("method", METHODS)
+def test_smoke_every_method_on_every_task(tmp_path, policy_file, task, method):
+    out = train(tmp_path, "run", task=task, method=method, seeds=(0, 1), steps=700, expert=policy_file(task),
+                **{"td3.learning_starts_episodes": 0.1})
+    for seed in (0, 1):
+        episodes = pd.read_csv(out / f"seed{seed}" / "episodes.csv")
+        assert list(episodes.columns) == EPISODE_COLUMNS
+        assert len(episodes) >= 1 and (out / f"seed{seed}" / "final.pt").exists()
+        assert len(pd.read_csv(out / f"seed{seed}" / "evals.csv")) == 1
+        if method == "td3":
+            assert (episodes["advice"] == 0).all()
+    assert (out / "config.json").exists() and not (out / ".partial").exists()
+
+
+def test_advice_is_given_early(tmp_path, policy_file):
+    for method in ("phrl", "qdp-hrl", "qdp-subhrl"):
+        out = train(tmp_path, method, method=method, seeds=(0, 1), steps=400, expert=policy_file("pendulum"))
+        for seed in (0, 1):
+            first = pd.read_csv(out / f"seed{seed}" / "episodes.csv").iloc[0]
+            assert first["advice"] > 0 and first["queries"] >= first["advice"]
+
+
+def test_gap_rule_rejects_close_advice(tmp_path, policy_file):
+    out = train(tmp_path, "gap", method="phrl", steps=400, expert=policy_file("pendulum"),
+                **{"advice.advice_min_gap": 2.0})  # no two actions in [-1, 1] are 2 apart on average
+    episodes = pd.read_csv(out / "seed0" / "episodes.csv")
+    assert episodes["advice"].sum() == 0 and episodes["rejected_gap"].sum() == episodes["queries"].sum() > 0
+
+
+def test_abstaining_advisor(tmp_path, policy_file):
+    out = train(tmp_path, "abstain", method="phrl", steps=400, expert=policy_file("pendulum"),
+                **{"advice.advisor_abstain": 1.0})
+    episodes = pd.read_csv(out / "seed0" / "episodes.csv")
+    assert episodes["advice"].sum() == 0 and episodes["abstained"].sum() > 0
+
+
+def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
+    expert = policy_file("pendulum")
+    full = train(tmp_path, "full", seeds=(0, 1), steps=900, expert=expert, eval_every=300)
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 900, **TINY,
+                          "eval_every": 300})
+    out = tmp_path / "cut"
+    first = Trainer(config, get_card("pendulum"), out, expert=expert)
+    first.on_episode = lambda t, k, row: setattr(t, "_stop", t.step >= 400)
+    from qdp.train import Interrupted
+
+    with pytest.raises(Interrupted):
+        first.run()
+    first.close()
+    second = Trainer(config, get_card("pendulum"), out, expert=expert)
+    second.run()
+    second.close()
+    for seed in (0, 1):
+        for name in ("episodes.csv", "evals.csv"):
+            a = pd.read_csv(full / f"seed{seed}" / name).drop(columns="wall_time")
+            b = pd.read_csv(out / f"seed{seed}" / name).drop(columns="wall_time")
+            pd.testing.assert_frame_equal(a, b)

@@ -1,0 +1,74 @@
+"""The update step: TD targets, the advantage loss (eq. 9) and Polyak averaging, by hand."""
+
+import torch
+
+from qdp.config import make_config
+from qdp.update import TD3Learner, advantage_loss, polyak, td_loss
+
+
+def test_polyak_by_hand():
+    target = [torch.tensor([0.0, 10.0])]
+    online = [torch.tensor([1.0, 0.0])]
+    polyak(target, online, 0.1)
+    assert torch.allclose(target[0], torch.tensor([0.1, 9.0]))
+
+
+def test_td_loss_by_hand():
+    q = torch.tensor([[[1.0, 2.0], [0.0, 0.0]]])  # (E=1, 2 critics, B=2)
+    y = torch.tensor([[1.0, 0.0]])
+    # Q1: ((0)^2 + (2)^2)/2 = 2 ; Q2: (1 + 0)/2 = 0.5
+    assert td_loss(q, y).item() == 2.5
+
+
+def test_advantage_loss_sign_weight_clamp_and_mask():
+    q_h = torch.tensor([[[3.0, 1.0]], [[3.0, 1.0]]])   # (E=2, C=1, B=2)
+    q_pi = torch.tensor([[[1.0, 2.0]], [[1.0, 2.0]]])
+    # advantages 2 and -1, mean 0.5; loss = -lambda * 0.5 for the active seed only
+    loss = advantage_loss(q_h, q_pi, torch.tensor([True, False]), weight=0.5, clamp=None)
+    assert loss.item() == -0.25
+    clamped = advantage_loss(q_h, q_pi, torch.tensor([True, True]), weight=1.0, clamp=0.5)
+    assert clamped.item() == -2 * (0.5 - 0.5) / 2
+
+
+def _learner(**sets):
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0,), "td3.hidden": 16, **sets})
+    return TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+
+
+def test_advantage_loss_raises_q_of_advised_action_and_leaves_the_actor_alone():
+    learner = _learner()
+    g = torch.Generator().manual_seed(1)
+    obs_h = torch.randn(1, 64, 3, generator=g)
+    act_h = torch.ones(1, 64, 1)
+    actor_before = [p.detach().clone() for p in learner.actor.parameters()]
+    policy_act = learner.actor(obs_h).detach()
+    gap_before = (learner.critic.q1(obs_h, act_h) - learner.critic.q1(obs_h, policy_act)).mean()
+    opt = torch.optim.SGD(learner.critic.parameters(), lr=0.05)
+    for _ in range(20):
+        loss = advantage_loss(learner.critic.q1(obs_h, act_h).unsqueeze(1),
+                              learner.critic.q1(obs_h, learner.actor(obs_h).detach()).unsqueeze(1),
+                              torch.tensor([True]), 1.0, None)
+        opt.zero_grad()
+        loss.backward()
+        assert all(p.grad is None for p in learner.actor.parameters())
+        opt.step()
+    gap_after = (learner.critic.q1(obs_h, act_h) - learner.critic.q1(obs_h, policy_act)).mean()
+    assert gap_after > gap_before + 0.1  # gradient ascent on the advantage
+    assert all(torch.equal(a, b) for a, b in zip(actor_before, learner.actor.parameters()))
+
+
+def test_q1_mode_does_not_move_q2_through_the_advantage():
+    learner = _learner(**{"advice.advantage_weight": 1.0})
+    obs = torch.randn(1, 8, 3)
+    q = learner.critic.q(obs, torch.zeros(1, 8, 1))
+    loss = advantage_loss(learner.critic.q1(obs, torch.ones(1, 8, 1)).unsqueeze(1), q[:, :1], torch.tensor([True]),
+                          1.0, None)
+    loss.backward()
+    w0 = learner.critic.weights[0].grad
+    assert w0[0].abs().sum() > 0 and w0[1].abs().sum() == 0  # group 0 = Q1, group 1 = Q2 of seed 0
+
+
+def test_actor_step_gives_no_critic_gradients():
+    learner = _learner()
+    learner._actor_step(torch.randn(1, 8, 3))
+    assert all(p.grad is None for p in learner.critic.parameters())

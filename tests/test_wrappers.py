@@ -1,0 +1,73 @@
+"""Task cards and wrappers: the hardcore walker's fall reward on a real fall, rescaling, card errors."""
+
+import numpy as np
+import pytest
+
+from qdp.config import ConfigError
+from qdp.tasks import get_card, known_tasks, load_card, make_env
+
+
+def test_fall_reward_replaced_on_a_real_hardcore_fall():
+    env = make_env(get_card("bipedal_hardcore"))
+    env.reset(seed=0)
+    # a fixed action that throws the walker on its back within a few dozen steps
+    action = np.array([1.0, -1.0, 1.0, -1.0], dtype=np.float32)
+    for _ in range(2000):
+        _, reward, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    assert terminated, "the walker should have fallen"
+    assert info["fell"] is True
+    assert info["reward_raw"] == -100.0
+    assert reward == -1.0
+    env.close()
+
+
+def test_ordinary_steps_keep_their_reward():
+    env = make_env(get_card("bipedal_hardcore"))
+    env.reset(seed=0)
+    _, reward, terminated, _, info = env.step(np.zeros(4, dtype=np.float32))
+    assert not terminated and reward == info["reward_raw"] and info["fell"] is False
+
+
+def test_pendulum_actions_rescaled_from_unit_box():
+    env = make_env(get_card("pendulum"))
+    assert np.all(env.action_space.low == -1) and np.all(env.action_space.high == 1)
+    env.reset(seed=0)
+    # +1 in normalised units is the full +2 torque: same next state as the raw env with torque 2
+    import gymnasium as gym
+
+    raw = gym.make("Pendulum-v1")
+    raw.reset(seed=0)
+    o1, *_ = env.step(np.array([1.0], dtype=np.float32))
+    o2, *_ = raw.step(np.array([2.0], dtype=np.float32))
+    assert np.allclose(o1, o2)
+
+
+def test_every_card_loads_and_has_its_gate():
+    assert set(known_tasks()) >= {"pendulum", "lunarlander", "bipedal_hardcore", "walker2d"}
+    assert get_card("pendulum").return_gate == -800
+    assert get_card("lunarlander").return_gate == 150
+    assert get_card("walker2d").return_gate == 2500
+
+
+def test_unknown_task_lists_known_ones():
+    with pytest.raises(ConfigError, match="unknown task 'pendulm'.*pendulum"):
+        get_card("pendulm")
+
+
+def test_card_typo_is_named(tmp_path):
+    card = tmp_path / "mytask.yaml"
+    card.write_text("id: mytask\nmake: Pendulum-v1\nmax_episode_step: 200\n")
+    with pytest.raises(ConfigError, match="unknown key 'max_episode_step'"):
+        load_card(card)
+
+
+def test_any_box_env_is_a_card(tmp_path, monkeypatch):
+    (tmp_path / "mountaincar.yaml").write_text(
+        "id: mountaincar\nmake: MountainCarContinuous-v0\nmax_episode_steps: 999\nsuccess_threshold: 90\n"
+        "return_gate: 50\nexpert_target: 90\nsubexpert_target: 50\n")
+    monkeypatch.setenv("QDP_ENVS", str(tmp_path))
+    env = make_env(get_card("mountaincar"))
+    env.reset(seed=0)
+    assert env.step(np.zeros(1, dtype=np.float32))[4]["reward_raw"] is not None
