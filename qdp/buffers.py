@@ -41,7 +41,7 @@ class ReplayBuffer:
         """Batch from uniform draws (E, batch) in [0, 1): (obs, act, rew, next_obs, term), each (E, batch, ...)."""
         idx = (uniform * self.size).long().clamp_(max=self.size - 1)
         rows = torch.arange(idx.shape[0], device=idx.device).unsqueeze(1)
-        return self.obs[rows, idx], self.act[rows, idx], self.rew[rows, idx], self.next_obs[rows, idx], self.term[rows, idx]
+        return tuple(t[rows, idx] for t in (self.obs, self.act, self.rew, self.next_obs, self.term))
 
     def bytes_per_transition(self) -> int:
         """Bytes one stored transition of one seed occupies."""

@@ -79,7 +79,9 @@ class Trainer:
             self.advisor = build_advisor(actor, advice, seeds, self.act_dim, config.rng_chunk, self.device)
         capacity = min(td3.buffer_size, config.total_steps)
         self.buffer = ReplayBuffer(E, capacity, self.obs_dim, self.act_dim, self.device)
-        self.human = AdviceBuffer(E, capacity, self.obs_dim, self.act_dim, self.device) if advice.advantage_loss else None
+        self.human = None
+        if advice.advantage_loss:
+            self.human = AdviceBuffer(E, capacity, self.obs_dim, self.act_dim, self.device)
         from qdp.update import TD3Learner  # local: keeps import of this module light for the CLI
 
         self.learner = TD3Learner(config, self.obs_dim, self.act_dim, self.device)
@@ -211,7 +213,7 @@ class Trainer:
                     self._check_finite()
                     self.wall_offset = time.monotonic() - t0
                     self.save_checkpoint()
-                progress.update(self.step, f"R_ep {np.nanmean(self.r_episode) if self.episode.any() else float('nan'):.1f}")
+                progress.update(self.step, f"R_ep {self._mean_r_episode():.1f}")
             self._check_finite()
             self._evaluate(time.monotonic() - t0)
             self._publish()
@@ -219,6 +221,9 @@ class Trainer:
             progress.close()
             for sig, handler in handlers.items():
                 signal.signal(sig, handler)
+
+    def _mean_r_episode(self) -> float:
+        return float(np.nanmean(self.r_episode)) if self.episode.any() else float("nan")
 
     def _request_stop(self, signum, frame) -> None:
         self._stop = True
@@ -315,7 +320,8 @@ class Trainer:
         try:
             state = torch.load(path, map_location=self.device, weights_only=False)
         except Exception as err:
-            raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it to start over") from None
+            raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); "
+                              "delete it to start over") from None
         if state["config"] != to_dict(self.config):
             diff = sorted(k for k in state["config"] if state["config"][k] != to_dict(self.config)[k])
             raise ConfigError(f"checkpoint {path} belongs to a run with a different config (differs in: "
@@ -362,7 +368,7 @@ class Trainer:
             save_policy(self.partial / f"seed{seed}" / "final.pt", actor_state(self.learner.actor, k), self.card.id,
                         self.obs_dim, self.act_dim, self.config.td3.hidden,
                         meta={"seed": seed, "steps": self.step, "method": self.config.method})
-        for k, seed in enumerate(self.config.seeds):
+        for seed in self.config.seeds:
             dest = self.out / f"seed{seed}"
             dest.mkdir(parents=True, exist_ok=True)
             for name in ("evals.csv", "final.pt", "episodes.csv"):  # episodes.csv last: it marks completion

@@ -50,6 +50,8 @@ def advantage_loss(q_advised: torch.Tensor, q_policy: torch.Tensor, active: torc
 class TD3Learner:
     """Actor, twin critics, their targets and optimisers for E seeds."""
 
+    _PARTS = ("actor", "critic", "actor_target", "critic_target", "actor_opt", "critic_opt")
+
     def __init__(self, config: RunConfig, obs_dim: int, act_dim: int, device: torch.device):
         td3 = config.td3
         self.config = config
@@ -79,10 +81,13 @@ class TD3Learner:
             obs_h, act_h, active = advised
             with torch.no_grad():
                 policy_act = self.actor(obs_h)  # pi(s) detached: the loss trains the critic only
+            # one forward for Q(s, a_h) and Q(s, pi(s)): the batch holds both halves
+            both_obs, both_act = torch.cat([obs_h, obs_h], dim=1), torch.cat([act_h, policy_act], dim=1)
             if advice.advantage_critics == "q1":
-                q_h, q_pi = self.critic.q1(obs_h, act_h).unsqueeze(1), self.critic.q1(obs_h, policy_act).unsqueeze(1)
+                q = self.critic.q1(both_obs, both_act).unsqueeze(1)
             else:
-                q_h, q_pi = self.critic.q(obs_h, act_h), self.critic.q(obs_h, policy_act)
+                q = self.critic.q(both_obs, both_act)
+            q_h, q_pi = q.chunk(2, dim=2)
             loss = loss + advantage_loss(q_h, q_pi, active, advice.advantage_weight, advice.advantage_clamp)
         self.critic_opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -102,10 +107,9 @@ class TD3Learner:
         self.actor_opt.step()
 
     def state_dict(self) -> dict:
-        return {name: getattr(self, name).state_dict() for name in
-                ("actor", "critic", "actor_target", "critic_target", "actor_opt", "critic_opt")} | {"updates": self.updates}
+        return {name: getattr(self, name).state_dict() for name in self._PARTS} | {"updates": self.updates}
 
     def load_state_dict(self, state: dict) -> None:
-        for name in ("actor", "critic", "actor_target", "critic_target", "actor_opt", "critic_opt"):
+        for name in self._PARTS:
             getattr(self, name).load_state_dict(state[name])
         self.updates = state["updates"]

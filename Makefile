@@ -1,0 +1,30 @@
+# `make test` and `make reports` set up .venv on first use (Python 3.11, torch pinned to the CPU build).
+VENV   ?= .venv
+PYTHON ?= python3
+STAMP  := $(VENV)/.installed
+
+.PHONY: install test test-fast lint reports clean-venv
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -c constraints.txt torch==2.13.0
+	$(VENV)/bin/pip install -q -c constraints.txt -e ".[test]"
+	touch $@
+
+test: $(STAMP) lint
+	$(VENV)/bin/python -m pytest -q
+
+test-fast: $(STAMP)
+	$(VENV)/bin/python -m pytest -q -m "not slow"
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check qdp tests
+
+reports: $(STAMP)
+	$(VENV)/bin/snakemake -j2 reports/all
+
+clean-venv:
+	rm -rf $(VENV)

@@ -1,0 +1,74 @@
+"""Bad input at the command line: one clear line, a non-zero exit, no traceback."""
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import make_policy_file
+
+TRAIN = ["train", "--task", "pendulum", "--method", "qdp-hrl", "--total-steps", "300"]
+
+
+def qdp(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "qdp.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=300)
+
+
+def check_error(result, *fragments):
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    line = result.stderr.strip().splitlines()[-1]
+    for fragment in fragments:
+        assert fragment in line, line
+
+
+def test_unknown_task_lists_known(tmp_path):
+    check_error(qdp("train", "--task", "pendlum", "--method", "td3", "--total-steps", "10", "--out", str(tmp_path)),
+                "unknown task 'pendlum'", "pendulum", "lunarlander")
+
+
+def test_unknown_method(tmp_path):
+    check_error(qdp("train", "--task", "pendulum", "--method", "qdp", "--total-steps", "10", "--out", str(tmp_path)),
+                "unknown method 'qdp'", "qdp-hrl")
+
+
+def test_mistyped_set_key(tmp_path):
+    check_error(qdp(*TRAIN, "--out", str(tmp_path), "--set", "advice.queue_lenght=3"),
+                "unknown config key 'advice.queue_lenght'")
+
+
+def test_wrong_value_type(tmp_path):
+    check_error(qdp(*TRAIN, "--out", str(tmp_path), "--set", "td3.gamma=high"), "'td3.gamma' expects float")
+
+
+def test_missing_expert_names_path_and_remedy(tmp_path):
+    missing = tmp_path / "nope.pt"
+    check_error(qdp(*TRAIN, "--out", str(tmp_path / "o"), "--expert", str(missing)),
+                str(missing), "does not exist", "qdp pretrain --task pendulum")
+
+
+def test_corrupt_expert(tmp_path):
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"this is not a checkpoint")
+    check_error(qdp(*TRAIN, "--out", str(tmp_path / "o"), "--expert", str(bad)), str(bad), "corrupt")
+
+
+def test_expert_of_another_task(tmp_path):
+    other = make_policy_file(tmp_path / "lunar.pt", "lunarlander")
+    check_error(qdp(*TRAIN, "--out", str(tmp_path / "o"), "--expert", str(other)),
+                "obs/action sizes 8/2", "task 'pendulum' has 3/1")
+
+
+def test_evaluate_prints_mean_and_writes_json(tmp_path):
+    policy = make_policy_file(tmp_path / "p.pt", "pendulum")
+    result = qdp("evaluate", "--task", "pendulum", "--policy", str(policy), "--episodes", "2",
+                 "--json", str(tmp_path / "e.json"))
+    assert result.returncode == 0, result.stderr
+    assert "±" in result.stdout and (tmp_path / "e.json").exists()
+
+
+@pytest.mark.parametrize("command", ["train", "pretrain", "evaluate", "bench"])
+def test_help_explains_each_command(command):
+    result = qdp(command, "--help")
+    assert result.returncode == 0 and "--task" in result.stdout
