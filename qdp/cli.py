@@ -144,7 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--total-steps", type=int, required=True, help="env steps per seed")
         p.add_argument("--out", required=True, help="output folder")
         p.add_argument("--device", default=None, help="torch device (default cpu)")
-        p.add_argument("--set", nargs="*", metavar="KEY=VALUE", help="config overrides, e.g. advice.queue_prefill=10")
+        p.add_argument("--set", nargs="*", action="extend", metavar="KEY=VALUE",
+                       help="config overrides, e.g. advice.queue_prefill=10 (see `qdp keys`)")
         p.add_argument("--checkpoint-every", type=int, default=10_000, help="env steps between checkpoints")
 
     p = sub.add_parser("train", help="train one method on one task over seeds", epilog=EPILOG)

@@ -1,7 +1,7 @@
 """The training loop: E seeds in lockstep, one env step and one update per seed per iteration.
 
 Only env I/O loops over seeds; acting, the query rule, advice, buffers and the update are batched.
-Logs go to ``<out>/.partial/`` while the run lives (with a checkpoint there) and are moved to
+Logs go to ``<out>/.partial-s<seeds>/`` while the run lives (with a checkpoint there) and are moved to
 ``<out>/seed<k>/`` when it completes, so declared outputs appear whole or not at all.
 """
 
@@ -57,7 +57,8 @@ class Trainer:
     def __init__(self, config: RunConfig, card: TaskCard, out: Path, expert: Path | None = None,
                  on_episode=None, checkpoint_every: int = 10_000):
         self.config, self.card, self.out = config, card, Path(out)
-        self.partial = self.out / ".partial"
+        # one work folder per seed group, so several jobs can fill one method folder
+        self.partial = self.out / f".partial-s{'-'.join(map(str, config.seeds))}"
         self.on_episode = on_episode
         self.checkpoint_every = checkpoint_every
         self.device = torch.device(config.device)
@@ -373,6 +374,8 @@ class Trainer:
             dest.mkdir(parents=True, exist_ok=True)
             for name in ("evals.csv", "final.pt", "episodes.csv"):  # episodes.csv last: it marks completion
                 os.replace(self.partial / f"seed{seed}" / name, dest / name)
+        for seed in self.config.seeds:
+            shutil.copyfile(self.partial / "config.json", self.out / f"seed{seed}" / "config.json")
         os.replace(self.partial / "config.json", self.out / "config.json")
         shutil.rmtree(self.partial)
 

@@ -62,7 +62,7 @@ def test_smoke_every_method_on_every_task(tmp_path, policy_file, task, method):
         assert len(pd.read_csv(out / f"seed{seed}" / "evals.csv")) == 1
         if method == "td3":
             assert (episodes["advice"] == 0).all()
-    assert (out / "config.json").exists() and not (out / ".partial").exists()
+    assert (out / "config.json").exists() and not list(out.glob(".partial*"))
 
 
 def test_advice_is_given_early(tmp_path, policy_file):

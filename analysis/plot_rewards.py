@@ -1,0 +1,14 @@
+"""Snakemake script: {task}_reward.png (vs episode) and {task}_reward_steps.png (vs env steps)."""
+
+import json
+import sys
+
+from qdp.analysis import read_runs
+from qdp.figures import plot_reward
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sm = snakemake  # noqa: F821
+table = read_runs(sm.input.logs, sm.params.methods, sm.params.seeds)
+experts = json.load(open(sm.input.experts))
+plot_reward(table, sm.wildcards.task, sm.output.episodes, experts, x="episode", window=sm.params.window)
+plot_reward(table, sm.wildcards.task, sm.output.steps, experts, x="step", window=sm.params.window)

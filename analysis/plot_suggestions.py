@@ -1,0 +1,10 @@
+"""Snakemake script: {task}_suggestions.png, cumulative advice vs episode."""
+
+import sys
+
+from qdp.analysis import read_runs
+from qdp.figures import plot_suggestions
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sm = snakemake  # noqa: F821
+plot_suggestions(read_runs(sm.input.logs, sm.params.methods, sm.params.seeds), sm.wildcards.task, sm.output[0])

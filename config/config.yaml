@@ -1,0 +1,12 @@
+# Default (laptop) profile: 2 cores, about an hour once the experts are shipped (see README).
+profile: default
+tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
+methods: [td3, phrl, qdp-hrl, qdp-subhrl]
+seeds: [0, 1, 2]
+seed_group: 3
+budget: default
+eval_every: 5000
+eval_episodes: 10
+experts_dir: experts
+pretrain_steps: {pendulum: 40000, lunarlander: 500000, bipedal_hardcore: 3000000, walker2d: 3000000}
+smoothing_window: 10

@@ -1,0 +1,72 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: What the study runs. Threads and cluster resources live in profiles/, not here.
+type: object
+additionalProperties: false
+properties:
+  profile:
+    type: string
+    description: Name of this profile; results go to results/<profile>/ and reports/<profile>/.
+    default: default
+  tasks:
+    type: array
+    items: {type: string}
+    description: Task card ids (envs/<task>.yaml).
+    default: [pendulum, lunarlander, bipedal_hardcore, walker2d]
+  methods:
+    type: array
+    items: {type: string, enum: [td3, phrl, qdp-hrl, qdp-subhrl]}
+    description: Methods to run on every task.
+    default: [td3, phrl, qdp-hrl, qdp-subhrl]
+  seeds:
+    type: array
+    items: {type: integer, minimum: 0}
+    description: Seeds of every (task, method).
+    default: [0, 1, 2]
+  seed_group:
+    type: integer
+    minimum: 1
+    description: Seeds trained together in one job (the engine is batched over seeds).
+    default: 3
+  budget:
+    type: string
+    description: Which entry of each task card's `budgets` gives the env steps per seed.
+    default: default
+  steps:
+    type: object
+    additionalProperties: {type: integer, minimum: 1}
+    description: Per-task override of env steps per seed (task id -> steps).
+    default: {}
+  eval_every:
+    type: integer
+    minimum: 0
+    description: Env steps between deterministic evaluations (0 - only at the end).
+    default: 5000
+  eval_episodes:
+    type: integer
+    minimum: 1
+    description: Episodes per deterministic evaluation.
+    default: 10
+  experts_dir:
+    type: string
+    description: Folder with <task>/expert.pt, subexpert.pt, expert.json. The shipped experts are in experts/.
+    default: experts
+  pretrain_steps:
+    type: object
+    additionalProperties: {type: integer, minimum: 1}
+    description: Env steps of expert pretraining per task, used only when an expert is missing or forced.
+    default: {}
+  pretrain_seeds:
+    type: array
+    items: {type: integer, minimum: 0}
+    description: Seeds trained in lockstep when pretraining an expert (the first to reach a target gives it).
+    default: [0, 1, 2]
+  set:
+    type: object
+    description: Extra `--set key=value` overrides passed to every training run (see `qdp keys`).
+    default: {}
+  smoothing_window:
+    type: integer
+    minimum: 1
+    description: Episodes in the moving average of the reward curves.
+    default: 10
+required: [profile, tasks, methods, seeds]

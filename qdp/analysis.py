@@ -1,0 +1,109 @@
+"""Curves, success rates and summaries from per-seed logs (SPEC §5). Arrays in, arrays out.
+
+Shapes: a run table is the concatenation of episodes.csv files with `method` and `seed` columns.
+Curves are aligned on the training-episode index (1-based); a seed that has fewer episodes than
+another contributes only where it has data.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from qdp.runlog import EPISODE_COLUMNS
+
+METHOD_LABELS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL"}
+"""Figure labels of the paper."""
+
+
+class LogError(ValueError):
+    """A log file is missing, empty or lacks columns; the message names the file."""
+
+
+def read_episodes(path: Path, method: str, seed: int) -> pd.DataFrame:
+    """One episodes.csv with `method` and `seed` columns added; checks the columns."""
+    path = Path(path)
+    if not path.is_file():
+        raise LogError(f"missing log {path} (method {method}, seed {seed})")
+    table = pd.read_csv(path)
+    missing = [c for c in EPISODE_COLUMNS if c not in table.columns]
+    if missing:
+        raise LogError(f"log {path} lacks columns: {', '.join(missing)}")
+    if table.empty:
+        raise LogError(f"log {path} has no episodes")
+    return table.assign(method=method, seed=seed)
+
+
+def moving_average(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing mean over up to `window` values (the first values average what exists). (T,) -> (T,)."""
+    values = np.asarray(values, dtype=float)
+    csum = np.cumsum(np.insert(values, 0, 0.0))
+    idx = np.arange(1, len(values) + 1)
+    start = np.maximum(idx - window, 0)
+    return (csum[idx] - csum[start]) / (idx - start)
+
+
+def seed_matrix(table: pd.DataFrame, column: str, index: str = "episode") -> pd.DataFrame:
+    """Pivot one method's rows to (index value) x (seed)."""
+    return table.pivot_table(index=index, columns="seed", values=column, aggfunc="last").sort_index()
+
+
+def mean_ci(matrix: np.ndarray, z: float = 1.96) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean and normal 95% interval over seeds, ignoring NaN. (T, S) -> three (T,) arrays.
+
+    With one seed the interval has zero width (nothing to estimate it from).
+    """
+    matrix = np.asarray(matrix, dtype=float)
+    count = np.sum(~np.isnan(matrix), axis=1)
+    mean = np.nanmean(matrix, axis=1)
+    std = np.where(count > 1, np.nanstd(matrix, axis=1, ddof=min(1, matrix.shape[1] - 1)), 0.0)
+    half = z * std / np.sqrt(np.maximum(count, 1))
+    return mean, mean - half, mean + half
+
+
+def success_rates(table: pd.DataFrame) -> pd.DataFrame:
+    """Fraction of training episodes that succeeded, per method and seed."""
+    return table.groupby(["method", "seed"])["success"].mean().rename("success_rate").reset_index()
+
+
+def last_advice_episode(table: pd.DataFrame) -> pd.DataFrame:
+    """The last training episode in which any advice was given (0 if none), per method and seed."""
+    advised = table[table["advice"] > 0]
+    last = advised.groupby(["method", "seed"])["episode"].max()
+    everyone = table.groupby(["method", "seed"]).size().index
+    return last.reindex(everyone, fill_value=0).rename("last_advice_episode").reset_index()
+
+
+def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
+    """One row per method: final moving-average return, success rate, advice totals (mean and std over seeds)."""
+    rows = []
+    for method, part in table.groupby("method", sort=False):
+        per_seed = []
+        for seed, run in part.groupby("seed"):
+            run = run.sort_values("episode")
+            per_seed.append({
+                "seed": seed,
+                "final_return": moving_average(run["return_raw"].to_numpy(), window)[-1],
+                "success_rate": run["success"].mean(),
+                "advice_total": run["advice"].sum(),
+                "episodes": len(run),
+                "last_advice_episode": int(run.loc[run["advice"] > 0, "episode"].max())
+                if (run["advice"] > 0).any() else 0,
+            })
+        frame = pd.DataFrame(per_seed)
+        row = {"method": method, "seeds": len(frame)}
+        for col in ("final_return", "success_rate", "advice_total", "episodes", "last_advice_episode"):
+            row[f"{col}_mean"] = frame[col].mean()
+            row[f"{col}_std"] = frame[col].std(ddof=1) if len(frame) > 1 else 0.0
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def read_runs(paths: list[str], methods: list[str], seeds: list[int]) -> pd.DataFrame:
+    """Concatenate logs listed method-major, seed-minor (the order rules/common.smk gives)."""
+    pairs = [(m, s) for m in methods for s in seeds]
+    if len(paths) != len(pairs):
+        raise LogError(f"expected {len(pairs)} logs for methods {methods} x seeds {seeds}, got {len(paths)}")
+    return pd.concat([read_episodes(p, m, s) for p, (m, s) in zip(paths, pairs)], ignore_index=True)

@@ -1,0 +1,63 @@
+# Helpers shared by the rules: paths, budgets and seed groups, all derived from the config.
+import yaml
+from pathlib import Path
+
+PROFILE = config["profile"]
+RESULTS = f"results/{PROFILE}"
+REPORTS = f"reports/{PROFILE}"
+EXPERTS = config.get("experts_dir", "experts")
+SEEDS = config["seeds"]
+GROUP = config.get("seed_group", len(SEEDS))
+SEED_GROUPS = [SEEDS[i : i + GROUP] for i in range(0, len(SEEDS), GROUP)]
+FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions"]
+
+
+def get_card(task):
+    """The task card as a dict (validated again by qdp when a job runs)."""
+    path = Path("envs") / f"{task}.yaml"
+    if not path.is_file():
+        known = ", ".join(sorted(p.stem for p in Path("envs").glob("*.yaml")))
+        raise ValueError(f"config lists unknown task '{task}'; known tasks: {known}")
+    return yaml.safe_load(path.read_text())
+
+
+for _task in config["tasks"]:
+    get_card(_task)
+
+
+def get_steps(task):
+    """Env steps per seed for a task: config `steps`, else the card's budget for this profile."""
+    if task in config.get("steps", {}):
+        return config["steps"][task]
+    budgets = get_card(task).get("budgets", {})
+    if config["budget"] not in budgets:
+        raise ValueError(f"task card envs/{task}.yaml has no budget '{config['budget']}'")
+    return budgets[config["budget"]]
+
+
+def get_set_args(wildcards=None):
+    """The config's extra overrides as `--set` arguments."""
+    items = [f"{k}={v}" for k, v in config.get("set", {}).items()]
+    return ("--set " + " ".join(items)) if items else ""
+
+
+def get_advisor_file(method):
+    """Which expert file a method's advisor reads (none for td3)."""
+    return {"td3": None, "phrl": "expert.pt", "qdp-hrl": "expert.pt", "qdp-subhrl": "subexpert.pt"}[method]
+
+
+def get_run_logs(task, methods=None, name="episodes.csv"):
+    """Every per-seed log of a task."""
+    methods = methods or config["methods"]
+    return [f"{RESULTS}/{task}/{m}/seed{s}/{name}" for m in methods for s in SEEDS]
+
+
+def get_all_outputs():
+    """Every figure and table the report lists."""
+    figures = [f"{REPORTS}/figures/{t}_{k}.png" for t in config["tasks"] for k in FIGURE_KINDS]
+    return figures + [f"{REPORTS}/tables/summary.csv"]
+
+
+wildcard_constraints:
+    task="|".join(config["tasks"]),
+    method="|".join(config["methods"]),

@@ -1,0 +1,19 @@
+# Experts are inputs, not work: shipped files are never rebuilt (no file inputs, so no mtime trigger).
+# A missing expert is pretrained; retrain on purpose with --forcerun pretrain_expert.
+
+
+rule pretrain_expert:
+    output:
+        expert=f"{EXPERTS}/{{task}}/expert.pt",
+        subexpert=f"{EXPERTS}/{{task}}/subexpert.pt",
+        record=f"{EXPERTS}/{{task}}/expert.json",
+    params:
+        steps=lambda w: config.get("pretrain_steps", {}).get(w.task, 1_000_000),
+        seeds=" ".join(map(str, config.get("pretrain_seeds", [0, 1, 2]))),
+        sets=get_set_args,
+    log:
+        f"logs/{PROFILE}/pretrain_{{task}}.log",
+    threads: 1
+    shell:
+        "qdp pretrain --task {wildcards.task} --seeds {params.seeds} --total-steps {params.steps}"
+        " --out {EXPERTS}/{wildcards.task} --set threads={threads} {params.sets} > {log} 2>&1"

@@ -1,0 +1,37 @@
+# One job per (task, method, seed group); the engine trains the group's seeds in one process.
+
+
+def _train_rule(group):
+    seeds = " ".join(map(str, group))
+    tag = "_".join(map(str, group))
+
+    rule:
+        name:
+            f"train_method_s{tag}"
+        input:
+            advisor=lambda w: (
+                []
+                if get_advisor_file(w.method) is None
+                else f"{EXPERTS}/{w.task}/{get_advisor_file(w.method)}"
+            ),
+        output:
+            episodes=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/episodes.csv" for s in group],
+            evals=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/evals.csv" for s in group],
+        params:
+            steps=lambda w: get_steps(w.task),
+            expert=lambda w, input: f"--expert {input.advisor}" if input.advisor else "",
+            sets=get_set_args,
+            eval_every=config.get("eval_every", 5000),
+            eval_episodes=config.get("eval_episodes", 10),
+        log:
+            f"logs/{PROFILE}/train_{{task}}_{{method}}_s{tag}.log",
+        threads: 1
+        shell:
+            "qdp train --task {wildcards.task} --method {wildcards.method} --seeds " + seeds +
+            " --total-steps {params.steps} --out " + RESULTS + "/{wildcards.task}/{wildcards.method}"
+            " {params.expert} --force --set threads={threads} eval_every={params.eval_every}"
+            " eval_episodes={params.eval_episodes} {params.sets} > {log} 2>&1"
+
+
+for _group in SEED_GROUPS:
+    _train_rule(_group)
