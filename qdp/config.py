@@ -48,6 +48,8 @@ class TD3Config:
     """Factor applied to sigma every `exploration_decay_every` env steps."""
     exploration_decay_every: int = 2000
     """Env steps between two sigma decays."""
+    hidden_dtype: str = "float32"
+    """Precision of the hidden x hidden matmuls: float32, or bfloat16 (AMX/tensor cores; see docs/performance.md)."""
 
 
 @dataclass(frozen=True)
@@ -131,6 +133,7 @@ _CHOICES = {
     "advice.advisor": ("expert", "subexpert"),
     "advice.return_average": ("ema", "last"),
     "advice.advantage_critics": ("q1", "both"),
+    "td3.hidden_dtype": ("float32", "bfloat16"),
 }
 
 

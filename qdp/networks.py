@@ -28,9 +28,11 @@ class GroupMLP(nn.Module):
     `generators` has one torch.Generator per group, consumed in group order.
     """
 
-    def __init__(self, sizes: list[int], generators: list[torch.Generator], tanh_output: bool = False):
+    def __init__(self, sizes: list[int], generators: list[torch.Generator], tanh_output: bool = False,
+                 hidden_dtype: torch.dtype = torch.float32):
         super().__init__()
         self.sizes = list(sizes)
+        self.hidden_dtype = hidden_dtype
         self.groups = len(generators)
         self.tanh_output = tanh_output
         weights, biases = [], []
@@ -56,7 +58,14 @@ class GroupMLP(nn.Module):
         """Forward with explicit parameters (e.g. detached ones, or one group's slice)."""
         layers = len(params) // 2
         for i in range(layers):
-            x = torch.baddbmm(params[2 * i + 1], x, params[2 * i])
+            weight, bias = params[2 * i], params[2 * i + 1]
+            if 0 < i < layers - 1 and self.hidden_dtype != torch.float32:
+                # hidden x hidden products in low precision (fp32 accumulation on AMX); the input and
+                # output layers stay float32 so observations and Q values are never rounded
+                low = self.hidden_dtype
+                x = torch.baddbmm(bias.to(low), x.to(low), weight.to(low)).float()
+            else:
+                x = torch.baddbmm(bias, x, weight)
             if i < layers - 1:
                 x = torch.relu(x)
         return torch.tanh(x) if self.tanh_output else x
@@ -65,8 +74,9 @@ class GroupMLP(nn.Module):
 class Actor(GroupMLP):
     """Deterministic policy per seed: obs (E, B, obs_dim) -> action in [-1, 1] (E, B, act_dim)."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: int, generators: list[torch.Generator]):
-        super().__init__([obs_dim, hidden, hidden, act_dim], generators, tanh_output=True)
+    def __init__(self, obs_dim: int, act_dim: int, hidden: int, generators: list[torch.Generator],
+                 hidden_dtype: torch.dtype = torch.float32):
+        super().__init__([obs_dim, hidden, hidden, act_dim], generators, tanh_output=True, hidden_dtype=hidden_dtype)
 
 
 class TwinCritic(GroupMLP):
@@ -75,9 +85,11 @@ class TwinCritic(GroupMLP):
     ``q(obs, act)`` with obs (E, B, obs_dim), act (E, B, act_dim) returns (E, 2, B).
     """
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: int, generators: list[torch.Generator]):
+    def __init__(self, obs_dim: int, act_dim: int, hidden: int, generators: list[torch.Generator],
+                 hidden_dtype: torch.dtype = torch.float32):
         # each seed's generator initialises its Q1, then its Q2
-        super().__init__([obs_dim + act_dim, hidden, hidden, 1], [g for g in generators for _ in (0, 1)])
+        super().__init__([obs_dim + act_dim, hidden, hidden, 1], [g for g in generators for _ in (0, 1)],
+                         hidden_dtype=hidden_dtype)
 
     def q(self, obs: torch.Tensor, act: torch.Tensor, params: list[torch.Tensor] | None = None) -> torch.Tensor:
         seeds, batch = obs.shape[0], obs.shape[1]

@@ -178,50 +178,55 @@ class Trainer:
         label = f"{self.card.id}/{config.method} seeds {','.join(map(str, config.seeds))}"
         progress = Progress(config.total_steps, self.step, label)
         handlers = {sig: signal.signal(sig, self._request_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
-        t0 = time.monotonic() - self.wall_offset
-        next_obs = np.zeros_like(self.obs)
-        rew = np.zeros(self.E, dtype=np.float32)
-        term = np.zeros(self.E, dtype=np.float32)
+        self._t0 = time.monotonic() - self.wall_offset
         try:
             while self.step < config.total_steps and not self.finish_early:
                 if self._stop:
-                    self.wall_offset = time.monotonic() - t0
+                    self.wall_offset = self._wall()
                     self.save_checkpoint()
                     raise Interrupted(f"interrupted at step {self.step}; checkpoint in {self.partial}")
-                sigma = self.sigma(self.step)
-                obs_t = torch.from_numpy(self.obs).to(self.device)
-                action = self.act(obs_t, sigma)
-                action_np = action.cpu().numpy()
-                done = []
-                for k, env in enumerate(self.envs):
-                    o2, r, terminated, truncated, info = env.step(action_np[k])
-                    next_obs[k], rew[k], term[k] = o2, r, float(terminated)
-                    self.ep_return[k] += r
-                    self.ep_raw[k] += info["reward_raw"]
-                    if terminated or truncated:
-                        done.append(k)
-                self.buffer.add(obs_t, action, torch.from_numpy(rew).to(self.device),
-                                torch.from_numpy(next_obs).to(self.device), torch.from_numpy(term).to(self.device))
-                self.step += 1
-                self.obs = next_obs.copy()
-                if done:
-                    self._finish_episodes(done, sigma, time.monotonic() - t0)
-                if self.step >= self.learning_starts:
-                    self.learn()
+                self.step_once()
                 if config.eval_every and self.step % config.eval_every == 0 and self.step < config.total_steps:
-                    self._evaluate(time.monotonic() - t0)
+                    self._evaluate(self._wall())
                 if self.step % self.checkpoint_every == 0 and self.step < config.total_steps:
                     self._check_finite()
-                    self.wall_offset = time.monotonic() - t0
+                    self.wall_offset = self._wall()
                     self.save_checkpoint()
                 progress.update(self.step, f"R_ep {self._mean_r_episode():.1f}")
             self._check_finite()
-            self._evaluate(time.monotonic() - t0)
+            self._evaluate(self._wall())
             self._publish()
         finally:
             progress.close()
             for sig, handler in handlers.items():
                 signal.signal(sig, handler)
+
+    def _wall(self) -> float:
+        return time.monotonic() - self._t0
+
+    def step_once(self) -> None:
+        """One env step for every seed, then (once learning has started) one update per seed."""
+        sigma = self.sigma(self.step)
+        obs_t = torch.from_numpy(self.obs).to(self.device)
+        action = self.act(obs_t, sigma)
+        action_np = action.cpu().numpy()
+        next_obs, rew, term = self._next_obs, self._rew, self._term
+        done = []
+        for k, env in enumerate(self.envs):
+            o2, r, terminated, truncated, info = env.step(action_np[k])
+            next_obs[k], rew[k], term[k] = o2, r, float(terminated)
+            self.ep_return[k] += r
+            self.ep_raw[k] += info["reward_raw"]
+            if terminated or truncated:
+                done.append(k)
+        self.buffer.add(obs_t, action, torch.from_numpy(rew).to(self.device),
+                        torch.from_numpy(next_obs).to(self.device), torch.from_numpy(term).to(self.device))
+        self.step += 1
+        self.obs = next_obs.copy()
+        if done:
+            self._finish_episodes(done, sigma, self._wall())
+        if self.step >= self.learning_starts:
+            self.learn()
 
     def _mean_r_episode(self) -> float:
         return float(np.nanmean(self.r_episode)) if self.episode.any() else float("nan")
@@ -288,6 +293,7 @@ class Trainer:
 
     # ---- start, resume, finish ---------------------------------------------------------------
     def _prepare(self) -> None:
+        self._t0 = time.monotonic()
         self.partial.mkdir(parents=True, exist_ok=True)
         meta = {"config": to_dict(self.config), "task_card": self.card.__dict__, "versions": package_versions(),
                 "git": git_revision(), "expert": str(getattr(self, "expert_path", "")) or None}
@@ -298,6 +304,9 @@ class Trainer:
             write_json(self.partial / "config.json", meta)
             self.obs = np.stack([env.reset(seed=reset_seed(s, 0))[0] for s, env in zip(self.config.seeds, self.envs)])
             self.obs = self.obs.astype(np.float32)
+        self._next_obs = np.zeros_like(self.obs)
+        self._rew = np.zeros(self.E, dtype=np.float32)
+        self._term = np.zeros(self.E, dtype=np.float32)
 
     def save_checkpoint(self) -> None:
         size = self.buffer.size

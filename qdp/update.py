@@ -56,8 +56,9 @@ class TD3Learner:
         td3 = config.td3
         self.config = config
         gens = [generator(s, "init") for s in config.seeds]
-        self.actor = Actor(obs_dim, act_dim, td3.hidden, gens).to(device)
-        self.critic = TwinCritic(obs_dim, act_dim, td3.hidden, gens).to(device)
+        low = {"float32": torch.float32, "bfloat16": torch.bfloat16}[td3.hidden_dtype]
+        self.actor = Actor(obs_dim, act_dim, td3.hidden, gens, hidden_dtype=low).to(device)
+        self.critic = TwinCritic(obs_dim, act_dim, td3.hidden, gens, hidden_dtype=low).to(device)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=td3.actor_lr, foreach=True)

@@ -1,0 +1,169 @@
+"""`qdp bench`: env steps/s with one update per step, this engine at E seeds vs Stable-Baselines3 TD3.
+
+Each measurement runs in a fresh subprocess (its own peak memory, its own thread setting), after a
+warm-up, and is repeated; the table reports medians. It also measures this machine's float32
+matrix-product rate and turns the FLOPs of one update (from the layer sizes) into a roofline.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+
+def update_flops(obs_dim: int, act_dim: int, hidden: int, batch: int, policy_delay: int) -> float:
+    """FLOPs of one TD3 update per seed (2 per multiply-add; backward = 2x forward).
+
+    Critic step: target actor + two target critics forward, two critics forward and backward.
+    Actor step (every `policy_delay`): actor forward and backward, Q1 forward and input-gradient backward.
+    """
+    def mlp(sizes):
+        return 2 * batch * sum(a * b for a, b in zip(sizes[:-1], sizes[1:]))
+
+    actor = mlp([obs_dim, hidden, hidden, act_dim])
+    critic = mlp([obs_dim + act_dim, hidden, hidden, 1])
+    critic_step = actor + 2 * critic + 2 * critic * 3
+    actor_step = actor * 3 + critic * 2
+    return critic_step + actor_step / policy_delay
+
+
+def matmul_gflops(threads: int, size: int = 1024, repeats: int = 20) -> float:
+    """Float32 matrix-product rate (GFLOP/s), median of `repeats` products of two size x size matrices."""
+    import torch
+
+    torch.set_num_threads(threads)
+    a, b = torch.randn(size, size), torch.randn(size, size)
+    for _ in range(3):
+        a @ b
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        a @ b
+        times.append(time.perf_counter() - t)
+    return 2 * size**3 / statistics.median(times) / 1e9
+
+
+def _worker_engine(task: str, seeds: int, warm: int, measure: int, threads: int, device: str, method: str,
+                   dtype: str) -> dict:
+    import torch
+
+    from qdp.config import make_config
+    from qdp.tasks import get_card
+    from qdp.train import Trainer
+
+    torch.set_num_threads(threads)
+    card = get_card(task)
+    sets = {"task": task, "method": method, "seeds": tuple(range(seeds)), "total_steps": warm + measure,
+            "eval_every": 0, "device": device, "td3.learning_starts_episodes": 0.0,
+            "td3.hidden_dtype": dtype}
+    config = make_config(sets)
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as out:
+        trainer = Trainer(config, card, out, checkpoint_every=10**12)
+        trainer._prepare()
+        trainer.learning_starts = 256  # the update's cost does not depend on when learning starts
+        for _ in range(warm):
+            trainer.step_once()
+        if device.startswith("cuda"):
+            torch.cuda.synchronize()
+        t = time.perf_counter()
+        for _ in range(measure):
+            trainer.step_once()
+        if device.startswith("cuda"):
+            torch.cuda.synchronize()
+        elapsed = time.perf_counter() - t
+        trainer.close()
+    return {"steps_per_s": seeds * measure / elapsed, "updates_per_s_per_seed": measure / elapsed}
+
+
+def _worker_sb3(task: str, warm: int, measure: int, threads: int) -> dict:
+    import numpy as np
+    import torch
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    from qdp.tasks import get_card, make_env
+
+    torch.set_num_threads(threads)
+    env = make_env(get_card(task))
+    act_dim = env.action_space.shape[0]
+    model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=warm + measure + 10, learning_starts=256,
+                batch_size=256, tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2,
+                target_policy_noise=0.2, target_noise_clip=0.5,
+                action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
+                policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
+    model.learn(total_timesteps=warm)
+    t = time.perf_counter()
+    model.learn(total_timesteps=measure, reset_num_timesteps=False)
+    elapsed = time.perf_counter() - t
+    return {"steps_per_s": measure / elapsed, "updates_per_s_per_seed": measure / elapsed}
+
+
+def _run_worker(spec: dict) -> dict:
+    """Run one measurement in a subprocess; returns its result with the peak RSS in MiB."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(spec["threads"]))
+    out = subprocess.run([sys.executable, "-m", "qdp.bench", json.dumps(spec)], capture_output=True, text=True,
+                         env=env, timeout=1800)
+    if out.returncode != 0:
+        raise RuntimeError(f"bench worker {spec} failed:\n{out.stderr[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(args) -> int:
+    from qdp.tasks import env_dims, get_card
+
+    threads = os.cpu_count() or 1
+    warm, measure, repeats = (300, 600, 3) if args.quick else (1000, 3000, 5)
+    obs_dim, act_dim = env_dims(get_card(args.task))
+    flops = update_flops(obs_dim, act_dim, 256, 256, 2)
+    gflops = matmul_gflops(threads)
+    roofline = gflops * 1e9 / flops
+    rows = []
+    specs = [("SB3 TD3", {"kind": "sb3"})]
+    for dtype, tag in (("float32", ""), ("bfloat16", " bf16")):
+        specs += [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype}) for e in args.seeds]
+    for label, spec in specs:
+        spec = spec | {"task": args.task, "warm": warm, "measure": measure, "threads": threads,
+                       "device": args.device, "method": "td3"}
+        results = [_run_worker(spec) for _ in range(repeats)]
+        rows.append({"run": label, "steps_per_s": statistics.median(r["steps_per_s"] for r in results),
+                     "updates_per_s_per_seed": statistics.median(r["updates_per_s_per_seed"] for r in results),
+                     "peak_rss_mib": max(r["peak_rss_mib"] for r in results), "repeats": repeats})
+        print(f"  measured {label}: {rows[-1]['steps_per_s']:.0f} steps/s", file=sys.stderr, flush=True)
+    base = rows[0]["steps_per_s"]
+    print(f"task {args.task}, obs {obs_dim}, act {act_dim}, 2x256 nets, batch 256, {threads} threads, "
+          f"device {args.device}")
+    print(f"float32 matmul {gflops:.0f} GFLOP/s; {flops / 1e9:.3f} GFLOP per update -> roofline {roofline:.0f} "
+          f"updates/s per process")
+    print(f"{'run':12s} {'steps/s':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} {'peak MiB':>9s}")
+    for row in rows:
+        frac = row["steps_per_s"] / roofline
+        row |= {"ratio_to_sb3": row["steps_per_s"] / base, "roofline_fraction": frac}
+        print(f"{row['run']:12s} {row['steps_per_s']:9.0f} {row['ratio_to_sb3']:7.2f} "
+              f"{row['updates_per_s_per_seed']:15.0f} {frac:9.2f} {row['peak_rss_mib']:9.0f}")
+    if args.json:
+        from pathlib import Path
+
+        from qdp.runlog import write_json
+
+        write_json(Path(args.json), {"task": args.task, "threads": threads, "matmul_gflops": gflops,
+                                     "flops_per_update": flops, "roofline_updates_per_s": roofline, "rows": rows,
+                                     "warm": warm, "measure": measure})
+    return 0
+
+
+if __name__ == "__main__":
+    spec = json.loads(sys.argv[1])
+    if spec["kind"] == "sb3":
+        result = _worker_sb3(spec["task"], spec["warm"], spec["measure"], spec["threads"])
+    else:
+        result = _worker_engine(spec["task"], spec["seeds"], spec["warm"], spec["measure"], spec["threads"],
+                                spec["device"], spec["method"], spec["dtype"])
+    result["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps(result))
