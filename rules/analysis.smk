@@ -14,6 +14,8 @@ rule plot_rewards:
         window=config.get("smoothing_window", 10),
     log:
         f"logs/{PROFILE}/plot_rewards_{{task}}.log",
+    conda:
+        "../environment.yaml"
     script:
         "../analysis/plot_rewards.py"
 
@@ -28,6 +30,8 @@ rule plot_success:
         seeds=SEEDS,
     log:
         f"logs/{PROFILE}/plot_success_{{task}}.log",
+    conda:
+        "../environment.yaml"
     script:
         "../analysis/plot_success.py"
 
@@ -42,6 +46,8 @@ rule plot_suggestions:
         seeds=SEEDS,
     log:
         f"logs/{PROFILE}/plot_suggestions_{{task}}.log",
+    conda:
+        "../environment.yaml"
     script:
         "../analysis/plot_suggestions.py"
 
@@ -58,5 +64,7 @@ rule summarize_runs:
         window=config.get("smoothing_window", 10),
     log:
         f"logs/{PROFILE}/summarize_runs.log",
+    conda:
+        "../environment.yaml"
     script:
         "../analysis/summarize_runs.py"

@@ -46,6 +46,12 @@ def get_advisor_file(method):
     return {"td3": None, "phrl": "expert.pt", "qdp-hrl": "expert.pt", "qdp-subhrl": "subexpert.pt"}[method]
 
 
+def get_advisor_input(wildcards):
+    """The expert file a training job reads ([] for td3)."""
+    name = get_advisor_file(wildcards.method)
+    return [] if name is None else f"{EXPERTS}/{wildcards.task}/{name}"
+
+
 def get_run_logs(task, methods=None, name="episodes.csv"):
     """Every per-seed log of a task."""
     methods = methods or config["methods"]

@@ -11,9 +11,12 @@ rule pretrain_expert:
         steps=lambda w: config.get("pretrain_steps", {}).get(w.task, 1_000_000),
         seeds=" ".join(map(str, config.get("pretrain_seeds", [0, 1, 2]))),
         sets=get_set_args,
+        out=lambda w: f"{EXPERTS}/{w.task}",
     log:
         f"logs/{PROFILE}/pretrain_{{task}}.log",
     threads: 1
+    conda:
+        "../environment.yaml"
     shell:
         "qdp pretrain --task {wildcards.task} --seeds {params.seeds} --total-steps {params.steps}"
-        " --out {EXPERTS}/{wildcards.task} --set threads={threads} {params.sets} > {log} 2>&1"
+        " --out {params.out} --set threads={threads} {params.sets} > {log} 2>&1"

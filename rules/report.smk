@@ -8,5 +8,9 @@ rule write_manifest:
         "reports/all",
     params:
         profile=PROFILE,
+    log:
+        f"logs/{PROFILE}/write_manifest.log",
+    conda:
+        "../environment.yaml"
     script:
         "../analysis/write_manifest.py"

@@ -2,22 +2,19 @@
 
 
 def _train_rule(group):
-    seeds = " ".join(map(str, group))
     tag = "_".join(map(str, group))
 
     rule:
         name:
             f"train_method_s{tag}"
         input:
-            advisor=lambda w: (
-                []
-                if get_advisor_file(w.method) is None
-                else f"{EXPERTS}/{w.task}/{get_advisor_file(w.method)}"
-            ),
+            advisor=get_advisor_input,
         output:
             episodes=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/episodes.csv" for s in group],
             evals=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/evals.csv" for s in group],
         params:
+            seeds=" ".join(map(str, group)),
+            out=lambda w: f"{RESULTS}/{w.task}/{w.method}",
             steps=lambda w: get_steps(w.task),
             expert=lambda w, input: f"--expert {input.advisor}" if input.advisor else "",
             sets=get_set_args,
@@ -26,11 +23,13 @@ def _train_rule(group):
         log:
             f"logs/{PROFILE}/train_{{task}}_{{method}}_s{tag}.log",
         threads: 1
+        conda:
+            "../environment.yaml"
         shell:
-            "qdp train --task {wildcards.task} --method {wildcards.method} --seeds " + seeds +
-            " --total-steps {params.steps} --out " + RESULTS + "/{wildcards.task}/{wildcards.method}"
-            " {params.expert} --force --set threads={threads} eval_every={params.eval_every}"
-            " eval_episodes={params.eval_episodes} {params.sets} > {log} 2>&1"
+            "qdp train --task {wildcards.task} --method {wildcards.method} --seeds {params.seeds}"
+            " --total-steps {params.steps} --out {params.out} {params.expert} --force"
+            " --set threads={threads} eval_every={params.eval_every} eval_episodes={params.eval_episodes}"
+            " {params.sets} > {log} 2>&1"
 
 
 for _group in SEED_GROUPS:

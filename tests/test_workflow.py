@@ -1,0 +1,78 @@
+"""The Snakemake DAG: lint, dry runs, config validation that names the key, shipped experts never rebuilt."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from qdp.manifest import check
+
+ROOT = Path(__file__).resolve().parent.parent
+SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or "snakemake"
+
+
+def dry_run(*args):
+    result = subprocess.run([SNAKEMAKE, "-n", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    result.text = result.stdout + result.stderr
+    return result
+
+
+def scheduled_jobs(text: str) -> dict[str, int]:
+    """The 'Job stats' table of a dry run as {rule: count}."""
+    lines = text[text.index("Job stats:"):].splitlines()[3:]
+    jobs = {}
+    for line in lines:
+        parts = line.split()
+        if len(parts) != 2 or parts[0] == "total":
+            break
+        jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def test_default_profile_never_schedules_shipped_experts():
+    result = dry_run("--config", "tasks=[pendulum]", "--", "reports/all")
+    assert result.returncode == 0, result.text
+    jobs = scheduled_jobs(result.text)
+    assert "pretrain_expert" not in jobs
+    assert jobs["train_method_s0_1_2"] == 4
+
+
+def test_config_typo_fails_before_any_job_naming_the_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseedz: [1]\n")
+    result = dry_run(f"--configfile={bad}", "reports/all")
+    assert result.returncode != 0
+    assert "seedz" in result.text
+
+
+def test_config_wrong_type_names_the_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseed_group: two\n")
+    result = dry_run(f"--configfile={bad}", "reports/all")
+    assert result.returncode != 0 and "seed_group" in result.text
+
+
+def test_unknown_task_in_config_is_named(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("profile: x\ntasks: [pendullum]\nmethods: [td3]\nseeds: [0]\n")
+    result = dry_run(f"--configfile={bad}", "reports/all")
+    assert result.returncode != 0 and "unknown task 'pendullum'" in result.text
+
+
+@pytest.mark.parametrize("text, problem", [
+    ("", "does not start"),
+    ("profile: ci\nmissing.png\t0\n", "missing.png is missing or empty"),
+])
+def test_manifest_check_finds_problems(tmp_path, text, problem):
+    manifest = tmp_path / "all"
+    manifest.write_text(text)
+    assert any(problem in p for p in check(manifest))
+
+
+def test_manifest_check_accepts_complete(tmp_path):
+    figure = tmp_path / "f.png"
+    figure.write_bytes(b"x")
+    (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n")
+    assert check(tmp_path / "all") == []
