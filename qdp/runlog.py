@@ -34,6 +34,11 @@ class CsvLog:
             with self.path.open("w", newline="") as f:
                 csv.writer(f).writerow(columns)
 
+    def reset(self) -> None:
+        """Back to the header alone (a run that starts over must not keep a killed attempt's rows)."""
+        with self.path.open("w", newline="") as f:
+            csv.writer(f).writerow(self.columns)
+
     def write(self, row: dict) -> None:
         with self.path.open("a", newline="") as f:
             csv.writer(f).writerow([_fmt(row[c]) for c in self.columns])

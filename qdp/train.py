@@ -221,6 +221,9 @@ class Trainer:
                 done.append(k)
         self.buffer.add(obs_t, action, torch.from_numpy(rew).to(self.device),
                         torch.from_numpy(next_obs).to(self.device), torch.from_numpy(term).to(self.device))
+        if not np.isfinite(next_obs).all():  # host numpy: no device sync
+            bad = [self.config.seeds[k] for k in np.flatnonzero(~np.isfinite(next_obs).all(axis=1))]
+            raise NonFinite(f"seed(s) {bad}, step {self.step + 1}: non-finite observation from the env")
         self.step += 1
         self.obs = next_obs.copy()
         if done:
@@ -302,6 +305,8 @@ class Trainer:
             self.load_checkpoint(state_path)
         else:
             write_json(self.partial / "config.json", meta)
+            for log in self.episode_logs + self.eval_logs:
+                log.reset()
             self.obs = np.stack([env.reset(seed=reset_seed(s, 0))[0] for s, env in zip(self.config.seeds, self.envs)])
             self.obs = self.obs.astype(np.float32)
         self._next_obs = np.zeros_like(self.obs)

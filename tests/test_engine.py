@@ -58,7 +58,9 @@ def test_smoke_every_method_on_every_task(tmp_path, policy_file, task, method):
     for seed in (0, 1):
         episodes = pd.read_csv(out / f"seed{seed}" / "episodes.csv")
         assert list(episodes.columns) == EPISODE_COLUMNS
-        assert len(episodes) >= 1 and (out / f"seed{seed}" / "final.pt").exists()
+        # an untrained hardcore walker may neither fall nor time out (2000 steps) in 700 steps
+        assert len(episodes) >= (0 if task == "bipedal_hardcore" else 1)
+        assert (out / f"seed{seed}" / "final.pt").exists()
         assert len(pd.read_csv(out / f"seed{seed}" / "evals.csv")) == 1
         if method == "td3":
             assert (episodes["advice"] == 0).all()
@@ -108,3 +110,21 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
             a = pd.read_csv(full / f"seed{seed}" / name).drop(columns="wall_time")
             b = pd.read_csv(out / f"seed{seed}" / name).drop(columns="wall_time")
             pd.testing.assert_frame_equal(a, b)
+
+
+def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, policy_file):
+    import gymnasium as gym
+
+    from qdp.train import NonFinite
+
+    class Poison(gym.Wrapper):
+        def step(self, action):
+            obs, r, term, trunc, info = self.env.step(action)
+            self.count = getattr(self, "count", 0) + 1
+            return (obs * np.nan if self.count == 123 else obs), r, term, trunc, info
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (5, 6), "total_steps": 300, **TINY})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "nan")
+    trainer.envs[1] = Poison(trainer.envs[1])
+    with pytest.raises(NonFinite, match=r"seed\(s\) \[6\], step 123: non-finite observation"):
+        trainer.run()
