@@ -67,7 +67,7 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, threads: int,
     with tempfile.TemporaryDirectory() as out:
         trainer = Trainer(config, card, out, checkpoint_every=10**12)
         trainer._prepare()
-        trainer.learning_starts = 256  # the update's cost does not depend on when learning starts
+        trainer.learning_starts = 1  # an update costs the same whatever the buffer holds
         for _ in range(warm):
             trainer.step_once()
         if device.startswith("cuda"):
@@ -93,7 +93,7 @@ def _worker_sb3(task: str, warm: int, measure: int, threads: int) -> dict:
     torch.set_num_threads(threads)
     env = make_env(get_card(task))
     act_dim = env.action_space.shape[0]
-    model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=warm + measure + 10, learning_starts=256,
+    model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=warm + measure + 10, learning_starts=100,
                 batch_size=256, tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2,
                 target_policy_noise=0.2, target_noise_clip=0.5,
                 action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
@@ -119,7 +119,8 @@ def main(args) -> int:
     from qdp.tasks import env_dims, get_card
 
     threads = os.cpu_count() or 1
-    warm, measure, repeats = (300, 600, 3) if args.quick else (1000, 3000, 5)
+    # steps per seed; runs with E seeds measure measure // E steps so each run does similar work
+    warm, measure, repeats = (150, 600, 3) if args.quick else (300, 2400, 5)
     obs_dim, act_dim = env_dims(get_card(args.task))
     flops = update_flops(obs_dim, act_dim, 256, 256, 2)
     gflops = matmul_gflops(threads)
@@ -129,7 +130,8 @@ def main(args) -> int:
     for dtype, tag in (("float32", ""), ("bfloat16", " bf16")):
         specs += [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype}) for e in args.seeds]
     for label, spec in specs:
-        spec = spec | {"task": args.task, "warm": warm, "measure": measure, "threads": threads,
+        seeds = spec.get("seeds", 1)
+        spec = spec | {"task": args.task, "warm": warm, "measure": max(50, measure // seeds), "threads": threads,
                        "device": args.device, "method": "td3"}
         results = [_run_worker(spec) for _ in range(repeats)]
         rows.append({"run": label, "steps_per_s": statistics.median(r["steps_per_s"] for r in results),
