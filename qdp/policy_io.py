@@ -46,12 +46,31 @@ def save_policy(path: Path, actor_params: dict[str, torch.Tensor], task: str, ob
                        "hidden": hidden, "params": actor_params, "meta": meta or {}}, path)
 
 
+def check_record_hash(path: Path) -> None:
+    """If an expert.json beside `path` records this file, its SHA-256 must match (else ConfigError)."""
+    record_path = path.parent / "expert.json"
+    if not record_path.is_file():
+        return
+    import json
+
+    try:
+        record = json.loads(record_path.read_text())
+    except json.JSONDecodeError as err:
+        raise ConfigError(f"expert record {record_path} is not valid JSON: {err}") from None
+    for entry in record.values():
+        if isinstance(entry, dict) and entry.get("file") == path.name:
+            if entry.get("sha256") != file_sha256(path):
+                raise ConfigError(f"policy file {path} does not match the SHA-256 in {record_path} "
+                                  "(changed or damaged since its record was written)")
+
+
 def load_policy(path: Path, task: str, obs_dim: int, act_dim: int, how_to_make: str = "") -> Actor:
-    """A one-group Actor from a policy file; a missing, corrupt or mismatched file is a ConfigError."""
+    """A one-group Actor from a policy file; a missing, corrupt, changed or mismatched file is a ConfigError."""
     path = Path(path)
     hint = f" ({how_to_make})" if how_to_make else ""
     if not path.is_file():
         raise ConfigError(f"policy file {path} does not exist{hint}")
+    check_record_hash(path)
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:  # torch raises many types for a damaged file
