@@ -69,4 +69,18 @@ properties:
     minimum: 1
     description: Episodes in the moving average of the reward curves.
     default: 10
+  random_episodes:
+    type: integer
+    minimum: 1
+    description: Episodes of the uniformly random policy measured per task (score normalisation).
+    default: 20
+  bootstrap_reps:
+    type: integer
+    minimum: 100
+    description: Bootstrap resamples for every interval in the report.
+    default: 2000
+  bootstrap_seed:
+    type: integer
+    description: Random state of the bootstrap.
+    default: 0
 required: [profile, tasks, methods, seeds]

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qdp.runlog import EPISODE_COLUMNS
+from qdp.runlog import EPISODE_COLUMNS, EVAL_COLUMNS
 
 METHOD_LABELS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL"}
 """Figure labels of the paper."""
@@ -22,13 +22,13 @@ class LogError(ValueError):
     """A log file is missing, empty or lacks columns; the message names the file."""
 
 
-def read_episodes(path: Path, method: str, seed: int) -> pd.DataFrame:
-    """One episodes.csv with `method` and `seed` columns added; checks the columns."""
+def read_episodes(path: Path, method: str, seed: int, columns: list[str] = EPISODE_COLUMNS) -> pd.DataFrame:
+    """One episodes.csv (or evals.csv, with `columns`) with `method` and `seed` columns added; checks the columns."""
     path = Path(path)
     if not path.is_file():
         raise LogError(f"missing log {path} (method {method}, seed {seed})")
     table = pd.read_csv(path)
-    missing = [c for c in EPISODE_COLUMNS if c not in table.columns]
+    missing = [c for c in columns if c not in table.columns]
     if missing:
         raise LogError(f"log {path} lacks columns: {', '.join(missing)}")
     if table.empty:
@@ -101,9 +101,13 @@ def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def read_runs(paths: list[str], methods: list[str], seeds: list[int]) -> pd.DataFrame:
-    """Concatenate logs listed method-major, seed-minor (the order rules/common.smk gives)."""
+def read_runs(paths: list[str], methods: list[str], seeds: list[int], kind: str = "episodes") -> pd.DataFrame:
+    """Concatenate logs listed method-major, seed-minor (the order rules/common.smk gives).
+
+    kind: "episodes" (episodes.csv columns) or "evals" (evals.csv columns).
+    """
     pairs = [(m, s) for m in methods for s in seeds]
     if len(paths) != len(pairs):
         raise LogError(f"expected {len(pairs)} logs for methods {methods} x seeds {seeds}, got {len(paths)}")
-    return pd.concat([read_episodes(p, m, s) for p, (m, s) in zip(paths, pairs)], ignore_index=True)
+    columns = EPISODE_COLUMNS if kind == "episodes" else EVAL_COLUMNS
+    return pd.concat([read_episodes(p, m, s, columns) for p, (m, s) in zip(paths, pairs)], ignore_index=True)

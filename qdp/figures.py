@@ -83,3 +83,49 @@ def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
     ax.set_title(f"{task}: suggestions")
     ax.legend(fontsize=8)
     _save(fig, path)
+
+
+def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: int = 10) -> None:
+    """Moving-average raw return against cumulative advice, one line per seed: what each piece of advice buys."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
+        if part["advice"].sum() == 0:
+            continue
+        for j, (_, run) in enumerate(part.groupby("seed")):
+            run = run.sort_values("episode")
+            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window), color=f"C{i}",
+                    alpha=0.7, lw=1, label=METHOD_LABELS.get(method, method) if j == 0 else None)
+    ax.set_xlabel("cumulative advice (steps advised)")
+    ax.set_ylabel(f"return ({window}-episode moving average)")
+    ax.set_title(f"{task}: return vs advice given")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    _save(fig, path)
+
+
+def plot_performance_profile(profile: dict, taus, path: Path) -> None:
+    """Fraction of runs with expert-normalised score above tau, per method (rliable-style)."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for method, fractions in profile.items():
+        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method))
+    ax.set_xlabel("expert-normalised score tau")
+    ax.set_ylabel("fraction of runs with score > tau")
+    ax.set_title("performance profile (all tasks, all seeds)")
+    ax.legend(fontsize=8)
+    _save(fig, path)
+
+
+def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
+    """IQM of expert-normalised evaluation scores vs env steps with a bootstrap band.
+
+    `curves` columns: method, step, value, ci_low, ci_high.
+    """
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for method, part in curves.groupby("method", sort=False):
+        line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method))
+        ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("env steps (per seed)")
+    ax.set_ylabel("IQM expert-normalised score")
+    ax.set_title("sample efficiency (IQM over tasks and seeds, 95% CI)")
+    ax.legend(fontsize=8)
+    _save(fig, path)

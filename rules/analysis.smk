@@ -6,8 +6,12 @@ rule plot_rewards:
         logs=lambda w: get_run_logs(w.task),
         experts=f"{EXPERTS}/{{task}}/expert.json",
     output:
-        episodes=f"{REPORTS}/figures/{{task}}_reward.png",
-        steps=f"{REPORTS}/figures/{{task}}_reward_steps.png",
+        episodes=report(
+            f"{REPORTS}/figures/{{task}}_reward.png", caption="captions/reward.rst", category="Per task"
+        ),
+        steps=report(
+            f"{REPORTS}/figures/{{task}}_reward_steps.png", caption="captions/reward.rst", category="Per task"
+        ),
     params:
         methods=config["methods"],
         seeds=SEEDS,
@@ -24,7 +28,7 @@ rule plot_success:
     input:
         logs=lambda w: get_run_logs(w.task),
     output:
-        f"{REPORTS}/figures/{{task}}_success.png",
+        report(f"{REPORTS}/figures/{{task}}_success.png", caption="captions/success.rst", category="Per task"),
     params:
         methods=config["methods"],
         seeds=SEEDS,
@@ -40,7 +44,9 @@ rule plot_suggestions:
     input:
         logs=lambda w: get_run_logs(w.task),
     output:
-        f"{REPORTS}/figures/{{task}}_suggestions.png",
+        report(
+            f"{REPORTS}/figures/{{task}}_suggestions.png", caption="captions/suggestions.rst", category="Per task"
+        ),
     params:
         methods=config["methods"],
         seeds=SEEDS,
@@ -68,3 +74,77 @@ rule summarize_runs:
         "../environment.yaml"
     script:
         "../analysis/summarize_runs.py"
+
+
+rule plot_return_vs_advice:
+    input:
+        logs=lambda w: get_run_logs(w.task),
+    output:
+        report(
+            f"{REPORTS}/figures/{{task}}_return_vs_advice.png",
+            caption="captions/return_vs_advice.rst",
+            category="Per task",
+        ),
+    params:
+        methods=config["methods"],
+        seeds=SEEDS,
+        window=config.get("smoothing_window", 10),
+    log:
+        f"logs/{PROFILE}/plot_return_vs_advice_{{task}}.log",
+    conda:
+        "../environment.yaml"
+    script:
+        "../analysis/plot_return_vs_advice.py"
+
+
+rule measure_random_policy:
+    output:
+        f"{RESULTS}/baselines/{{task}}_random.json",
+    params:
+        episodes=config.get("random_episodes", 20),
+    log:
+        f"logs/{PROFILE}/measure_random_policy_{{task}}.log",
+    conda:
+        "../environment.yaml"
+    script:
+        "../analysis/measure_random_policy.py"
+
+
+rule compute_statistics:
+    input:
+        episodes=[log for t in config["tasks"] for log in get_run_logs(t)],
+        evals=[log for t in config["tasks"] for log in get_run_logs(t, name="evals.csv")],
+        experts=[f"{EXPERTS}/{t}/expert.json" for t in config["tasks"]],
+        randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in config["tasks"]],
+        claims="analysis/reference/paper_claims.yaml",
+    output:
+        per_seed=f"{REPORTS}/tables/per_seed.csv",
+        aggregates=f"{REPORTS}/tables/aggregates.csv",
+        improvement=f"{REPORTS}/tables/probability_of_improvement.csv",
+        human_cost=f"{REPORTS}/tables/human_cost.csv",
+        claims=f"{REPORTS}/tables/claims.csv",
+        efficiency=f"{REPORTS}/tables/sample_efficiency.csv",
+        profile=report(
+            f"{REPORTS}/figures/performance_profile.png",
+            caption="captions/performance_profile.rst",
+            category="Across tasks",
+        ),
+        efficiency_plot=report(
+            f"{REPORTS}/figures/sample_efficiency.png",
+            caption="captions/sample_efficiency.rst",
+            category="Across tasks",
+        ),
+    params:
+        tasks=config["tasks"],
+        methods=config["methods"],
+        seeds=SEEDS,
+        totals={t: get_steps(t) for t in config["tasks"]},
+        window=config.get("smoothing_window", 10),
+        reps=config.get("bootstrap_reps", 2000),
+        random_state=config.get("bootstrap_seed", 0),
+    log:
+        f"logs/{PROFILE}/compute_statistics.log",
+    conda:
+        "../environment.yaml"
+    script:
+        "../analysis/compute_statistics.py"

@@ -9,7 +9,9 @@ EXPERTS = config.get("experts_dir", "experts")
 SEEDS = config["seeds"]
 GROUP = config.get("seed_group", len(SEEDS))
 SEED_GROUPS = [SEEDS[i : i + GROUP] for i in range(0, len(SEEDS), GROUP)]
-FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions"]
+FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions", "return_vs_advice"]
+STUDY_TABLES = ["summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
+                "sample_efficiency"]
 
 
 def get_card(task):
@@ -61,7 +63,9 @@ def get_run_logs(task, methods=None, name="episodes.csv"):
 def get_all_outputs():
     """Every figure and table the report lists."""
     figures = [f"{REPORTS}/figures/{t}_{k}.png" for t in config["tasks"] for k in FIGURE_KINDS]
-    return figures + [f"{REPORTS}/tables/summary.csv"]
+    figures += [f"{REPORTS}/figures/{name}.png" for name in ("performance_profile", "sample_efficiency")]
+    tables = [f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES]
+    return figures + tables + [f"{REPORTS}/index.html"]
 
 
 wildcard_constraints:

@@ -1,4 +1,24 @@
-# reports/all: the manifest of every figure and table, with the profile that made them.
+# The HTML report and reports/all, the manifest of every figure and table with the profile that made them.
+
+
+rule build_report:
+    input:
+        figures=[f"{REPORTS}/figures/{t}_{k}.png" for t in config["tasks"] for k in FIGURE_KINDS]
+        + [f"{REPORTS}/figures/{n}.png" for n in ("performance_profile", "sample_efficiency")],
+        tables=[f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES],
+        experts=[f"{EXPERTS}/{t}/expert.json" for t in config["tasks"]],
+    output:
+        f"{REPORTS}/index.html",
+    params:
+        profile=PROFILE,
+        tasks=config["tasks"],
+        config=config,
+    log:
+        f"logs/{PROFILE}/build_report.log",
+    conda:
+        "../environment.yaml"
+    script:
+        "../analysis/build_report.py"
 
 
 rule write_manifest:

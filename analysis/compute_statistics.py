@@ -1,0 +1,37 @@
+"""Snakemake script: cross-task statistics, claims and human cost (logic in qdp.study)."""
+
+import json
+import sys
+
+import pandas as pd
+
+from qdp.analysis import read_runs
+from qdp.claims import load_claims
+from qdp.figures import plot_performance_profile, plot_sample_efficiency
+from qdp.study import compute
+from qdp.tasks import get_card
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sm = snakemake  # noqa: F821
+tasks, methods, seeds = sm.params.tasks, sm.params.methods, sm.params.seeds
+per_task = len(methods) * len(seeds)
+
+
+def load(paths, kind):
+    return pd.concat([read_runs(paths[i * per_task:(i + 1) * per_task], methods, seeds, kind).assign(task=t)
+                      for i, t in enumerate(tasks)], ignore_index=True)
+
+
+result = compute(
+    load(sm.input.episodes, "episodes"), load(sm.input.evals, "evals"),
+    cards={t: get_card(t) for t in tasks},
+    experts={t: json.load(open(p)) for t, p in zip(tasks, sm.input.experts)},
+    randoms={t: json.load(open(p)) for t, p in zip(tasks, sm.input.randoms)},
+    totals=dict(sm.params.totals), methods=methods, claims=load_claims(sm.input.claims),
+    window=sm.params.window, reps=sm.params.reps, seed=sm.params.random_state,
+)
+for name in ("per_seed", "aggregates", "improvement", "human_cost", "claims", "efficiency"):
+    result[name].to_csv(sm.output[name], index=False)
+taus, profile = result["profile"]
+plot_performance_profile(profile, taus, sm.output.profile)
+plot_sample_efficiency(result["efficiency"], sm.output.efficiency_plot)

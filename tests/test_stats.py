@@ -1,0 +1,50 @@
+"""Statistics on tiny hand-made arrays."""
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from qdp import stats
+
+
+def test_normalise_random_is_zero_expert_is_one():
+    out = stats.normalise(np.array([[-1200.0, 100.0], [-150.0, 200.0]]), [-1200.0, -100.0], [-150.0, 200.0])
+    np.testing.assert_allclose(out, [[0.0, 2 / 3], [1.0, 1.0]])
+
+
+def test_interval_estimates_of_constant_scores_are_exact():
+    scores = {"a": np.full((4, 2), 0.5), "b": np.array([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])}
+    table = stats.interval_estimates(scores, reps=200, seed=0).set_index(["method", "metric"])
+    assert table.loc[("a", "IQM"), "value"] == 0.5 and table.loc[("a", "IQM"), "ci_low"] == 0.5
+    assert table.loc[("b", "mean"), "value"] == 0.5
+
+
+def test_probability_of_improvement_extremes():
+    scores = {"qdp-hrl": np.ones((3, 2)), "td3": np.zeros((3, 2)), "phrl": np.ones((3, 2))}
+    table = stats.probability_of_improvement(scores, "qdp-hrl", reps=100, seed=0).set_index("versus")
+    assert table.loc["td3", "probability"] == 1.0
+    assert table.loc["phrl", "probability"] == 0.5  # ties count half
+
+
+def test_performance_profile_fractions():
+    profile = stats.performance_profile({"a": np.array([[0.1, 0.6], [0.9, 0.3]])}, np.array([0.0, 0.5, 1.0]))
+    np.testing.assert_allclose(profile["a"], [1.0, 0.5, 0.0])
+
+
+def test_convergence_episode():
+    # window 1: the last dip below 0 is at episode 3, so it converges at episode 4
+    assert stats.convergence_episode(np.array([-1, 1, -1, 1, 1]), 0.0, 1) == 4.0
+    assert stats.convergence_episode(np.array([1, 1]), 0.0, 1) == 1.0
+    assert math.isnan(stats.convergence_episode(np.array([1, -1]), 0.0, 1))
+
+
+def test_monitoring_steps_uses_the_previous_average():
+    episodes = pd.DataFrame({"length": [200, 200, 200, 200], "r_episode": [-1000.0, -700.0, -900.0, -100.0]})
+    # gate before ep1 open (NaN), ep2 uses -1000 (open), ep3 uses -700 (closed), ep4 uses -900 (open)
+    assert stats.monitoring_steps(episodes, -800.0) == 600
+
+
+def test_bootstrap_mean_ci_brackets_the_mean_and_skips_nan():
+    mean, low, high = stats.bootstrap_mean_ci(np.array([1.0, 2.0, 3.0, np.nan]), reps=500, seed=0)
+    assert mean == 2.0 and 1.0 <= low <= mean <= high <= 3.0
