@@ -124,7 +124,7 @@ def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
     for method, part in curves.groupby("method", sort=False):
         line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method))
         ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
-    ax.set_xlabel("env steps (per seed)")
+    ax.set_xlabel("fraction of each task's step budget")
     ax.set_ylabel("IQM expert-normalised score")
     ax.set_title("sample efficiency (IQM over tasks and seeds, 95% CI)")
     ax.legend(fontsize=8)

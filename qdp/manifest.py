@@ -22,6 +22,18 @@ def check(manifest: Path) -> list[str]:
         path = Path(entry)
         if not path.is_file() or path.stat().st_size == 0:
             problems.append(f"{entry} is missing or empty")
+    reports = [Path(e) for e in entries if e.endswith("index.html") and Path(e).is_file()]
+    for page in reports:
+        problems += check_report(page, [Path(e) for e in entries if e.endswith(".png")])
+    return problems
+
+
+def check_report(page: Path, figures: list[Path]) -> list[str]:
+    """The HTML report must show every figure of the manifest and the claims table."""
+    text = Path(page).read_text()
+    problems = [f"{page} lacks figure {f.name}" for f in figures if f'alt="{f.name}"' not in text]
+    if "The paper&#x27;s claims, measured" not in text and "The paper's claims, measured" not in text:
+        problems.append(f"{page} lacks the claims table")
     return problems
 
 

@@ -76,3 +76,20 @@ def test_manifest_check_accepts_complete(tmp_path):
     figure.write_bytes(b"x")
     (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n")
     assert check(tmp_path / "all") == []
+
+
+def test_report_must_show_every_figure_and_the_claims(tmp_path):
+    import pandas as pd
+
+    from qdp.report import build
+
+    figure = tmp_path / "pendulum_reward.png"
+    figure.write_bytes(b"\x89PNG fake")
+    other = tmp_path / "pendulum_success.png"
+    other.write_bytes(b"\x89PNG fake")
+    page = tmp_path / "index.html"
+    build(page, "ci", [(figure, "reward")], {"The paper's claims, measured": pd.DataFrame({"id": ["x"]})}, {}, {})
+    (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n{page}\t1\n")
+    assert check(tmp_path / "all") == []
+    (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n{other}\t1\n{page}\t1\n")
+    assert any("lacks figure pendulum_success.png" in p for p in check(tmp_path / "all"))
