@@ -97,23 +97,25 @@ class Progress:
         self.total, self.label, self.every_s = total, label, every_s
         self.bar = None
         self.last = time.monotonic()
-        self.t0, self.s0 = self.last, start
+        self.last_step = start
         if sys.stderr.isatty():
             from tqdm import tqdm
 
             self.bar = tqdm(total=total, initial=start, desc=label, unit="step", dynamic_ncols=True)
 
-    def update(self, step: int, info: str) -> None:
+    def update(self, step: int, info) -> None:
+        """`info` is a callable giving the status text; it is called only when something is shown."""
         if self.bar is not None:
-            self.bar.n = step
-            self.bar.set_postfix_str(info, refresh=False)
-            self.bar.refresh() if step % 200 == 0 else None
+            if step % 200 == 0:
+                self.bar.n = step
+                self.bar.set_postfix_str(info(), refresh=True)
             return
         now = time.monotonic()
         if now - self.last >= self.every_s:
-            rate = (step - self.s0) / max(now - self.t0, 1e-9)
-            print(f"[{self.label}] step {step}/{self.total} ({rate:.0f} steps/s) {info}", file=sys.stderr, flush=True)
-            self.last = now
+            rate = (step - self.last_step) / max(now - self.last, 1e-9)  # since the previous line
+            print(f"[{self.label}] step {step}/{self.total} ({rate:.0f} steps/s) {info()}", file=sys.stderr,
+                  flush=True)
+            self.last, self.last_step = now, step
 
     def close(self) -> None:
         if self.bar is not None:

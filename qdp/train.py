@@ -141,7 +141,7 @@ class Trainer:
         agent = (agent + sigma * self.streams["explore"].next()).clamp(-1.0, 1.0)
         if not self.uses_advisor:
             return agent
-        r_ep = torch.as_tensor(self.r_episode, dtype=torch.float32, device=self.device)
+        r_ep = self.r_episode_t
         if advice.gate == "qdp":
             q = self.learner.critic.q(obs.unsqueeze(1), agent.unsqueeze(1)).squeeze(2)
             i_s = gates.disagreement(q, advice.disagreement_abs)
@@ -192,7 +192,7 @@ class Trainer:
                     self._check_finite()
                     self.wall_offset = self._wall()
                     self.save_checkpoint()
-                progress.update(self.step, f"R_ep {self._mean_r_episode():.1f}")
+                progress.update(self.step, lambda: f"R_ep {self._mean_r_episode():.1f}")
             self._check_finite()
             self._evaluate(self._wall())
             self._publish()
@@ -270,6 +270,11 @@ class Trainer:
         mask = np.zeros(self.E, dtype=bool)
         mask[done] = True
         self._zero_episode_counters(mask)
+        self._sync_r_episode()
+
+    def _sync_r_episode(self) -> None:
+        """The gate's copy of R_episode on the device; it changes only when an episode ends."""
+        self.r_episode_t = torch.as_tensor(self.r_episode, dtype=torch.float32, device=self.device)
 
     def _evaluate(self, wall: float) -> None:
         result = self.evaluator.run(self.learner.actor, self.eval_reset)
@@ -309,6 +314,7 @@ class Trainer:
                 log.reset()
             self.obs = np.stack([env.reset(seed=reset_seed(s, 0))[0] for s, env in zip(self.config.seeds, self.envs)])
             self.obs = self.obs.astype(np.float32)
+        self._sync_r_episode()
         self._next_obs = np.zeros_like(self.obs)
         self._rew = np.zeros(self.E, dtype=np.float32)
         self._term = np.zeros(self.E, dtype=np.float32)
