@@ -22,7 +22,7 @@ from qdp.advisors import build_advisor, streams_of
 from qdp.buffers import AdviceBuffer, ReplayBuffer
 from qdp.config import ConfigError, RunConfig, to_dict
 from qdp.evaluate import Evaluator
-from qdp.policy_io import actor_state, atomic_torch_save, load_policy, save_policy
+from qdp.policy_io import actor_state, atomic_torch_save, file_sha256, load_policy, save_policy
 from qdp.rng import Stream, derive_seed
 from qdp.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, CsvLog, Progress, git_revision, package_versions, write_json
 from qdp.tasks import TaskCard, make_env
@@ -304,7 +304,8 @@ class Trainer:
         self._t0 = time.monotonic()
         self.partial.mkdir(parents=True, exist_ok=True)
         meta = {"config": to_dict(self.config), "task_card": self.card.__dict__, "versions": package_versions(),
-                "git": git_revision(), "expert": str(getattr(self, "expert_path", "")) or None}
+                "git": git_revision(), "expert": str(getattr(self, "expert_path", "")) or None,
+                "expert_sha256": file_sha256(self.expert_path) if self.uses_advisor else None}
         state_path = self.partial / "state.pt"
         if state_path.exists():
             self.load_checkpoint(state_path)
