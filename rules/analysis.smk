@@ -13,9 +13,9 @@ rule plot_rewards:
             f"{REPORTS}/figures/{{task}}_reward_steps.png", caption="captions/reward.rst", category="Per task"
         ),
     params:
-        methods=config["methods"],
+        methods=STUDY.methods,
         seeds=SEEDS,
-        window=config.get("smoothing_window", 10),
+        window=STUDY.smoothing_window,
     log:
         f"logs/{PROFILE}/plot_rewards_{{task}}.log",
     conda:
@@ -30,7 +30,7 @@ rule plot_success:
     output:
         report(f"{REPORTS}/figures/{{task}}_success.png", caption="captions/success.rst", category="Per task"),
     params:
-        methods=config["methods"],
+        methods=STUDY.methods,
         seeds=SEEDS,
     log:
         f"logs/{PROFILE}/plot_success_{{task}}.log",
@@ -48,7 +48,7 @@ rule plot_suggestions:
             f"{REPORTS}/figures/{{task}}_suggestions.png", caption="captions/suggestions.rst", category="Per task"
         ),
     params:
-        methods=config["methods"],
+        methods=STUDY.methods,
         seeds=SEEDS,
     log:
         f"logs/{PROFILE}/plot_suggestions_{{task}}.log",
@@ -60,14 +60,14 @@ rule plot_suggestions:
 
 rule summarize_runs:
     input:
-        logs=[log for t in config["tasks"] for log in get_run_logs(t)],
+        logs=[log for t in STUDY.tasks for log in get_run_logs(t)],
     output:
         f"{REPORTS}/tables/summary.csv",
     params:
-        tasks=config["tasks"],
-        methods=config["methods"],
+        tasks=STUDY.tasks,
+        methods=STUDY.methods,
         seeds=SEEDS,
-        window=config.get("smoothing_window", 10),
+        window=STUDY.smoothing_window,
     log:
         f"logs/{PROFILE}/summarize_runs.log",
     conda:
@@ -86,9 +86,9 @@ rule plot_return_vs_advice:
             category="Per task",
         ),
     params:
-        methods=config["methods"],
+        methods=STUDY.methods,
         seeds=SEEDS,
-        window=config.get("smoothing_window", 10),
+        window=STUDY.smoothing_window,
     log:
         f"logs/{PROFILE}/plot_return_vs_advice_{{task}}.log",
     conda:
@@ -101,7 +101,7 @@ rule measure_random_policy:
     output:
         f"{RESULTS}/baselines/{{task}}_random.json",
     params:
-        episodes=config.get("random_episodes", 20),
+        episodes=STUDY.random_episodes,
     log:
         f"logs/{PROFILE}/measure_random_policy_{{task}}.log",
     conda:
@@ -112,10 +112,10 @@ rule measure_random_policy:
 
 rule compute_statistics:
     input:
-        episodes=[log for t in config["tasks"] for log in get_run_logs(t)],
-        evals=[log for t in config["tasks"] for log in get_run_logs(t, name="evals.csv")],
-        experts=[f"{EXPERTS}/{t}/expert.json" for t in config["tasks"]],
-        randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in config["tasks"]],
+        episodes=[log for t in STUDY.tasks for log in get_run_logs(t)],
+        evals=[log for t in STUDY.tasks for log in get_run_logs(t, name="evals.csv")],
+        experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
+        randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in STUDY.tasks],
         claims="analysis/reference/paper_claims.yaml",
     output:
         per_seed=f"{REPORTS}/tables/per_seed.csv",
@@ -135,13 +135,13 @@ rule compute_statistics:
             category="Across tasks",
         ),
     params:
-        tasks=config["tasks"],
-        methods=config["methods"],
+        tasks=STUDY.tasks,
+        methods=STUDY.methods,
         seeds=SEEDS,
-        totals={t: get_steps(t) for t in config["tasks"]},
-        window=config.get("smoothing_window", 10),
-        reps=config.get("bootstrap_reps", 2000),
-        random_state=config.get("bootstrap_seed", 0),
+        totals={t: get_steps(t) for t in STUDY.tasks},
+        window=STUDY.smoothing_window,
+        reps=STUDY.bootstrap_reps,
+        random_state=STUDY.bootstrap_seed,
     log:
         f"logs/{PROFILE}/compute_statistics.log",
     conda:

@@ -2,12 +2,15 @@
 import yaml
 from pathlib import Path
 
-PROFILE = config["profile"]
+from qdp.study_config import StudyConfig
+
+STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
+PROFILE = STUDY.profile
 RESULTS = f"results/{PROFILE}"
 REPORTS = f"reports/{PROFILE}"
-EXPERTS = config.get("experts_dir", "experts")
-SEEDS = config["seeds"]
-GROUP = config.get("seed_group", len(SEEDS))
+EXPERTS = STUDY.experts_dir
+SEEDS = list(STUDY.seeds)
+GROUP = STUDY.seed_group
 SEED_GROUPS = [SEEDS[i : i + GROUP] for i in range(0, len(SEEDS), GROUP)]
 FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions", "return_vs_advice"]
 STUDY_TABLES = ["summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
@@ -23,23 +26,23 @@ def get_card(task):
     return yaml.safe_load(path.read_text())
 
 
-for _task in config["tasks"]:
+for _task in STUDY.tasks:
     get_card(_task)
 
 
 def get_steps(task):
     """Env steps per seed for a task: config `steps`, else the card's budget for this profile."""
-    if task in config.get("steps", {}):
-        return config["steps"][task]
+    if task in STUDY.steps:
+        return STUDY.steps[task]
     budgets = get_card(task).get("budgets", {})
-    if config["budget"] not in budgets:
-        raise ValueError(f"task card envs/{task}.yaml has no budget '{config['budget']}'")
-    return budgets[config["budget"]]
+    if STUDY.budget not in budgets:
+        raise ValueError(f"task card envs/{task}.yaml has no budget '{STUDY.budget}'")
+    return budgets[STUDY.budget]
 
 
 def get_set_args(wildcards=None):
     """The config's extra overrides as `--set` arguments."""
-    items = [f"{k}={v}" for k, v in config.get("set", {}).items()]
+    items = [f"{k}={v}" for k, v in STUDY.set.items()]
     return ("--set " + " ".join(items)) if items else ""
 
 
@@ -56,18 +59,18 @@ def get_advisor_input(wildcards):
 
 def get_run_logs(task, methods=None, name="episodes.csv"):
     """Every per-seed log of a task."""
-    methods = methods or config["methods"]
+    methods = methods or STUDY.methods
     return [f"{RESULTS}/{task}/{m}/seed{s}/{name}" for m in methods for s in SEEDS]
 
 
 def get_all_outputs():
     """Every figure and table the report lists."""
-    figures = [f"{REPORTS}/figures/{t}_{k}.png" for t in config["tasks"] for k in FIGURE_KINDS]
+    figures = [f"{REPORTS}/figures/{t}_{k}.png" for t in STUDY.tasks for k in FIGURE_KINDS]
     figures += [f"{REPORTS}/figures/{name}.png" for name in ("performance_profile", "sample_efficiency")]
     tables = [f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES]
     return figures + tables + [f"{REPORTS}/index.html"]
 
 
 wildcard_constraints:
-    task="|".join(config["tasks"]),
-    method="|".join(config["methods"]),
+    task="|".join(STUDY.tasks),
+    method="|".join(STUDY.methods),

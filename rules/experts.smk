@@ -8,8 +8,8 @@ rule pretrain_expert:
         subexpert=f"{EXPERTS}/{{task}}/subexpert.pt",
         record=f"{EXPERTS}/{{task}}/expert.json",
     params:
-        steps=lambda w: config.get("pretrain_steps", {}).get(w.task, 1_000_000),
-        seeds=" ".join(map(str, config.get("pretrain_seeds", [0, 1, 2]))),
+        steps=lambda w: STUDY.pretrain_steps.get(w.task, 1_000_000),
+        seeds=" ".join(map(str, STUDY.pretrain_seeds)),
         sets=get_set_args,
         out=lambda w: f"{EXPERTS}/{w.task}",
     log:

@@ -3,15 +3,15 @@
 
 rule build_report:
     input:
-        figures=[f"{REPORTS}/figures/{t}_{k}.png" for t in config["tasks"] for k in FIGURE_KINDS]
+        figures=[f"{REPORTS}/figures/{t}_{k}.png" for t in STUDY.tasks for k in FIGURE_KINDS]
         + [f"{REPORTS}/figures/{n}.png" for n in ("performance_profile", "sample_efficiency")],
         tables=[f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES],
-        experts=[f"{EXPERTS}/{t}/expert.json" for t in config["tasks"]],
+        experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
     output:
         f"{REPORTS}/index.html",
     params:
         profile=PROFILE,
-        tasks=config["tasks"],
+        tasks=STUDY.tasks,
         config=config,
     log:
         f"logs/{PROFILE}/build_report.log",

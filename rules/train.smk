@@ -18,8 +18,8 @@ def _train_rule(group):
             steps=lambda w: get_steps(w.task),
             expert=lambda w, input: f"--expert {input.advisor}" if input.advisor else "",
             sets=get_set_args,
-            eval_every=config.get("eval_every", 5000),
-            eval_episodes=config.get("eval_episodes", 10),
+            eval_every=STUDY.eval_every,
+            eval_episodes=STUDY.eval_episodes,
         log:
             f"logs/{PROFILE}/train_{{task}}_{{method}}_s{tag}.log",
         threads: 1

@@ -1,0 +1,48 @@
+"""config/schema.yaml and qdp.study_config.StudyConfig describe the same keys with the same defaults."""
+
+import ast
+import inspect
+from dataclasses import MISSING, fields
+from pathlib import Path
+
+import pytest
+import yaml
+
+from qdp.config import ConfigError
+from qdp.study_config import StudyConfig
+
+ROOT = Path(__file__).resolve().parent.parent
+SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+
+
+def _default(f):
+    value = f.default if f.default is not MISSING else f.default_factory()
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _docstrings(cls):
+    body = ast.parse(inspect.getsource(cls)).body[0].body
+    return {a.target.id: b.value.value for a, b in zip(body, body[1:])
+            if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr)}
+
+
+def test_schema_and_dataclass_have_the_same_keys_and_defaults():
+    props = SCHEMA["properties"]
+    assert set(props) == {f.name for f in fields(StudyConfig)}
+    docs = _docstrings(StudyConfig)
+    for f in fields(StudyConfig):
+        assert props[f.name]["default"] == _default(f), f.name
+        assert props[f.name]["description"] == docs[f.name], f.name
+    assert SCHEMA["additionalProperties"] is False
+
+
+@pytest.mark.parametrize("profile", ["config", "ci", "paper"])
+def test_every_profile_loads(profile):
+    data = yaml.safe_load((ROOT / "config" / f"{profile}.yaml").read_text())
+    study = StudyConfig.from_dict(data)
+    assert study.tasks and study.seeds
+
+
+def test_unknown_key_named():
+    with pytest.raises(ConfigError, match="seedz"):
+        StudyConfig.from_dict({"seedz": [1]})
