@@ -49,7 +49,7 @@ def cmd_pretrain(args) -> int:
     card = get_card(args.task)
     config = make_config(_overrides(args, method="td3"))
     record = pretrain(config, card, Path(args.out), eval_episodes=args.eval_episodes,
-                      checkpoint_every=args.checkpoint_every)
+                      checkpoint_every=args.checkpoint_every, finalize=args.finalize)
     for name in ("expert", "subexpert"):
         r = record[name]
         reached = "reached" if r["target_reached"] else "NOT reached (best checkpoint kept)"
@@ -158,6 +158,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("pretrain", help="pretrain the expert and sub-optimal expert of a task", epilog=EPILOG)
     run_args(p, method=False)
     p.add_argument("--eval-episodes", type=int, default=20, help="episodes of the record's evaluation")
+    p.add_argument("--finalize", action="store_true",
+                   help="train nothing: write the experts found so far by an unfinished (checkpointed) run")
     p.set_defaults(func=cmd_pretrain)
 
     p = sub.add_parser("evaluate", help="deterministic evaluation of a policy file")

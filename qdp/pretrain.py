@@ -11,8 +11,9 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
-from qdp.config import RunConfig, to_dict
+from qdp.config import ConfigError, RunConfig, to_dict
 from qdp.evaluate import Evaluator, eval_reset_seeds
 from qdp.policy_io import actor_state, file_sha256, load_policy, save_policy
 from qdp.runlog import write_json
@@ -56,24 +57,52 @@ class TargetWatcher:
 
 
 def pretrain(config: RunConfig, card: TaskCard, out: Path, eval_episodes: int = 20,
-             checkpoint_every: int = 10_000) -> dict:
+             checkpoint_every: int = 10_000, finalize: bool = False) -> dict:
     """Train, then write out/expert.pt, out/subexpert.pt and out/expert.json; returns the record.
 
     The training logs go to out/run/; candidates live in out/.candidates/ until the record is written,
-    so an interrupted pretraining resumes with what it had found.
+    so an interrupted pretraining resumes with what it had found. `finalize` trains nothing: it writes
+    the experts from the candidates an unfinished (checkpointed) run has found so far, and copies its
+    logs to run/seed<k>/episodes.partial.csv; the run can still be resumed afterwards.
     """
     out = Path(out)
     candidates = out / ".candidates"
     candidates.mkdir(parents=True, exist_ok=True)
     watcher = TargetWatcher(card, candidates)
     trainer = Trainer(config, card, out / "run", on_episode=watcher, checkpoint_every=checkpoint_every)
+    done_log = out / "run" / f"seed{config.seeds[-1]}" / "episodes.csv"
     try:
-        if not (out / "run" / f"seed{config.seeds[-1]}" / "episodes.csv").exists():
+        if finalize:
+            steps = _snapshot_unfinished(trainer, out)
+        elif not done_log.exists():
             trainer.run()
-        record = finish(config, card, out, watcher.state, trainer.obs_dim, trainer.act_dim, eval_episodes, trainer.step)
+            steps = trainer.step
+        else:
+            steps = int(pd.read_csv(done_log)["step"].iloc[-1])
+        record = finish(config, card, out, watcher.state, trainer.obs_dim, trainer.act_dim, eval_episodes, steps)
+        record["training_complete"] = not finalize
+        write_json(out / "expert.json", record)
     finally:
         trainer.close()
     return record
+
+
+def _snapshot_unfinished(trainer: Trainer, out: Path) -> int:
+    """Copy an unfinished run's logs beside the experts; returns its checkpointed step."""
+    import shutil
+
+    import torch
+
+    state_path = trainer.partial / "state.pt"
+    if not state_path.exists():
+        raise ConfigError(f"--finalize needs an unfinished run's checkpoint, and {state_path} does not exist")
+    step = int(torch.load(state_path, map_location="cpu", weights_only=False)["step"])
+    for seed in trainer.config.seeds:
+        source = trainer.partial / f"seed{seed}" / "episodes.csv"
+        dest = out / "run" / f"seed{seed}" / "episodes.partial.csv"
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(source, dest)
+    return step
 
 
 def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: int, act_dim: int,
