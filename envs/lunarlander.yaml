@@ -11,5 +11,5 @@ expert_target: 200
 subexpert_target: 150
 budgets:
   ci: 3000
-  default: 100000
+  default: 60000              # about 100-200 episodes: the early phase where advice matters
   paper: 400000              # about 800 episodes
