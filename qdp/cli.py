@@ -96,26 +96,9 @@ def cmd_tasks(args) -> int:
 
 
 def cmd_keys(args) -> int:
-    import typing
+    from qdp.config import RunConfig, field_docs
 
-    from qdp import config as cfg
-
-    def docs(cls, prefix=""):
-        import ast
-        import inspect
-
-        tree = ast.parse(inspect.getsource(cls))
-        body = tree.body[0].body
-        out = {}
-        for a, b in zip(body, body[1:]):
-            if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant):
-                out[prefix + a.target.id] = b.value.value
-        for name, tp in typing.get_type_hints(cls).items():
-            if hasattr(tp, "__dataclass_fields__"):
-                out |= docs(tp, f"{prefix}{name}.")
-        return out
-
-    documentation = docs(cfg.RunConfig)
+    documentation = field_docs(RunConfig)
     defaults = make_config()
     for key in flat_keys():
         value = defaults

@@ -137,6 +137,22 @@ _CHOICES = {
 }
 
 
+def field_docs(cls, prefix: str = "") -> dict[str, str]:
+    """The docstring under each field of a config dataclass (nested ones as dotted keys)."""
+    import ast
+    import inspect
+
+    body = ast.parse(inspect.getsource(cls)).body[0].body
+    out = {}
+    for node, doc in zip(body, body[1:]):
+        if isinstance(node, ast.AnnAssign) and isinstance(doc, ast.Expr) and isinstance(doc.value, ast.Constant):
+            out[prefix + node.target.id] = doc.value.value
+    for name, tp in _field_types(cls).items():
+        if dataclasses.is_dataclass(tp):
+            out |= field_docs(tp, f"{prefix}{name}.")
+    return out
+
+
 def _field_types(cls) -> dict[str, object]:
     hints = typing.get_type_hints(cls)
     return {f.name: hints[f.name] for f in fields(cls)}
@@ -264,21 +280,6 @@ def validate(config: RunConfig) -> None:
 def to_dict(config: RunConfig) -> dict:
     """A JSON-ready nested dict of the config."""
     return dataclasses.asdict(config)
-
-
-def from_dict(data: dict) -> RunConfig:
-    """Inverse of to_dict, validated (used when a run is resumed)."""
-    flat: dict[str, object] = {}
-
-    def walk(prefix: str, node: dict) -> None:
-        for key, value in node.items():
-            if isinstance(value, dict):
-                walk(f"{prefix}{key}.", value)
-            else:
-                flat[f"{prefix}{key}"] = value
-
-    walk("", data)
-    return make_config(flat)
 
 
 def parse_sets(pairs: list[str]) -> dict[str, str]:

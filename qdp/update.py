@@ -64,7 +64,6 @@ class TD3Learner:
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=td3.actor_lr, foreach=True)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=td3.critic_lr, foreach=True)
         self.updates = 0
-        self.last_critic_loss = torch.zeros((), device=device)
 
     def update(self, batch, smoothing_noise, advised=None) -> None:
         """One critic step and, every policy_delay steps, an actor step and target updates.
@@ -93,7 +92,6 @@ class TD3Learner:
         self.critic_opt.zero_grad(set_to_none=True)
         loss.backward()
         self.critic_opt.step()
-        self.last_critic_loss = loss.detach()
         self.updates += 1
         if self.updates % td3.policy_delay == 0:
             self._actor_step(obs)

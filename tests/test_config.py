@@ -41,3 +41,10 @@ def test_bad_values_name_the_key(sets, message):
 def test_malformed_set_item():
     with pytest.raises(ConfigError, match="key=value"):
         parse_sets(["advice.queue_prefill"])
+
+
+def test_every_run_config_key_is_documented():
+    from qdp.config import RunConfig, field_docs, flat_keys
+
+    docs = field_docs(RunConfig)
+    assert set(flat_keys()) <= set(docs) and all(docs[k].strip() for k in flat_keys())

@@ -1,14 +1,12 @@
 """config/schema.yaml and qdp.study_config.StudyConfig describe the same keys with the same defaults."""
 
-import ast
-import inspect
 from dataclasses import MISSING, fields
 from pathlib import Path
 
 import pytest
 import yaml
 
-from qdp.config import ConfigError
+from qdp.config import ConfigError, field_docs
 from qdp.study_config import StudyConfig
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -20,16 +18,10 @@ def _default(f):
     return list(value) if isinstance(value, tuple) else value
 
 
-def _docstrings(cls):
-    body = ast.parse(inspect.getsource(cls)).body[0].body
-    return {a.target.id: b.value.value for a, b in zip(body, body[1:])
-            if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr)}
-
-
 def test_schema_and_dataclass_have_the_same_keys_and_defaults():
     props = SCHEMA["properties"]
     assert set(props) == {f.name for f in fields(StudyConfig)}
-    docs = _docstrings(StudyConfig)
+    docs = field_docs(StudyConfig)
     for f in fields(StudyConfig):
         assert props[f.name]["default"] == _default(f), f.name
         assert props[f.name]["description"] == docs[f.name], f.name
