@@ -1,0 +1,70 @@
+"""Curves and summaries from logs, on hand-made tables; figures render from them."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from qdp.analysis import LogError, mean_ci, moving_average, read_episodes, read_runs, success_rates, summary
+from qdp.runlog import EPISODE_COLUMNS
+
+
+def episodes(method, seed, returns, advice):
+    n = len(returns)
+    table = pd.DataFrame({c: 0 for c in EPISODE_COLUMNS}, index=range(n))
+    table["episode"] = range(1, n + 1)
+    table["step"] = np.arange(1, n + 1) * 10
+    table["length"] = 10
+    table["return"] = table["return_raw"] = returns
+    table["success"] = (np.asarray(returns) > 0).astype(int)
+    table["advice"] = advice
+    table["advice_cumulative"] = np.cumsum(advice)
+    return table.assign(method=method, seed=seed)
+
+
+def test_moving_average_trailing_window():
+    np.testing.assert_allclose(moving_average(np.array([1.0, 3.0, 5.0, 7.0]), 2), [1.0, 2.0, 4.0, 6.0])
+
+
+def test_mean_ci_over_seeds():
+    mean, lo, hi = mean_ci(np.array([[1.0, 3.0], [2.0, np.nan]]))
+    np.testing.assert_allclose(mean, [2.0, 2.0])
+    half = 1.96 * np.std([1.0, 3.0], ddof=1) / np.sqrt(2)
+    np.testing.assert_allclose([lo[0], hi[0]], [2.0 - half, 2.0 + half])
+    assert lo[1] == hi[1] == 2.0  # one seed: no width
+
+
+def test_success_rates_and_summary():
+    table = pd.concat([episodes("td3", 0, [-1, 1, 1, 1], [0, 0, 0, 0]),
+                       episodes("td3", 1, [-1, -1, 1, 1], [0, 0, 0, 0]),
+                       episodes("qdp-hrl", 0, [1, 1, 1, 1], [5, 2, 0, 0])])
+    rates = success_rates(table).set_index(["method", "seed"])["success_rate"]
+    assert rates[("td3", 0)] == 0.75 and rates[("td3", 1)] == 0.5
+    s = summary(table, window=2).set_index("method")
+    assert s.loc["qdp-hrl", "advice_total_mean"] == 7 and s.loc["qdp-hrl", "last_advice_episode_mean"] == 2
+    assert s.loc["td3", "final_return_mean"] == 1.0 and s.loc["td3", "seeds"] == 2
+
+
+def test_missing_log_and_missing_columns_are_named(tmp_path):
+    with pytest.raises(LogError, match="missing log .*nope.csv"):
+        read_episodes(tmp_path / "nope.csv", "td3", 0)
+    bad = tmp_path / "episodes.csv"
+    bad.write_text("episode,step\n1,10\n")
+    with pytest.raises(LogError, match="lacks columns: length"):
+        read_episodes(bad, "td3", 0)
+    with pytest.raises(LogError, match="expected 2 logs"):
+        read_runs([str(bad)], ["td3"], [0, 1])
+
+
+def test_figures_render(tmp_path):
+    from qdp.figures import plot_return_vs_advice, plot_reward, plot_success, plot_suggestions
+
+    table = pd.concat([episodes("td3", s, [-1, 1, 1], [0, 0, 0]) for s in (0, 1)]
+                      + [episodes("qdp-hrl", s, [1, 1, 1], [3, 1, 0]) for s in (0, 1)])
+    experts = {"expert": {"eval_mean": 2.0}, "subexpert": {"eval_mean": 1.0}}
+    for name, draw in {"r.png": lambda p: plot_reward(table, "t", p, experts, window=2),
+                       "rs.png": lambda p: plot_reward(table, "t", p, experts, x="step", window=2),
+                       "s.png": lambda p: plot_success(table, "t", p),
+                       "g.png": lambda p: plot_suggestions(table, "t", p),
+                       "a.png": lambda p: plot_return_vs_advice(table, "t", p, window=2)}.items():
+        draw(tmp_path / name)
+        assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
