@@ -14,8 +14,8 @@ properties:
     default: [pendulum, lunarlander, bipedal_hardcore, walker2d]
   methods:
     type: array
-    items: {type: string, enum: [td3, phrl, qdp-hrl, qdp-subhrl]}
-    description: Methods to run on every task.
+    items: {type: string}
+    description: Methods to run on every task - td3, phrl, qdp-hrl, qdp-subhrl, or a name from `variants`.
     default: [td3, phrl, qdp-hrl, qdp-subhrl]
   seeds:
     type: array
@@ -63,6 +63,17 @@ properties:
   set:
     type: object
     description: Extra `--set key=value` overrides passed to every training run (see `qdp keys`).
+    default: {}
+  variants:
+    type: object
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [method]
+      properties:
+        method: {type: string, enum: [td3, phrl, qdp-hrl, qdp-subhrl]}
+        set: {type: object}
+    description: Named method variants for ablations - name -> {method, set}; the set overrides go to qdp train.
     default: {}
   smoothing_window:
     type: integer

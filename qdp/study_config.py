@@ -19,7 +19,7 @@ class StudyConfig:
     tasks: tuple[str, ...] = ("pendulum", "lunarlander", "bipedal_hardcore", "walker2d")
     """Task card ids (envs/<task>.yaml)."""
     methods: tuple[str, ...] = ("td3", "phrl", "qdp-hrl", "qdp-subhrl")
-    """Methods to run on every task."""
+    """Methods to run on every task - td3, phrl, qdp-hrl, qdp-subhrl, or a name from `variants`."""
     seeds: tuple[int, ...] = (0, 1, 2)
     """Seeds of every (task, method)."""
     seed_group: int = 3
@@ -40,6 +40,8 @@ class StudyConfig:
     """Seeds trained in lockstep when pretraining an expert (the first to reach a target gives it)."""
     set: dict = field(default_factory=dict)
     """Extra `--set key=value` overrides passed to every training run (see `qdp keys`)."""
+    variants: dict = field(default_factory=dict)
+    """Named method variants for ablations - name -> {method, set}; the set overrides go to qdp train."""
     smoothing_window: int = 10
     """Episodes in the moving average of the reward curves."""
     random_episodes: int = 20

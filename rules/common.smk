@@ -1,7 +1,10 @@
 # Helpers shared by the rules: paths, budgets and seed groups, all derived from the config.
+import re
+
 import yaml
 from pathlib import Path
 
+from qdp.config import METHODS, ConfigError, make_config
 from qdp.study_config import StudyConfig
 
 STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
@@ -26,8 +29,6 @@ def get_card(task):
     return yaml.safe_load(path.read_text())
 
 
-for _task in STUDY.tasks:
-    get_card(_task)
 
 
 def get_steps(task):
@@ -40,15 +41,34 @@ def get_steps(task):
     return budgets[STUDY.budget]
 
 
-def get_set_args(wildcards=None):
-    """The config's extra overrides as `--set` arguments."""
-    items = [f"{k}={v}" for k, v in STUDY.set.items()]
+def get_base_method(method):
+    """The qdp method id behind a study method (itself, or a variant's `method`)."""
+    return STUDY.variants[method]["method"] if method in STUDY.variants else method
+
+
+def get_method_sets(method):
+    """The --set overrides of a study method: the study's `set`, then the variant's own."""
+    return {**STUDY.set, **STUDY.variants.get(method, {}).get("set", {})}
+
+
+def get_method_config(method):
+    """The fully resolved qdp RunConfig of a study method (a typo'd key fails here, before any job)."""
+    try:
+        return make_config({"method": get_base_method(method), **get_method_sets(method)})
+    except ConfigError as err:
+        raise ValueError(f"config: method '{method}': {err}") from None
+
+
+def get_set_args(wildcards):
+    """The method's overrides as `--set` arguments."""
+    items = [f"{k}={v}" for k, v in get_method_sets(getattr(wildcards, "method", None)).items()]
     return ("--set " + " ".join(items)) if items else ""
 
 
 def get_advisor_file(method):
-    """Which expert file a method's advisor reads (none for td3)."""
-    return {"td3": None, "phrl": "expert.pt", "qdp-hrl": "expert.pt", "qdp-subhrl": "subexpert.pt"}[method]
+    """Which expert file a method's advisor reads (None when it takes no advice), from qdp's method deltas."""
+    advice = get_method_config(method).advice
+    return None if advice.gate == "never" else f"{advice.advisor}.pt"
 
 
 def get_advisor_input(wildcards):
@@ -71,6 +91,15 @@ def get_all_outputs():
     return figures + tables + [f"{REPORTS}/index.html"]
 
 
+# check the config's tasks and methods before any job is scheduled
+for _task in STUDY.tasks:
+    get_card(_task)
+for _method in STUDY.methods:
+    if _method not in METHODS and _method not in STUDY.variants:
+        raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")
+    get_method_config(_method)
+
+
 wildcard_constraints:
-    task="|".join(STUDY.tasks),
-    method="|".join(STUDY.methods),
+    task="|".join(map(re.escape, STUDY.tasks)),
+    method="|".join(map(re.escape, STUDY.methods)),

@@ -10,7 +10,7 @@ rule pretrain_expert:
     params:
         steps=lambda w: STUDY.pretrain_steps.get(w.task, 1_000_000),
         seeds=" ".join(map(str, STUDY.pretrain_seeds)),
-        sets=get_set_args,
+        sets=lambda w: get_set_args(None),
         out=lambda w: f"{EXPERTS}/{w.task}",
     log:
         f"logs/{PROFILE}/pretrain_{{task}}.log",

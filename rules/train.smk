@@ -14,6 +14,7 @@ def _train_rule(group):
             evals=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/evals.csv" for s in group],
         params:
             seeds=" ".join(map(str, group)),
+            method=lambda w: get_base_method(w.method),
             out=lambda w: f"{RESULTS}/{w.task}/{w.method}",
             steps=lambda w: get_steps(w.task),
             expert=lambda w, input: f"--expert {input.advisor}" if input.advisor else "",
@@ -26,7 +27,7 @@ def _train_rule(group):
         conda:
             "../environment.yaml"
         shell:
-            "qdp train --task {wildcards.task} --method {wildcards.method} --seeds {params.seeds}"
+            "qdp train --task {wildcards.task} --method {params.method} --seeds {params.seeds}"
             " --total-steps {params.steps} --out {params.out} {params.expert} --force"
             " --set threads={threads} eval_every={params.eval_every} eval_episodes={params.eval_episodes}"
             " {params.sets} > {log} 2>&1"

@@ -93,3 +93,18 @@ def test_report_must_show_every_figure_and_the_claims(tmp_path):
     assert check(tmp_path / "all") == []
     (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n{other}\t1\n{page}\t1\n")
     assert any("lacks figure pendulum_success.png" in p for p in check(tmp_path / "all"))
+
+
+def test_variant_with_mistyped_key_fails_before_any_job(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3, v1]\nseeds: [0]\n"
+                   "variants: {v1: {method: qdp-hrl, set: {advice.advantage_wieght: 1.0}}}\n")
+    result = dry_run(f"--configfile={bad}", "reports/all")
+    assert result.returncode != 0 and "advice.advantage_wieght" in result.text
+
+
+def test_ablation_variants_pass_their_overrides():
+    result = dry_run("--configfile=config/ablation_advantage.yaml", "-p", "--",
+                     "results/ablation_advantage/pendulum/qdp-l1-both/seed0/episodes.csv")
+    assert result.returncode == 0, result.text
+    assert "--method qdp-hrl" in result.text and "advice.advantage_critics=both" in result.text
