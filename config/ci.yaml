@@ -7,6 +7,7 @@ seed_group: 2
 budget: ci
 eval_every: 0
 eval_episodes: 2
+checkpoint_every: 500
 experts_dir: results/ci/experts
 pretrain_steps: {pendulum: 1000, lunarlander: 1000, bipedal_hardcore: 1000, walker2d: 1000}
 pretrain_seeds: [0]

@@ -46,6 +46,11 @@ properties:
     minimum: 1
     description: Episodes per deterministic evaluation.
     default: 10
+  checkpoint_every:
+    type: integer
+    minimum: 1
+    description: Env steps between checkpoints of a training or pretraining job (it resumes from the last one).
+    default: 10000
   experts_dir:
     type: string
     description: Folder with <task>/expert.pt, subexpert.pt, expert.json. The shipped experts are in experts/.

@@ -32,6 +32,8 @@ class StudyConfig:
     """Env steps between deterministic evaluations (0 - only at the end)."""
     eval_episodes: int = 10
     """Episodes per deterministic evaluation."""
+    checkpoint_every: int = 10000
+    """Env steps between checkpoints of a training or pretraining job (it resumes from the last one)."""
     experts_dir: str = "experts"
     """Folder with <task>/expert.pt, subexpert.pt, expert.json. The shipped experts are in experts/."""
     pretrain_steps: dict = field(default_factory=dict)

@@ -12,6 +12,7 @@ rule pretrain_expert:
         seeds=" ".join(map(str, STUDY.pretrain_seeds)),
         sets=lambda w: get_set_args(None),
         out=lambda w: f"{EXPERTS}/{w.task}",
+        checkpoint_every=STUDY.checkpoint_every,
     log:
         f"logs/{PROFILE}/pretrain_{{task}}.log",
     threads: 1
@@ -19,4 +20,4 @@ rule pretrain_expert:
         "../environment.yaml"
     shell:
         "qdp pretrain --task {wildcards.task} --seeds {params.seeds} --total-steps {params.steps}"
-        " --out {params.out} --set threads={threads} {params.sets} > {log} 2>&1"
+        " --out {params.out} --checkpoint-every {params.checkpoint_every} --set threads={threads} {params.sets} > {log} 2>&1"

@@ -21,6 +21,7 @@ def _train_rule(group):
             sets=get_set_args,
             eval_every=STUDY.eval_every,
             eval_episodes=STUDY.eval_episodes,
+            checkpoint_every=STUDY.checkpoint_every,
         log:
             f"logs/{PROFILE}/train_{{task}}_{{method}}_s{tag}.log",
         threads: 1
@@ -29,6 +30,7 @@ def _train_rule(group):
         shell:
             "qdp train --task {wildcards.task} --method {params.method} --seeds {params.seeds}"
             " --total-steps {params.steps} --out {params.out} {params.expert} --force"
+            " --checkpoint-every {params.checkpoint_every}"
             " --set threads={threads} eval_every={params.eval_every} eval_episodes={params.eval_episodes}"
             " {params.sets} > {log} 2>&1"
 
