@@ -1,6 +1,6 @@
 # Default (laptop) profile: 2 cores, about an hour once the experts are shipped (see README).
 profile: default
-tasks: [pendulum]  # the tasks whose experts are shipped; the others join as their experts land
+tasks: [pendulum, lunarlander]  # the tasks whose experts are shipped; the others join as their experts land
 methods: [td3, phrl, qdp-hrl, qdp-subhrl]
 seeds: [0, 1, 2]
 seed_group: 3
