@@ -21,6 +21,14 @@ class Evaluator:
 
         Group g of `actor` plays env g; a one-group actor (an expert) plays every env.
         """
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # results must not depend on the caller's thread count
+        try:
+            return self._run(actor, reset_seeds)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _run(self, actor: Actor, reset_seeds: np.ndarray) -> dict[str, np.ndarray]:
         seeds, episodes = reset_seeds.shape
         out = {k: np.zeros((seeds, episodes)) for k in ("return", "return_raw", "length")}
         for ep in range(episodes):

@@ -48,3 +48,17 @@ def test_changed_expert_file_fails_its_hash(tmp_path):
     path.write_bytes(bytes(data))
     with pytest.raises(ConfigError, match="does not match the SHA-256"):
         load_policy(path, task, 3, 1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", SHIPPED)
+def test_expert_reproduces_its_whole_record(task):
+    record = json.loads((EXPERTS / task / "expert.json").read_text())
+    obs_dim, act_dim = env_dims(get_card(task))
+    for name in ("expert", "subexpert"):
+        actor = load_policy(EXPERTS / task / f"{name}.pt", task, obs_dim, act_dim)
+        episodes = len(record[name]["eval_returns"])
+        evaluator = Evaluator(get_card(task), 1, actor.weights[0].device)
+        returns = evaluator.run(actor, eval_reset_seeds(record["evaluation"]["first_reset_seed"], episodes))
+        evaluator.close()
+        np.testing.assert_allclose(returns["return_raw"][0], record[name]["eval_returns"], rtol=1e-6, atol=1e-4)
