@@ -7,6 +7,7 @@ Logs go to ``<out>/.partial-s<seeds>/`` while the run lives (with a checkpoint t
 
 from __future__ import annotations
 
+import fcntl
 import math
 import os
 import shutil
@@ -303,6 +304,11 @@ class Trainer:
     def _prepare(self) -> None:
         self._t0 = time.monotonic()
         self.partial.mkdir(parents=True, exist_ok=True)
+        self._lock = open(self.partial / "lock", "w")  # held until the process ends
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ConfigError(f"another process is training into {self.partial}; wait for it or stop it") from None
         meta = {"config": to_dict(self.config), "task_card": self.card.__dict__, "versions": package_versions(),
                 "git": git_revision(), "expert": str(getattr(self, "expert_path", "")) or None,
                 "expert_sha256": file_sha256(self.expert_path) if self.uses_advisor else None}
@@ -404,3 +410,5 @@ class Trainer:
         for env in self.envs:
             env.close()
         self.evaluator.close()
+        if getattr(self, "_lock", None) is not None:
+            self._lock.close()  # releases the folder lock

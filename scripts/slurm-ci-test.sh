@@ -18,7 +18,7 @@ for _ in $(seq 600); do
   ls "$victim"/.partial*/state.pt >/dev/null 2>&1 && break
   sleep 1
 done
-pid=$(pgrep -f "qdp train --task lunarlander --method qdp-hrl" | head -n 1 || true)
+pid=$(pgrep -f "python[^ ]* [^ ]*qdp train --task lunarlander --method qdp-hrl" | head -n 1 || true)
 [ -n "$pid" ] || { echo "no running job to kill" >&2; kill "$smk"; exit 1; }
 echo "killing pid $pid ($(tr '\0' ' ' < /proc/"$pid"/cmdline | cut -c1-120)) after its first checkpoint"
 kill -9 "$pid"

@@ -128,3 +128,18 @@ def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, pol
     trainer.envs[1] = Poison(trainer.envs[1])
     with pytest.raises(NonFinite, match=r"seed\(s\) \[6\], step 123: non-finite observation"):
         trainer.run()
+
+
+def test_two_processes_cannot_train_into_one_folder(tmp_path):
+    import fcntl
+
+    from qdp.config import ConfigError
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY})
+    partial = tmp_path / "run" / ".partial-s0"
+    partial.mkdir(parents=True)
+    with open(partial / "lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+        with pytest.raises(ConfigError, match="another process is training into"):
+            trainer.run()
