@@ -23,8 +23,9 @@ test-fast: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check qdp tests
 
+# the rules call `qdp`, so the venv's bin goes first on PATH
 reports: $(STAMP)
-	$(VENV)/bin/snakemake -j2 reports/all
+	PATH="$(abspath $(VENV))/bin:$$PATH" snakemake -j2 reports/all
 
 clean-venv:
 	rm -rf $(VENV)
