@@ -241,6 +241,7 @@ class Trainer:
     def _finish_episodes(self, done: list[int], sigma: float, wall: float) -> None:
         advice = self.config.advice
         counters = {n: getattr(self, n).cpu().numpy() for n in ("asked", "advised", "rejected", "abstained", "dis_sum")}
+        td_loss = self.learner.td_loss.cpu().numpy()
         for k in done:
             length = self.step - self.episode_start[k]
             self.episode[k] += 1
@@ -261,6 +262,9 @@ class Trainer:
             }
             if not math.isfinite(row["return"]):
                 raise NonFinite(f"seed {self.config.seeds[k]}, step {self.step}: episode return is {row['return']}")
+            if not math.isfinite(td_loss[k]):
+                raise NonFinite(f"seed {self.config.seeds[k]}, step {self.step}: critic TD loss is {td_loss[k]}; "
+                                f"the last good checkpoint is in {self.partial}")
             self.episode_logs[k].write(row)
             if self.on_episode is not None:
                 self.on_episode(self, k, row)

@@ -29,8 +29,8 @@ def td_targets(critic_target: TwinCritic, actor_target: Actor, rew, next_obs, te
 
 
 def td_loss(q: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
-    """Sum over seeds of MSE(Q1, y) + MSE(Q2, y). q (E, 2, B), y (E, B) -> scalar."""
-    return ((q - y.unsqueeze(1)) ** 2).mean(dim=2).sum()
+    """MSE(Q1, y) + MSE(Q2, y) per seed. q (E, 2, B), y (E, B) -> (E,)."""
+    return ((q - y.unsqueeze(1)) ** 2).mean(dim=2).sum(dim=1)
 
 
 def advantage_loss(q_advised: torch.Tensor, q_policy: torch.Tensor, active: torch.Tensor, weight: float,
@@ -64,6 +64,7 @@ class TD3Learner:
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=td3.actor_lr, foreach=True)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=td3.critic_lr, foreach=True)
         self.updates = 0
+        self.td_loss = torch.zeros(len(config.seeds), device=device)
 
     def update(self, batch, smoothing_noise, advised=None) -> None:
         """One critic step and, every policy_delay steps, an actor step and target updates.
@@ -76,7 +77,9 @@ class TD3Learner:
         with torch.no_grad():
             y = td_targets(self.critic_target, self.actor_target, rew, next_obs, term, smoothing_noise,
                            td3.gamma, td3.target_noise_clip)
-        loss = td_loss(self.critic.q(obs, act), y)
+        per_seed = td_loss(self.critic.q(obs, act), y)
+        self.td_loss = per_seed.detach()  # read by the trainer's non-finite guard at episode ends
+        loss = per_seed.sum()
         if advised is not None:
             obs_h, act_h, active = advised
             with torch.no_grad():

@@ -143,3 +143,16 @@ def test_two_processes_cannot_train_into_one_folder(tmp_path):
         trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
         with pytest.raises(ConfigError, match="another process is training into"):
             trainer.run()
+
+
+def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
+    from qdp.train import NonFinite
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "nan")
+    trainer._prepare()
+    for _ in range(150):  # updates start at step 50
+        trainer.step_once()
+    trainer.learner.td_loss = torch.tensor([0.5, float("nan")])  # as if seed 4's last update diverged
+    with pytest.raises(NonFinite, match=r"seed 4, step 150: critic TD loss is nan"):
+        trainer._finish_episodes([0, 1], 0.4, 1.0)
