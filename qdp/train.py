@@ -12,6 +12,7 @@ import math
 import os
 import shutil
 import signal
+import sys
 import time
 from pathlib import Path
 
@@ -319,6 +320,7 @@ class Trainer:
         state_path = self.partial / "state.pt"
         if state_path.exists():
             self.load_checkpoint(state_path)
+            print(f"resumed {self.partial} at step {self.step}", file=sys.stderr, flush=True)
         else:
             write_json(self.partial / "config.json", meta)
             for log in self.episode_logs + self.eval_logs:
