@@ -1,0 +1,31 @@
+"""Where one TD3 update's time goes: torch profiler table of 50 updates (Walker2d sizes, batch 256).
+
+Usage: python scripts/profile_update.py [--seeds E] [--threads T] [--dtype float32|bfloat16]
+"""
+
+import argparse
+
+import torch
+from torch.profiler import ProfilerActivity, profile
+
+from qdp.config import make_config
+from qdp.update import TD3Learner
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--seeds", type=int, default=1)
+parser.add_argument("--threads", type=int, default=1)
+parser.add_argument("--dtype", default="float32")
+args = parser.parse_args()
+torch.set_num_threads(args.threads)
+E, B, obs_dim, act_dim = args.seeds, 256, 17, 6
+learner = TD3Learner(make_config({"method": "td3", "seeds": tuple(range(E)), "td3.hidden_dtype": args.dtype}),
+                     obs_dim, act_dim, torch.device("cpu"))
+batch = (torch.randn(E, B, obs_dim), torch.rand(E, B, act_dim) * 2 - 1, torch.randn(E, B),
+         torch.randn(E, B, obs_dim), torch.zeros(E, B))
+noise = torch.randn(E, B, act_dim) * 0.2
+for _ in range(20):
+    learner.update(batch, noise)
+with profile(activities=[ProfilerActivity.CPU]) as prof:
+    for _ in range(50):
+        learner.update(batch, noise)
+print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=15))
