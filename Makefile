@@ -21,7 +21,7 @@ test-fast: $(STAMP)
 	$(VENV)/bin/python -m pytest -q -m "not slow"
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check qdp tests
+	$(VENV)/bin/ruff check qdp tests analysis scripts
 
 # the rules call `qdp`, so the venv's bin goes first on PATH
 reports: $(STAMP)
