@@ -113,7 +113,7 @@ class RunConfig:
     threads: int = 0
     """torch.set_num_threads; 0 keeps torch's default."""
     rng_chunk: int = 256
-    """Steps of random numbers drawn per seed at a time (performance only; results do not depend on it)."""
+    """Steps of random numbers drawn per seed at a time (speed; a different value draws other numbers)."""
     td3: TD3Config = field(default_factory=TD3Config)
     """TD3 hyper-parameters."""
     advice: AdviceConfig = field(default_factory=AdviceConfig)
