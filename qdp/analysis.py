@@ -68,14 +68,6 @@ def success_rates(table: pd.DataFrame) -> pd.DataFrame:
     return table.groupby(["method", "seed"])["success"].mean().rename("success_rate").reset_index()
 
 
-def last_advice_episode(table: pd.DataFrame) -> pd.DataFrame:
-    """The last training episode in which any advice was given (0 if none), per method and seed."""
-    advised = table[table["advice"] > 0]
-    last = advised.groupby(["method", "seed"])["episode"].max()
-    everyone = table.groupby(["method", "seed"]).size().index
-    return last.reindex(everyone, fill_value=0).rename("last_advice_episode").reset_index()
-
-
 def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
     """One row per method: final moving-average return, success rate, advice totals (mean and std over seeds)."""
     rows = []

@@ -8,7 +8,6 @@ import yaml
 
 from qdp.stats import bootstrap_mean_ci, convergence_episode, monitoring_steps
 
-VERDICTS = ("reproduced", "not reproduced", "not enough budget/seeds to say")
 MIN_SEEDS = 3
 """Fewer seeds than this give no verdict: a bootstrap over two values says little."""
 STILL_ADVISING = 0.9

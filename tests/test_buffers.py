@@ -28,3 +28,8 @@ def test_advice_buffer_counts_only_advised_seeds():
     buf.add(torch.tensor([[3.0], [7.0]]), torch.tensor([[3.0], [7.0]]), torch.tensor([True, False]))
     obs, _ = buf.sample(torch.tensor([[0.0, 0.75], [0.0, 0.75]], dtype=torch.float64))
     assert obs[0, :, 0].tolist() == [3.0, 2.0]
+
+
+def test_bytes_per_transition_matches_docs_performance():
+    # docs/performance.md: Walker2d (obs 17, act 6) stores 4 x (2*17 + 6 + 2) = 168 bytes per transition
+    assert ReplayBuffer(1, 1, obs_dim=17, act_dim=6, device=torch.device("cpu")).bytes_per_transition() == 168
