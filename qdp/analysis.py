@@ -14,6 +14,9 @@ import pandas as pd
 
 from qdp.runlog import EPISODE_COLUMNS, EVAL_COLUMNS
 
+STILL_ADVISING = 0.9
+"""Advice in the last 10% of a run's episodes means it had not stopped: its last episode is unknown (NaN)."""
+
 METHOD_LABELS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL"}
 """Figure labels of the paper."""
 
@@ -68,8 +71,20 @@ def success_rates(table: pd.DataFrame) -> pd.DataFrame:
     return table.groupby(["method", "seed"])["success"].mean().rename("success_rate").reset_index()
 
 
+def last_advice_episode(episode: np.ndarray, advice: np.ndarray) -> float:
+    """Last episode with advice: 0 if none, NaN if advice came in the last 10% of episodes (not stopped)."""
+    episode, advice = np.asarray(episode), np.asarray(advice)
+    if not (advice > 0).any():
+        return 0.0
+    last = float(episode[advice > 0].max())
+    return float("nan") if last > STILL_ADVISING * len(episode) else last
+
+
 def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
-    """One row per method: final moving-average return, success rate, advice totals (mean and std over seeds)."""
+    """One row per method: final moving-average return, success rate, advice totals (mean and std over seeds).
+
+    last_advice_episode follows `last_advice_episode`: NaN when any seed was still being advised.
+    """
     rows = []
     for method, part in table.groupby("method", sort=False):
         per_seed = []
@@ -81,14 +96,14 @@ def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
                 "success_rate": run["success"].mean(),
                 "advice_total": run["advice"].sum(),
                 "episodes": len(run),
-                "last_advice_episode": int(run.loc[run["advice"] > 0, "episode"].max())
-                if (run["advice"] > 0).any() else 0,
+                "last_advice_episode": last_advice_episode(run["episode"], run["advice"]),
             })
         frame = pd.DataFrame(per_seed)
         row = {"method": method, "seeds": len(frame)}
         for col in ("final_return", "success_rate", "advice_total", "episodes", "last_advice_episode"):
-            row[f"{col}_mean"] = frame[col].mean()
-            row[f"{col}_std"] = frame[col].std(ddof=1) if len(frame) > 1 else 0.0
+            # skipna=False: one seed still advising makes the method's last advised episode unknown
+            row[f"{col}_mean"] = frame[col].mean(skipna=False)
+            row[f"{col}_std"] = frame[col].std(ddof=1, skipna=False) if len(frame) > 1 else 0.0
         rows.append(row)
     return pd.DataFrame(rows)
 

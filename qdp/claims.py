@@ -6,12 +6,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from qdp.analysis import last_advice_episode
 from qdp.stats import bootstrap_mean_ci, convergence_episode, monitoring_steps
 
 MIN_SEEDS = 3
 """Fewer seeds than this give no verdict: a bootstrap over two values says little."""
-STILL_ADVISING = 0.9
-"""Advice in the last 10% of a run's episodes means it had not stopped: its last episode is unknown (NaN)."""
 
 
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
@@ -22,24 +21,16 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
         run = run.sort_values("episode")
         final = evals[(evals["method"] == method) & (evals["seed"] == seed)].sort_values("step")
         final_return = float(final["return_raw_mean"].iloc[-1]) if len(final) else float("nan")
-        advised = run.loc[run["advice"] > 0, "episode"]
         rows.append({
             "task": task, "method": method, "seed": seed, "episodes": len(run), "steps": int(run["step"].iloc[-1]),
             "convergence": convergence_episode(run["return_raw"].to_numpy(), success_threshold, window),
-            "last_advice": _last_advice(advised, len(run)),
+            "last_advice": last_advice_episode(run["episode"], run["advice"]),
             "advice_total": int(run["advice"].sum()), "queries_total": int(run["queries"].sum()),
             "monitoring_steps": monitoring_steps(run, gate),
             "final_return": final_return,
             "final_score": (final_return - random_return) / (expert_return - random_return),
         })
     return pd.DataFrame(rows)
-
-
-def _last_advice(advised_episodes: pd.Series, episodes: int) -> float:
-    if not len(advised_episodes):
-        return 0.0
-    last = float(advised_episodes.max())
-    return float("nan") if last > STILL_ADVISING * episodes else last
 
 
 def human_cost(metrics: pd.DataFrame) -> pd.DataFrame:

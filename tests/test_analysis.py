@@ -4,7 +4,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from qdp.analysis import LogError, mean_ci, moving_average, read_episodes, read_runs, success_rates, summary
+from qdp.analysis import (
+    LogError,
+    last_advice_episode,
+    mean_ci,
+    moving_average,
+    read_episodes,
+    read_runs,
+    success_rates,
+    summary,
+)
 from qdp.runlog import EPISODE_COLUMNS
 
 
@@ -42,6 +51,16 @@ def test_success_rates_and_summary():
     s = summary(table, window=2).set_index("method")
     assert s.loc["qdp-hrl", "advice_total_mean"] == 7 and s.loc["qdp-hrl", "last_advice_episode_mean"] == 2
     assert s.loc["td3", "final_return_mean"] == 1.0 and s.loc["td3", "seeds"] == 2
+
+
+def test_summary_last_advice_is_unknown_while_any_seed_is_still_advised():
+    # seed 1 is advised in its last episode: the method's last advised episode is unknown, as in claims
+    table = pd.concat([episodes("phrl", 0, [1, 1, 1, 1], [5, 2, 0, 0]),
+                       episodes("phrl", 1, [1, 1, 1, 1], [5, 2, 0, 1])])
+    s = summary(table, window=2).set_index("method")
+    assert np.isnan(s.loc["phrl", "last_advice_episode_mean"])
+    assert last_advice_episode(np.arange(1, 5), np.array([5, 2, 0, 0])) == 2
+    assert last_advice_episode(np.arange(1, 5), np.zeros(4)) == 0
 
 
 def test_missing_log_and_missing_columns_are_named(tmp_path):
