@@ -10,7 +10,7 @@ wrappers:
   # paper §V-D: the -100 fall reward is replaced by -1 for training; logs keep the raw return too
   - {name: fall_reward, fall_reward: -100, replacement: -1}
 expert_target: 300           # rarely reached by TD3: the best checkpoint is kept and the record says so
-subexpert_target: 100
+subexpert_level: 0.5          # issue 4: half the expert's level above a random policy, chosen after training
 budgets:
   ci: 3000
   default: 30000

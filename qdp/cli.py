@@ -42,6 +42,12 @@ def cmd_train(args) -> int:
     return 0
 
 
+def _sub(card) -> str:
+    if card.subexpert_level is None:
+        return f"{card.subexpert_target:g}"
+    return f"{card.subexpert_level:g} of the way from random to expert"
+
+
 def cmd_pretrain(args) -> int:
     from qdp.pretrain import pretrain
     from qdp.tasks import get_card
@@ -91,7 +97,7 @@ def cmd_tasks(args) -> int:
     for task in known_tasks():
         c = get_card(task)
         print(f"{c.id:18s} {c.make:18s} max {c.max_episode_steps:5d}  success > {c.success_threshold:g}  "
-              f"I_R {c.return_gate:g}  experts {c.expert_target:g}/{c.subexpert_target:g}")
+              f"I_R {c.return_gate:g}  experts {c.expert_target:g}/{_sub(c)}")
     return 0
 
 

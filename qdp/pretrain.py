@@ -3,6 +3,11 @@
 The expert is the actor of the first seed whose R_episode (EMA of training returns) first reaches
 `expert_target`; the sub-optimal expert likewise at `subexpert_target`. A target never reached is
 filled by the best checkpoint seen (highest R_episode), and the record says so.
+
+A card with `subexpert_level` instead of `subexpert_target` (a task whose reachable level is not
+known beforehand) keeps a ladder of snapshots as the best R_episode rises, at least LADDER_RUNGS
+apart; after training the sub-optimal expert is the rung closest to
+random + level × (best − random), with the random policy's training return measured, not typed in.
 """
 
 from __future__ import annotations
@@ -22,6 +27,8 @@ from qdp.train import Trainer
 
 RECORD_EVAL_SEED = 100_000
 """First reset seed of the record's evaluation episodes (episode i uses RECORD_EVAL_SEED + i)."""
+LADDER_RUNGS = 50
+"""Rungs are at least (expert_target - first R_episode) / LADDER_RUNGS apart."""
 
 
 class TargetWatcher:
@@ -32,12 +39,19 @@ class TargetWatcher:
         self.state_path = folder / "pretrain.json"
         self.state = json.loads(self.state_path.read_text()) if self.state_path.exists() else {
             "expert": None, "subexpert": None, "best": None}
+        self.state.setdefault("first", None)
+        self.state.setdefault("ladder", [])
+        self.by_level = card.subexpert_level is not None
 
     def __call__(self, trainer: Trainer, k: int, row: dict) -> None:
         ema, seed = row["r_episode"], trainer.config.seeds[k]
         info = {"seed": seed, "step": row["step"], "episode": row["episode"], "r_episode": ema}
         changed = False
-        for name, target in (("subexpert", self.card.subexpert_target), ("expert", self.card.expert_target)):
+        if self.state.get("first") is None:
+            self.state["first"] = ema
+        targets = [("expert", self.card.expert_target)] + ([] if self.by_level else
+                                                           [("subexpert", self.card.subexpert_target)])
+        for name, target in targets:
             if self.state[name] is None and ema >= target:
                 self._save(trainer, k, f"{name}_candidate.pt")
                 self.state[name] = info | {"target_reached": True}
@@ -46,12 +60,24 @@ class TargetWatcher:
             self._save(trainer, k, "best_candidate.pt")
             self.state["best"] = info
             changed = True
+            if self.by_level:
+                self._climb(trainer, k, info)
         if changed:
             write_json(self.state_path, self.state)
-        if self.state["expert"] is not None and self.state["subexpert"] is not None:
+        if self.state["expert"] is not None and (self.by_level or self.state["subexpert"] is not None):
             trainer.finish_early = True
 
+    def _climb(self, trainer: Trainer, k: int, info: dict) -> None:
+        """Save a ladder rung if the new best is a rung's height above the last one."""
+        ladder = self.state["ladder"]
+        rung = max(abs(self.card.expert_target - self.state["first"]) / LADDER_RUNGS, 1e-6)
+        if not ladder or info["r_episode"] >= ladder[-1]["r_episode"] + rung:
+            name = f"rung{len(ladder):03d}.pt"
+            self._save(trainer, k, f"ladder/{name}")
+            ladder.append(info | {"file": name})
+
     def _save(self, trainer: Trainer, k: int, name: str) -> None:
+        (self.folder / name).parent.mkdir(parents=True, exist_ok=True)
         save_policy(self.folder / name, actor_state(trainer.learner.actor, k), self.card.id, trainer.obs_dim,
                     trainer.act_dim, trainer.config.td3.hidden, meta={"seed": trainer.config.seeds[k]})
 
@@ -114,11 +140,16 @@ def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: i
     record = {"task": card.id, "config": to_dict(config), "steps_trained": steps,
               "evaluation": {"episodes": eval_episodes, "first_reset_seed": RECORD_EVAL_SEED,
                              "deterministic": True, "return": "raw environment return"}}
+    chosen = {}
     for name in ("expert", "subexpert"):
-        info = found[name]
-        source = candidates / f"{name}_candidate.pt"
+        info, source = found[name], candidates / f"{name}_candidate.pt"
         if info is None:  # target never reached: the best checkpoint stands in
             info, source = found["best"] | {"target_reached": False}, candidates / "best_candidate.pt"
+        chosen[name] = info, source
+    if card.subexpert_level is not None:
+        chosen["subexpert"], record["subexpert_choice"] = _rung_at_level(card, found, candidates)
+    for name in ("expert", "subexpert"):
+        info, source = chosen[name]
         actor = load_policy(source, card.id, obs_dim, act_dim)
         evaluator = Evaluator(card, 1, actor.weights[0].device)
         result = evaluator.run(actor, eval_reset_seeds(RECORD_EVAL_SEED, eval_episodes))
@@ -128,7 +159,8 @@ def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: i
                     config.td3.hidden, meta=info)
         raw = result["return_raw"][0]
         record[name] = info | {
-            "target": card.expert_target if name == "expert" else card.subexpert_target,
+            "target": card.expert_target if name == "expert" else
+            card.subexpert_target if card.subexpert_level is None else record["subexpert_choice"]["goal"],
             "eval_mean": float(raw.mean()), "eval_std": float(raw.std()),
             "eval_shaped_mean": float(result["return"][0].mean()),
             "eval_returns": [float(x) for x in raw], "file": dest.name, "sha256": file_sha256(dest),
@@ -137,8 +169,26 @@ def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: i
     return record
 
 
-def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED) -> tuple[float, float]:
-    """Mean and std of the raw return of uniformly random actions (for score normalisation)."""
+def _rung_at_level(card: TaskCard, found: dict, candidates: Path) -> tuple[tuple[dict, Path], dict]:
+    """The ladder rung closest to random + level x (best - random) in training (shaped) return."""
+    ladder = found.get("ladder") or []
+    if not ladder:
+        raise RuntimeError(f"pretraining of '{card.id}' saved no ladder rung; raise --total-steps")
+    random_mean, _ = random_policy_return(card, reward="shaped")
+    goal = random_mean + card.subexpert_level * (found["best"]["r_episode"] - random_mean)
+    rung = min(ladder, key=lambda r: abs(r["r_episode"] - goal))
+    info = {k: v for k, v in rung.items() if k != "file"} | {"target_reached": True}
+    choice = {"level": card.subexpert_level, "random_shaped_return": random_mean, "goal": goal,
+              "rungs": len(ladder)}
+    return (info, candidates / "ladder" / rung["file"]), choice
+
+
+def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED,
+                         reward: str = "raw") -> tuple[float, float]:
+    """Mean and std of the return of uniformly random actions (for score normalisation).
+
+    reward: "raw" (the environment's return) or "shaped" (the training reward after the card's wrappers).
+    """
     from qdp.tasks import make_env
 
     env = make_env(card)
@@ -148,8 +198,8 @@ def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_
         env.reset(seed=seed + i)
         total, done = 0.0, False
         while not done:
-            _, _, term, trunc, info = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
-            total += info["reward_raw"]
+            _, r, term, trunc, info = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+            total += info["reward_raw"] if reward == "raw" else r
             done = term or trunc
         returns.append(total)
     env.close()

@@ -18,6 +18,11 @@ def derive_seed(seed: int, purpose: str) -> int:
     return int.from_bytes(digest[:8], "little") >> 1
 
 
+def reset_seed(seed: int, episode: int) -> int:
+    """Env reset seed of a training episode (so an episode can be replayed exactly)."""
+    return derive_seed(seed, f"reset/{episode}") % 2**32
+
+
 def generator(seed: int, purpose: str) -> torch.Generator:
     """A CPU generator for one (seed, purpose) pair."""
     return torch.Generator().manual_seed(derive_seed(seed, purpose))

@@ -20,9 +20,10 @@ from qdp.wrappers import WRAPPERS, RawReward
 _CARD_KEYS = {
     "id": str, "make": str, "kwargs": dict, "max_episode_steps": int, "success_threshold": (int, float),
     "return_gate": (int, float), "r_max": (int, float), "t_h": (int, float), "wrappers": list,
-    "expert_target": (int, float), "subexpert_target": (int, float), "budgets": dict,
+    "expert_target": (int, float), "subexpert_target": (int, float), "subexpert_level": (int, float),
+    "budgets": dict,
 }
-_REQUIRED = ("id", "make", "max_episode_steps", "success_threshold", "expert_target", "subexpert_target")
+_REQUIRED = ("id", "make", "max_episode_steps", "success_threshold", "expert_target")
 
 
 def cards_dir() -> Path:
@@ -46,8 +47,12 @@ class TaskCard:
     """I_R of eq. 8: advice only while R_episode < I_R."""
     expert_target: float
     """Moving-average training return at which the expert checkpoint is taken."""
-    subexpert_target: float
+    subexpert_target: float | None
     """Moving-average training return at which the sub-optimal expert checkpoint is taken."""
+    subexpert_level: float | None = None
+    """Instead of a target: the sub-optimal expert sits this fraction of the way from the random
+    policy's training return to the expert's (chosen after training, for tasks whose reachable level
+    is unknown beforehand, e.g. BipedalWalker hardcore)."""
     kwargs: dict = field(default_factory=dict)
     """Keyword arguments for gymnasium.make."""
     wrappers: tuple = ()
@@ -72,6 +77,10 @@ def load_card(path: Path) -> TaskCard:
     for key in _REQUIRED:
         if key not in raw:
             raise ConfigError(f"task card {path}: missing key '{key}'")
+    if ("subexpert_target" in raw) == ("subexpert_level" in raw):
+        raise ConfigError(f"task card {path}: give exactly one of 'subexpert_target' and 'subexpert_level'")
+    if "subexpert_level" in raw and not 0.0 < raw["subexpert_level"] < 1.0:
+        raise ConfigError(f"task card {path}: 'subexpert_level' must lie strictly between 0 and 1")
     if raw["id"] != path.stem:
         raise ConfigError(f"task card {path}: id '{raw['id']}' differs from the file name")
     if "return_gate" in raw:
@@ -87,7 +96,9 @@ def load_card(path: Path) -> TaskCard:
     return TaskCard(
         id=raw["id"], make=raw["make"], max_episode_steps=raw["max_episode_steps"],
         success_threshold=float(raw["success_threshold"]), return_gate=gate,
-        expert_target=float(raw["expert_target"]), subexpert_target=float(raw["subexpert_target"]),
+        expert_target=float(raw["expert_target"]),
+        subexpert_target=float(raw["subexpert_target"]) if "subexpert_target" in raw else None,
+        subexpert_level=float(raw["subexpert_level"]) if "subexpert_level" in raw else None,
         kwargs=dict(raw.get("kwargs", {})), wrappers=wrappers, budgets=dict(raw.get("budgets", {})),
     )
 

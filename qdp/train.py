@@ -19,13 +19,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from qdp import gates
+from qdp import checkpoint, gates
 from qdp.advisors import build_advisor, streams_of
 from qdp.buffers import AdviceBuffer, ReplayBuffer
 from qdp.config import ConfigError, RunConfig, to_dict
 from qdp.evaluate import Evaluator
-from qdp.policy_io import actor_state, atomic_torch_save, file_sha256, load_policy, save_policy
-from qdp.rng import Stream, derive_seed
+from qdp.policy_io import actor_state, file_sha256, load_policy, save_policy
+from qdp.rng import Stream, derive_seed, reset_seed
 from qdp.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, CsvLog, Progress, git_revision, package_versions, write_json
 from qdp.tasks import TaskCard, make_env
 
@@ -36,11 +36,6 @@ class Interrupted(Exception):
 
 class NonFinite(Exception):
     """A NaN or Inf appeared; the message names the seed, step and quantity."""
-
-
-def reset_seed(seed: int, episode: int) -> int:
-    """Env reset seed of a training episode (so an episode can be replayed exactly)."""
-    return derive_seed(seed, f"reset/{episode}") % 2**32
 
 
 def eval_seeds(seeds: tuple[int, ...], episodes: int) -> np.ndarray:
@@ -333,68 +328,10 @@ class Trainer:
         self._term = np.zeros(self.E, dtype=np.float32)
 
     def save_checkpoint(self) -> None:
-        size = self.buffer.size
-        state = {
-            "config": to_dict(self.config), "step": self.step, "wall_offset": self.wall_offset,
-            "learner": self.learner.state_dict(),
-            "buffer": {k: getattr(self.buffer, k)[:, :size].clone() for k in ("obs", "next_obs", "act", "rew", "term")}
-            | {"ptr": self.buffer.ptr, "size": size},
-            "human": None if self.human is None else
-            {k: getattr(self.human, k).clone() for k in ("obs", "act", "ptr", "size")},
-            "streams": {k: s.state_dict() for k, s in self.streams.items()},
-            "queue": self.queue.clone(), "obs": self.obs.copy(),
-            "host": {k: getattr(self, k).copy() for k in ("r_episode", "episode", "episode_start", "ep_return",
-                                                             "ep_raw", "advice_total", "queries_total")},
-            "counters": {n: getattr(self, n).clone() for n in ("asked", "advised", "rejected", "abstained", "dis_sum")},
-            "logs": [[log.size() for log in self.episode_logs], [log.size() for log in self.eval_logs]],
-        }
-        atomic_torch_save(state, self.partial / "state.pt")
+        checkpoint.save(self, self.partial / "state.pt")
 
     def load_checkpoint(self, path: Path) -> None:
-        try:
-            state = torch.load(path, map_location=self.device, weights_only=False)
-        except Exception as err:
-            raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); "
-                              "delete it to start over") from None
-        if state["config"] != to_dict(self.config):
-            diff = sorted(k for k in state["config"] if state["config"][k] != to_dict(self.config)[k])
-            raise ConfigError(f"checkpoint {path} belongs to a run with a different config (differs in: "
-                              f"{', '.join(diff)}); use another --out or delete {self.partial}")
-        self.step, self.wall_offset = state["step"], state["wall_offset"]
-        self.learner.load_state_dict(state["learner"])
-        size = state["buffer"]["size"]
-        for k in ("obs", "next_obs", "act", "rew", "term"):
-            getattr(self.buffer, k)[:, :size] = state["buffer"][k]
-        self.buffer.ptr, self.buffer.size = state["buffer"]["ptr"], size
-        if self.human is not None:
-            for k in ("obs", "act", "ptr", "size"):
-                setattr(self.human, k, state["human"][k])
-        for k, s in self.streams.items():
-            s.load_state_dict(state["streams"][k])
-        self.queue = state["queue"]
-        for k, v in state["host"].items():
-            setattr(self, k, v)
-        for n, v in state["counters"].items():
-            setattr(self, n, v)
-        for log, size_bytes in zip(self.episode_logs, state["logs"][0]):
-            log.truncate_to(size_bytes)
-        for log, size_bytes in zip(self.eval_logs, state["logs"][1]):
-            log.truncate_to(size_bytes)
-        self._replay_current_episodes(state["obs"])
-
-    def _replay_current_episodes(self, expected_obs: np.ndarray) -> None:
-        """Bring each env back to the checkpointed state: reset with the episode's seed, replay its actions."""
-        self.obs = np.zeros_like(expected_obs)
-        cap = self.buffer.capacity
-        for k, (seed, env) in enumerate(zip(self.config.seeds, self.envs)):
-            obs, _ = env.reset(seed=reset_seed(seed, int(self.episode[k])))
-            for j in range(int(self.episode_start[k]), self.step):
-                obs, *_ = env.step(self.buffer.act[k, j % cap].cpu().numpy())
-            self.obs[k] = obs
-        if not np.allclose(self.obs, expected_obs, atol=1e-5):
-            raise ConfigError("resume failed: replaying the current episodes did not reproduce the checkpointed "
-                              f"observations (the env is not deterministic here); delete {self.partial} to start over")
-        self.obs = expected_obs.astype(np.float32)
+        checkpoint.load(self, path)
 
     def _publish(self) -> None:
         """Final actors, config.json and the logs move to their declared places; the checkpoint goes."""

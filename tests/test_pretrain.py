@@ -1,14 +1,17 @@
 """qdp pretrain: targets, the best-checkpoint fallback, the record, and --finalize of an unfinished run."""
 
+import dataclasses
 import json
 import signal
 import subprocess
 import sys
 import time
+from types import SimpleNamespace
 
+import qdp.pretrain as pretrain_module
 from qdp.config import make_config
 from qdp.policy_io import file_sha256
-from qdp.pretrain import pretrain
+from qdp.pretrain import TargetWatcher, pretrain
 from qdp.tasks import get_card
 
 TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 0.5, "eval_every": 0,
@@ -43,3 +46,22 @@ def test_finalize_writes_experts_from_an_unfinished_run(tmp_path):
     assert record["training_complete"] is False and record["steps_trained"] >= 400
     assert (tmp_path / "run" / "seed0" / "episodes.partial.csv").exists()
     assert list(tmp_path.glob("run/.partial*/state.pt"))  # still resumable
+
+
+def test_ladder_rungs_and_the_subexpert_chosen_by_level(tmp_path, monkeypatch):
+    card = dataclasses.replace(get_card("pendulum"), subexpert_target=None, subexpert_level=0.5)  # expert -200
+    watcher = TargetWatcher(card, tmp_path)
+    saved = []
+    monkeypatch.setattr(watcher, "_save", lambda trainer, k, name: saved.append(name))
+    trainer = SimpleNamespace(config=SimpleNamespace(seeds=(7,)), finish_early=False)
+    # rungs at least (-200 - -1200) / 50 = 20 apart, taken only on a new best
+    for i, ema in enumerate([-1200, -1250, -1190, -1180, -1100, -1099, -700, -300, -350]):
+        watcher(trainer, 0, {"r_episode": ema, "step": 100 * i, "episode": i + 1})
+    assert [r["r_episode"] for r in watcher.state["ladder"]] == [-1200, -1180, -1100, -700, -300]
+    assert saved.count("ladder/rung004.pt") == 1 and not trainer.finish_early
+    monkeypatch.setattr(pretrain_module, "random_policy_return", lambda card, reward: (-1200.0, 50.0))
+    (info, source), choice = pretrain_module._rung_at_level(card, watcher.state, tmp_path)
+    # goal -1200 + 0.5 * (-300 + 1200) = -750: the nearest rung is -700
+    assert choice["goal"] == -750 and info["r_episode"] == -700 and source.name == "rung003.pt"
+    watcher(trainer, 0, {"r_episode": -150, "step": 1000, "episode": 10})
+    assert trainer.finish_early  # by level, only the expert target ends pretraining early

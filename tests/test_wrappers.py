@@ -71,3 +71,16 @@ def test_any_box_env_is_a_card(tmp_path, monkeypatch):
     env = make_env(get_card("mountaincar"))
     env.reset(seed=0)
     assert env.step(np.zeros(1, dtype=np.float32))[4]["reward_raw"] is not None
+
+
+@pytest.mark.parametrize("lines, error", [
+    ("subexpert_target: 50\nsubexpert_level: 0.5\n", "exactly one of 'subexpert_target' and 'subexpert_level'"),
+    ("", "exactly one of 'subexpert_target' and 'subexpert_level'"),
+    ("subexpert_level: 1.5\n", "'subexpert_level' must lie strictly between 0 and 1"),
+])
+def test_card_needs_one_valid_subexpert_rule(tmp_path, lines, error):
+    card = tmp_path / "mytask.yaml"
+    card.write_text("id: mytask\nmake: Pendulum-v1\nmax_episode_steps: 200\nsuccess_threshold: -200\n"
+                    "return_gate: -500\nexpert_target: -200\n" + lines)
+    with pytest.raises(ConfigError, match=error):
+        load_card(card)
