@@ -8,5 +8,5 @@ budget: default
 eval_every: 5000
 eval_episodes: 10
 experts_dir: experts
-pretrain_steps: {pendulum: 40000, lunarlander: 500000, bipedal_hardcore: 3000000, walker2d: 3000000}
+pretrain_steps: {pendulum: 40000, lunarlander: 600000, bipedal_hardcore: 300000, walker2d: 1500000}  # the shipped experts' budgets
 smoothing_window: 10
