@@ -62,3 +62,27 @@ def test_expert_reproduces_its_whole_record(task):
         returns = evaluator.run(actor, eval_reset_seeds(record["evaluation"]["first_reset_seed"], episodes))
         evaluator.close()
         np.testing.assert_allclose(returns["return_raw"][0], record[name]["eval_returns"], rtol=1e-6, atol=1e-4)
+
+
+FRESH_SEED = 200_000
+"""Reset seeds 200000... are used by no record (records use 100000...)."""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", SHIPPED)
+def test_expert_on_fresh_seeds_is_within_two_standard_errors(task):
+    # issue 4: the recorded mean carries over to episodes it was not measured on; the standard error
+    # is that of the difference of two 20-episode means
+    record = json.loads((EXPERTS / task / "expert.json").read_text())
+    obs_dim, act_dim = env_dims(get_card(task))
+    means = {}
+    for name in ("expert", "subexpert"):
+        actor = load_policy(EXPERTS / task / f"{name}.pt", task, obs_dim, act_dim)
+        recorded = np.array(record[name]["eval_returns"])
+        evaluator = Evaluator(get_card(task), 1, actor.weights[0].device)
+        fresh = evaluator.run(actor, eval_reset_seeds(FRESH_SEED, recorded.size))["return_raw"][0]
+        evaluator.close()
+        se = np.sqrt(recorded.var(ddof=1) / recorded.size + fresh.var(ddof=1) / fresh.size)
+        assert abs(fresh.mean() - recorded.mean()) <= 2 * se, (name, fresh.mean(), recorded.mean(), se)
+        means[name] = recorded.mean()
+    assert means["expert"] > means["subexpert"]
