@@ -1,6 +1,6 @@
-# Default (laptop) profile: 2 cores, about an hour once the experts are shipped (see README).
+# Default (laptop) profile: 2 cores, 63 min measured end to end with the shipped experts (see README).
 profile: default
-tasks: [pendulum, lunarlander]  # the tasks whose experts are shipped; the others join as their experts land
+tasks: [pendulum, lunarlander]  # issue 5: within 75 min on 2 cores; the walkers run in the ci and paper profiles
 methods: [td3, phrl, qdp-hrl, qdp-subhrl]
 seeds: [0, 1, 2]
 seed_group: 3
