@@ -32,7 +32,8 @@ def scheduled_jobs(text: str) -> dict[str, int]:
 
 
 def test_default_profile_never_schedules_shipped_experts():
-    result = dry_run("--config", "tasks=[pendulum]", "--", "reports/all")
+    # a profile name no run has used, so runs left in results/ by an earlier study schedule nothing away
+    result = dry_run("--config", "tasks=[pendulum]", "profile=dry_run_test", "--", "reports/all")
     assert result.returncode == 0, result.text
     jobs = scheduled_jobs(result.text)
     assert "pretrain_expert" not in jobs
