@@ -177,7 +177,7 @@ def _rung_at_level(card: TaskCard, found: dict, candidates: Path) -> tuple[tuple
     random_mean, _ = random_policy_return(card, reward="shaped")
     goal = random_mean + card.subexpert_level * (found["best"]["r_episode"] - random_mean)
     rung = min(ladder, key=lambda r: abs(r["r_episode"] - goal))
-    info = {k: v for k, v in rung.items() if k != "file"} | {"target_reached": True}
+    info = {k: v for k, v in rung.items() if k != "file"} | {"target_reached": rung["r_episode"] >= goal}
     choice = {"level": card.subexpert_level, "random_shaped_return": random_mean, "goal": goal,
               "rungs": len(ladder)}
     return (info, candidates / "ladder" / rung["file"]), choice
