@@ -26,6 +26,7 @@ BUFFER_FIELDS = ("obs", "next_obs", "act", "rew", "term")
 ADVICE_FIELDS = ("obs", "act", "ptr", "size")
 HOST_FIELDS = ("r_episode", "episode", "episode_start", "ep_return", "ep_raw", "advice_total", "queries_total")
 COUNTERS = ("asked", "advised", "rejected", "abstained", "dis_sum")
+"""The trainer's per-episode device counters (E,), zeroed when a seed's episode ends."""
 
 
 def save(trainer: Trainer, path: Path) -> None:

@@ -116,13 +116,12 @@ class Trainer:
 
     # ---- bookkeeping -------------------------------------------------------------------------
     def _zero_episode_counters(self, mask: np.ndarray | None = None) -> None:
-        names = ("asked", "advised", "rejected", "abstained", "dis_sum")
         if mask is None:
-            for n in names:
+            for n in checkpoint.COUNTERS:
                 setattr(self, n, torch.zeros(self.E, device=self.device))
         else:
             m = torch.as_tensor(mask, device=self.device)
-            for n in names:
+            for n in checkpoint.COUNTERS:
                 getattr(self, n).masked_fill_(m, 0.0)
 
     def sigma(self, step: int) -> float:
@@ -236,7 +235,7 @@ class Trainer:
 
     def _finish_episodes(self, done: list[int], sigma: float, wall: float) -> None:
         advice = self.config.advice
-        counters = {n: getattr(self, n).cpu().numpy() for n in ("asked", "advised", "rejected", "abstained", "dis_sum")}
+        counters = {n: getattr(self, n).cpu().numpy() for n in checkpoint.COUNTERS}
         td_loss = self.learner.td_loss.cpu().numpy()
         for k in done:
             length = self.step - self.episode_start[k]
