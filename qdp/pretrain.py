@@ -47,7 +47,7 @@ class TargetWatcher:
         ema, seed = row["r_episode"], trainer.config.seeds[k]
         info = {"seed": seed, "step": row["step"], "episode": row["episode"], "r_episode": ema}
         changed = False
-        if self.state.get("first") is None:
+        if self.state["first"] is None:
             self.state["first"] = ema
         targets = [("expert", self.card.expert_target)] + ([] if self.by_level else
                                                            [("subexpert", self.card.subexpert_target)])
