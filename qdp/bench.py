@@ -15,6 +15,10 @@ import subprocess
 import sys
 import time
 
+VARIANTS = (("float32", False, ""), ("float32", True, " comp"), ("bfloat16", False, " bf16"),
+            ("bfloat16", True, " bf16 comp"))
+"""(td3.hidden_dtype, td3.compile, label suffix) of the engine rows."""
+
 
 def update_flops(obs_dim: int, act_dim: int, hidden: int, batch: int, policy_delay: int) -> float:
     """FLOPs of one TD3 update per seed (2 per multiply-add; backward = 2x forward).
@@ -48,8 +52,8 @@ def matmul_gflops(threads: int, size: int = 1024, repeats: int = 20) -> float:
     return 2 * size**3 / statistics.median(times) / 1e9
 
 
-def _worker_engine(task: str, seeds: int, warm: int, measure: int, threads: int, device: str, method: str,
-                   dtype: str) -> dict:
+def _worker_engine(task: str, seeds: int, warm: int, measure: int, repeats: int, threads: int, device: str,
+                   method: str, dtype: str, compile: bool) -> dict:
     import torch
 
     from qdp.config import make_config
@@ -58,9 +62,9 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, threads: int,
 
     torch.set_num_threads(threads)
     card = get_card(task)
-    sets = {"task": task, "method": method, "seeds": tuple(range(seeds)), "total_steps": warm + measure,
+    sets = {"task": task, "method": method, "seeds": tuple(range(seeds)), "total_steps": warm + repeats * measure,
             "eval_every": 0, "device": device, "td3.learning_starts_episodes": 0.0,
-            "td3.hidden_dtype": dtype}
+            "td3.hidden_dtype": dtype, "td3.compile": compile}
     config = make_config(sets)
     import tempfile
 
@@ -68,21 +72,23 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, threads: int,
         trainer = Trainer(config, card, out, checkpoint_every=10**12)
         trainer._prepare()
         trainer.learning_starts = 1  # an update costs the same whatever the buffer holds
-        for _ in range(warm):
+        for _ in range(warm):  # includes torch.compile's compilation when td3.compile is on
             trainer.step_once()
-        if device.startswith("cuda"):
-            torch.cuda.synchronize()
-        t = time.perf_counter()
-        for _ in range(measure):
-            trainer.step_once()
-        if device.startswith("cuda"):
-            torch.cuda.synchronize()
-        elapsed = time.perf_counter() - t
+        rates = []
+        for _ in range(repeats):
+            if device.startswith("cuda"):
+                torch.cuda.synchronize()
+            t = time.perf_counter()
+            for _ in range(measure):
+                trainer.step_once()
+            if device.startswith("cuda"):
+                torch.cuda.synchronize()
+            rates.append(measure / (time.perf_counter() - t))
         trainer.close()
-    return {"steps_per_s": seeds * measure / elapsed, "updates_per_s_per_seed": measure / elapsed}
+    return {"steps_per_s": [seeds * r for r in rates], "updates_per_s_per_seed": rates}
 
 
-def _worker_sb3(task: str, warm: int, measure: int, threads: int) -> dict:
+def _worker_sb3(task: str, warm: int, measure: int, repeats: int, threads: int) -> dict:
     import numpy as np
     import torch
     from stable_baselines3 import TD3
@@ -93,16 +99,18 @@ def _worker_sb3(task: str, warm: int, measure: int, threads: int) -> dict:
     torch.set_num_threads(threads)
     env = make_env(get_card(task))
     act_dim = env.action_space.shape[0]
-    model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=warm + measure + 10, learning_starts=100,
+    model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=warm + repeats * measure + 10, learning_starts=100,
                 batch_size=256, tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2,
                 target_policy_noise=0.2, target_noise_clip=0.5,
                 action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
                 policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
     model.learn(total_timesteps=warm)
-    t = time.perf_counter()
-    model.learn(total_timesteps=measure, reset_num_timesteps=False)
-    elapsed = time.perf_counter() - t
-    return {"steps_per_s": measure / elapsed, "updates_per_s_per_seed": measure / elapsed}
+    rates = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        model.learn(total_timesteps=measure, reset_num_timesteps=False)
+        rates.append(measure / (time.perf_counter() - t))
+    return {"steps_per_s": rates, "updates_per_s_per_seed": rates}
 
 
 def _run_worker(spec: dict) -> dict:
@@ -119,35 +127,45 @@ def main(args) -> int:
     from qdp.tasks import env_dims, get_card
 
     threads = os.cpu_count() or 1
-    # steps per seed; runs with E seeds measure measure // E steps so each run does similar work
+    # steps per seed; runs with E seeds measure measure // E steps so each run does similar work.
+    # One process per row (its own peak memory and thread setting) timing `repeats` windows after warm-up;
+    # SB3 runs first and last, so a drift of this machine's speed during the bench shows in its spread.
     warm, measure, repeats = (150, 600, 3) if args.quick else (300, 2400, 5)
+    variants = [v for v in VARIANTS if not (args.quick and v[2] == " bf16")]
     obs_dim, act_dim = env_dims(get_card(args.task))
     flops = update_flops(obs_dim, act_dim, 256, 256, 2)
     gflops = matmul_gflops(threads)
     roofline = gflops * 1e9 / flops
     rows = []
     specs = [("SB3 TD3", {"kind": "sb3"})]
-    for dtype, tag in (("float32", ""), ("bfloat16", " bf16")):
-        specs += [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype}) for e in args.seeds]
+    for dtype, compile, tag in variants:
+        specs += [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype, "compile": compile})
+                  for e in args.seeds]
+    results = {}
     for label, spec in specs:
         seeds = spec.get("seeds", 1)
         spec = spec | {"task": args.task, "warm": warm, "measure": max(50, measure // seeds), "threads": threads,
                        "device": args.device, "method": "td3"}
-        results = [_run_worker(spec) for _ in range(repeats)]
-        rows.append({"run": label, "steps_per_s": statistics.median(r["steps_per_s"] for r in results),
-                     "updates_per_s_per_seed": statistics.median(r["updates_per_s_per_seed"] for r in results),
-                     "peak_rss_mib": max(r["peak_rss_mib"] for r in results), "repeats": repeats})
-        print(f"  measured {label}: {rows[-1]['steps_per_s']:.0f} steps/s", file=sys.stderr, flush=True)
+        if label == "SB3 TD3":
+            sb3_spec = spec
+        results[label] = [_run_worker(spec | {"repeats": repeats})]
+        print(f"  measured {label}: {statistics.median(results[label][0]['steps_per_s']):.0f} steps/s",
+              file=sys.stderr, flush=True)
+    results["SB3 TD3"].append(_run_worker(sb3_spec | {"repeats": repeats}))  # again, last
+    for label, runs in results.items():
+        rows.append({"run": label, "steps_per_s": statistics.median(x for r in runs for x in r["steps_per_s"]),
+                     "updates_per_s_per_seed": statistics.median(x for r in runs for x in r["updates_per_s_per_seed"]),
+                     "peak_rss_mib": max(r["peak_rss_mib"] for r in runs), "windows": [r["steps_per_s"] for r in runs]})
     base = rows[0]["steps_per_s"]
     print(f"task {args.task}, obs {obs_dim}, act {act_dim}, 2x256 nets, batch 256, {threads} threads, "
           f"device {args.device}")
     print(f"float32 matmul {gflops:.0f} GFLOP/s; {flops / 1e9:.3f} GFLOP per update -> roofline {roofline:.0f} "
           f"updates/s per process")
-    print(f"{'run':12s} {'steps/s':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} {'peak MiB':>9s}")
+    print(f"{'run':18s} {'steps/s':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} {'peak MiB':>9s}")
     for row in rows:
         frac = row["steps_per_s"] / roofline
         row |= {"ratio_to_sb3": row["steps_per_s"] / base, "roofline_fraction": frac}
-        print(f"{row['run']:12s} {row['steps_per_s']:9.0f} {row['ratio_to_sb3']:7.2f} "
+        print(f"{row['run']:18s} {row['steps_per_s']:9.0f} {row['ratio_to_sb3']:7.2f} "
               f"{row['updates_per_s_per_seed']:15.0f} {frac:9.2f} {row['peak_rss_mib']:9.0f}")
     if args.json:
         from pathlib import Path
@@ -163,9 +181,9 @@ def main(args) -> int:
 if __name__ == "__main__":
     spec = json.loads(sys.argv[1])
     if spec["kind"] == "sb3":
-        result = _worker_sb3(spec["task"], spec["warm"], spec["measure"], spec["threads"])
+        result = _worker_sb3(spec["task"], spec["warm"], spec["measure"], spec["repeats"], spec["threads"])
     else:
-        result = _worker_engine(spec["task"], spec["seeds"], spec["warm"], spec["measure"], spec["threads"],
-                                spec["device"], spec["method"], spec["dtype"])
+        result = _worker_engine(spec["task"], spec["seeds"], spec["warm"], spec["measure"], spec["repeats"],
+                                spec["threads"], spec["device"], spec["method"], spec["dtype"], spec["compile"])
     result["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps(result))

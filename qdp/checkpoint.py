@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import torch
 
-from qdp.config import ConfigError, to_dict
+from qdp.config import ConfigError, config_differences, to_dict
 from qdp.policy_io import atomic_torch_save
 from qdp.rng import reset_seed
 
@@ -53,9 +53,8 @@ def load(trainer: Trainer, path: Path) -> None:
         state = torch.load(path, map_location=trainer.device, weights_only=False)
     except Exception as err:
         raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it to start over") from None
-    ours = to_dict(trainer.config)
-    if state["config"] != ours:
-        diff = sorted(k for k in state["config"] if state["config"][k] != ours.get(k))
+    diff = config_differences(state["config"], to_dict(trainer.config))
+    if diff:
         raise ConfigError(f"checkpoint {path} belongs to a run with a different config (differs in: "
                           f"{', '.join(diff)}); use another --out or delete {trainer.partial}")
     trainer.step, trainer.wall_offset = state["step"], state["wall_offset"]

@@ -50,6 +50,8 @@ class TD3Config:
     """Env steps between two sigma decays."""
     hidden_dtype: str = "float32"
     """Precision of the hidden x hidden matmuls: float32, or bfloat16 (AMX/tensor cores; see docs/performance.md)."""
+    compile: bool = False
+    """Run each update as one torch.compile'd function (same arithmetic; ~20-60 s of compiling per process)."""
 
 
 @dataclass(frozen=True)
@@ -280,6 +282,28 @@ def validate(config: RunConfig) -> None:
 def to_dict(config: RunConfig) -> dict:
     """A JSON-ready nested dict of the config."""
     return dataclasses.asdict(config)
+
+
+EXECUTION_KEYS = ("threads", "td3.compile")
+"""Keys that change how fast a run goes, not what it computes: a checkpoint resumes under other values."""
+
+
+def config_differences(saved: dict, ours: dict) -> list[str]:
+    """Dotted keys whose values differ between two `to_dict` configs, leaving out EXECUTION_KEYS.
+
+    A key missing on one side (a field added since `saved` was written) counts as different unless it
+    is an execution key.
+    """
+    def flat(d: dict, prefix: str = "") -> dict:
+        out = {}
+        for k, v in d.items():
+            out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
+        return out
+
+    a, b = flat(saved), flat(ours)
+    missing = object()
+    return sorted(k for k in a.keys() | b.keys()
+                  if k not in EXECUTION_KEYS and a.get(k, missing) != b.get(k, missing))
 
 
 def parse_sets(pairs: list[str]) -> dict[str, str]:

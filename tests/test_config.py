@@ -48,3 +48,14 @@ def test_every_run_config_key_is_documented():
 
     docs = field_docs(RunConfig)
     assert set(flat_keys()) <= set(docs) and all(docs[k].strip() for k in flat_keys())
+
+
+def test_config_differences_leave_out_execution_keys():
+    from qdp.config import config_differences, to_dict
+
+    ours = to_dict(make_config({"td3.compile": True, "threads": 2, "td3.gamma": 0.9}))
+    saved = to_dict(make_config({}))
+    del saved["td3"]["compile"]  # a checkpoint written before the key existed
+    assert config_differences(saved, ours) == ["td3.gamma"]
+    del saved["td3"]["hidden"]
+    assert config_differences(saved, ours) == ["td3.gamma", "td3.hidden"]

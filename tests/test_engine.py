@@ -112,6 +112,25 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
             pd.testing.assert_frame_equal(a, b)
 
 
+def test_resume_accepts_other_execution_keys_and_names_other_differences(tmp_path):
+    from qdp.config import ConfigError
+    from qdp.train import Interrupted
+
+    base = {"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 600, **TINY}
+    out = tmp_path / "run"
+    first = Trainer(make_config(base), get_card("pendulum"), out)
+    first.on_episode = lambda t, k, row: setattr(t, "_stop", True)
+    with pytest.raises(Interrupted):
+        first.run()
+    first.close()
+    with pytest.raises(ConfigError, match=r"differs in: td3\.gamma\)"):
+        Trainer(make_config(base | {"td3.gamma": 0.9}), get_card("pendulum"), out)._prepare()
+    resumed = Trainer(make_config(base | {"threads": 1}), get_card("pendulum"), out)
+    resumed._prepare()  # threads changes the speed only
+    assert resumed.step == 200
+    resumed.close()
+
+
 def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, policy_file):
     import gymnasium as gym
 

@@ -1,0 +1,103 @@
+"""`td3.compile`: the whole TD3 update (both losses, their gradients, Adam and Polyak) as one compiled call.
+
+Eager PyTorch spends about as long dispatching the update's ~150 small operators and running its
+elementwise passes as it spends in the matrix products (docs/performance.md). Here one function does
+the whole step with `torch.func.grad` instead of `backward()`, so `torch.compile` sees one graph and
+fuses the elementwise work around the products. It computes what `TD3Learner.update` computes: the
+same objectives (`critic_objective`, `actor_objective`) and torch.optim.Adam's arithmetic on the
+optimisers' own state tensors, so checkpoints are the same and a run can switch paths on resume.
+Two graphs are compiled per process (critic-only steps and critic + actor + target steps).
+"""
+
+from __future__ import annotations
+
+import torch
+
+from qdp.update import actor_objective, critic_objective, polyak
+
+
+def adam_(params, grads, exp_avg, exp_avg_sq, steps, bias1, bias2, lr: float, beta1: float, beta2: float,
+          eps: float) -> None:
+    """torch.optim.Adam's update (no weight decay, no amsgrad), in place.
+
+    bias1, bias2: 0-d tensors 1 - beta1^t and 1 - beta2^t for the step t being taken.
+    """
+    torch._foreach_add_(steps, 1.0)
+    for p, g, m, v in zip(params, grads, exp_avg, exp_avg_sq):
+        m.lerp_(g, 1 - beta1)
+        v.mul_(beta2).addcmul_(g, g, value=1 - beta2)
+        denom = (v.sqrt() / bias2.sqrt()).add_(eps)
+        p.sub_(m / denom * (lr / bias1))
+
+
+def adam_state(opt: torch.optim.Adam, params: list[torch.Tensor]) -> tuple[list, list, list]:
+    """(exp_avg, exp_avg_sq, step) lists of `opt` for `params`, created as torch.optim.Adam creates them."""
+    group = opt.param_groups[0]
+    if group["weight_decay"] or group["amsgrad"] or group["maximize"] or len(opt.param_groups) != 1:
+        raise ValueError("the compiled update implements plain Adam only")
+    for p in params:
+        state = opt.state[p]
+        if not state:
+            state["step"] = torch.zeros((), dtype=torch.float32, device=p.device)
+            state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+            state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+    states = [opt.state[p] for p in params]
+    return [s["exp_avg"] for s in states], [s["exp_avg_sq"] for s in states], [s["step"] for s in states]
+
+
+class CompiledUpdate:
+    """Callable `(batch, smoothing_noise, advised, with_actor) -> per-seed TD loss` for one TD3Learner."""
+
+    def __init__(self, learner, compile: bool = True):
+        self.learner = learner
+        self._fn = torch.compile(self._step, dynamic=False, fullgraph=True) if compile else self._step
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the state tensors (after the learner's optimisers loaded a state dict)."""
+        self._tensors = None
+
+    def _build(self) -> None:
+        learner = self.learner
+        self._nets = learner.nets(detach=True)
+        self._adam = {}
+        for name, opt, module in (("actor", learner.actor_opt, learner.actor),
+                                  ("critic", learner.critic_opt, learner.critic)):
+            group = opt.param_groups[0]
+            exp_avg, exp_avg_sq, steps = adam_state(opt, module.parameter_list())
+            self._adam[name] = (exp_avg, exp_avg_sq, steps)
+            setattr(self, f"_{name}_hyper", (group["lr"], *group["betas"], group["eps"]))
+        # host copies of the step counts (one read here, none per update)
+        self._count = {name: int(state[2][0].item()) for name, state in self._adam.items()}
+        self._tensors = True
+
+    def _bias(self, name: str) -> torch.Tensor:
+        """[1 - beta1^t, 1 - beta2^t] for the step about to be taken by optimiser `name`."""
+        self._count[name] += 1
+        _, beta1, beta2, _ = getattr(self, f"_{name}_hyper")
+        t = self._count[name]
+        return torch.tensor([1 - beta1**t, 1 - beta2**t])
+
+    def __call__(self, batch, smoothing_noise, advised, with_actor: bool) -> torch.Tensor:
+        if self._tensors is None:
+            self._build()
+        device = smoothing_noise.device
+        critic_bias = self._bias("critic").to(device)
+        actor_bias = self._bias("actor").to(device) if with_actor else critic_bias
+        return self._fn(self._nets, self._adam["actor"], self._adam["critic"], critic_bias, actor_bias, batch,
+                        smoothing_noise, advised, with_actor)
+
+    def _step(self, nets, actor_adam, critic_adam, critic_bias, actor_bias, batch, smoothing_noise, advised,
+              with_actor: bool) -> torch.Tensor:
+        config = self.learner.config
+        grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
+            nets.critic_params, nets, batch, smoothing_noise, advised, config)
+        with torch.no_grad():
+            adam_(nets.critic_params, grads, *critic_adam, critic_bias[0], critic_bias[1], *self._critic_hyper)
+        if with_actor:
+            grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
+            with torch.no_grad():
+                adam_(nets.actor_params, grads, *actor_adam, actor_bias[0], actor_bias[1], *self._actor_hyper)
+                polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
+                polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
+        return per_seed

@@ -1,0 +1,96 @@
+"""`td3.compile`: the functional update computes what the eager update computes, and shares its state."""
+
+import pytest
+import torch
+
+from qdp.compiled_update import CompiledUpdate, adam_
+from qdp.config import make_config
+from qdp.update import TD3Learner
+
+E, B, OBS, ACT = 2, 16, 3, 2
+
+
+def _learner(method: str, compiled: bool | None, **sets) -> TD3Learner:
+    """compiled None: eager modules; False: the functional step run eagerly; True: torch.compile'd."""
+    config = make_config({"method": method, "seeds": (0, 1), "td3.batch_size": B, "td3.hidden": 32, **sets})
+    learner = TD3Learner(config, OBS, ACT, torch.device("cpu"))
+    if compiled is not None:
+        learner.compiled = CompiledUpdate(learner, compile=compiled)
+    return learner
+
+
+def _updates(learners, method: str, n: int, seed: int) -> None:
+    g = torch.Generator().manual_seed(seed)
+    for i in range(n):
+        batch = (torch.randn(E, B, OBS, generator=g), torch.rand(E, B, ACT, generator=g) * 2 - 1,
+                 torch.randn(E, B, generator=g), torch.randn(E, B, OBS, generator=g),
+                 (torch.rand(E, B, generator=g) < 0.2).float())
+        noise = torch.randn(E, B, ACT, generator=g) * 0.2
+        advised = None
+        if method != "td3":
+            advised = (torch.randn(E, B, OBS, generator=g), torch.rand(E, B, ACT, generator=g) * 2 - 1,
+                       torch.tensor([True, i % 2 == 0]))
+        for learner in learners:
+            learner.update(batch, noise, advised)
+
+
+def _max_state_diff(a: TD3Learner, b: TD3Learner) -> float:
+    sa, sb = a.state_dict(), b.state_dict()
+    assert sa["updates"] == sb["updates"]
+    worst = 0.0
+    for part in ("actor", "critic", "actor_target", "critic_target"):
+        for key in sa[part]:
+            worst = max(worst, (sa[part][key] - sb[part][key]).abs().max().item())
+    for part in ("actor_opt", "critic_opt"):
+        assert sa[part]["state"].keys() == sb[part]["state"].keys()
+        for i, state in sa[part]["state"].items():
+            for key in ("exp_avg", "exp_avg_sq", "step"):
+                worst = max(worst, (state[key] - sb[part]["state"][i][key]).abs().max().item())
+    return worst
+
+
+def test_adam_matches_torch_adam():
+    p = torch.randn(5, 4)
+    q = p.clone().requires_grad_()
+    opt = torch.optim.Adam([q], lr=1e-2, betas=(0.8, 0.95), eps=1e-6)
+    m, v, step = torch.zeros_like(p), torch.zeros_like(p), torch.zeros(())
+    g = torch.Generator().manual_seed(0)
+    for t in range(1, 6):
+        grad = torch.randn(5, 4, generator=g)
+        q.grad = grad.clone()
+        opt.step()
+        adam_([p], [grad], [m], [v], [step], torch.tensor(1 - 0.8**t), torch.tensor(1 - 0.95**t), 1e-2, 0.8, 0.95, 1e-6)
+    assert step.item() == 5
+    assert torch.allclose(p, q.detach(), atol=1e-7)
+    assert torch.allclose(m, opt.state[q]["exp_avg"]) and torch.allclose(v, opt.state[q]["exp_avg_sq"])
+
+
+@pytest.mark.parametrize("method,sets", [("td3", {}), ("qdp-hrl", {}),
+                                         ("qdp-hrl", {"advice.advantage_critics": "both"})])
+def test_functional_step_matches_the_eager_update(method, sets):
+    eager, functional = _learner(method, None, **sets), _learner(method, False, **sets)
+    _updates([eager, functional], method, 7, seed=3)  # 7 critic steps, 3 actor steps
+    assert _max_state_diff(eager, functional) < 1e-6
+    assert torch.allclose(eager.td_loss, functional.td_loss)
+
+
+def test_switching_paths_through_a_checkpoint_continues_the_same_run():
+    eager, other = _learner("qdp-hrl", None), _learner("qdp-hrl", None)
+    _updates([eager, other], "qdp-hrl", 3, seed=1)
+    resumed = _learner("qdp-hrl", False)
+    resumed.load_state_dict(other.state_dict())  # an eager run's checkpoint, resumed with td3.compile
+    _updates([eager, resumed], "qdp-hrl", 4, seed=2)
+    assert _max_state_diff(eager, resumed) < 1e-6
+
+
+def test_compile_switch_builds_the_compiled_path():
+    assert _learner("td3", None, **{"td3.compile": True}).compiled is not None
+    assert _learner("td3", None).compiled is None
+
+
+@pytest.mark.slow
+def test_compiled_step_matches_the_eager_update():
+    """torch.compile itself (about 30 s cold, a few seconds with inductor's cache)."""
+    eager, compiled = _learner("qdp-hrl", None), _learner("qdp-hrl", True)
+    _updates([eager, compiled], "qdp-hrl", 5, seed=4)
+    assert _max_state_diff(eager, compiled) < 1e-6
