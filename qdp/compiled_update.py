@@ -16,13 +16,12 @@ import torch
 from qdp.update import actor_objective, critic_objective, polyak
 
 
-def adam_(params, grads, exp_avg, exp_avg_sq, steps, bias1, bias2, lr: float, beta1: float, beta2: float,
+def adam_(params, grads, exp_avg, exp_avg_sq, bias1, bias2, lr: float, beta1: float, beta2: float,
           eps: float) -> None:
-    """torch.optim.Adam's update (no weight decay, no amsgrad), in place.
+    """torch.optim.Adam's update (no weight decay, no amsgrad), in place; the caller counts the step.
 
     bias1, bias2: 0-d tensors 1 - beta1^t and 1 - beta2^t for the step t being taken.
     """
-    torch._foreach_add_(steps, 1.0)
     for p, g, m, v in zip(params, grads, exp_avg, exp_avg_sq):
         m.lerp_(g, 1 - beta1)
         v.mul_(beta2).addcmul_(g, g, value=1 - beta2)
@@ -31,14 +30,18 @@ def adam_(params, grads, exp_avg, exp_avg_sq, steps, bias1, bias2, lr: float, be
 
 
 def adam_state(opt: torch.optim.Adam, params: list[torch.Tensor]) -> tuple[list, list, list]:
-    """(exp_avg, exp_avg_sq, step) lists of `opt` for `params`, created as torch.optim.Adam creates them."""
+    """(exp_avg, exp_avg_sq, step) lists of `opt` for `params`, created as torch.optim.Adam (foreach) creates them.
+
+    The step counts stay host tensors, as torch keeps them for a non-capturable Adam, so either path can
+    resume the other's checkpoint on any device.
+    """
     group = opt.param_groups[0]
     if group["weight_decay"] or group["amsgrad"] or group["maximize"] or len(opt.param_groups) != 1:
         raise ValueError("the compiled update implements plain Adam only")
     for p in params:
         state = opt.state[p]
         if not state:
-            state["step"] = torch.zeros((), dtype=torch.float32, device=p.device)
+            state["step"] = torch.tensor(0.0, dtype=torch.float32)
             state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
             state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
     states = [opt.state[p] for p in params]
@@ -55,7 +58,7 @@ class CompiledUpdate:
 
     def reset(self) -> None:
         """Forget the state tensors (after the learner's optimisers loaded a state dict)."""
-        self._tensors = None
+        self._built = False
 
     def _build(self) -> None:
         learner = self.learner
@@ -69,35 +72,36 @@ class CompiledUpdate:
             setattr(self, f"_{name}_hyper", (group["lr"], *group["betas"], group["eps"]))
         # host copies of the step counts (one read here, none per update)
         self._count = {name: int(state[2][0].item()) for name, state in self._adam.items()}
-        self._tensors = True
+        self._built = True
 
-    def _bias(self, name: str) -> torch.Tensor:
-        """[1 - beta1^t, 1 - beta2^t] for the step about to be taken by optimiser `name`."""
+    def _bias(self, name: str) -> list[float]:
+        """[1 - beta1^t, 1 - beta2^t] for the step about to be taken by optimiser `name`; counts the step."""
         self._count[name] += 1
+        torch._foreach_add_(self._adam[name][2], 1.0)  # the optimiser's own (host) step counts
         _, beta1, beta2, _ = getattr(self, f"_{name}_hyper")
         t = self._count[name]
-        return torch.tensor([1 - beta1**t, 1 - beta2**t])
+        return [1 - beta1**t, 1 - beta2**t]
 
     def __call__(self, batch, smoothing_noise, advised, with_actor: bool) -> torch.Tensor:
-        if self._tensors is None:
+        if not self._built:
             self._build()
-        device = smoothing_noise.device
-        critic_bias = self._bias("critic").to(device)
-        actor_bias = self._bias("actor").to(device) if with_actor else critic_bias
-        return self._fn(self._nets, self._adam["actor"], self._adam["critic"], critic_bias, actor_bias, batch,
-                        smoothing_noise, advised, with_actor)
+        bias = self._bias("critic") + (self._bias("actor") if with_actor else [1.0, 1.0])
+        bias = torch.tensor(bias).to(smoothing_noise.device)
+        return self._fn(self._nets, self._adam["actor"][:2], self._adam["critic"][:2], bias, batch, smoothing_noise,
+                        advised, with_actor)
 
-    def _step(self, nets, actor_adam, critic_adam, critic_bias, actor_bias, batch, smoothing_noise, advised,
+    def _step(self, nets, actor_adam, critic_adam, bias, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
+        """bias: [1 - beta1^t, 1 - beta2^t] of the critic's step, then of the actor's."""
         config = self.learner.config
         grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
             nets.critic_params, nets, batch, smoothing_noise, advised, config)
         with torch.no_grad():
-            adam_(nets.critic_params, grads, *critic_adam, critic_bias[0], critic_bias[1], *self._critic_hyper)
+            adam_(nets.critic_params, grads, *critic_adam, bias[0], bias[1], *self._critic_hyper)
         if with_actor:
             grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
             with torch.no_grad():
-                adam_(nets.actor_params, grads, *actor_adam, actor_bias[0], actor_bias[1], *self._actor_hyper)
+                adam_(nets.actor_params, grads, *actor_adam, bias[2], bias[3], *self._actor_hyper)
                 polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
                 polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
         return per_seed

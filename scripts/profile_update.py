@@ -1,6 +1,6 @@
 """Where one TD3 update's time goes: torch profiler table of 50 updates (Walker2d sizes, batch 256).
 
-Usage: python scripts/profile_update.py [--seeds E] [--threads T] [--dtype float32|bfloat16]
+Usage: python scripts/profile_update.py [--seeds E] [--threads T] [--dtype float32|bfloat16] [--compile]
 """
 
 import argparse
@@ -15,10 +15,12 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--seeds", type=int, default=1)
 parser.add_argument("--threads", type=int, default=1)
 parser.add_argument("--dtype", default="float32")
+parser.add_argument("--compile", action="store_true", help="td3.compile (the compiled update)")
 args = parser.parse_args()
 torch.set_num_threads(args.threads)
 E, B, obs_dim, act_dim = args.seeds, 256, 17, 6
-learner = TD3Learner(make_config({"method": "td3", "seeds": tuple(range(E)), "td3.hidden_dtype": args.dtype}),
+learner = TD3Learner(make_config({"method": "td3", "seeds": tuple(range(E)), "td3.hidden_dtype": args.dtype,
+                                  "td3.compile": args.compile}),
                      obs_dim, act_dim, torch.device("cpu"))
 batch = (torch.randn(E, B, obs_dim), torch.rand(E, B, act_dim) * 2 - 1, torch.randn(E, B),
          torch.randn(E, B, obs_dim), torch.zeros(E, B))
@@ -29,3 +31,5 @@ with profile(activities=[ProfilerActivity.CPU]) as prof:
     for _ in range(50):
         learner.update(batch, noise)
 print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=15))
+total_ms = sum(e.self_cpu_time_total for e in prof.key_averages()) / 1e3
+print(f"{total_ms / 50:.2f} ms of CPU time per update (main thread, under the profiler)")

@@ -53,14 +53,13 @@ def test_adam_matches_torch_adam():
     p = torch.randn(5, 4)
     q = p.clone().requires_grad_()
     opt = torch.optim.Adam([q], lr=1e-2, betas=(0.8, 0.95), eps=1e-6)
-    m, v, step = torch.zeros_like(p), torch.zeros_like(p), torch.zeros(())
+    m, v = torch.zeros_like(p), torch.zeros_like(p)
     g = torch.Generator().manual_seed(0)
     for t in range(1, 6):
         grad = torch.randn(5, 4, generator=g)
         q.grad = grad.clone()
         opt.step()
-        adam_([p], [grad], [m], [v], [step], torch.tensor(1 - 0.8**t), torch.tensor(1 - 0.95**t), 1e-2, 0.8, 0.95, 1e-6)
-    assert step.item() == 5
+        adam_([p], [grad], [m], [v], torch.tensor(1 - 0.8**t), torch.tensor(1 - 0.95**t), 1e-2, 0.8, 0.95, 1e-6)
     assert torch.allclose(p, q.detach(), atol=1e-7)
     assert torch.allclose(m, opt.state[q]["exp_avg"]) and torch.allclose(v, opt.state[q]["exp_avg_sq"])
 
