@@ -130,7 +130,7 @@ def main(args) -> int:
     # steps per seed; runs with E seeds measure measure // E steps so each run does similar work.
     # One process per row (its own peak memory and thread setting) timing `repeats` windows after warm-up;
     # SB3 runs first and last, so a drift of this machine's speed during the bench shows in its spread.
-    warm, measure, repeats = (150, 600, 3) if args.quick else (300, 2400, 5)
+    warm, measure, repeats = (100, 450, 3) if args.quick else (300, 2400, 5)
     variants = [v for v in VARIANTS if not (args.quick and v[2] == " bf16")]
     obs_dim, act_dim = env_dims(get_card(args.task))
     flops = update_flops(obs_dim, act_dim, 256, 256, 2)
@@ -161,6 +161,8 @@ def main(args) -> int:
           f"device {args.device}")
     print(f"float32 matmul {gflops:.0f} GFLOP/s; {flops / 1e9:.3f} GFLOP per update -> roofline {roofline:.0f} "
           f"updates/s per process")
+    first, last = (statistics.median(r["steps_per_s"]) for r in results["SB3 TD3"])
+    print(f"SB3 TD3 median {first:.0f} steps/s in the first run, {last:.0f} in the last: ratios carry that drift")
     print(f"{'run':18s} {'steps/s':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} {'peak MiB':>9s}")
     for row in rows:
         frac = row["steps_per_s"] / roofline

@@ -1,9 +1,13 @@
 """Where one TD3 update's time goes: torch profiler table of 50 updates (Walker2d sizes, batch 256).
 
 Usage: python scripts/profile_update.py [--seeds E] [--threads T] [--dtype float32|bfloat16] [--compile]
+                                        [--hidden H] [--batch B]
+(--hidden 8 --batch 8: what is left is the per-update dispatch cost.)
 """
 
 import argparse
+import statistics
+import time
 
 import torch
 from torch.profiler import ProfilerActivity, profile
@@ -16,11 +20,14 @@ parser.add_argument("--seeds", type=int, default=1)
 parser.add_argument("--threads", type=int, default=1)
 parser.add_argument("--dtype", default="float32")
 parser.add_argument("--compile", action="store_true", help="td3.compile (the compiled update)")
+parser.add_argument("--hidden", type=int, default=256)
+parser.add_argument("--batch", type=int, default=256)
 args = parser.parse_args()
 torch.set_num_threads(args.threads)
-E, B, obs_dim, act_dim = args.seeds, 256, 17, 6
+E, B, obs_dim, act_dim = args.seeds, args.batch, 17, 6
 learner = TD3Learner(make_config({"method": "td3", "seeds": tuple(range(E)), "td3.hidden_dtype": args.dtype,
-                                  "td3.compile": args.compile}),
+                                  "td3.compile": args.compile, "td3.hidden": args.hidden,
+                                  "td3.batch_size": B}),
                      obs_dim, act_dim, torch.device("cpu"))
 batch = (torch.randn(E, B, obs_dim), torch.rand(E, B, act_dim) * 2 - 1, torch.randn(E, B),
          torch.randn(E, B, obs_dim), torch.zeros(E, B))
@@ -31,5 +38,12 @@ with profile(activities=[ProfilerActivity.CPU]) as prof:
     for _ in range(50):
         learner.update(batch, noise)
 print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=15))
+times = []
+for _ in range(5):
+    t = time.perf_counter()
+    for _ in range(50):
+        learner.update(batch, noise)
+    times.append((time.perf_counter() - t) / 50 * 1e3)
+print(f"{statistics.median(times):.2f} ms per update without the profiler (median of 5 x 50 updates)")
 total_ms = sum(e.self_cpu_time_total for e in prof.key_averages()) / 1e3
 print(f"{total_ms / 50:.2f} ms of CPU time per update (main thread, under the profiler)")
