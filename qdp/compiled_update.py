@@ -70,38 +70,42 @@ class CompiledUpdate:
             exp_avg, exp_avg_sq, steps = adam_state(opt, module.parameter_list())
             self._adam[name] = (exp_avg, exp_avg_sq, steps)
             setattr(self, f"_{name}_hyper", (group["lr"], *group["betas"], group["eps"]))
-        # host copies of the step counts (one read here, none per update)
-        self._count = {name: int(state[2][0].item()) for name, state in self._adam.items()}
+        # the step counts again, on the networks' device, so the bias corrections need no host-to-device
+        # copy per update (float64, as torch computes them in Python floats)
+        counts = [int(self._adam[name][2][0].item()) for name in ("critic", "actor")]
+        self._counts = torch.tensor(counts, dtype=torch.float64, device=self._nets.critic_params[0].device)
         self._built = True
-
-    def _bias(self, name: str) -> list[float]:
-        """[1 - beta1^t, 1 - beta2^t] for the step about to be taken by optimiser `name`; counts the step."""
-        self._count[name] += 1
-        torch._foreach_add_(self._adam[name][2], 1.0)  # the optimiser's own (host) step counts
-        _, beta1, beta2, _ = getattr(self, f"_{name}_hyper")
-        t = self._count[name]
-        return [1 - beta1**t, 1 - beta2**t]
 
     def __call__(self, batch, smoothing_noise, advised, with_actor: bool) -> torch.Tensor:
         if not self._built:
             self._build()
-        bias = self._bias("critic") + (self._bias("actor") if with_actor else [1.0, 1.0])
-        bias = torch.tensor(bias).to(smoothing_noise.device)
-        return self._fn(self._nets, self._adam["actor"][:2], self._adam["critic"][:2], bias, batch, smoothing_noise,
-                        advised, with_actor)
+        # the optimisers' own step counts (host tensors, as torch keeps them): what a checkpoint saves
+        torch._foreach_add_(self._adam["critic"][2] + (self._adam["actor"][2] if with_actor else []), 1.0)
+        return self._fn(self._nets, self._adam["actor"][:2], self._adam["critic"][:2], self._counts, batch,
+                        smoothing_noise, advised, with_actor)
 
-    def _step(self, nets, actor_adam, critic_adam, bias, batch, smoothing_noise, advised,
+    def _step(self, nets, actor_adam, critic_adam, counts, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
-        """bias: [1 - beta1^t, 1 - beta2^t] of the critic's step, then of the actor's."""
+        """counts: the steps the critic's and the actor's Adam have taken (float64, updated here)."""
         config = self.learner.config
         grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
             nets.critic_params, nets, batch, smoothing_noise, advised, config)
         with torch.no_grad():
-            adam_(nets.critic_params, grads, *critic_adam, bias[0], bias[1], *self._critic_hyper)
+            counts[0] += 1
+            adam_(nets.critic_params, grads, *critic_adam, *self._bias(counts[0], self._critic_hyper),
+                  *self._critic_hyper)
         if with_actor:
             grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
             with torch.no_grad():
-                adam_(nets.actor_params, grads, *actor_adam, bias[2], bias[3], *self._actor_hyper)
+                counts[1] += 1
+                adam_(nets.actor_params, grads, *actor_adam, *self._bias(counts[1], self._actor_hyper),
+                      *self._actor_hyper)
                 polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
                 polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
         return per_seed
+
+    @staticmethod
+    def _bias(t: torch.Tensor, hyper: tuple) -> tuple[torch.Tensor, torch.Tensor]:
+        """1 - beta1^t and 1 - beta2^t (float32) for Adam's step t."""
+        _, beta1, beta2, _ = hyper
+        return (1 - beta1**t).float(), (1 - beta2**t).float()
