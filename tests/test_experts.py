@@ -39,6 +39,16 @@ def test_expert_reproduces_recorded_returns_on_recorded_seeds(task):
     np.testing.assert_allclose(returns, record["expert"]["eval_returns"][:episodes], rtol=1e-5, atol=1e-3)
 
 
+@pytest.mark.parametrize("task", SHIPPED)
+def test_expert_is_clearly_better_than_the_subexpert(task):
+    # issue 4 "clearly better": the recorded means are more than two standard errors of their
+    # difference apart (Welch, 20 episodes each)
+    record = json.loads((EXPERTS / task / "expert.json").read_text())
+    expert, sub = (np.array(record[name]["eval_returns"]) for name in ("expert", "subexpert"))
+    se = np.sqrt(expert.var(ddof=1) / expert.size + sub.var(ddof=1) / sub.size)
+    assert expert.mean() - sub.mean() > 2 * se, (expert.mean(), sub.mean(), se)
+
+
 def test_changed_expert_file_fails_its_hash(tmp_path):
     task = "pendulum"
     shutil.copytree(EXPERTS / task, tmp_path / task, ignore=shutil.ignore_patterns("run", ".candidates"))

@@ -20,9 +20,10 @@ TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 
 
 def test_unreached_targets_fall_back_to_the_best_checkpoint(tmp_path):
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0, 1), "total_steps": 800, **TINY})
-    record = pretrain(config, get_card("pendulum"), tmp_path, eval_episodes=2)
+    card = dataclasses.replace(get_card("pendulum"), expert_target=-1.0, subexpert_target=-2.0)  # out of reach
+    record = pretrain(config, card, tmp_path, eval_episodes=2)
     for name in ("expert", "subexpert"):
-        assert record[name]["target_reached"] is False  # -200 / -400 are out of reach in 800 steps
+        assert record[name]["target_reached"] is False
         assert record[name]["sha256"] == file_sha256(tmp_path / f"{name}.pt")
         assert len(record[name]["eval_returns"]) == 2
     on_disk = json.loads((tmp_path / "expert.json").read_text())
