@@ -1,8 +1,11 @@
 """`qdp bench`: env steps/s with one update per step, this engine at E seeds vs Stable-Baselines3 TD3.
 
 Each measurement runs in a fresh subprocess (its own peak memory, its own thread setting), after a
-warm-up, and is repeated; the table reports medians. It also measures this machine's float32
-matrix-product rate and turns the FLOPs of one update (from the layer sizes) into a roofline.
+warm-up, and is repeated; the table reports medians. SB3 runs again after every few engine rows,
+and each row's ratio is taken against the SB3 runs just before and after it, so a drift of the
+machine's speed during the command does not bias the rows measured late. It also measures this
+machine's float32 matrix-product rate and turns the FLOPs of one update (from the layer sizes) into a
+roofline.
 """
 
 from __future__ import annotations
@@ -123,51 +126,70 @@ def _run_worker(spec: dict) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+SB3_EVERY = 3
+"""SB3 runs before the first engine row, after every SB3_EVERY engine rows and after the last."""
+
+
+def bracket(n_rows: int, every: int = SB3_EVERY) -> list[tuple[int, int]]:
+    """For each of `n_rows` engine rows, the indices of the SB3 runs just before and just after it."""
+    runs = -(-n_rows // every)  # SB3 runs after a group, besides the first one
+    return [(i // every, min(i // every + 1, runs)) for i in range(n_rows)]
+
+
 def main(args) -> int:
     from qdp.tasks import env_dims, get_card
 
     threads = os.cpu_count() or 1
     # steps per seed; runs with E seeds measure measure // E steps so each run does similar work.
-    # One process per row (its own peak memory and thread setting) timing `repeats` windows after warm-up;
-    # SB3 runs first and last, so a drift of this machine's speed during the bench shows in its spread.
-    warm, measure, repeats = (100, 450, 3) if args.quick else (300, 2400, 5)
+    # One process per row (its own peak memory and thread setting) timing `repeats` windows after warm-up.
+    # This machine's speed drifts by up to a third within minutes, so SB3 runs again after every few
+    # engine rows and each row is compared with the SB3 runs just before and after it.
+    warm, measure, repeats = (100, 400, 3) if args.quick else (300, 2400, 5)
     variants = [v for v in VARIANTS if not (args.quick and v[2] == " bf16")]
     obs_dim, act_dim = env_dims(get_card(args.task))
     flops = update_flops(obs_dim, act_dim, 256, 256, 2)
     gflops = matmul_gflops(threads)
     roofline = gflops * 1e9 / flops
-    rows = []
-    specs = [("SB3 TD3", {"kind": "sb3"})]
-    for dtype, compile, tag in variants:
-        specs += [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype, "compile": compile})
-                  for e in args.seeds]
+    engine = [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype, "compile": compile})
+              for dtype, compile, tag in variants for e in args.seeds]
+    common = {"task": args.task, "warm": warm, "repeats": repeats, "threads": threads, "device": args.device,
+              "method": "td3"}
+
+    def measure_row(label, spec):
+        spec = common | spec | {"measure": max(50, measure // spec.get("seeds", 1))}
+        result = _run_worker(spec)
+        print(f"  measured {label}: {statistics.median(result['steps_per_s']):.0f} steps/s", file=sys.stderr,
+              flush=True)
+        return result
+
+    sb3 = [measure_row("SB3 TD3", {"kind": "sb3"})]
     results = {}
-    for label, spec in specs:
-        seeds = spec.get("seeds", 1)
-        spec = spec | {"task": args.task, "warm": warm, "measure": max(50, measure // seeds), "threads": threads,
-                       "device": args.device, "method": "td3"}
-        if label == "SB3 TD3":
-            sb3_spec = spec
-        results[label] = [_run_worker(spec | {"repeats": repeats})]
-        print(f"  measured {label}: {statistics.median(results[label][0]['steps_per_s']):.0f} steps/s",
-              file=sys.stderr, flush=True)
-    results["SB3 TD3"].append(_run_worker(sb3_spec | {"repeats": repeats}))  # again, last
-    for label, runs in results.items():
-        rows.append({"run": label, "steps_per_s": statistics.median(x for r in runs for x in r["steps_per_s"]),
-                     "updates_per_s_per_seed": statistics.median(x for r in runs for x in r["updates_per_s_per_seed"]),
-                     "peak_rss_mib": max(r["peak_rss_mib"] for r in runs), "windows": [r["steps_per_s"] for r in runs]})
-    base = rows[0]["steps_per_s"]
+    for i, (label, spec) in enumerate(engine):
+        results[label] = measure_row(label, spec)
+        if (i + 1) % SB3_EVERY == 0 or i == len(engine) - 1:
+            sb3.append(measure_row("SB3 TD3", {"kind": "sb3"}))
+    sb3_medians = [statistics.median(r["steps_per_s"]) for r in sb3]
+    all_sb3 = [x for r in sb3 for x in r["steps_per_s"]]
+    rows = [{"run": "SB3 TD3", "steps_per_s": statistics.median(all_sb3), "sb3_steps_per_s": statistics.median(all_sb3),
+             "updates_per_s_per_seed": statistics.median(all_sb3),
+             "peak_rss_mib": max(r["peak_rss_mib"] for r in sb3), "windows": [r["steps_per_s"] for r in sb3]}]
+    for (label, r), (before, after) in zip(results.items(), bracket(len(engine))):
+        local = statistics.median(sb3[before]["steps_per_s"] + sb3[after]["steps_per_s"])
+        rows.append({"run": label, "steps_per_s": statistics.median(r["steps_per_s"]), "sb3_steps_per_s": local,
+                     "updates_per_s_per_seed": statistics.median(r["updates_per_s_per_seed"]),
+                     "peak_rss_mib": r["peak_rss_mib"], "windows": [r["steps_per_s"]]})
     print(f"task {args.task}, obs {obs_dim}, act {act_dim}, 2x256 nets, batch 256, {threads} threads, "
           f"device {args.device}")
     print(f"float32 matmul {gflops:.0f} GFLOP/s; {flops / 1e9:.3f} GFLOP per update -> roofline {roofline:.0f} "
           f"updates/s per process")
-    first, last = (statistics.median(r["steps_per_s"]) for r in results["SB3 TD3"])
-    print(f"SB3 TD3 median {first:.0f} steps/s in the first run, {last:.0f} in the last: ratios carry that drift")
-    print(f"{'run':18s} {'steps/s':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} {'peak MiB':>9s}")
+    print(f"SB3 TD3 runs, in order: {', '.join(f'{m:.0f}' for m in sb3_medians)} steps/s; each row's x SB3 is "
+          f"against the SB3 runs just before and after it")
+    print(f"{'run':18s} {'steps/s':>9s} {'SB3 near':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} "
+          f"{'peak MiB':>9s}")
     for row in rows:
         frac = row["steps_per_s"] / roofline
-        row |= {"ratio_to_sb3": row["steps_per_s"] / base, "roofline_fraction": frac}
-        print(f"{row['run']:18s} {row['steps_per_s']:9.0f} {row['ratio_to_sb3']:7.2f} "
+        row |= {"ratio_to_sb3": row["steps_per_s"] / row["sb3_steps_per_s"], "roofline_fraction": frac}
+        print(f"{row['run']:18s} {row['steps_per_s']:9.0f} {row['sb3_steps_per_s']:9.0f} {row['ratio_to_sb3']:7.2f} "
               f"{row['updates_per_s_per_seed']:15.0f} {frac:9.2f} {row['peak_rss_mib']:9.0f}")
     if args.json:
         from pathlib import Path
@@ -176,7 +198,7 @@ def main(args) -> int:
 
         write_json(Path(args.json), {"task": args.task, "threads": threads, "matmul_gflops": gflops,
                                      "flops_per_update": flops, "roofline_updates_per_s": roofline, "rows": rows,
-                                     "warm": warm, "measure": measure})
+                                     "sb3_runs": sb3_medians, "warm": warm, "measure": measure})
     return 0
 
 

@@ -7,6 +7,10 @@ fuses the elementwise work around the products. It computes what `TD3Learner.upd
 same objectives (`critic_objective`, `actor_objective`) and torch.optim.Adam's arithmetic on the
 optimisers' own state tensors, so checkpoints are the same and a run can switch paths on resume.
 Two graphs are compiled per process (critic-only steps and critic + actor + target steps).
+
+`td3.compile_chunk` = C runs the update C seeds at a time, on views of the same parameter and state
+tensors: seeds never interact in an update, so the arithmetic per seed is the same, and the
+activations of a small chunk stay in the core's cache between the graph's kernels.
 """
 
 from __future__ import annotations
@@ -48,6 +52,10 @@ def adam_state(opt: torch.optim.Adam, params: list[torch.Tensor]) -> tuple[list,
     return [s["exp_avg"] for s in states], [s["exp_avg_sq"] for s in states], [s["step"] for s in states]
 
 
+CPU_CHUNK = 2
+"""Seeds per compiled call on CPU when `td3.compile_chunk` is 0: 2 beat 1, 4 and all seeds at E = 4 and 8."""
+
+
 class CompiledUpdate:
     """Callable `(batch, smoothing_noise, advised, with_actor) -> per-seed TD loss` for one TD3Learner."""
 
@@ -62,42 +70,62 @@ class CompiledUpdate:
 
     def _build(self) -> None:
         learner = self.learner
-        self._nets = learner.nets(detach=True)
-        self._adam = {}
+        nets = learner.nets(detach=True)
+        adam = {}
         for name, opt, module in (("actor", learner.actor_opt, learner.actor),
                                   ("critic", learner.critic_opt, learner.critic)):
             group = opt.param_groups[0]
-            exp_avg, exp_avg_sq, steps = adam_state(opt, module.parameter_list())
-            self._adam[name] = (exp_avg, exp_avg_sq, steps)
+            adam[name] = adam_state(opt, module.parameter_list())
             setattr(self, f"_{name}_hyper", (group["lr"], *group["betas"], group["eps"]))
+        self._host_steps = adam["critic"][2], adam["actor"][2]
         # the step counts again, on the networks' device, so the bias corrections need no host-to-device
         # copy per update (float64, as torch computes them in Python floats)
-        counts = [int(self._adam[name][2][0].item()) for name in ("critic", "actor")]
-        self._counts = torch.tensor(counts, dtype=torch.float64, device=self._nets.critic_params[0].device)
+        counts = [int(steps[0].item()) for steps in self._host_steps]
+        device = nets.critic_params[0].device
+        self._counts = torch.tensor(counts, dtype=torch.float64, device=device)
+        self._increments = {False: torch.tensor([1.0, 0.0], dtype=torch.float64, device=device),
+                            True: torch.tensor([1.0, 1.0], dtype=torch.float64, device=device)}
+        # per chunk: (seed slice, its views of the parameters and of Adam's moments); critic tensors hold
+        # two groups per seed
+        seeds = len(learner.config.seeds)
+        size = learner.config.td3.compile_chunk or (CPU_CHUNK if device.type == "cpu" else seeds)
+        self._chunks = []
+        for a in range(0, seeds, size):
+            one, two = slice(a, min(a + size, seeds)), slice(2 * a, 2 * min(a + size, seeds))
+            chunk_nets = nets._replace(actor_params=[p[one] for p in nets.actor_params],
+                                       critic_params=[p[two] for p in nets.critic_params],
+                                       actor_target_params=[p[one] for p in nets.actor_target_params],
+                                       critic_target_params=[p[two] for p in nets.critic_target_params])
+            self._chunks.append((one, chunk_nets, [[t[one] for t in ts] for ts in adam["actor"][:2]],
+                                 [[t[two] for t in ts] for ts in adam["critic"][:2]]))
         self._built = True
 
     def __call__(self, batch, smoothing_noise, advised, with_actor: bool) -> torch.Tensor:
         if not self._built:
             self._build()
         # the optimisers' own step counts (host tensors, as torch keeps them): what a checkpoint saves
-        torch._foreach_add_(self._adam["critic"][2] + (self._adam["actor"][2] if with_actor else []), 1.0)
-        return self._fn(self._nets, self._adam["actor"][:2], self._adam["critic"][:2], self._counts, batch,
-                        smoothing_noise, advised, with_actor)
+        critic_steps, actor_steps = self._host_steps
+        torch._foreach_add_(critic_steps + (actor_steps if with_actor else []), 1.0)
+        self._counts += self._increments[with_actor]
+        losses = []
+        for seeds, nets, actor_adam, critic_adam in self._chunks:
+            part = advised if advised is None else tuple(t[seeds] for t in advised)
+            losses.append(self._fn(nets, actor_adam, critic_adam, self._counts, tuple(t[seeds] for t in batch),
+                                   smoothing_noise[seeds], part, with_actor))
+        return losses[0] if len(losses) == 1 else torch.cat(losses)
 
     def _step(self, nets, actor_adam, critic_adam, counts, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
-        """counts: the steps the critic's and the actor's Adam have taken (float64, updated here)."""
+        """One chunk of seeds; counts: the steps the critic's and the actor's Adam have taken, this one included."""
         config = self.learner.config
         grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
             nets.critic_params, nets, batch, smoothing_noise, advised, config)
         with torch.no_grad():
-            counts[0] += 1
             adam_(nets.critic_params, grads, *critic_adam, *self._bias(counts[0], self._critic_hyper),
                   *self._critic_hyper)
         if with_actor:
             grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
             with torch.no_grad():
-                counts[1] += 1
                 adam_(nets.actor_params, grads, *actor_adam, *self._bias(counts[1], self._actor_hyper),
                       *self._actor_hyper)
                 polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)

@@ -52,6 +52,9 @@ class TD3Config:
     """Precision of the hidden x hidden matmuls: float32, or bfloat16 (AMX/tensor cores; see docs/performance.md)."""
     compile: bool = False
     """Run each update as one torch.compile'd function (same arithmetic; ~20-60 s of compiling per process)."""
+    compile_chunk: int = 0
+    """With `compile`: seeds per compiled call, the update running chunk after chunk; 0 = 2 on CPU (fastest
+    measured, docs/performance.md), all seeds at once on other devices."""
 
 
 @dataclass(frozen=True)
@@ -266,6 +269,7 @@ def validate(config: RunConfig) -> None:
         ("td3.policy_delay", config.td3.policy_delay > 0, "must be > 0"),
         ("td3.gamma", 0.0 <= config.td3.gamma <= 1.0, "must be in [0, 1]"),
         ("td3.tau", 0.0 < config.td3.tau <= 1.0, "must be in (0, 1]"),
+        ("td3.compile_chunk", config.td3.compile_chunk >= 0, "must be >= 0 (0: chosen by device)"),
         ("advice.queue_len", config.advice.queue_len > 0, "must be > 0"),
         ("advice.queue_prefill", 0 <= config.advice.queue_prefill <= config.advice.queue_len,
          "must be in [0, queue_len]"),
@@ -284,7 +288,7 @@ def to_dict(config: RunConfig) -> dict:
     return dataclasses.asdict(config)
 
 
-EXECUTION_KEYS = ("threads", "td3.compile")
+EXECUTION_KEYS = ("threads", "td3.compile", "td3.compile_chunk")
 """Keys that change how fast a run goes, not what it computes: a checkpoint resumes under other values."""
 
 

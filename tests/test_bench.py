@@ -1,6 +1,6 @@
 """`qdp bench`'s arithmetic and its engine worker (the SB3 rows need the `bench` extra, not tested here)."""
 
-from qdp.bench import _worker_engine, update_flops
+from qdp.bench import _worker_engine, bracket, update_flops
 
 
 def test_update_flops_by_hand():
@@ -14,3 +14,9 @@ def test_engine_worker_times_each_window_over_all_seeds():
                          method="td3", dtype="float32", compile=False)
     assert len(out["steps_per_s"]) == 2
     assert all(abs(s - 2 * u) < 1e-9 for s, u in zip(out["steps_per_s"], out["updates_per_s_per_seed"]))
+
+
+def test_each_engine_row_is_bracketed_by_the_sb3_runs_around_it():
+    # SB3 runs 0 | rows 0 1 2 | SB3 1 | rows 3 4 5 | SB3 2 | row 6 | SB3 3
+    assert bracket(7, every=3) == [(0, 1)] * 3 + [(1, 2)] * 3 + [(2, 3)]
+    assert bracket(6, every=3) == [(0, 1)] * 3 + [(1, 2)] * 3

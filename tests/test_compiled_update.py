@@ -10,16 +10,16 @@ from qdp.update import TD3Learner
 E, B, OBS, ACT = 2, 16, 3, 2
 
 
-def _learner(method: str, compiled: bool | None, **sets) -> TD3Learner:
+def _learner(method: str, compiled: bool | None, seeds=(0, 1), **sets) -> TD3Learner:
     """compiled None: eager modules; False: the functional step run eagerly; True: torch.compile'd."""
-    config = make_config({"method": method, "seeds": (0, 1), "td3.batch_size": B, "td3.hidden": 32, **sets})
+    config = make_config({"method": method, "seeds": seeds, "td3.batch_size": B, "td3.hidden": 32, **sets})
     learner = TD3Learner(config, OBS, ACT, torch.device("cpu"))
     if compiled is not None:
         learner.compiled = CompiledUpdate(learner, compile=compiled)
     return learner
 
 
-def _updates(learners, method: str, n: int, seed: int) -> None:
+def _updates(learners, method: str, n: int, seed: int, E: int = E) -> None:
     g = torch.Generator().manual_seed(seed)
     for i in range(n):
         batch = (torch.randn(E, B, OBS, generator=g), torch.rand(E, B, ACT, generator=g) * 2 - 1,
@@ -29,7 +29,7 @@ def _updates(learners, method: str, n: int, seed: int) -> None:
         advised = None
         if method != "td3":
             advised = (torch.randn(E, B, OBS, generator=g), torch.rand(E, B, ACT, generator=g) * 2 - 1,
-                       torch.tensor([True, i % 2 == 0]))
+                       torch.tensor([True] + [i % 2 == 0] * (E - 1)))
         for learner in learners:
             learner.update(batch, noise, advised)
 
@@ -73,6 +73,28 @@ def test_functional_step_matches_the_eager_update(method, sets):
     assert torch.allclose(eager.td_loss, functional.td_loss)
 
 
+@pytest.mark.parametrize("method", ["td3", "qdp-hrl"])
+def test_chunked_step_is_the_whole_step(method):
+    # td3.compile_chunk: 3 seeds as chunks of 2 and 1 (views of the same tensors) give what one call gives
+    seeds = (0, 1, 2)
+    whole = _learner(method, False, seeds, **{"td3.compile_chunk": 3})
+    chunked = _learner(method, False, seeds, **{"td3.compile_chunk": 2})
+    _updates([whole, chunked], method, 5, seed=6, E=3)
+    assert [c[0] for c in whole.compiled._chunks] == [slice(0, 3)]
+    assert [c[0] for c in chunked.compiled._chunks] == [slice(0, 2), slice(2, 3)]
+    assert _max_state_diff(whole, chunked) < 1e-6
+    assert torch.allclose(whole.td_loss, chunked.td_loss)
+    eager = _learner(method, None, seeds)
+    _updates([eager], method, 5, seed=6, E=3)
+    assert _max_state_diff(eager, chunked) < 1e-6
+
+
+def test_chunk_0_takes_two_seeds_per_call_on_cpu():
+    learner = _learner("td3", False, (0, 1, 2, 3, 4))
+    _updates([learner], "td3", 1, seed=0, E=5)
+    assert [c[0] for c in learner.compiled._chunks] == [slice(0, 2), slice(2, 4), slice(4, 5)]
+
+
 def test_switching_paths_through_a_checkpoint_continues_the_same_run():
     eager, other = _learner("qdp-hrl", None), _learner("qdp-hrl", None)
     _updates([eager, other], "qdp-hrl", 3, seed=1)
@@ -91,5 +113,7 @@ def test_compile_switch_builds_the_compiled_path():
 def test_compiled_step_matches_the_eager_update():
     """torch.compile itself (about 30 s cold, a few seconds with inductor's cache)."""
     eager, compiled = _learner("qdp-hrl", None), _learner("qdp-hrl", True)
-    _updates([eager, compiled], "qdp-hrl", 5, seed=4)
+    chunked = _learner("qdp-hrl", True, **{"td3.compile_chunk": 1})
+    _updates([eager, compiled, chunked], "qdp-hrl", 5, seed=4)
     assert _max_state_diff(eager, compiled) < 1e-6
+    assert _max_state_diff(eager, chunked) < 1e-6
