@@ -53,8 +53,7 @@ class TD3Config:
     compile: bool = False
     """Run each update as one torch.compile'd function (same arithmetic; ~20-60 s of compiling per process)."""
     compile_chunk: int = 0
-    """With `compile`: seeds per compiled call, the update running chunk after chunk; 0 = 2 on CPU (fastest
-    measured, docs/performance.md), all seeds at once on other devices."""
+    """With `compile`: seeds per compiled call (0: 2 on CPU, the fastest measured; all seeds on other devices)."""
 
 
 @dataclass(frozen=True)
