@@ -130,10 +130,25 @@ SB3_EVERY = 3
 """SB3 runs before the first engine row, after every SB3_EVERY engine rows and after the last."""
 
 
-def bracket(n_rows: int, every: int = SB3_EVERY) -> list[tuple[int, int]]:
-    """For each of `n_rows` engine rows, the indices of the SB3 runs just before and just after it."""
-    runs = -(-n_rows // every)  # SB3 runs after a group, besides the first one
-    return [(i // every, min(i // every + 1, runs)) for i in range(n_rows)]
+def schedule(n_rows: int, every: int = SB3_EVERY) -> list[int | None]:
+    """The order of the runs: None for an SB3 run, i for engine row i."""
+    order: list[int | None] = [None]
+    for i in range(n_rows):
+        order.append(i)
+        if (i + 1) % every == 0 or i == n_rows - 1:
+            order.append(None)
+    return order
+
+
+def bracket(order: list[int | None]) -> list[tuple[int, int]]:
+    """For each engine row of a `schedule`, the indices of the SB3 runs just before and just after it."""
+    pairs, seen = {}, -1
+    for run in order:
+        if run is None:
+            seen += 1
+        else:
+            pairs[run] = seen
+    return [(before, before + 1) for _, before in sorted(pairs.items())]
 
 
 def main(args) -> int:
@@ -162,18 +177,20 @@ def main(args) -> int:
               flush=True)
         return result
 
-    sb3 = [measure_row("SB3 TD3", {"kind": "sb3"})]
-    results = {}
-    for i, (label, spec) in enumerate(engine):
-        results[label] = measure_row(label, spec)
-        if (i + 1) % SB3_EVERY == 0 or i == len(engine) - 1:
+    order = schedule(len(engine))
+    sb3, results = [], {}
+    for run in order:
+        if run is None:
             sb3.append(measure_row("SB3 TD3", {"kind": "sb3"}))
+        else:
+            label, spec = engine[run]
+            results[label] = measure_row(label, spec)
     sb3_medians = [statistics.median(r["steps_per_s"]) for r in sb3]
     all_sb3 = [x for r in sb3 for x in r["steps_per_s"]]
     rows = [{"run": "SB3 TD3", "steps_per_s": statistics.median(all_sb3), "sb3_steps_per_s": statistics.median(all_sb3),
              "updates_per_s_per_seed": statistics.median(all_sb3),
              "peak_rss_mib": max(r["peak_rss_mib"] for r in sb3), "windows": [r["steps_per_s"] for r in sb3]}]
-    for (label, r), (before, after) in zip(results.items(), bracket(len(engine))):
+    for (label, r), (before, after) in zip(results.items(), bracket(order)):
         local = statistics.median(sb3[before]["steps_per_s"] + sb3[after]["steps_per_s"])
         rows.append({"run": label, "steps_per_s": statistics.median(r["steps_per_s"]), "sb3_steps_per_s": local,
                      "updates_per_s_per_seed": statistics.median(r["updates_per_s_per_seed"]),

@@ -1,8 +1,9 @@
 """Where one TD3 update's time goes: torch profiler table of 50 updates (Walker2d sizes, batch 256).
 
 Usage: python scripts/profile_update.py [--seeds E] [--threads T] [--dtype float32|bfloat16] [--compile]
-                                        [--hidden H] [--batch B]
-(--hidden 8 --batch 8: what is left is the per-update dispatch cost.)
+                                        [--hidden H] [--batch B] [--kernels]
+(--hidden 8 --batch 8: what is left is the per-update dispatch cost; --kernels with --compile: one row per
+generated kernel instead of one per compiled graph.)
 """
 
 import argparse
@@ -22,7 +23,12 @@ parser.add_argument("--dtype", default="float32")
 parser.add_argument("--compile", action="store_true", help="td3.compile (the compiled update)")
 parser.add_argument("--hidden", type=int, default=256)
 parser.add_argument("--batch", type=int, default=256)
+parser.add_argument("--kernels", action="store_true", help="inductor's per-kernel profiling (with --compile)")
 args = parser.parse_args()
+if args.kernels:
+    import torch._inductor.config
+
+    torch._inductor.config.cpp.enable_kernel_profile = True
 torch.set_num_threads(args.threads)
 E, B, obs_dim, act_dim = args.seeds, args.batch, 17, 6
 learner = TD3Learner(make_config({"method": "td3", "seeds": tuple(range(E)), "td3.hidden_dtype": args.dtype,
@@ -37,7 +43,7 @@ for _ in range(20):
 with profile(activities=[ProfilerActivity.CPU]) as prof:
     for _ in range(50):
         learner.update(batch, noise)
-print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=15))
+print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=40 if args.kernels else 15))
 times = []
 for _ in range(5):
     t = time.perf_counter()
