@@ -61,7 +61,13 @@ class CompiledUpdate:
 
     def __init__(self, learner, compile: bool = True):
         self.learner = learner
-        self._fn = torch.compile(self._step, dynamic=False, fullgraph=True) if compile else self._step
+        self._fn = self._step
+        if compile:
+            device = learner.actor.weights[0].device
+            # on CPU inductor's C++ wrapper calls the graph's ~60 kernels with less overhead per call than
+            # its Python wrapper (same kernels, same numbers; docs/performance.md)
+            options = {"cpp_wrapper": True} if device.type == "cpu" else None
+            self._fn = torch.compile(self._step, dynamic=False, fullgraph=True, options=options)
         self.reset()
 
     def reset(self) -> None:
@@ -85,6 +91,11 @@ class CompiledUpdate:
         self._counts = torch.tensor(counts, dtype=torch.float64, device=device)
         self._increments = {False: torch.tensor([1.0, 0.0], dtype=torch.float64, device=device),
                             True: torch.tensor([1.0, 1.0], dtype=torch.float64, device=device)}
+        # (critic, actor) x (beta1, beta2): Adam's bias corrections 1 - beta^t are computed from these once
+        # per update, outside the compiled graph: inside it inductor inlines the float64 pow into every
+        # vectorised iteration of the Adam kernels, which then ran 2.5x slower (docs/performance.md)
+        self._betas = torch.tensor([self._critic_hyper[1:3], self._actor_hyper[1:3]], dtype=torch.float64,
+                                   device=device)
         # per chunk: (seed slice, its views of the parameters and of Adam's moments); critic tensors hold
         # two groups per seed
         seeds = len(learner.config.seeds)
@@ -107,33 +118,26 @@ class CompiledUpdate:
         critic_steps, actor_steps = self._host_steps
         torch._foreach_add_(critic_steps + (actor_steps if with_actor else []), 1.0)
         self._counts += self._increments[with_actor]
+        bias = (1 - self._betas ** self._counts.unsqueeze(1)).float()
         losses = []
         for seeds, nets, actor_adam, critic_adam in self._chunks:
             part = advised if advised is None else tuple(t[seeds] for t in advised)
-            losses.append(self._fn(nets, actor_adam, critic_adam, self._counts, tuple(t[seeds] for t in batch),
+            losses.append(self._fn(nets, actor_adam, critic_adam, bias, tuple(t[seeds] for t in batch),
                                    smoothing_noise[seeds], part, with_actor))
         return losses[0] if len(losses) == 1 else torch.cat(losses)
 
-    def _step(self, nets, actor_adam, critic_adam, counts, batch, smoothing_noise, advised,
+    def _step(self, nets, actor_adam, critic_adam, bias, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
-        """One chunk of seeds; counts: the steps the critic's and the actor's Adam have taken, this one included."""
+        """One chunk of seeds; bias (2, 2) float32: 1 - beta1^t, 1 - beta2^t of the critic's and the actor's Adam."""
         config = self.learner.config
         grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
             nets.critic_params, nets, batch, smoothing_noise, advised, config)
         with torch.no_grad():
-            adam_(nets.critic_params, grads, *critic_adam, *self._bias(counts[0], self._critic_hyper),
-                  *self._critic_hyper)
+            adam_(nets.critic_params, grads, *critic_adam, bias[0, 0], bias[0, 1], *self._critic_hyper)
         if with_actor:
             grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
             with torch.no_grad():
-                adam_(nets.actor_params, grads, *actor_adam, *self._bias(counts[1], self._actor_hyper),
-                      *self._actor_hyper)
+                adam_(nets.actor_params, grads, *actor_adam, bias[1, 0], bias[1, 1], *self._actor_hyper)
                 polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
                 polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
         return per_seed
-
-    @staticmethod
-    def _bias(t: torch.Tensor, hyper: tuple) -> tuple[torch.Tensor, torch.Tensor]:
-        """1 - beta1^t and 1 - beta2^t (float32) for Adam's step t."""
-        _, beta1, beta2, _ = hyper
-        return (1 - beta1**t).float(), (1 - beta2**t).float()
