@@ -64,6 +64,10 @@ class GroupMLP(nn.Module):
                 # output layers stay float32 so observations and Q values are never rounded
                 low = self.hidden_dtype
                 x = torch.baddbmm(bias.to(low), x.to(low), weight.to(low)).float()
+            elif torch.compiler.is_compiling():
+                # the same sums in float32 (bmm + bias == baddbmm); in the compiled update the add fuses into
+                # the next elementwise kernel, where baddbmm first copies the broadcast bias into its output
+                x = torch.bmm(x, weight) + bias
             else:
                 x = torch.baddbmm(bias, x, weight)
             if i < layers - 1:
