@@ -6,7 +6,9 @@ the whole step with `torch.func.grad` instead of `backward()`, so `torch.compile
 fuses the elementwise work around the products. It computes what `TD3Learner.update` computes: the
 same objectives (`critic_objective`, `actor_objective`) and torch.optim.Adam's arithmetic on the
 optimisers' own state tensors, so checkpoints are the same and a run can switch paths on resume.
-Two graphs are compiled per process (critic-only steps and critic + actor + target steps).
+Two graphs are compiled per process (critic-only steps and critic + actor + target steps). Adam's
+bias corrections are computed once per update outside them (inside, inductor recomputed the float64
+power in every vectorised iteration of the Adam kernels).
 
 `td3.compile_chunk` = C runs the update C seeds at a time, on views of the same parameter and state
 tensors: seeds never interact in an update, so the arithmetic per seed is the same, and the
@@ -52,8 +54,21 @@ def adam_state(opt: torch.optim.Adam, params: list[torch.Tensor]) -> tuple[list,
     return [s["exp_avg"] for s in states], [s["exp_avg_sq"] for s in states], [s["step"] for s in states]
 
 
-CPU_CHUNK = 2
-"""Seeds per compiled call on CPU when `td3.compile_chunk` is 0: 2 beat 1, 4 and all seeds at E = 4 and 8."""
+CPU_CHUNK = {"float32": 2, "bfloat16": 4}
+"""Most seeds per compiled call on CPU when `td3.compile_chunk` is 0, by `td3.hidden_dtype` (docs/performance.md)."""
+
+
+def chunk_size(seeds: int, device_type: str, hidden_dtype: str, chunk: int = 0) -> int:
+    """Seeds per compiled call: `chunk` if set, else all seeds off CPU, else CPU_CHUNK's most in calls of even size.
+
+    E.g. bfloat16 on CPU: 5 seeds as 3 + 2 (not 4 + 1), 6 as 3 + 3, 8 as 4 + 4.
+    """
+    if chunk:
+        return chunk
+    if device_type != "cpu":
+        return seeds
+    calls = -(-seeds // CPU_CHUNK[hidden_dtype])
+    return -(-seeds // calls)
 
 
 class CompiledUpdate:
@@ -64,10 +79,13 @@ class CompiledUpdate:
         self._fn = self._step
         if compile:
             device = learner.actor.weights[0].device
-            # on CPU inductor's C++ wrapper calls the graph's ~60 kernels with less overhead per call than
-            # its Python wrapper (same kernels, same numbers; docs/performance.md)
+            # on CPU inductor's C++ wrapper calls the graph's kernels with less overhead per call than its
+            # Python wrapper (same kernels, same numbers; docs/performance.md)
             options = {"cpp_wrapper": True} if device.type == "cpu" else None
             self._fn = torch.compile(self._step, dynamic=False, fullgraph=True, options=options)
+            # dynamo keeps at most `recompile_limit` graphs per function, shared by all learners of a process
+            # (two per chunk size: a test or notebook with several learners passes dynamo's default of 8)
+            torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, 64)
         self.reset()
 
     def reset(self) -> None:
@@ -99,7 +117,8 @@ class CompiledUpdate:
         # per chunk: (seed slice, its views of the parameters and of Adam's moments); critic tensors hold
         # two groups per seed
         seeds = len(learner.config.seeds)
-        size = learner.config.td3.compile_chunk or (CPU_CHUNK if device.type == "cpu" else seeds)
+        td3 = learner.config.td3
+        size = chunk_size(seeds, device.type, td3.hidden_dtype, td3.compile_chunk)
         self._chunks = []
         for a in range(0, seeds, size):
             one, two = slice(a, min(a + size, seeds)), slice(2 * a, 2 * min(a + size, seeds))
@@ -118,26 +137,26 @@ class CompiledUpdate:
         critic_steps, actor_steps = self._host_steps
         torch._foreach_add_(critic_steps + (actor_steps if with_actor else []), 1.0)
         self._counts += self._increments[with_actor]
-        bias = (1 - self._betas ** self._counts.unsqueeze(1)).float()
+        corrections = (1 - self._betas ** self._counts.unsqueeze(1)).float()
         losses = []
         for seeds, nets, actor_adam, critic_adam in self._chunks:
             part = advised if advised is None else tuple(t[seeds] for t in advised)
-            losses.append(self._fn(nets, actor_adam, critic_adam, bias, tuple(t[seeds] for t in batch),
+            losses.append(self._fn(nets, actor_adam, critic_adam, corrections, tuple(t[seeds] for t in batch),
                                    smoothing_noise[seeds], part, with_actor))
         return losses[0] if len(losses) == 1 else torch.cat(losses)
 
-    def _step(self, nets, actor_adam, critic_adam, bias, batch, smoothing_noise, advised,
+    def _step(self, nets, actor_adam, critic_adam, corrections, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
-        """One chunk of seeds; bias (2, 2) float32: 1 - beta1^t, 1 - beta2^t of the critic's and the actor's Adam."""
+        """One chunk of seeds; corrections (2, 2) float32: 1 - beta1^t, 1 - beta2^t (rows: critic, actor)."""
         config = self.learner.config
         grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
             nets.critic_params, nets, batch, smoothing_noise, advised, config)
         with torch.no_grad():
-            adam_(nets.critic_params, grads, *critic_adam, bias[0, 0], bias[0, 1], *self._critic_hyper)
+            adam_(nets.critic_params, grads, *critic_adam, corrections[0, 0], corrections[0, 1], *self._critic_hyper)
         if with_actor:
             grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
             with torch.no_grad():
-                adam_(nets.actor_params, grads, *actor_adam, bias[1, 0], bias[1, 1], *self._actor_hyper)
+                adam_(nets.actor_params, grads, *actor_adam, corrections[1, 0], corrections[1, 1], *self._actor_hyper)
                 polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
                 polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
         return per_seed

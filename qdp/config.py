@@ -53,7 +53,8 @@ class TD3Config:
     compile: bool = False
     """Run each update as one torch.compile'd function (same arithmetic; ~20-60 s of compiling per process)."""
     compile_chunk: int = 0
-    """With `compile`: seeds per compiled call (0: 2 on CPU, the fastest measured; all seeds on other devices)."""
+    """With `compile`: seeds per compiled call (0: the fastest measured on CPU, up to 2 seeds per call in float32
+    and 4 in bfloat16 in calls of even size; all seeds on other devices)."""
 
 
 @dataclass(frozen=True)

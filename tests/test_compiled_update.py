@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from qdp.compiled_update import CompiledUpdate, adam_
+from qdp.compiled_update import CompiledUpdate, adam_, chunk_size
 from qdp.config import make_config
 from qdp.update import TD3Learner
 
@@ -93,6 +93,14 @@ def test_chunk_0_takes_two_seeds_per_call_on_cpu():
     learner = _learner("td3", False, (0, 1, 2, 3, 4))
     _updates([learner], "td3", 1, seed=0, E=5)
     assert [c[0] for c in learner.compiled._chunks] == [slice(0, 2), slice(2, 4), slice(4, 5)]
+
+
+def test_chunk_size_by_device_and_dtype():
+    # float32 on CPU: at most 2 seeds per call; bfloat16: at most 4, in calls of even size; elsewhere one call
+    assert [chunk_size(e, "cpu", "float32") for e in (1, 2, 3, 5, 8)] == [1, 2, 2, 2, 2]
+    assert [chunk_size(e, "cpu", "bfloat16") for e in (1, 3, 4, 5, 6, 7, 8, 10)] == [1, 3, 4, 3, 3, 4, 4, 4]
+    assert chunk_size(8, "cuda", "bfloat16") == 8
+    assert chunk_size(8, "cpu", "bfloat16", chunk=1) == 1 and chunk_size(8, "cuda", "float32", chunk=2) == 2
 
 
 def test_switching_paths_through_a_checkpoint_continues_the_same_run():
