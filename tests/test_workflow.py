@@ -105,7 +105,8 @@ def test_variant_with_mistyped_key_fails_before_any_job(tmp_path):
 
 
 def test_ablation_variants_pass_their_overrides():
-    result = dry_run("--configfile=config/ablation_advantage.yaml", "-p", "--",
+    # --force: print the job even where a local run already made the file
+    result = dry_run("--configfile=config/ablation_advantage.yaml", "-p", "--force", "--",
                      "results/ablation_advantage/pendulum/qdp-l1-both/seed0/episodes.csv")
     assert result.returncode == 0, result.text
     assert "--method qdp-hrl" in result.text and "advice.advantage_critics=both" in result.text
