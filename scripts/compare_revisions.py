@@ -11,6 +11,7 @@ updates: equal checksums mean the revisions computed the same numbers. Prints th
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -75,8 +76,7 @@ def main() -> int:
     for _ in range(args.rounds):
         for rev, tree in trees.items():
             out = subprocess.run([sys.executable, "-c", code], cwd=tree, capture_output=True, text=True,
-                                 env={"PYTHONPATH": str(tree), "OMP_NUM_THREADS": str(args.threads),
-                                      "PATH": "/usr/bin:/bin"})
+                                 env=dict(os.environ, PYTHONPATH=str(tree), OMP_NUM_THREADS=str(args.threads)))
             if out.returncode != 0:
                 raise SystemExit(f"{rev}: {out.stderr[-2000:]}")
             result = json.loads(out.stdout.strip().splitlines()[-1])
