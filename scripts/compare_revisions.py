@@ -5,8 +5,9 @@ Usage: python scripts/compare_revisions.py REV [REV2 ...] [--seeds E] [--dtype b
 Each revision (a git commit, or "." for the working tree) is checked out once into a git worktree under
 /tmp/qdp-rev-<hash> and timed there by a fresh subprocess per round (Walker2d sizes, batch 256, 2 threads,
 `td3.compile` unless --eager, random data); the revisions take turns, so a drift of the machine's speed
-hits them alike. Each subprocess also prints the checksum of its parameters after the warm-up
-updates: equal checksums mean the revisions computed the same numbers. Prints the median ms per update.
+hits them alike (rounds still spread widely: use 5 or more). Each subprocess also prints the
+checksum of its parameters after the warm-up updates: equal checksums mean the revisions computed the
+same numbers. Prints the median ms per update and the range over rounds.
 """
 
 import argparse
@@ -87,8 +88,8 @@ def main() -> int:
     base = statistics.median(results["."])
     for rev in revs:
         ms = statistics.median(results[rev])
-        print(f"{rev:14s} {ms:7.2f} ms per update  (x{ms / base:.2f} of the working tree's time)  "
-              f"checksum {checksums[rev]!r}")
+        print(f"{rev:14s} {ms:7.2f} ms per update (rounds {min(results[rev]):.2f}-{max(results[rev]):.2f}, "
+              f"x{ms / base:.2f} of the working tree's)  checksum {checksums[rev]!r}")
     return 0
 
 
