@@ -1,8 +1,9 @@
 """Compiled update time per `td3.compile_chunk`, the variants interleaved in one process (Walker2d sizes).
 
 Usage: python scripts/compare_chunks.py [--dtype float32|bfloat16] [--seeds E] [--threads T] [--chunks 0,1,2,4]
-Chunk 0 here means all seeds in one call (the config's 0 picks 2 on CPU). Prints the median ms per update
-of 8 rounds of 20 updates each; the variants take turns so a drift of the machine's speed hits them alike.
+Chunk 0 here means all seeds in one call (the config's 0 picks by dtype on CPU: `chunk_size`).
+Prints the median ms per update of 8 rounds of 20 updates each; the variants take turns so a drift of
+the machine's speed hits them alike.
 """
 
 import argparse
