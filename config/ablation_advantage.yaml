@@ -8,7 +8,7 @@ seed_group: 5
 budget: default
 eval_every: 5000
 eval_episodes: 10
-set: {td3.compile: true}     # speed only (an execution key): the compiled update, same arithmetic
+set: {td3.compile: true, td3.hidden_dtype: float32}  # as the study was run (docs/ablation_advantage.md): compiled float32, before bfloat16 became the default
 variants:
   qdp-noadv: {method: qdp-hrl, set: {advice.advantage_loss: false}}
   qdp-l0.1: {method: qdp-hrl, set: {advice.advantage_weight: 0.1}}

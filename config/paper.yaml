@@ -9,4 +9,3 @@ eval_every: 10000
 eval_episodes: 10
 experts_dir: experts
 smoothing_window: 10
-set: {td3.compile: true}  # same arithmetic, 1.25-1.5x faster at E=1 (docs/performance.md)

@@ -39,12 +39,16 @@ def update_flops(obs_dim: int, act_dim: int, hidden: int, batch: int, policy_del
     return critic_step + actor_step / policy_delay
 
 
-def matmul_gflops(threads: int, size: int = 1024, repeats: int = 20) -> float:
-    """Float32 matrix-product rate (GFLOP/s), median of `repeats` products of two size x size matrices."""
+def matmul_gflops(threads: int, size: int = 1024, repeats: int = 20, dtype: str = "float32") -> float:
+    """Matrix-product rate (GFLOP/s) in `dtype`, median of `repeats` products of two size x size matrices.
+
+    bfloat16 measures the AMX tiles (float32 accumulation) that the fast path's hidden products use.
+    """
     import torch
 
     torch.set_num_threads(threads)
-    a, b = torch.randn(size, size), torch.randn(size, size)
+    low = getattr(torch, dtype)
+    a, b = torch.randn(size, size).to(low), torch.randn(size, size).to(low)
     for _ in range(3):
         a @ b
     times = []
@@ -151,8 +155,83 @@ def bracket(order: list[int | None]) -> list[tuple[int, int]]:
     return [(before, before + 1) for _, before in sorted(pairs.items())]
 
 
+SB3_WHOLE = """
+import sys, time
+import numpy as np, torch
+from stable_baselines3 import TD3
+from stable_baselines3.common.noise import NormalActionNoise
+from qdp.tasks import get_card, make_env
+steps, starts = int(sys.argv[1]), int(sys.argv[2])
+card = get_card(sys.argv[3])
+env = make_env(card)
+act_dim = env.action_space.shape[0]
+model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=steps, learning_starts=starts, batch_size=256,
+            tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2, target_policy_noise=0.2,
+            target_noise_clip=0.5, action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
+            policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
+model.learn(total_timesteps=steps)
+"""
+"""Stable-Baselines3's TD3 with this engine's hyper-parameters, as one whole process (imports included)."""
+
+
+def whole_process_commands(task: str, steps: int, seeds: list[int], eager: bool) -> list[tuple[str, int, list[str]]]:
+    """(label, env steps of the run, argv) of each row of `qdp bench --whole-process`, in the order they run.
+
+    SB3 runs first and last; every engine row is a plain `qdp train` (the default path unless `eager`),
+    with evaluation off (one final episode), like SB3, which evaluates nothing.
+    """
+    from qdp.tasks import get_card
+
+    starts = int(2.0 * get_card(task).max_episode_steps)  # td3.learning_starts_episodes' default
+    sb3 = ("SB3 TD3", steps, [sys.executable, "-c", SB3_WHOLE, str(steps), str(starts), task])
+    paths = [("", [])] + ([(" eager", ["td3.compile=false", "td3.hidden_dtype=float32"])] if eager else [])
+    rows = [sb3]
+    for tag, sets in paths:
+        for e in seeds:
+            argv = [sys.executable, "-m", "qdp.cli", "train", "--task", task, "--method", "td3", "--seeds",
+                    *map(str, range(e)), "--total-steps", str(steps), "--out", "{out}", "--force",
+                    "--set", "eval_every=0", "eval_episodes=1", *sets]
+            rows.append((f"qdp E={e}{tag}", e * steps, argv))
+    return rows + [sb3]
+
+
+def whole_process(args) -> int:
+    """Wall time of whole processes (start-up, compiling and evaluation included): `qdp train` vs SB3's TD3."""
+    import tempfile
+
+    rows = whole_process_commands(args.task, args.steps, args.seeds, args.eager)
+    results = []
+    for label, env_steps, argv in rows:
+        with tempfile.TemporaryDirectory() as out:
+            argv = [a.replace("{out}", out) for a in argv]
+            t = time.perf_counter()
+            run = subprocess.run(argv, capture_output=True, text=True, timeout=7200)
+            wall = time.perf_counter() - t
+        if run.returncode != 0:
+            raise RuntimeError(f"{label} failed:\n{run.stderr[-2000:]}")
+        results.append({"run": label, "env_steps": env_steps, "wall_s": wall, "steps_per_s": env_steps / wall})
+        print(f"  {label}: {wall:.1f} s, {env_steps / wall:.0f} env steps/s", file=sys.stderr, flush=True)
+    sb3 = statistics.mean([results[0]["steps_per_s"], results[-1]["steps_per_s"]])
+    print(f"task {args.task}, {args.steps} steps per seed, whole processes; SB3 before/after: "
+          f"{results[0]['steps_per_s']:.0f} / {results[-1]['steps_per_s']:.0f} env steps/s")
+    print(f"{'run':18s} {'wall s':>8s} {'env steps/s':>12s} {'x SB3':>7s}")
+    for row in results:
+        row["ratio_to_sb3"] = row["steps_per_s"] / sb3
+        print(f"{row['run']:18s} {row['wall_s']:8.1f} {row['steps_per_s']:12.0f} {row['ratio_to_sb3']:7.2f}")
+    if args.json:
+        from pathlib import Path
+
+        from qdp.runlog import write_json
+
+        write_json(Path(args.json), {"task": args.task, "steps": args.steps, "rows": results})
+    return 0
+
+
 def main(args) -> int:
     from qdp.tasks import env_dims, get_card
+
+    if getattr(args, "whole_process", False):
+        return whole_process(args)
 
     threads = os.cpu_count() or 1
     # steps per seed; runs with E seeds measure measure // E steps so each run does similar work.
@@ -164,6 +243,7 @@ def main(args) -> int:
     obs_dim, act_dim = env_dims(get_card(args.task))
     flops = update_flops(obs_dim, act_dim, 256, 256, 2)
     gflops = matmul_gflops(threads)
+    gflops_bf16 = matmul_gflops(threads, dtype="bfloat16")
     roofline = gflops * 1e9 / flops
     engine = [(f"qdp E={e}{tag}", {"kind": "engine", "seeds": e, "dtype": dtype, "compile": compile})
               for dtype, compile, tag in variants for e in args.seeds]
@@ -198,7 +278,8 @@ def main(args) -> int:
     print(f"task {args.task}, obs {obs_dim}, act {act_dim}, 2x256 nets, batch 256, {threads} threads, "
           f"device {args.device}")
     print(f"float32 matmul {gflops:.0f} GFLOP/s; {flops / 1e9:.3f} GFLOP per update -> roofline {roofline:.0f} "
-          f"updates/s per process")
+          f"updates/s per process; bfloat16 matmul {gflops_bf16:.0f} GFLOP/s -> roofline "
+          f"{gflops_bf16 * 1e9 / flops:.0f} (if every product were bfloat16)")
     print(f"SB3 TD3 runs, in order: {', '.join(f'{m:.0f}' for m in sb3_medians)} steps/s; each row's x SB3 is "
           f"against the SB3 runs just before and after it")
     print(f"{'run':18s} {'steps/s':>9s} {'SB3 near':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} "
@@ -214,6 +295,7 @@ def main(args) -> int:
         from qdp.runlog import write_json
 
         write_json(Path(args.json), {"task": args.task, "threads": threads, "matmul_gflops": gflops,
+                                     "matmul_gflops_bf16": gflops_bf16,
                                      "flops_per_update": flops, "roofline_updates_per_s": roofline, "rows": rows,
                                      "sb3_runs": sb3_medians, "warm": warm, "measure": measure})
     return 0

@@ -1,4 +1,4 @@
-"""The `qdp` command line: train, pretrain, evaluate, tasks, keys (and bench).
+"""The `qdp` command line: train, pretrain, evaluate, tasks, keys, status (and bench).
 
 Bad input (unknown task, method or config key, wrong type, missing or corrupt expert) ends with one
 line on stderr and exit code 2, never a traceback.
@@ -114,6 +114,12 @@ def cmd_keys(args) -> int:
     return 0
 
 
+def cmd_status(args) -> int:
+    from qdp.status import main as status_main
+
+    return status_main(args.configfile, args.jobs)
+
+
 def cmd_bench(args) -> int:
     from qdp.bench import main as bench_main
 
@@ -164,10 +170,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("keys", help="list every config key with its default and meaning")
     p.set_defaults(func=cmd_keys)
 
+    p = sub.add_parser("status", help="how far a study is: each training job's step, steps/s and the time left")
+    p.add_argument("configfile", nargs="?", default="config/config.yaml",
+                   help="the study's config, as given to snakemake --configfile (default config/config.yaml)")
+    p.add_argument("-j", "--jobs", type=int, default=2, help="jobs at a time, as snakemake -j (default 2)")
+    p.set_defaults(func=cmd_status)
+
     p = sub.add_parser("bench", help="steps/s of this engine vs Stable-Baselines3 TD3")
     p.add_argument("--task", default="walker2d")
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 4, 8], help="E values to time")
     p.add_argument("--quick", action="store_true", help="fewer steps and repeats (under 3 minutes)")
+    p.add_argument("--whole-process", action="store_true",
+                   help="time whole `qdp train` processes (compiling included) against whole SB3 runs")
+    p.add_argument("--steps", type=int, default=20_000, help="with --whole-process: env steps per seed")
+    p.add_argument("--eager", action="store_true", help="with --whole-process: also time the eager float32 path")
     p.add_argument("--device", default="cpu")
     p.add_argument("--json", default=None)
     p.set_defaults(func=cmd_bench)

@@ -54,6 +54,25 @@ def adam_state(opt: torch.optim.Adam, params: list[torch.Tensor]) -> tuple[list,
     return [s["exp_avg"] for s in states], [s["exp_avg_sq"] for s in states], [s["step"] for s in states]
 
 
+NO_COMPILER = ("td3.compile: no C++ compiler found ({why}); running the eager update instead (same results up to "
+               "rounding, slower). For the fast path install one (`apt-get install g++`, or set CXX).")
+"""The one line a run prints when it falls back to the eager update."""
+
+
+def missing_compiler() -> str | None:
+    """Why torch.compile's CPU backend can not build kernels here (inductor's own compiler search), or None."""
+    from torch._inductor import config as inductor_config
+    from torch._inductor import cpp_builder
+
+    try:
+        cpp_builder.get_cpp_compiler()
+    except Exception:  # inductor raises InvalidCxxCompiler; anything else means it can not build either
+        candidates = [c for c in inductor_config.cpp.cxx if c] if isinstance(inductor_config.cpp.cxx, tuple) \
+            else [inductor_config.cpp.cxx]
+        return f"tried {', '.join(map(str, candidates))}"
+    return None
+
+
 CPU_CHUNK = {"float32": 2, "bfloat16": 4}
 """Most seeds per compiled call on CPU when `td3.compile_chunk` is 0, by `td3.hidden_dtype` (docs/performance.md)."""
 

@@ -48,10 +48,13 @@ class TD3Config:
     """Factor applied to sigma every `exploration_decay_every` env steps."""
     exploration_decay_every: int = 2000
     """Env steps between two sigma decays."""
-    hidden_dtype: str = "float32"
-    """Precision of the hidden x hidden matmuls: float32, or bfloat16 (AMX/tensor cores; see docs/performance.md)."""
-    compile: bool = False
-    """Run each update as one torch.compile'd function (same arithmetic; ~20-60 s of compiling per process)."""
+    hidden_dtype: str = "bfloat16"
+    """Precision of the hidden x hidden matmuls: bfloat16 (AMX/tensor cores; the fast default, learning-checked in
+    docs/performance.md) or float32 (with `compile` false: the eager path, bit-for-bit reproducible)."""
+    compile: bool = True
+    """Run each update as one torch.compile'd function (same arithmetic up to rounding; ~40 s of compiling per
+    process the first time, a few seconds from inductor's cache). Without a C++ compiler on CPU the run falls
+    back to the eager update and says so."""
     compile_chunk: int = 0
     """With `compile`: seeds per compiled call (0: the fastest measured on CPU, up to 2 seeds per call in float32
     and 4 in bfloat16 in calls of even size; all seeds on other devices)."""

@@ -7,6 +7,7 @@ come from seed k's data only and equal what a run of seed k alone computes.
 from __future__ import annotations
 
 import copy
+import sys
 import typing
 
 import torch
@@ -118,9 +119,13 @@ class TD3Learner:
         self.td_loss = torch.zeros(len(config.seeds), device=device)
         self.compiled = None
         if td3.compile:
-            from qdp.compiled_update import CompiledUpdate
+            from qdp.compiled_update import NO_COMPILER, CompiledUpdate, missing_compiler
 
-            self.compiled = CompiledUpdate(self)
+            why = missing_compiler() if torch.device(device).type == "cpu" else None
+            if why is None:
+                self.compiled = CompiledUpdate(self)
+            else:
+                print(f"qdp: {NO_COMPILER.format(why=why)}", file=sys.stderr, flush=True)
 
     def nets(self, detach: bool = False) -> Nets:
         """The four networks' parameter lists (detached aliases for the compiled path)."""

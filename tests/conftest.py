@@ -9,9 +9,12 @@ from qdp.networks import Actor
 from qdp.policy_io import actor_state, save_policy
 from qdp.tasks import env_dims, get_card
 
+EAGER = {"td3.compile": False, "td3.hidden_dtype": "float32"}
+"""The eager float32 path (bit-for-bit reproducible; no compiling): plumbing tests run on it, and
+tests/test_compiled_update.py checks that the fast default computes the same."""
 TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 0.25, "eval_episodes": 1,
-        "eval_every": 0}
-"""Settings that keep an engine run to seconds; every code path still runs."""
+        "eval_every": 0, **EAGER}
+"""Settings that keep an engine run to seconds (on the eager path: torch.compile costs ~40 s a process)."""
 
 
 def make_policy_file(path: Path, task: str, seed: int = 123, hidden: int = 32) -> Path:

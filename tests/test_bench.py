@@ -39,7 +39,7 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
         return {"steps_per_s": [rate] * 3, "updates_per_s_per_seed": [rate] * 3, "peak_rss_mib": 1.0}
 
     monkeypatch.setattr(bench, "_run_worker", fake_worker)
-    monkeypatch.setattr(bench, "matmul_gflops", lambda threads: 100.0)
+    monkeypatch.setattr(bench, "matmul_gflops", lambda threads, dtype="float32": 100.0)
     monkeypatch.setattr(bench, "VARIANTS", (("float32", False, ""),))
     out = tmp_path / "bench.json"
     bench.main(SimpleNamespace(task="pendulum", seeds=[1, 2, 4, 8], quick=True, device="cpu", json=str(out)))
@@ -47,3 +47,35 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
     # rows 1-3 lie between the 100 and 80 runs (median 90), row 4 between 80 and 60 (median 70)
     assert [rows[f"qdp E={e}"]["ratio_to_sb3"] for e in (1, 2, 4, 8)] == pytest.approx([120 / 90] * 3 + [120 / 70])
     assert rows["SB3 TD3"]["steps_per_s"] == 80.0
+
+
+def test_whole_process_rows_are_plain_train_commands_between_two_sb3_runs(tmp_path, monkeypatch):
+    import json
+    import subprocess
+    from types import SimpleNamespace
+
+    import qdp.bench as bench
+
+    rows = bench.whole_process_commands("walker2d", 20000, [1, 8], eager=True)
+    assert [r[0] for r in rows] == ["SB3 TD3", "qdp E=1", "qdp E=8", "qdp E=1 eager", "qdp E=8 eager", "SB3 TD3"]
+    assert [r[1] for r in rows] == [20000, 20000, 160000, 20000, 160000, 20000]
+    default = rows[2][2]
+    assert default[default.index("--seeds") + 1:default.index("--total-steps")] == [str(s) for s in range(8)]
+    assert not any("compile" in a or "hidden_dtype" in a for a in default)  # the default path: no switches
+    assert "td3.compile=false" in rows[3][2] and rows[0][2][-3:] == ["20000", "2000", "walker2d"]
+
+    walls = iter([10.0, 4.0, 16.0, 30.0])  # SB3 10 s, E=1 4 s, E=8 16 s, SB3 30 s
+
+    def fake_run(argv, **kwargs):
+        clock["now"] += next(walls)
+        return subprocess.CompletedProcess(argv, 0, "", "")
+
+    clock = {"now": 0.0}
+    monkeypatch.setattr(bench.subprocess, "run", fake_run)
+    monkeypatch.setattr(bench.time, "perf_counter", lambda: clock["now"])
+    out = tmp_path / "whole.json"
+    bench.main(SimpleNamespace(whole_process=True, task="walker2d", steps=20000, seeds=[1, 8], eager=False,
+                               json=str(out)))
+    ratios = {r["run"]: r["ratio_to_sb3"] for r in json.loads(out.read_text())["rows"]}
+    sb3 = (2000 + 20000 / 30) / 2  # env steps/s, mean of the runs before and after
+    assert ratios["qdp E=1"] == pytest.approx(5000 / sb3) and ratios["qdp E=8"] == pytest.approx(10000 / sb3)

@@ -1,5 +1,6 @@
 """Bad input at the command line: one clear line, a non-zero exit, no traceback."""
 
+import os
 import subprocess
 import sys
 
@@ -10,9 +11,9 @@ from conftest import make_policy_file
 TRAIN = ["train", "--task", "pendulum", "--method", "qdp-hrl", "--total-steps", "300"]
 
 
-def qdp(*args, cwd=None):
+def qdp(*args, cwd=None, env=None):
     return subprocess.run([sys.executable, "-m", "qdp.cli", *args], capture_output=True, text=True, cwd=cwd,
-                          timeout=300)
+                          timeout=300, env=env)
 
 
 def check_error(result, *fragments):
@@ -58,6 +59,17 @@ def test_expert_of_another_task(tmp_path):
     other = make_policy_file(tmp_path / "lunar.pt", "lunarlander")
     check_error(qdp(*TRAIN, "--out", str(tmp_path / "o"), "--expert", str(other)),
                 "obs/action sizes 8/2", "task 'pendulum' has 3/1")
+
+
+def test_train_without_a_compiler_runs_eager_and_says_how_to_get_the_fast_path(tmp_path):
+    # inductor looks for $CXX (else g++): a compiler that does not exist is a machine without one
+    env = dict(os.environ, CXX="qdp-no-such-compiler")
+    result = qdp("train", "--task", "pendulum", "--method", "td3", "--total-steps", "300", "--out", str(tmp_path),
+                 "--set", "td3.hidden=32", "td3.batch_size=32", "td3.learning_starts_episodes=0.5", env=env)
+    assert result.returncode == 0, result.stderr
+    lines = [line for line in result.stderr.splitlines() if "C++ compiler" in line]
+    assert len(lines) == 1 and "qdp-no-such-compiler" in lines[0] and "apt-get install g++" in lines[0], lines
+    assert (tmp_path / "seed0" / "episodes.csv").exists()
 
 
 def test_evaluate_prints_mean_and_writes_json(tmp_path):

@@ -3,7 +3,8 @@
 import pytest
 import torch
 
-from qdp.compiled_update import CompiledUpdate, adam_, chunk_size
+from conftest import EAGER
+from qdp.compiled_update import CompiledUpdate, adam_, chunk_size, missing_compiler
 from qdp.config import make_config
 from qdp.update import TD3Learner
 
@@ -12,7 +13,7 @@ E, B, OBS, ACT = 2, 16, 3, 2
 
 def _learner(method: str, compiled: bool | None, seeds=(0, 1), **sets) -> TD3Learner:
     """compiled None: eager modules; False: the functional step run eagerly; True: torch.compile'd."""
-    config = make_config({"method": method, "seeds": seeds, "td3.batch_size": B, "td3.hidden": 32, **sets})
+    config = make_config({**EAGER, "method": method, "seeds": seeds, "td3.batch_size": B, "td3.hidden": 32, **sets})
     learner = TD3Learner(config, OBS, ACT, torch.device("cpu"))
     if compiled is not None:
         learner.compiled = CompiledUpdate(learner, compile=compiled)
@@ -110,6 +111,24 @@ def test_switching_paths_through_a_checkpoint_continues_the_same_run():
     resumed.load_state_dict(other.state_dict())  # an eager run's checkpoint, resumed with td3.compile
     _updates([eager, resumed], "qdp-hrl", 4, seed=2)
     assert _max_state_diff(eager, resumed) < 1e-6
+
+
+def test_the_default_is_the_fast_path():
+    config = make_config({})
+    assert config.td3.compile and config.td3.hidden_dtype == "bfloat16"
+    assert missing_compiler() is None  # this machine has g++ (CI installs it)
+    learner = TD3Learner(make_config({"td3.hidden": 32}), OBS, ACT, torch.device("cpu"))
+    assert learner.compiled is not None and learner.actor.hidden_dtype == torch.bfloat16
+
+
+def test_without_a_compiler_the_run_falls_back_to_eager_and_says_so(monkeypatch, capsys):
+    monkeypatch.setattr("qdp.compiled_update.missing_compiler", lambda: "tried g++")
+    learner = TD3Learner(make_config({"td3.hidden": 32, "seeds": (0, 1)}), OBS, ACT, torch.device("cpu"))
+    assert learner.compiled is None
+    line = capsys.readouterr().err.strip()
+    assert len(line.splitlines()) == 1 and "no C++ compiler found (tried g++)" in line and "apt-get install g++" in line
+    _updates([learner], "td3", 2, seed=0)  # the eager update runs
+    assert learner.updates == 2
 
 
 def test_compile_switch_builds_the_compiled_path():

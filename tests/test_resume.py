@@ -12,7 +12,8 @@ from conftest import make_policy_file
 
 ARGS = ["train", "--task", "pendulum", "--method", "qdp-hrl", "--seeds", "0", "1", "--total-steps", "1600",
         "--checkpoint-every", "250", "--set", "td3.hidden=32", "td3.batch_size=32", "td3.learning_starts_episodes=0.5",
-        "eval_every=400", "eval_episodes=1", "threads=1"]
+        "eval_every=400", "eval_episodes=1", "threads=1", "td3.compile=false",
+        "td3.hidden_dtype=float32"]
 
 
 def command(out, expert):

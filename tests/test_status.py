@@ -1,0 +1,52 @@
+"""`qdp status`: job states, rates and the time left, read from a study's logs and finished runs."""
+
+import os
+import time
+
+from qdp.status import collect, duration, load_study, report
+
+
+def _study(tmp_path):
+    path = tmp_path / "study.yaml"
+    path.write_text("profile: t\ntasks: [pendulum]\nmethods: [td3, qdp-hrl]\nseeds: [0, 1]\nseed_group: 1\n"
+                    "steps: {pendulum: 1000}\n")
+    return load_study(path)
+
+
+def _log(tmp_path, name, *lines, age=0.0):
+    path = tmp_path / "logs" / "t" / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    os.utime(path, (time.time() - age, time.time() - age))
+
+
+def test_states_rates_and_time_left(tmp_path):
+    study = _study(tmp_path)
+    done = tmp_path / "results" / "t" / "pendulum" / "td3" / "seed0"
+    done.mkdir(parents=True)
+    (done / "episodes.csv").write_text("episode,step,return,wall_time\n1,200,-1,4.0\n5,1000,-1,20.0\n")
+    _log(tmp_path, "train_pendulum_td3_s1.log", "[pendulum/td3 seeds 1] step 300/1000 (20 steps/s) R_ep -1",
+         "[pendulum/td3 seeds 1] step 600/1000 (40 steps/s) R_ep -1")
+    _log(tmp_path, "train_pendulum_qdp-hrl_s0.log", "[pendulum/qdp-hrl seeds 0] step 500/1000 (10 steps/s) R_ep -1",
+         age=600)
+    jobs = {(j.method, j.seeds[0]): j for j in collect(study, tmp_path)}
+    assert (jobs["td3", 0].state, jobs["td3", 0].seconds, jobs["td3", 0].rate) == ("done", 20.0, 50.0)
+    assert (jobs["td3", 1].state, jobs["td3", 1].step, jobs["td3", 1].seconds) == ("running", 600, 10.0)
+    assert (jobs["qdp-hrl", 0].state, jobs["qdp-hrl", 0].seconds) == ("stopped", 50.0)  # last line 10 min ago
+    # no log yet: the median measured rate of its task, (50 + 40 + 10) / 3 -> 40 steps/s
+    assert (jobs["qdp-hrl", 1].state, jobs["qdp-hrl", 1].seconds) == ("waiting", 1000 / 40)
+    text = report(study, list(jobs.values()), parallel=2)
+    assert "4 training jobs: 1 done, 1 running, 1 stopped, 1 waiting" in text
+    # (10 + 50 + 25) / 2 = 42.5 s of work per core, but the stopped job alone needs 50 s
+    assert "time left for the training jobs: ~50 s at 2 jobs" in text
+    assert "pendulum/td3 seeds 1" in text and "running, ~10 s left" in text
+
+
+def test_nothing_measured_yet_says_so(tmp_path):
+    study = _study(tmp_path)
+    text = report(study, collect(study, tmp_path), parallel=2)
+    assert "4 waiting" in text and "not known until" in text
+
+
+def test_durations():
+    assert [duration(x) for x in (None, 45, 432, 3840)] == ["?", "45 s", "7 min 12 s", "1 h 04 min"]
