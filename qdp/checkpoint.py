@@ -33,6 +33,8 @@ def save(trainer: Trainer, path: Path) -> None:
     """Write the trainer's state to `path` atomically (temp file + rename)."""
     buffer, human = trainer.buffer, trainer.human
     size = buffer.size
+    for log in trainer.episode_logs + trainer.eval_logs:
+        log.sync()  # the sizes recorded below must be on disk before the checkpoint that names them
     state = {
         "config": to_dict(trainer.config), "step": trainer.step, "wall_offset": trainer.wall_offset,
         "learner": trainer.learner.state_dict(),
@@ -57,6 +59,12 @@ def load(trainer: Trainer, path: Path) -> None:
     if diff:
         raise ConfigError(f"checkpoint {path} belongs to a run with a different config (differs in: "
                           f"{', '.join(diff)}); use another --out or delete {trainer.partial}")
+    logs = trainer.episode_logs + trainer.eval_logs
+    short = [f"{log.path} ({log.size()} < {size} bytes)" for log, size in zip(logs, sum(state["logs"], []))
+             if log.size() < size]
+    if short:  # rows the checkpoint counts are gone: resuming would log episodes that are not there
+        raise ConfigError(f"checkpoint {path} records more log rows than {', '.join(short)} holds; the logs "
+                          f"were cut after the checkpoint was written: delete {trainer.partial} to start over")
     trainer.step, trainer.wall_offset = state["step"], state["wall_offset"]
     trainer.learner.load_state_dict(state["learner"])
     buffer, size = trainer.buffer, state["buffer"]["size"]

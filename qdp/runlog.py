@@ -46,7 +46,15 @@ class CsvLog:
     def size(self) -> int:
         return self.path.stat().st_size
 
+    def sync(self) -> None:
+        """Force the rows written so far onto the disk (before a checkpoint records this file's size)."""
+        with self.path.open("rb") as f:
+            os.fsync(f.fileno())
+
     def truncate_to(self, size: int) -> None:
+        """Drop the rows written after a checkpoint; a file shorter than `size` is refused, never padded."""
+        if self.size() < size:
+            raise ValueError(f"{self.path} holds {self.size()} bytes, fewer than the {size} the checkpoint recorded")
         with self.path.open("r+b") as f:
             f.truncate(size)
 

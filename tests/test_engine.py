@@ -131,6 +131,27 @@ def test_resume_accepts_other_execution_keys_and_names_other_differences(tmp_pat
     resumed.close()
 
 
+def test_resume_refuses_logs_shorter_than_the_checkpoint_and_never_pads(tmp_path):
+    from qdp.config import ConfigError
+    from qdp.train import Interrupted
+
+    base = {"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 1000, **TINY}
+    out = tmp_path / "run"
+    first = Trainer(make_config(base), get_card("pendulum"), out)
+    stops = iter([False, False, True])  # stop (and checkpoint) after the third episode
+    first.on_episode = lambda t, k, row: setattr(t, "_stop", next(stops))
+    with pytest.raises(Interrupted):
+        first.run()
+    first.close()
+    log = out / ".partial-s0" / "seed0" / "episodes.csv"
+    lines = log.read_bytes().splitlines(keepends=True)
+    assert len(lines) == 4  # header + 3 episodes
+    log.write_bytes(b"".join(lines[:2]))  # rows lost after the checkpoint was written
+    with pytest.raises(ConfigError, match=r"records more log rows than .*episodes\.csv \(\d+ < \d+ bytes\)"):
+        Trainer(make_config(base), get_card("pendulum"), out)._prepare()
+    assert log.read_bytes() == b"".join(lines[:2])  # unchanged: no NUL padding, nothing truncated
+
+
 def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, policy_file):
     import gymnasium as gym
 
