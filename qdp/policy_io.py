@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import io
 import os
 import tempfile
 from pathlib import Path
@@ -21,13 +22,21 @@ def file_sha256(path: Path) -> str:
 
 
 def atomic_torch_save(obj, path: Path) -> None:
-    """torch.save through a temporary file and a rename: the file appears whole or not at all."""
+    """torch.save through a temporary file and a rename: the file appears whole or not at all.
+
+    The archive is built in memory: torch.save to a path names the zip's entries after that path (here a
+    random temporary name), so equal objects would give files with different bytes and SHA-256s.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    data = io.BytesIO()
+    torch.save(obj, data)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
     try:
-        torch.save(obj, tmp)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data.getbuffer())
+            f.flush()
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -48,6 +48,8 @@ def test_same_seed_is_byte_identical(tmp_path, policy_file):
     two = train(tmp_path, "two", seeds=(4,), expert=expert)
     drop = lambda p: pd.read_csv(p).drop(columns="wall_time")
     pd.testing.assert_frame_equal(drop(one / "seed4" / "episodes.csv"), drop(two / "seed4" / "episodes.csv"))
+    # the same weights give the same file (its SHA-256 is what expert records keep)
+    assert (one / "seed4" / "final.pt").read_bytes() == (two / "seed4" / "final.pt").read_bytes()
 
 
 @pytest.mark.parametrize("task", TASKS)
