@@ -20,7 +20,27 @@ def _overrides(args, **extra) -> dict:
     base = {"task": args.task, "seeds": tuple(args.seeds), "total_steps": args.total_steps, **extra}
     if args.device:
         base["device"] = args.device
+    for key, flag in (("task", "--task"), ("method", "--method"), ("seeds", "--seeds"),
+                      ("total_steps", "--total-steps"), ("device", "--device")):
+        if key in sets:
+            raise ConfigError(f"--set {key}=... conflicts with {flag}; give it as {flag} only")
+    if getattr(args, "checkpoint_every", 1) <= 0:
+        raise ConfigError(f"--checkpoint-every must be > 0, got {args.checkpoint_every}")
+    _check_out(Path(args.out))
     return {**base, **sets}
+
+
+def _check_out(out: Path) -> None:
+    """--out must be a folder this process can write (or one it can create)."""
+    import os
+
+    existing = next((p for p in (out, *out.parents) if p.exists()), None)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out} is a file, not a folder")
+    if existing is not None and not existing.is_dir():
+        raise ConfigError(f"--out {out}: {existing} is a file, not a folder")
+    if existing is not None and not os.access(existing, os.W_OK | os.X_OK):
+        raise ConfigError(f"--out {out}: {existing} is not writable")
 
 
 def cmd_train(args) -> int:
@@ -29,8 +49,11 @@ def cmd_train(args) -> int:
 
     card = get_card(args.task)
     config = make_config(_overrides(args, method=args.method))
+    if args.expert and config.advice.gate == "never":
+        print(f"qdp: note: --expert is not used: method '{config.method}' asks no advice", file=sys.stderr)
     out = Path(args.out)
     if (out / f"seed{config.seeds[-1]}" / "episodes.csv").exists() and not args.force:
+        _same_completed_config(out, config)
         print(f"{out} already holds a completed run; use --force to train it again", file=sys.stderr)
         return 0
     trainer = Trainer(config, card, out, expert=args.expert, checkpoint_every=args.checkpoint_every)
@@ -40,6 +63,24 @@ def cmd_train(args) -> int:
         trainer.close()
     print(f"done: {out}")
     return 0
+
+
+def _same_completed_config(out: Path, config) -> None:
+    """A completed run in `out` must be of this config (else ConfigError naming the keys that differ)."""
+    import json
+
+    from qdp.config import config_differences, to_dict
+
+    record = out / f"seed{config.seeds[-1]}" / "config.json"  # out/config.json is the last seed group's
+    try:
+        saved = json.loads(record.read_text())["config"]
+    except (OSError, ValueError, KeyError):
+        raise ConfigError(f"{out} holds a completed run without a readable {record.name}; use --force to train it "
+                          "again or another --out") from None
+    diff = config_differences(saved, json.loads(json.dumps(to_dict(config))))  # tuples as JSON lists
+    if diff:
+        raise ConfigError(f"{out} holds a completed run of another config (differs in: {', '.join(diff)}); use "
+                          "--force to replace it or another --out")
 
 
 def _sub(card) -> str:
@@ -72,6 +113,12 @@ def cmd_evaluate(args) -> int:
     from qdp.tasks import env_dims, get_card
 
     card = get_card(args.task)
+    if args.episodes <= 0:
+        raise ConfigError(f"--episodes must be > 0, got {args.episodes}")
+    if args.seed < 0:
+        raise ConfigError(f"--seed must be >= 0 (a reset seed), got {args.seed}")
+    if args.json and Path(args.json).is_dir():
+        raise ConfigError(f"--json {args.json} is a folder; give a file name")
     obs_dim, act_dim = env_dims(card)
     actor = load_policy(Path(args.policy), card.id, obs_dim, act_dim)
     evaluator = Evaluator(card, 1, actor.weights[0].device)

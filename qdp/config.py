@@ -268,6 +268,20 @@ def validate(config: RunConfig) -> None:
         ("eval_episodes", config.eval_episodes > 0, "must be > 0"),
         ("eval_every", config.eval_every >= 0, "must be >= 0"),
         ("rng_chunk", config.rng_chunk > 0, "must be > 0"),
+        ("threads", config.threads >= 0, "must be >= 0 (0: torch's default)"),
+        ("td3.hidden", config.td3.hidden > 0, "must be > 0"),
+        ("td3.actor_lr", config.td3.actor_lr > 0, "must be > 0"),
+        ("td3.critic_lr", config.td3.critic_lr > 0, "must be > 0"),
+        ("td3.buffer_size", config.td3.buffer_size > 0, "must be > 0"),
+        ("td3.target_noise", config.td3.target_noise >= 0, "must be >= 0"),
+        ("td3.target_noise_clip", config.td3.target_noise_clip >= 0, "must be >= 0"),
+        ("td3.learning_starts_episodes", config.td3.learning_starts_episodes >= 0, "must be >= 0"),
+        ("td3.exploration_sigma", config.td3.exploration_sigma >= 0, "must be >= 0"),
+        ("td3.exploration_decay", 0.0 < config.td3.exploration_decay <= 1.0, "must be in (0, 1]"),
+        ("td3.exploration_decay_every", config.td3.exploration_decay_every > 0, "must be > 0"),
+        ("advice.advantage_weight", config.advice.advantage_weight >= 0, "must be >= 0"),
+        ("advice.advice_min_gap", config.advice.advice_min_gap >= 0, "must be >= 0"),
+        ("advice.advisor_noise", config.advice.advisor_noise >= 0, "must be >= 0"),
         ("td3.batch_size", config.td3.batch_size > 0, "must be > 0"),
         ("td3.policy_delay", config.td3.policy_delay > 0, "must be > 0"),
         ("td3.gamma", 0.0 <= config.td3.gamma <= 1.0, "must be in [0, 1]"),
@@ -281,9 +295,27 @@ def validate(config: RunConfig) -> None:
         ("advice.advisor_abstain", 0.0 <= config.advice.advisor_abstain <= 1.0, "must be in [0, 1]"),
         ("advice.return_ema", 0.0 <= config.advice.return_ema < 1.0, "must be in [0, 1)"),
     ]
+    clamp = config.advice.advantage_clamp
+    checks.append(("advice.advantage_clamp", clamp is None or clamp > 0, "must be > 0 or none"))
     for key, ok, message in checks:
         if not ok:
             raise ConfigError(f"config key '{key}' {message}")
+    if config.device != "cpu":
+        _check_device(config.device)
+
+
+def _check_device(name: str) -> None:
+    """A device torch knows and this machine has (torch is imported only for a device other than cpu)."""
+    import torch
+
+    try:
+        device = torch.device(name)
+    except RuntimeError:
+        raise ConfigError(f"device '{name}' is not a torch device (e.g. cpu, cuda, cuda:1)") from None
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise ConfigError(f"device '{name}': this machine has no CUDA device (torch {torch.__version__})")
+    if device.type == "cuda" and device.index is not None and device.index >= torch.cuda.device_count():
+        raise ConfigError(f"device '{name}': this machine has {torch.cuda.device_count()} CUDA device(s)")
 
 
 def to_dict(config: RunConfig) -> dict:

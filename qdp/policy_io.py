@@ -77,6 +77,8 @@ def load_policy(path: Path, task: str, obs_dim: int, act_dim: int, how_to_make: 
     """A one-group Actor from a policy file; a missing, corrupt, changed or mismatched file is a ConfigError."""
     path = Path(path)
     hint = f" ({how_to_make})" if how_to_make else ""
+    if path.is_dir():
+        raise ConfigError(f"policy file {path} is a folder; give the .pt file in it (e.g. {path / 'expert.pt'})")
     if not path.is_file():
         raise ConfigError(f"policy file {path} does not exist{hint}")
     check_record_hash(path)

@@ -84,3 +84,51 @@ def test_evaluate_prints_mean_and_writes_json(tmp_path):
 def test_help_explains_each_command(command):
     result = qdp(command, "--help")
     assert result.returncode == 0 and "--task" in result.stdout
+
+
+def test_completed_run_of_another_config_is_refused_not_skipped(tmp_path):
+    args = ["train", "--task", "pendulum", "--method", "td3", "--total-steps", "250", "--out", str(tmp_path / "o"),
+            "--set", "td3.hidden=32", "td3.compile=false", "td3.hidden_dtype=float32"]
+    assert qdp(*args).returncode == 0
+    again = qdp(*args)
+    assert again.returncode == 0 and "already holds a completed run" in again.stderr
+    before = (tmp_path / "o" / "seed0" / "episodes.csv").read_bytes()
+    check_error(qdp(*args, "td3.gamma=0.9"), "completed run of another config", "td3.gamma", "--force")
+    assert (tmp_path / "o" / "seed0" / "episodes.csv").read_bytes() == before
+
+
+@pytest.mark.parametrize("extra, fragments", [
+    (["--checkpoint-every", "0"], ["--checkpoint-every must be > 0"]),
+    (["--checkpoint-every", "-5"], ["--checkpoint-every must be > 0"]),
+    (["--set", "method=td3"], ["--set method=... conflicts with --method"]),
+    (["--set", "seeds=3"], ["--set seeds=... conflicts with --seeds"]),
+])
+def test_train_argument_conflicts_and_ranges(tmp_path, extra, fragments):
+    check_error(qdp(*TRAIN, "--out", str(tmp_path / "o"), *extra), *fragments)
+
+
+def test_out_that_is_a_file_or_unwritable(tmp_path):
+    afile = tmp_path / "afile"
+    afile.write_text("keep me")
+    check_error(qdp(*TRAIN, "--out", str(afile)), "is a file, not a folder")
+    check_error(qdp(*TRAIN, "--out", str(afile / "sub")), "is a file, not a folder")
+    assert afile.read_text() == "keep me"
+    if os.geteuid() != 0:  # root writes anywhere
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        check_error(qdp(*TRAIN, "--out", str(locked / "o")), "is not writable")
+
+
+def test_expert_that_is_a_folder(tmp_path):
+    check_error(qdp(*TRAIN, "--out", str(tmp_path / "o"), "--expert", str(tmp_path)), "is a folder")
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--episodes", "0"], "--episodes must be > 0"),
+    (["--seed", "-5"], "--seed must be >= 0"),
+    (["--json", "."], "is a folder"),
+])
+def test_evaluate_bad_arguments(tmp_path, extra, fragment):
+    policy = make_policy_file(tmp_path / "p.pt", "pendulum")
+    check_error(qdp("evaluate", "--task", "pendulum", "--policy", str(policy), *extra, cwd=tmp_path), fragment)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.pt"]  # nothing written

@@ -32,6 +32,15 @@ def test_set_values_are_typed():
     ({"advice.gate": "sometimes"}, "'advice.gate' must be one of"),
     ({"method": "qdp"}, "unknown method 'qdp'"),
     ({"advice.queue_prefill": "20"}, "'advice.queue_prefill' must be in"),
+    ({"td3.actor_lr": "-1e-4"}, "'td3.actor_lr' must be > 0"),
+    ({"td3.critic_lr": "0"}, "'td3.critic_lr' must be > 0"),
+    ({"td3.hidden": "0"}, "'td3.hidden' must be > 0"),
+    ({"td3.buffer_size": "0"}, "'td3.buffer_size' must be > 0"),
+    ({"threads": "-1"}, "'threads' must be >= 0"),
+    ({"advice.advantage_clamp": "0"}, "'advice.advantage_clamp' must be > 0 or none"),
+    ({"td3.exploration_decay": "1.5"}, "'td3.exploration_decay' must be in"),
+    ({"device": "foo"}, "device 'foo' is not a torch device"),
+    ({"device": "cuda:7"}, "device 'cuda:7'"),
 ])
 def test_bad_values_name_the_key(sets, message):
     with pytest.raises(ConfigError, match=message):
