@@ -20,6 +20,8 @@ properties:
   seeds:
     type: array
     items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
     description: Seeds of every (task, method).
     default: [0, 1, 2]
   seed_group:
@@ -63,6 +65,8 @@ properties:
   pretrain_seeds:
     type: array
     items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
     description: Seeds trained in lockstep when pretraining an expert (the first to reach a target gives it).
     default: [0, 1, 2]
   set:

@@ -62,6 +62,20 @@ def test_unknown_task_in_config_is_named(tmp_path):
     assert result.returncode != 0 and "unknown task 'pendullum'" in result.text
 
 
+@pytest.mark.parametrize("extra, names", [
+    ("seeds: [0, 0, 1]\n", ["seeds", "non-unique"]),
+    ("seeds: [0]\nset: {td3.hidden: 0}\n", ["td3.hidden", "must be > 0"]),
+    ("seeds: [0]\nset: {td3.actor_lr: -1}\n", ["td3.actor_lr"]),
+])
+def test_values_a_job_would_refuse_fail_the_dry_run(tmp_path, extra, names):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3]\n" + extra)
+    result = dry_run(f"--configfile={bad}", "reports/all")
+    assert result.returncode != 0
+    for name in names:
+        assert name in result.text, result.text[-2000:]
+
+
 @pytest.mark.parametrize("text, problem", [
     ("", "does not start"),
     ("profile: ci\nmissing.png\t0\n", "missing.png is missing or empty"),
