@@ -206,6 +206,11 @@ class Trainer:
         obs_t = torch.from_numpy(self.obs).to(self.device)
         action = self.act(obs_t, sigma)
         action_np = action.cpu().numpy()
+        if not np.isfinite(action_np).all():  # before the env turns it into a "bad observation"
+            bad = [self.config.seeds[k] for k in np.flatnonzero(~np.isfinite(action_np).all(axis=1))]
+            raise NonFinite(f"seed(s) {bad}, step {self.step + 1}: non-finite action from the actor (the networks "
+                            f"diverged: lower td3.actor_lr / td3.critic_lr); the last good checkpoint is in "
+                            f"{self.partial}")
         next_obs, rew, term = self._next_obs, self._rew, self._term
         done = []
         for k, env in enumerate(self.envs):

@@ -198,3 +198,16 @@ def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
     trainer.learner.td_loss = torch.tensor([0.5, float("nan")])  # as if seed 4's last update diverged
     with pytest.raises(NonFinite, match=r"seed 4, step 150: critic TD loss is nan"):
         trainer._finish_episodes([0, 1], 0.4, 1.0)
+
+
+def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
+    from qdp.train import NonFinite
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 2000, **TINY,
+                          "td3.actor_lr": 1e30, "td3.critic_lr": 1e30})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "diverge")
+    with pytest.raises(NonFinite) as err:
+        trainer.run()
+    trainer.close()
+    assert "from the env" not in str(err.value)
+    assert any(word in str(err.value) for word in ("actor", "critic", "TD loss")), str(err.value)
