@@ -91,8 +91,10 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, repeats: int,
             if device.startswith("cuda"):
                 torch.cuda.synchronize()
             rates.append(measure / (time.perf_counter() - t))
+        steps, updates = trainer.step, trainer.learner.updates
         trainer.close()
-    return {"steps_per_s": [seeds * r for r in rates], "updates_per_s_per_seed": rates}
+    return {"steps_per_s": [seeds * r for r in rates], "updates_per_s_per_seed": rates, "steps": steps,
+            "updates": updates}
 
 
 def _worker_sb3(task: str, warm: int, measure: int, repeats: int, threads: int) -> dict:

@@ -11,11 +11,12 @@ def test_update_flops_by_hand():
     assert update_flops(1, 1, 2, 1, 2) == 176 + 88 / 2
 
 
-def test_engine_worker_times_each_window_over_all_seeds():
+def test_engine_worker_times_windows_of_steps_that_each_update():
     out = _worker_engine("pendulum", seeds=2, warm=3, measure=4, repeats=2, threads=1, device="cpu",
                          method="td3", dtype="float32", compile=False)
-    assert len(out["steps_per_s"]) == 2
-    assert all(abs(s - 2 * u) < 1e-9 for s, u in zip(out["steps_per_s"], out["updates_per_s_per_seed"]))
+    # warm-up plus two windows of 4 steps, one update per step from the first step on
+    assert out["steps"] == 3 + 2 * 4 and out["updates"] == out["steps"]
+    assert len(out["steps_per_s"]) == 2 and all(0 < r < float("inf") for r in out["updates_per_s_per_seed"])
 
 
 def test_each_engine_row_is_bracketed_by_the_sb3_runs_around_it():
