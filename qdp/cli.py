@@ -252,6 +252,15 @@ def main(argv: list[str] | None = None) -> int:
     except NonFinite as err:
         print(f"qdp: non-finite value: {err}", file=sys.stderr)
         return 3
+    except OSError as err:
+        import errno
+
+        if err.errno not in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+            raise
+        # files are written through temporary names and renames: what was written before is intact
+        print(f"qdp: error: could not write {err.filename or 'a file'}: {err.strerror} (disk full or a file-size "
+              "limit); files written before, and the last checkpoint, are kept", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -33,10 +33,14 @@ def atomic_torch_save(obj, path: Path) -> None:
     torch.save(obj, data)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data.getbuffer())
-            f.flush()
-            os.fsync(f.fileno())
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(data.getbuffer())
+                f.flush()
+                os.fsync(f.fileno())
+        except OSError as err:
+            err.filename = err.filename or str(path)  # name the file meant, not the temporary one
+            raise
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -64,8 +64,9 @@ def test_expert_of_another_task(tmp_path):
 def test_train_without_a_compiler_runs_eager_and_says_how_to_get_the_fast_path(tmp_path):
     # inductor looks for $CXX (else g++): a compiler that does not exist is a machine without one
     env = dict(os.environ, CXX="qdp-no-such-compiler")
-    result = qdp("train", "--task", "pendulum", "--method", "td3", "--total-steps", "300", "--out", str(tmp_path),
-                 "--set", "td3.hidden=32", "td3.batch_size=32", "td3.learning_starts_episodes=0.5", env=env)
+    result = qdp("train", "--task", "pendulum", "--method", "td3", "--total-steps", "250", "--out", str(tmp_path),
+                 "--set", "td3.hidden=16", "td3.batch_size=16", "td3.learning_starts_episodes=0.75", "eval_episodes=1",
+                 env=env)
     assert result.returncode == 0, result.stderr
     lines = [line for line in result.stderr.splitlines() if "C++ compiler" in line]
     assert len(lines) == 1 and "qdp-no-such-compiler" in lines[0] and "apt-get install g++" in lines[0], lines
@@ -132,3 +133,17 @@ def test_evaluate_bad_arguments(tmp_path, extra, fragment):
     policy = make_policy_file(tmp_path / "p.pt", "pendulum")
     check_error(qdp("evaluate", "--task", "pendulum", "--policy", str(policy), *extra, cwd=tmp_path), fragment)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.pt"]  # nothing written
+
+
+def test_a_file_size_limit_is_named_in_one_line(tmp_path):
+    # the first checkpoint (2x256 networks, their targets and Adam moments: ~3 MB) exceeds 200 KiB: writing it fails
+    out = tmp_path / "o"
+    args = " ".join(["train", "--task", "pendulum", "--method", "td3", "--total-steps", "400", "--out", str(out),
+                     "--checkpoint-every", "300", "--set", "td3.learning_starts_episodes=5",
+                     "td3.compile=false"])
+    result = subprocess.run(["bash", "-c", f"ulimit -f 200; exec {sys.executable} -m qdp.cli {args}"],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    line = result.stderr.strip().splitlines()[-1]
+    assert "could not write" in line and "state.pt" in line and "file-size limit" in line, line
+    assert not list(out.rglob("*.tmp"))  # no temporary file left behind
