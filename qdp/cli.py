@@ -45,7 +45,7 @@ def _check_out(out: Path) -> None:
 
 def cmd_train(args) -> int:
     from qdp.tasks import get_card
-    from qdp.train import Trainer
+    from qdp.train import AlreadyComplete, Trainer
 
     card = get_card(args.task)
     config = make_config(_overrides(args, method=args.method))
@@ -56,9 +56,13 @@ def cmd_train(args) -> int:
         _same_completed_config(out, config)
         print(f"{out} already holds a completed run; use --force to train it again", file=sys.stderr)
         return 0
-    trainer = Trainer(config, card, out, expert=args.expert, checkpoint_every=args.checkpoint_every)
+    trainer = Trainer(config, card, out, expert=args.expert, checkpoint_every=args.checkpoint_every,
+                      skip_if_complete=not args.force)
     try:
         trainer.run()
+    except AlreadyComplete:
+        print(f"{out} was completed by another process meanwhile; use --force to train it again", file=sys.stderr)
+        return 0
     finally:
         trainer.close()
     print(f"done: {out}")

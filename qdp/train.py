@@ -34,6 +34,10 @@ class Interrupted(Exception):
     """SIGTERM/SIGINT arrived; a checkpoint was written and the run can be resumed."""
 
 
+class AlreadyComplete(Exception):
+    """The run was completed (by another process) before this one took the folder's lock."""
+
+
 class NonFinite(Exception):
     """A NaN or Inf appeared; the message names the seed, step and quantity."""
 
@@ -52,8 +56,10 @@ class Trainer:
     """One run of `config` on `card`, writing under `out`. Call `run()`; it resumes a checkpoint if one exists."""
 
     def __init__(self, config: RunConfig, card: TaskCard, out: Path, expert: Path | None = None,
-                 on_episode=None, checkpoint_every: int = 10_000):
+                 on_episode=None, checkpoint_every: int = 10_000, skip_if_complete: bool = False):
         self.config, self.card, self.out = config, card, Path(out)
+        self.skip_if_complete = skip_if_complete
+        """Raise AlreadyComplete if, once the lock is held, the run is found completed (no --force)."""
         # one work folder per seed group, so several jobs can fill one method folder
         self.partial = self.out / f".partial-s{'-'.join(map(str, config.seeds))}"
         self.on_episode = on_episode
@@ -313,6 +319,10 @@ class Trainer:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise ConfigError(f"another process is training into {self.partial}; wait for it or stop it") from None
+        # checked again under the lock: a process that finished meanwhile has published (and removed the
+        # work folder and its lock file), so this one would otherwise start the same run over
+        if self.skip_if_complete and (self.out / f"seed{self.config.seeds[-1]}" / "episodes.csv").exists():
+            raise AlreadyComplete(f"{self.out} already holds a completed run")
         meta = {"config": to_dict(self.config), "task_card": self.card.__dict__, "versions": package_versions(),
                 "git": git_revision(), "expert": str(getattr(self, "expert_path", "")) or None,
                 "expert_sha256": file_sha256(self.expert_path) if self.uses_advisor else None}

@@ -211,3 +211,19 @@ def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
     trainer.close()
     assert "from the env" not in str(err.value)
     assert any(word in str(err.value) for word in ("actor", "critic", "TD loss")), str(err.value)
+
+
+def test_a_run_completed_meanwhile_is_not_trained_again(tmp_path):
+    from qdp.train import AlreadyComplete
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY})
+    out = tmp_path / "run"
+    late = Trainer(config, get_card("pendulum"), out, skip_if_complete=True)  # checked "not complete" before
+    first = Trainer(config, get_card("pendulum"), out)
+    first.run()
+    first.close()
+    published = (out / "seed0" / "episodes.csv").read_bytes()
+    with pytest.raises(AlreadyComplete):
+        late.run()
+    late.close()
+    assert (out / "seed0" / "episodes.csv").read_bytes() == published
