@@ -84,3 +84,35 @@ def test_card_needs_one_valid_subexpert_rule(tmp_path, lines, error):
                     "return_gate: -500\nexpert_target: -200\n" + lines)
     with pytest.raises(ConfigError, match=error):
         load_card(card)
+
+
+def test_fall_reward_by_hand_on_a_scripted_env():
+    import gymnasium as gym
+
+    from qdp.wrappers import FallReward, RawReward
+
+    class Scripted(gym.Env):
+        """Returns the (reward, terminated, truncated) of `steps` in turn."""
+
+        observation_space = gym.spaces.Box(-1, 1, (1,))
+        action_space = gym.spaces.Box(-1, 1, (1,))
+        steps = [(-100.0, True, False), (-100.0, False, False), (-100.0, False, True), (5.0, True, False),
+                 (-99.0, True, False), (-100.0, True, True)]
+
+        def reset(self, seed=None, options=None):
+            self.i = 0
+            return np.zeros(1, dtype=np.float32), {}
+
+        def step(self, action):
+            reward, terminated, truncated = self.steps[self.i]
+            self.i += 1
+            return np.zeros(1, dtype=np.float32), reward, terminated, truncated, {}
+
+    env = FallReward(RawReward(Scripted()))
+    env.reset()
+    out = [env.step(np.zeros(1)) for _ in Scripted.steps]
+    # only a terminal step with exactly the fall reward is a fall; a truncated-only step or another
+    # terminal reward keeps its reward; the raw reward is always the env's
+    assert [r for _, r, *_ in out] == [-1.0, -100.0, -100.0, 5.0, -99.0, -1.0]
+    assert [info["fell"] for *_, info in out] == [True, False, False, False, False, True]
+    assert [info["reward_raw"] for *_, info in out] == [s[0] for s in Scripted.steps]

@@ -1,0 +1,130 @@
+"""Bad input and faults at the command line, one row each: a non-zero exit, one line that names the
+problem, no traceback, and nothing already written changed (issue 18; the workflow's config files are
+in test_workflow.py, the resume and log cases in test_engine.py)."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import make_policy_file
+
+TRAIN = ["train", "--task", "pendulum", "--method", "qdp-hrl", "--total-steps", "300"]
+SMALL = ["--set", "td3.hidden=16", "td3.compile=false", "td3.hidden_dtype=float32"]
+
+
+def qdp(*args, cwd=None, env=None, limit_kib=None):
+    argv = [sys.executable, "-m", "qdp.cli", *map(str, args)]
+    if limit_kib:  # a file-size limit: writes past it fail with EFBIG (Python ignores SIGXFSZ)
+        argv = ["bash", "-c", f"ulimit -f {limit_kib}; exec \"$@\"", "bash", *argv]
+    return subprocess.run(argv, capture_output=True, text=True, cwd=cwd, timeout=300, env=env)
+
+
+def check_error(result, *fragments):
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
+    line = result.stderr.strip().splitlines()[-1]
+    for fragment in fragments:
+        assert fragment in line, line
+
+
+def snapshot(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in root.rglob("*") if p.is_file()}
+
+
+def _completed(tmp, *sets):
+    """A completed td3 run in tmp/done (returns the train arguments with `sets` added)."""
+    args = ["train", "--task", "pendulum", "--method", "td3", "--total-steps", "250", "--out", tmp / "done", *SMALL]
+    assert qdp(*args).returncode == 0
+    return [*args, *sets]
+
+
+def _afile(tmp):
+    (tmp / "afile").write_text("keep me")
+    return tmp / "afile"
+
+
+def _corrupt(tmp):
+    (tmp / "bad.pt").write_bytes(b"this is not a checkpoint")
+    return tmp / "bad.pt"
+
+
+def _policy(tmp, task="pendulum"):
+    return make_policy_file(tmp / f"{task}.pt", task)
+
+
+CASES = {
+    "unknown task": (lambda t: ["train", "--task", "pendlum", "--method", "td3", "--total-steps", 10, "--out", t / "o"],
+                     ["unknown task 'pendlum'", "pendulum", "lunarlander"]),
+    "unknown method": (lambda t: ["train", "--task", "pendulum", "--method", "qdp", "--total-steps", 10, "--out",
+                                  t / "o"], ["unknown method 'qdp'", "qdp-hrl"]),
+    "mistyped key": (lambda t: [*TRAIN, "--out", t / "o", "--set", "advice.queue_lenght=3"],
+                     ["unknown config key 'advice.queue_lenght'"]),
+    "wrong type": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.gamma=high"], ["'td3.gamma' expects float"]),
+    "negative learning rate": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.actor_lr=-1"],
+                               ["'td3.actor_lr' must be > 0"]),
+    "zero hidden": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.hidden=0"], ["'td3.hidden' must be > 0"]),
+    "zero buffer": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.buffer_size=0"],
+                    ["'td3.buffer_size' must be > 0"]),
+    "negative threads": (lambda t: [*TRAIN, "--out", t / "o", "--set", "threads=-1"], ["'threads' must be >= 0"]),
+    "unknown device": (lambda t: [*TRAIN, "--out", t / "o", "--device", "foo"], ["device 'foo' is not a torch device"]),
+    "cuda without a GPU": (lambda t: [*TRAIN, "--out", t / "o", "--device", "cuda:9"], ["device 'cuda:9'"]),
+    "checkpoint every 0": (lambda t: [*TRAIN, "--out", t / "o", "--checkpoint-every", 0],
+                           ["--checkpoint-every must be > 0"]),
+    "checkpoint every < 0": (lambda t: [*TRAIN, "--out", t / "o", "--checkpoint-every", -5],
+                             ["--checkpoint-every must be > 0"]),
+    "--set method": (lambda t: [*TRAIN, "--out", t / "o", "--set", "method=td3"],
+                     ["--set method=... conflicts with --method"]),
+    "--set seeds": (lambda t: [*TRAIN, "--out", t / "o", "--set", "seeds=3"],
+                    ["--set seeds=... conflicts with --seeds"]),
+    "--out is a file": (lambda t: [*TRAIN, "--out", _afile(t)], ["is a file, not a folder"]),
+    "--out under a file": (lambda t: [*TRAIN, "--out", _afile(t) / "sub"], ["is a file, not a folder"]),
+    "missing expert": (lambda t: [*TRAIN, "--out", t / "o", "--expert", t / "nope.pt"],
+                       ["nope.pt", "does not exist", "qdp pretrain --task pendulum"]),
+    "expert is a folder": (lambda t: [*TRAIN, "--out", t / "o", "--expert", t], ["is a folder"]),
+    "corrupt expert": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _corrupt(t)], ["bad.pt", "corrupt"]),
+    "expert of another task": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _policy(t, "lunarlander")],
+                               ["obs/action sizes 8/2", "task 'pendulum' has 3/1"]),
+    "completed run, other config": (lambda t: _completed(t, "td3.gamma=0.9"),
+                                    ["completed run of another config", "td3.gamma", "--force"]),
+    "evaluate 0 episodes": (lambda t: ["evaluate", "--task", "pendulum", "--policy", _policy(t), "--episodes", 0],
+                            ["--episodes must be > 0"]),
+    "evaluate negative seed": (lambda t: ["evaluate", "--task", "pendulum", "--policy", _policy(t), "--seed", -5],
+                               ["--seed must be >= 0"]),
+    "evaluate --json folder": (lambda t: ["evaluate", "--task", "pendulum", "--policy", _policy(t), "--json", t],
+                               ["is a folder"]),
+    "status of a missing study": (lambda t: ["status", t / "nope.yaml"], ["no study config at"]),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_bad_input_is_one_line_and_changes_nothing(tmp_path, case):
+    make_args, fragments = CASES[case]
+    args = make_args(tmp_path)
+    before = snapshot(tmp_path)
+    check_error(qdp(*args, cwd=tmp_path), *fragments)
+    after = snapshot(tmp_path)
+    assert {k: after.get(k) for k in before} == before  # nothing that existed was changed or removed
+    assert not [k for k in after if k not in before and not k.startswith("o/")], "wrote outside --out"
+
+
+def test_unwritable_out(tmp_path, monkeypatch, capsys):
+    from qdp.cli import main
+
+    # in-process: root (CI) may write into any folder, so the permission answer is simulated
+    monkeypatch.setattr(os, "access", lambda path, mode: False)
+    assert main([*map(str, TRAIN), "--out", str(tmp_path / "o")]) == 2
+    assert "is not writable" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_file_size_limit_is_named_in_one_line(tmp_path):
+    # the first checkpoint (2x256 networks, their targets and Adam moments: ~3 MB) exceeds 200 KiB
+    out = tmp_path / "o"
+    result = qdp("train", "--task", "pendulum", "--method", "td3", "--total-steps", 400, "--out", out,
+                 "--checkpoint-every", 300, "--set", "td3.learning_starts_episodes=5", "td3.compile=false",
+                 limit_kib=200)
+    check_error(result, "could not write", "state.pt", "file-size limit")
+    assert not list(out.rglob("*.tmp"))  # no temporary file left behind
