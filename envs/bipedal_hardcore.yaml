@@ -13,5 +13,5 @@ expert_target: 300           # rarely reached by TD3: the best checkpoint is kep
 subexpert_level: 0.5          # issue 4: half the expert's level above a random policy, chosen after training
 budgets:
   ci: 3000
-  default: 30000
+  default: 20000             # the early phase (default profile: 60 min for all four tasks)
   paper: 3000000

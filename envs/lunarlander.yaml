@@ -11,5 +11,5 @@ expert_target: 200
 subexpert_target: 150
 budgets:
   ci: 3000
-  default: 40000              # the early phase where advice matters; 60k made the default profile ~90 min
+  default: 25000             # the early phase where advice matters (default profile: 60 min for all four tasks)
   paper: 400000              # about 800 episodes

@@ -10,5 +10,5 @@ expert_target: -200          # moving-average training return at which expert.pt
 subexpert_target: -1000      # ... and subexpert.pt (the issue says -400; docs/deviations.md 13d)
 budgets:                     # env steps per seed for each profile
   ci: 1500
-  default: 20000
+  default: 15000             # 75 episodes of 200 steps (default profile: 60 min for all four tasks)
   paper: 40000               # 200 episodes x 200 steps

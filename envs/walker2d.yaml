@@ -12,5 +12,5 @@ expert_target: 4000
 subexpert_target: 2500
 budgets:
   ci: 3000
-  default: 30000
+  default: 20000             # the early phase (default profile: 60 min for all four tasks)
   paper: 3500000             # 3500 episodes of at most 1000 steps
