@@ -1,7 +1,9 @@
 """The update step: TD targets, the advantage loss (eq. 9) and Polyak averaging, by hand."""
 
+import pytest
 import torch
 
+from conftest import EAGER
 from qdp.config import make_config
 from qdp.update import TD3Learner, advantage_loss, polyak, td_loss
 
@@ -31,7 +33,7 @@ def test_advantage_loss_sign_weight_clamp_and_mask():
 
 
 def _learner(**sets):
-    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0,), "td3.hidden": 16, **sets})
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0,), "td3.hidden": 16, **EAGER, **sets})
     return TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
 
 
@@ -72,3 +74,41 @@ def test_actor_step_gives_no_critic_gradients():
     learner = _learner()
     learner._actor_step(torch.randn(1, 8, 3))
     assert all(p.grad is None for p in learner.critic.parameters())
+
+
+@pytest.mark.parametrize("path", ["eager", "functional"])
+def test_the_critic_update_raises_the_advantage_of_advised_actions(path):
+    """Through TD3Learner.update (critic_objective): with lambda > 0 the gap Q1(s, a_h) - Q1(s, pi(s)) on
+    B_h's states grows more than with lambda = 0 from the same networks and batches (the sign of eq. 9)."""
+    from qdp.compiled_update import CompiledUpdate
+
+    g = torch.Generator().manual_seed(3)
+    B = 32
+    batch = (torch.randn(1, B, 3, generator=g), torch.rand(1, B, 1, generator=g) * 2 - 1,
+             torch.randn(1, B, generator=g), torch.randn(1, B, 3, generator=g), torch.zeros(1, B))
+    noise = torch.zeros(1, B, 1)
+    obs_h, act_h = torch.randn(1, B, 3, generator=g), torch.full((1, B, 1), 0.9)
+    gaps = {}
+    for weight in (0.0, 10.0):
+        learner = _learner(**{"advice.advantage_weight": weight, "td3.batch_size": B, "td3.critic_lr": 1e-2})
+        if path == "functional":
+            learner.compiled = CompiledUpdate(learner, compile=False)
+        before = (learner.critic.q1(obs_h, act_h) - learner.critic.q1(obs_h, learner.actor(obs_h))).mean().item()
+        for _ in range(10):
+            learner.update(batch, noise, (obs_h, act_h, torch.tensor([True])))
+        with torch.no_grad():
+            after = (learner.critic.q1(obs_h, act_h) - learner.critic.q1(obs_h, learner.actor(obs_h))).mean().item()
+        gaps[weight] = after - before
+    assert gaps[10.0] > gaps[0.0] + 0.2, gaps
+
+
+def test_an_inactive_advice_batch_leaves_the_update_a_td3_update():
+    """|B_h| < batch (active False): the critic update equals one without advice, bit for bit."""
+    g = torch.Generator().manual_seed(4)
+    batch = (torch.randn(1, 16, 3, generator=g), torch.rand(1, 16, 1, generator=g) * 2 - 1,
+             torch.randn(1, 16, generator=g), torch.randn(1, 16, 3, generator=g), torch.zeros(1, 16))
+    advised = (torch.randn(1, 16, 3, generator=g), torch.ones(1, 16, 1), torch.tensor([False]))
+    with_h, without = _learner(**{"td3.batch_size": 16}), _learner(**{"td3.batch_size": 16})
+    with_h.update(batch, torch.zeros(1, 16, 1), advised)
+    without.update(batch, torch.zeros(1, 16, 1), None)
+    assert all(torch.equal(a, b) for a, b in zip(with_h.critic.parameters(), without.critic.parameters()))
