@@ -51,6 +51,14 @@ def _corrupt(tmp):
     return tmp / "bad.pt"
 
 
+def _corrupt_checkpoint(tmp):
+    """A run folder whose checkpoint is damaged (as after a crash of the disk, not of the trainer)."""
+    state = tmp / "o" / ".partial-s0" / "state.pt"
+    state.parent.mkdir(parents=True)
+    state.write_bytes(b"\x00" * 100)
+    return ["train", "--task", "pendulum", "--method", "td3", "--total-steps", 300, "--out", tmp / "o", *SMALL]
+
+
 def _policy(tmp, task="pendulum"):
     return make_policy_file(tmp / f"{task}.pt", task)
 
@@ -87,6 +95,7 @@ CASES = {
     "corrupt expert": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _corrupt(t)], ["bad.pt", "corrupt"]),
     "expert of another task": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _policy(t, "lunarlander")],
                                ["obs/action sizes 8/2", "task 'pendulum' has 3/1"]),
+    "corrupt checkpoint": (_corrupt_checkpoint, ["state.pt is unreadable", "delete it to start over"]),
     "completed run, other config": (lambda t: _completed(t, "td3.gamma=0.9"),
                                     ["completed run of another config", "td3.gamma", "--force"]),
     "evaluate 0 episodes": (lambda t: ["evaluate", "--task", "pendulum", "--policy", _policy(t), "--episodes", 0],
