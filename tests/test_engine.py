@@ -227,3 +227,21 @@ def test_a_run_completed_meanwhile_is_not_trained_again(tmp_path):
         late.run()
     late.close()
     assert (out / "seed0" / "episodes.csv").read_bytes() == published
+
+
+def test_exploration_sigma_decay_and_learning_start_by_hand(tmp_path):
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY,
+                          "td3.exploration_sigma": 0.4, "td3.exploration_decay": 0.5,
+                          "td3.exploration_decay_every": 100, "td3.learning_starts_episodes": 0.5})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+    # sigma = 0.4 * 0.5^(step // 100): 0.4 up to step 99, 0.2 from 100, 0.1 from 200
+    assert [trainer.sigma(s) for s in (0, 99, 100, 199, 200, 250)] == [0.4, 0.4, 0.2, 0.2, 0.1, 0.1]
+    assert trainer.learning_starts == 100  # 0.5 x Pendulum's 200-step episodes
+    trainer._prepare()
+    updates = []
+    for _ in range(102):
+        trainer.step_once()
+        updates.append(trainer.learner.updates)
+    trainer.close()
+    # the first update follows the env step that brings the step count to 100
+    assert updates[98] == 0 and updates[99] == 1 and updates[101] == 3
