@@ -112,3 +112,29 @@ def test_an_inactive_advice_batch_leaves_the_update_a_td3_update():
     with_h.update(batch, torch.zeros(1, 16, 1), advised)
     without.update(batch, torch.zeros(1, 16, 1), None)
     assert all(torch.equal(a, b) for a, b in zip(with_h.critic.parameters(), without.critic.parameters()))
+
+
+def test_td_targets_by_hand():
+    """y = r + gamma (1 - terminated) min_i Q'_i(s', clip(pi'(s') + clip(eps, -c, c), -1, 1))."""
+    from qdp.update import td_targets
+
+    class Actor:  # pi'(s') = 0.7 for every state
+        def forward_with(self, params, obs):
+            return torch.full((*obs.shape[:2], 1), 0.7)
+
+    class Critic:  # Q'_1 = 10 a, Q'_2 = 20 a: the min picks Q'_1 for a > 0 and Q'_2 for a < 0
+        def q(self, obs, act, params):
+            return torch.stack([10 * act[..., 0], 20 * act[..., 0]], dim=1)
+
+    rew = torch.tensor([[1.0, 1.0, 1.0, 2.0]])
+    term = torch.tensor([[0.0, 0.0, 0.0, 1.0]])
+    # noise 0.1 -> a 0.8; noise 2.0 clipped to c = 0.5 -> 1.2, then to the action bound 1.0;
+    # noise -3 -> -0.5 + 0.7 = 0.2; the last transition is terminal: y = r
+    noise = torch.tensor([[[0.1], [2.0], [-3.0], [0.1]]])
+    y = td_targets(Actor(), Critic(), [], [], rew, torch.zeros(1, 4, 3), term, noise, gamma=0.5, noise_clip=0.5)
+    assert torch.allclose(y, torch.tensor([[1 + 0.5 * 8.0, 1 + 0.5 * 10.0, 1 + 0.5 * 2.0, 2.0]]))
+    # a negative next action: the min is Q'_2 (20 a)
+    noise = torch.tensor([[[-0.5], [-0.5], [-0.5], [-0.5]]])
+    actor_low = type("A", (), {"forward_with": lambda self, p, o: torch.full((*o.shape[:2], 1), -0.2)})()
+    y = td_targets(actor_low, Critic(), [], [], rew, torch.zeros(1, 4, 3), term, noise, gamma=0.5, noise_clip=0.5)
+    assert torch.allclose(y[0, 0], torch.tensor(1 + 0.5 * 20 * -0.7))
