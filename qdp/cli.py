@@ -256,6 +256,11 @@ def main(argv: list[str] | None = None) -> int:
     except NonFinite as err:
         print(f"qdp: non-finite value: {err}", file=sys.stderr)
         return 3
+    except BrokenPipeError:  # `qdp status | head`: the reader left; not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as err:
         import errno
 
