@@ -97,22 +97,28 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, repeats: int,
             "updates": updates}
 
 
-def _worker_sb3(task: str, warm: int, measure: int, repeats: int, threads: int) -> dict:
+def sb3_td3(task: str, buffer_size: int, learning_starts: int):
+    """Stable-Baselines3's TD3 on `task` with this engine's hyper-parameters (paper Table I)."""
     import numpy as np
-    import torch
     from stable_baselines3 import TD3
     from stable_baselines3.common.noise import NormalActionNoise
 
     from qdp.tasks import get_card, make_env
 
-    torch.set_num_threads(threads)
     env = make_env(get_card(task))
     act_dim = env.action_space.shape[0]
-    model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=warm + repeats * measure + 10, learning_starts=100,
-                batch_size=256, tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2,
-                target_policy_noise=0.2, target_noise_clip=0.5,
-                action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
-                policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
+    return TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=buffer_size, learning_starts=learning_starts,
+               batch_size=256, tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2,
+               target_policy_noise=0.2, target_noise_clip=0.5,
+               action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
+               policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
+
+
+def _worker_sb3(task: str, warm: int, measure: int, repeats: int, threads: int) -> dict:
+    import torch
+
+    torch.set_num_threads(threads)
+    model = sb3_td3(task, buffer_size=warm + repeats * measure + 10, learning_starts=100)
     model.learn(total_timesteps=warm)
     rates = []
     for _ in range(repeats):
@@ -157,22 +163,8 @@ def bracket(order: list[int | None]) -> list[tuple[int, int]]:
     return [(before, before + 1) for _, before in sorted(pairs.items())]
 
 
-SB3_WHOLE = """
-import sys, time
-import numpy as np, torch
-from stable_baselines3 import TD3
-from stable_baselines3.common.noise import NormalActionNoise
-from qdp.tasks import get_card, make_env
-steps, starts = int(sys.argv[1]), int(sys.argv[2])
-card = get_card(sys.argv[3])
-env = make_env(card)
-act_dim = env.action_space.shape[0]
-model = TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=steps, learning_starts=starts, batch_size=256,
-            tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2, target_policy_noise=0.2,
-            target_noise_clip=0.5, action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
-            policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
-model.learn(total_timesteps=steps)
-"""
+SB3_WHOLE = "import sys; from qdp.bench import sb3_td3; s, n = int(sys.argv[1]), int(sys.argv[2]); " \
+    "sb3_td3(sys.argv[3], buffer_size=s, learning_starts=n).learn(total_timesteps=s)"
 """Stable-Baselines3's TD3 with this engine's hyper-parameters, as one whole process (imports included)."""
 
 

@@ -35,8 +35,6 @@ def _check_out(out: Path) -> None:
     import os
 
     existing = next((p for p in (out, *out.parents) if p.exists()), None)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out} is a file, not a folder")
     if existing is not None and not existing.is_dir():
         raise ConfigError(f"--out {out}: {existing} is a file, not a folder")
     if existing is not None and not os.access(existing, os.W_OK | os.X_OK):
