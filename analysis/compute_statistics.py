@@ -5,7 +5,7 @@ import sys
 
 import pandas as pd
 
-from qdp.analysis import read_runs
+from qdp.analysis import read_runs, split_by_task
 from qdp.claims import load_claims
 from qdp.figures import plot_performance_profile, plot_sample_efficiency
 from qdp.study import compute
@@ -14,12 +14,11 @@ from qdp.tasks import get_card
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821
 tasks, methods, seeds = sm.params.tasks, sm.params.methods, sm.params.seeds
-per_task = len(methods) * len(seeds)
 
 
 def load(paths, kind):
-    return pd.concat([read_runs(paths[i * per_task:(i + 1) * per_task], methods, seeds, kind).assign(task=t)
-                      for i, t in enumerate(tasks)], ignore_index=True)
+    return pd.concat([read_runs(logs, methods, seeds[t], kind).assign(task=t)
+                      for t, logs in split_by_task(paths, tasks, methods, seeds)], ignore_index=True)
 
 
 result = compute(

@@ -24,6 +24,15 @@ properties:
     uniqueItems: true
     description: Seeds of every (task, method).
     default: [0, 1, 2]
+  task_seeds:
+    type: object
+    additionalProperties:
+      type: array
+      items: {type: integer, minimum: 0}
+      minItems: 1
+      uniqueItems: true
+    description: Per-task override of `seeds` (task id -> seeds).
+    default: {}
   seed_group:
     type: integer
     minimum: 1
@@ -82,7 +91,10 @@ properties:
       properties:
         method: {type: string, enum: [td3, phrl, qdp-hrl, qdp-subhrl]}
         set: {type: object}
-    description: Named method variants for ablations - name -> {method, set}; the set overrides go to qdp train.
+        match_advice:
+          type: string
+          description: A study method whose finished runs of the task fix this variant's advice.bernoulli_p and advice.advice_budget (the same mean advice total; rule match_advice).
+    description: Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train.
     default: {}
   smoothing_window:
     type: integer

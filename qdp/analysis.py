@@ -108,6 +108,19 @@ def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def split_by_task(paths: list[str], tasks: list[str], methods: list[str],
+                  seeds: dict[str, list[int]]) -> list[tuple[str, list[str]]]:
+    """Cut a task-major list of logs (each task's methods x its own seeds) into (task, logs) pairs."""
+    out, start = [], 0
+    for task in tasks:
+        n = len(methods) * len(seeds[task])
+        out.append((task, list(paths[start:start + n])))
+        start += n
+    if start != len(paths):
+        raise LogError(f"expected {start} logs for tasks {list(tasks)}, got {len(paths)}")
+    return out
+
+
 def read_runs(paths: list[str], methods: list[str], seeds: list[int], kind: str = "episodes") -> pd.DataFrame:
     """Concatenate logs listed method-major, seed-minor (the order rules/common.smk gives).
 

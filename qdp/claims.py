@@ -11,6 +11,10 @@ from qdp.stats import bootstrap_mean_ci, convergence_episode, monitoring_steps
 
 MIN_SEEDS = 3
 """Fewer seeds than this give no verdict: a bootstrap over two values says little."""
+CENSORED = ("convergence", "last_advice")
+"""Metrics that a run's budget can cut short: a seed without a value (never converged, or still advised)
+is right-censored at its number of episodes, i.e. its value is known to lie beyond that."""
+LACK = "not enough budget/seeds to say"
 
 
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
@@ -26,6 +30,7 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
             "convergence": convergence_episode(run["return_raw"].to_numpy(), success_threshold, window),
             "last_advice": last_advice_episode(run["episode"], run["advice"]),
             "advice_total": int(run["advice"].sum()), "queries_total": int(run["queries"].sum()),
+            "success_rate": float((run["return_raw"] > success_threshold).mean()),
             "monitoring_steps": monitoring_steps(run, gate),
             "final_return": final_return,
             "final_score": (final_return - random_return) / (expert_return - random_return),
@@ -50,49 +55,92 @@ def human_cost(metrics: pd.DataFrame) -> pd.DataFrame:
 def load_claims(path) -> list[dict]:
     """The claims file, with each entry checked for the keys its kind needs."""
     claims = yaml.safe_load(open(path))
-    needs = {"value": {"paper_value", "tolerance"}, "less": {"versus"}, "close": {"versus", "tolerance"}}
+    needs = {"value": {"paper_value", "tolerance"}, "less": {"versus"}, "more": {"versus"},
+             "close": {"versus", "tolerance"}}
     for claim in claims:
         base = {"id", "task", "source", "kind", "metric", "method", "text"}
         missing = (base | needs.get(claim.get("kind"), set())) - set(claim)
         if claim.get("kind") not in needs or missing:
             raise ValueError(f"claim {claim.get('id', claim)} in {path}: unknown kind or missing {sorted(missing)}")
+        if claim["kind"] == "more" and claim["metric"] in CENSORED:
+            raise ValueError(f"claim {claim['id']} in {path}: kind 'more' takes no censored metric (use 'less')")
     return claims
 
 
+def _values(part: pd.DataFrame, method: str, metric: str) -> tuple[np.ndarray, np.ndarray]:
+    """A method's per-seed values and, for a censored metric, the bound each value is known to exceed
+    (the value itself where it was observed, the seed's episode count where it was not)."""
+    rows = part[part["method"] == method]
+    values = rows[metric].to_numpy(float)
+    if metric not in CENSORED:
+        return values, values
+    return values, np.where(np.isfinite(values), values, rows["episodes"].to_numpy(float))
+
+
+def _difference_ci(a: np.ndarray, b: np.ndarray, reps: int, seed: int) -> tuple[float, float, float]:
+    """mean(a) - mean(b) with a percentile-bootstrap 95% interval (seeds resampled within each side)."""
+    rng = np.random.default_rng(seed)
+    diffs = rng.choice(a, (reps, a.size)).mean(1) - rng.choice(b, (reps, b.size)).mean(1)
+    low, high = np.percentile(diffs, [2.5, 97.5])
+    return float(a.mean() - b.mean()), float(low), float(high)
+
+
 def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0) -> dict:
-    """Our value with a 95% interval and the verdict for one claim (rules in paper_claims.yaml)."""
+    """Our value with a 95% interval and the verdict for one claim (rules in paper_claims.yaml).
+
+    Censored seeds (CENSORED) enter at their bound, and only where that is conservative: a bound can show
+    that a value is later than the paper's, or that B (censored) is later than A (observed), never the
+    reverse. `censored` counts the seeds that entered at a bound; `ours` is then a lower bound.
+    """
     part = metrics[metrics["task"] == claim["task"]]
-    values = part.loc[part["method"] == claim["method"], claim["metric"]].to_numpy(float)
+    values, bounds = _values(part, claim["method"], claim["metric"])
     out = {k: claim.get(k) for k in ("id", "task", "source", "text", "paper_value")}
     out["seeds"] = int(values.size)
-    lack = "not enough budget/seeds to say"
+    nan = {"ours": float("nan"), "ci_low": float("nan"), "ci_high": float("nan"), "censored": 0}
     if claim["kind"] == "value":
-        mean, low, high = bootstrap_mean_ci(values, reps, seed)
-        out |= {"ours": mean, "ci_low": low, "ci_high": high}
-        if values.size < MIN_SEEDS or not np.all(np.isfinite(values)):
-            out["verdict"] = lack
+        censored = int((~np.isfinite(values)).sum())
+        mean, low, high = bootstrap_mean_ci(bounds, reps, seed)
+        out |= {"ours": mean, "ci_low": low, "ci_high": high, "censored": censored}
+        slack = claim["tolerance"] * abs(claim["paper_value"])
+        if values.size < MIN_SEEDS or not np.all(np.isfinite(bounds)):
+            out["verdict"] = LACK
+        elif censored:  # the true mean lies above `mean`: only "later than the paper" can be shown
+            out["verdict"] = "not reproduced" if low - slack > claim["paper_value"] else LACK
         else:
-            slack = claim["tolerance"] * abs(claim["paper_value"])
             inside = low - slack <= claim["paper_value"] <= high + slack
             out["verdict"] = "reproduced" if inside else "not reproduced"
         return out
-    other = part.loc[part["method"] == claim["versus"], claim["metric"]].to_numpy(float)
+    other, other_bounds = _values(part, claim["versus"], claim["metric"])
     n = min(values.size, other.size)
     out["seeds"] = int(n)
-    if n < MIN_SEEDS or not (np.all(np.isfinite(values)) and np.all(np.isfinite(other))):
-        return out | {"ours": float("nan"), "ci_low": float("nan"), "ci_high": float("nan"), "verdict": lack}
-    rng = np.random.default_rng(seed)
-    diffs = rng.choice(other, (reps, other.size)).mean(1) - rng.choice(values, (reps, values.size)).mean(1)
-    low, high = np.percentile(diffs, [2.5, 97.5])
-    diff = float(other.mean() - values.mean())
-    out |= {"ours": diff, "ci_low": float(low), "ci_high": float(high)}
-    if claim["kind"] == "less":  # versus - method > 0
-        out["verdict"] = "reproduced" if low > 0 else ("not reproduced" if high < 0 else lack)
-    else:  # close: |difference| <= tolerance
-        tol = claim["tolerance"]
-        inside, outside = (-tol <= low and high <= tol), (low > tol or high < -tol)
-        out["verdict"] = "reproduced" if inside else ("not reproduced" if outside else lack)
-    return out
+    if n < MIN_SEEDS or not (np.all(np.isfinite(bounds)) and np.all(np.isfinite(other_bounds))):
+        return out | nan | {"verdict": LACK}
+    if claim["kind"] == "less":  # method < factor x versus, judged on factor x versus - method
+        factor = float(claim.get("factor", 1.0))
+        other, other_bounds = factor * other, factor * other_bounds
+        mine_seen, other_seen = np.isfinite(values).all(), np.isfinite(other).all()
+        if not (mine_seen or other_seen):
+            return out | nan | {"censored": int((~np.isfinite(values)).sum() + (~np.isfinite(other)).sum()),
+                                "verdict": LACK}
+        if mine_seen:  # versus at its bounds: a lower bound of the difference, so only "> 0" is decided by it
+            diff, low, high = _difference_ci(other_bounds, values, reps, seed)
+            censored = int((~np.isfinite(other)).sum())
+            verdict = "reproduced" if low > 0 else ("not reproduced" if high < 0 and not censored else LACK)
+        else:  # method at its bounds, versus observed: an upper bound of the difference decides only "< 0"
+            diff, low, high = _difference_ci(other, bounds, reps, seed)
+            censored = int((~np.isfinite(values)).sum())
+            verdict = "not reproduced" if high < 0 else LACK
+        return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": censored, "verdict": verdict}
+    if claim["kind"] == "more":  # method > versus, judged on method - versus
+        diff, low, high = _difference_ci(values, other, reps, seed)
+        verdict = "reproduced" if low > 0 else ("not reproduced" if high < 0 else LACK)
+        return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": 0, "verdict": verdict}
+    # close: |method - versus| <= tolerance (x versus's mean with `relative`), judged on versus - method
+    diff, low, high = _difference_ci(other, values, reps, seed)
+    tol = claim["tolerance"] * (abs(other.mean()) if claim.get("relative") else 1.0)
+    inside, outside = (-tol <= low and high <= tol), (low > tol or high < -tol)
+    verdict = "reproduced" if inside else ("not reproduced" if outside else LACK)
+    return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": 0, "verdict": verdict}
 
 
 def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps: int, seed: int) -> pd.DataFrame:
@@ -105,5 +153,5 @@ def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps:
             rows.append(judge(claim, metrics, reps, seed))
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "text", "paper_value")}
-                        | {"seeds": 0, "verdict": "not run in this profile"})
+                        | {"seeds": 0, "censored": 0, "verdict": "not run in this profile"})
     return pd.DataFrame(rows)

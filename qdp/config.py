@@ -70,6 +70,8 @@ class AdviceConfig:
     """Which pretrained policy answers: `expert` or `subexpert`."""
     bernoulli_p: float = 0.2
     """Probability of asking each step under the `bernoulli` gate."""
+    advice_budget: int | None = None
+    """Most advice one seed takes over the run (None: no limit); phrl-matched's cap (docs/deviations.md)."""
     queue_len: int = 15
     """Length n of the sliding window Que of recent disagreements (Table I)."""
     queue_prefill: int = 0
@@ -118,8 +120,10 @@ class RunConfig:
     """Episodes per deterministic evaluation."""
     device: str = "cpu"
     """Torch device."""
-    threads: int = 0
-    """torch.set_num_threads; 0 keeps torch's default."""
+    threads: int = 1
+    """torch.set_num_threads: 1 keeps a run at its fair share when other jobs share the cores (two threads
+    collapse to 0.05-0.14 of their rate beside busy processes, docs/performance.md "Shared cores"); 0 takes
+    torch's default (all cores: ~1.3x faster on an otherwise idle 2-core machine)."""
     rng_chunk: int = 256
     """Steps of random numbers drawn per seed at a time (speed; a different value draws other numbers)."""
     td3: TD3Config = field(default_factory=TD3Config)
@@ -296,6 +300,8 @@ def validate(config: RunConfig) -> None:
         ("advice.return_ema", 0.0 <= config.advice.return_ema < 1.0, "must be in [0, 1)"),
     ]
     clamp = config.advice.advantage_clamp
+    budget = config.advice.advice_budget
+    checks.append(("advice.advice_budget", budget is None or budget >= 0, "must be >= 0 or none"))
     checks.append(("advice.advantage_clamp", clamp is None or clamp > 0, "must be > 0 or none"))
     for key, ok, message in checks:
         if not ok:

@@ -93,13 +93,11 @@ def _finished(run: Path, seeds: list[int]) -> tuple[int, float] | None:
 def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None) -> list[Job]:
     """Every training job of `study` with its state, step, rate and time (done or left), read under `root`."""
     now = time.time() if now is None else now
-    seeds = list(study.seeds)
-    groups = [seeds[i:i + study.seed_group] for i in range(0, len(seeds), study.seed_group)]
     jobs = []
     for task in study.tasks:
         total = steps_of(study, task)
         for method in study.methods:
-            for group in groups:
+            for group in study.seed_groups(task):
                 job = Job(task, method, group, total)
                 tag = "_".join(map(str, group))
                 log = root / "logs" / study.profile / f"train_{task}_{method}_s{tag}.log"

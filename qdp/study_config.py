@@ -22,6 +22,8 @@ class StudyConfig:
     """Methods to run on every task - td3, phrl, qdp-hrl, qdp-subhrl, or a name from `variants`."""
     seeds: tuple[int, ...] = (0, 1, 2)
     """Seeds of every (task, method)."""
+    task_seeds: dict = field(default_factory=dict)
+    """Per-task override of `seeds` (task id -> seeds)."""
     seed_group: int = 3
     """Seeds trained together in one job (the engine is batched over seeds)."""
     budget: str = "default"
@@ -43,7 +45,7 @@ class StudyConfig:
     set: dict = field(default_factory=dict)
     """Extra `--set key=value` overrides passed to every training run (see `qdp keys`)."""
     variants: dict = field(default_factory=dict)
-    """Named method variants for ablations - name -> {method, set}; the set overrides go to qdp train."""
+    """Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train."""
     smoothing_window: int = 10
     """Episodes in the moving average of the reward curves."""
     random_episodes: int = 20
@@ -61,4 +63,17 @@ class StudyConfig:
         if unknown:
             raise ConfigError(f"unknown study config key(s): {', '.join(unknown)}")
         values = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
-        return cls(**values)
+        study = cls(**values)
+        stray = sorted(set(study.task_seeds) - set(study.tasks))
+        if stray:
+            raise ConfigError(f"task_seeds names task(s) not in `tasks`: {', '.join(stray)}")
+        return study
+
+    def seeds_of(self, task: str) -> tuple[int, ...]:
+        """The seeds a task runs: its `task_seeds` entry, else `seeds`."""
+        return tuple(self.task_seeds.get(task, self.seeds))
+
+    def seed_groups(self, task: str) -> list[tuple[int, ...]]:
+        """A task's seeds in the groups that one training job trains together."""
+        seeds = self.seeds_of(task)
+        return [seeds[i : i + self.seed_group] for i in range(0, len(seeds), self.seed_group)]

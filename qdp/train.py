@@ -154,6 +154,8 @@ class Trainer:
         advised_action, given = self.advisor(obs, agent)
         far_enough = (advised_action - agent).abs().mean(dim=1) > advice.advice_min_gap
         use = ask & given & far_enough
+        if advice.advice_budget is not None:  # advice so far (ended episodes + this one) below the cap
+            use = use & (self.advice_total_t + self.advised < advice.advice_budget)
         self.asked += ask
         self.abstained += ask & ~given
         self.rejected += ask & given & ~far_enough
@@ -284,8 +286,10 @@ class Trainer:
         self._sync_r_episode()
 
     def _sync_r_episode(self) -> None:
-        """The gate's copy of R_episode on the device; it changes only when an episode ends."""
+        """The gate's copies of R_episode and of the advice total on the device; they change only when an episode
+        ends."""
         self.r_episode_t = torch.as_tensor(self.r_episode, dtype=torch.float32, device=self.device)
+        self.advice_total_t = torch.as_tensor(self.advice_total, dtype=torch.float32, device=self.device)
 
     def _evaluate(self, wall: float) -> None:
         result = self.evaluator.run(self.learner.actor, self.eval_reset)

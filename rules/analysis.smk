@@ -14,7 +14,7 @@ rule plot_rewards:
         ),
     params:
         methods=STUDY.methods,
-        seeds=SEEDS,
+        seeds=lambda w: list(STUDY.seeds_of(w.task)),
         window=STUDY.smoothing_window,
     log:
         f"logs/{PROFILE}/plot_rewards_{{task}}.log",
@@ -31,7 +31,7 @@ rule plot_success:
         report(f"{REPORTS}/figures/{{task}}_success.png", caption="captions/success.rst", category="Per task"),
     params:
         methods=STUDY.methods,
-        seeds=SEEDS,
+        seeds=lambda w: list(STUDY.seeds_of(w.task)),
     log:
         f"logs/{PROFILE}/plot_success_{{task}}.log",
     conda:
@@ -49,7 +49,7 @@ rule plot_suggestions:
         ),
     params:
         methods=STUDY.methods,
-        seeds=SEEDS,
+        seeds=lambda w: list(STUDY.seeds_of(w.task)),
     log:
         f"logs/{PROFILE}/plot_suggestions_{{task}}.log",
     conda:
@@ -66,7 +66,7 @@ rule summarize_runs:
     params:
         tasks=STUDY.tasks,
         methods=STUDY.methods,
-        seeds=SEEDS,
+        seeds={t: list(STUDY.seeds_of(t)) for t in STUDY.tasks},
         window=STUDY.smoothing_window,
     log:
         f"logs/{PROFILE}/summarize_runs.log",
@@ -87,7 +87,7 @@ rule plot_return_vs_advice:
         ),
     params:
         methods=STUDY.methods,
-        seeds=SEEDS,
+        seeds=lambda w: list(STUDY.seeds_of(w.task)),
         window=STUDY.smoothing_window,
     log:
         f"logs/{PROFILE}/plot_return_vs_advice_{{task}}.log",
@@ -137,7 +137,7 @@ rule compute_statistics:
     params:
         tasks=STUDY.tasks,
         methods=STUDY.methods,
-        seeds=SEEDS,
+        seeds={t: list(STUDY.seeds_of(t)) for t in STUDY.tasks},
         totals={t: get_steps(t) for t in STUDY.tasks},
         window=STUDY.smoothing_window,
         reps=STUDY.bootstrap_reps,

@@ -12,9 +12,11 @@ PROFILE = STUDY.profile
 RESULTS = f"results/{PROFILE}"
 REPORTS = f"reports/{PROFILE}"
 EXPERTS = STUDY.experts_dir
-SEEDS = list(STUDY.seeds)
-GROUP = STUDY.seed_group
-SEED_GROUPS = [SEEDS[i : i + GROUP] for i in range(0, len(SEEDS), GROUP)]
+SEED_GROUPS = {}  # seed group -> the tasks that train it (task_seeds may give tasks different seeds)
+for _task in STUDY.tasks:
+    for _group in STUDY.seed_groups(_task):
+        SEED_GROUPS.setdefault(_group, []).append(_task)
+MATCHED = [m for m in STUDY.methods if "match_advice" in STUDY.variants.get(m, {})]  # budget-matched variants
 FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions", "return_vs_advice"]
 STUDY_TABLES = ["summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
                 "sample_efficiency"]
@@ -59,6 +61,14 @@ def get_method_config(method):
         raise ValueError(f"config: method '{method}': {err}") from None
 
 
+def get_return_gate(task, method):
+    """I_R of a study method on a task: its advice.return_gate, else the task card's."""
+    from qdp.tasks import get_card as get_task_card
+
+    gate = get_method_config(method).advice.return_gate
+    return get_task_card(task).return_gate if gate is None else gate
+
+
 def get_set_args(wildcards):
     """The method's overrides as `--set` arguments."""
     items = [f"{k}={v}" for k, v in get_method_sets(getattr(wildcards, "method", None)).items()]
@@ -78,9 +88,14 @@ def get_advisor_input(wildcards):
 
 
 def get_run_logs(task, methods=None, name="episodes.csv"):
-    """Every per-seed log of a task."""
+    """Every per-seed log of a task, method-major."""
     methods = methods or STUDY.methods
-    return [f"{RESULTS}/{task}/{m}/seed{s}/{name}" for m in methods for s in SEEDS]
+    return [f"{RESULTS}/{task}/{m}/seed{s}/{name}" for m in methods for s in STUDY.seeds_of(task)]
+
+
+def get_matched_input(wildcards):
+    """The advice setting a budget-matched variant trains with ([] for every other method)."""
+    return [f"{RESULTS}/{wildcards.task}/{wildcards.method}/matched_advice.sets"] if wildcards.method in MATCHED else []
 
 
 def get_all_outputs():
@@ -98,6 +113,12 @@ for _method in STUDY.methods:
     if _method not in METHODS and _method not in STUDY.variants:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")
     get_method_config(_method)
+for _method in MATCHED:
+    _target = STUDY.variants[_method]["match_advice"]
+    if _target not in STUDY.methods or _target in MATCHED:
+        raise ValueError(f"variant '{_method}': match_advice '{_target}' must be another (unmatched) method of the study")
+    if get_method_config(_method).advice.gate != "bernoulli":
+        raise ValueError(f"variant '{_method}': match_advice needs a method with the bernoulli gate (phrl)")
 
 
 wildcard_constraints:

@@ -1,14 +1,17 @@
 # One job per (task, method, seed group); the engine trains the group's seeds in one process.
 
 
-def _train_rule(group):
+def _train_rule(group, tasks):
     tag = "_".join(map(str, group))
 
     rule:
         name:
             f"train_method_s{tag}"
-        input:
-            advisor=get_advisor_input,
+        wildcard_constraints:
+            task="|".join(map(re.escape, tasks)),
+        input:  # ancient: shipped runs are not retrained because a checkout touched an expert (--forcerun does)
+            advisor=ancient(get_advisor_input),
+            matched=ancient(get_matched_input),
         output:
             episodes=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/episodes.csv" for s in group],
             evals=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/evals.csv" for s in group],
@@ -19,6 +22,7 @@ def _train_rule(group):
             steps=lambda w: get_steps(w.task),
             expert=lambda w, input: f"--expert {input.advisor}" if input.advisor else "",
             sets=get_set_args,
+            matched=lambda w, input: f"--set $(cat {input.matched})" if input.matched else "",
             eval_every=STUDY.eval_every,
             eval_episodes=STUDY.eval_episodes,
             checkpoint_every=STUDY.checkpoint_every,
@@ -32,8 +36,31 @@ def _train_rule(group):
             " --total-steps {params.steps} --out {params.out} {params.expert} --force"
             " --checkpoint-every {params.checkpoint_every}"
             " --set threads={threads} eval_every={params.eval_every} eval_episodes={params.eval_episodes}"
-            " {params.sets} > {log} 2>&1"
+            " {params.sets} {params.matched} > {log} 2>&1"
 
 
-for _group in SEED_GROUPS:
-    _train_rule(_group)
+for _group, _tasks in SEED_GROUPS.items():
+    _train_rule(_group, _tasks)
+
+
+if MATCHED:
+
+    rule match_advice:
+        """A budget-matched variant's p and cap from the finished runs of the method it matches (qdp.matching)."""
+        wildcard_constraints:
+            method="|".join(map(re.escape, MATCHED)),
+        input:
+            logs=ancient(lambda w: get_run_logs(w.task, [STUDY.variants[w.method]["match_advice"]])),
+        output:
+            record=f"{RESULTS}/{{task}}/{{method}}/matched_advice.json",
+            sets=f"{RESULTS}/{{task}}/{{method}}/matched_advice.sets",
+        params:
+            matched=lambda w: STUDY.variants[w.method]["match_advice"],
+            seeds=lambda w: list(STUDY.seeds_of(w.task)),
+            return_gate=lambda w: get_return_gate(w.task, STUDY.variants[w.method]["match_advice"]),
+        log:
+            f"logs/{PROFILE}/match_advice_{{task}}_{{method}}.log",
+        conda:
+            "../environment.yaml"
+        script:
+            "../analysis/match_advice.py"

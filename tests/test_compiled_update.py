@@ -116,6 +116,7 @@ def test_switching_paths_through_a_checkpoint_continues_the_same_run():
 def test_the_default_is_the_fast_path():
     config = make_config({})
     assert config.td3.compile and config.td3.hidden_dtype == "bfloat16"
+    assert config.threads == 1  # one thread: no collapse when the cores are shared (docs/performance.md)
     assert missing_compiler() is None  # this machine has g++ (CI installs it)
     learner = TD3Learner(make_config({"td3.hidden": 32}), OBS, ACT, torch.device("cpu"))
     assert learner.compiled is not None and learner.actor.hidden_dtype == torch.bfloat16

@@ -91,6 +91,21 @@ def test_abstaining_advisor(tmp_path, policy_file):
     assert episodes["advice"].sum() == 0 and episodes["abstained"].sum() > 0
 
 
+def test_advice_budget_caps_each_seeds_total_exactly(tmp_path, policy_file):
+    # asked every step (p = 1) with a cap of 70 advice per seed: the 200-step first episode takes exactly 70,
+    # later episodes none; the same run without the cap takes more (the cap is what stops it)
+    expert = policy_file("pendulum")
+    sets = {"advice.bernoulli_p": 1.0, "advice.return_gate": 1e9}
+    capped = train(tmp_path, "capped", method="phrl", seeds=(0, 1), steps=600, expert=expert,
+                   **sets, **{"advice.advice_budget": 70})
+    free = train(tmp_path, "free", method="phrl", seeds=(0,), steps=600, expert=expert, **sets)
+    for seed in (0, 1):
+        episodes = pd.read_csv(capped / f"seed{seed}" / "episodes.csv")
+        assert episodes["advice"].tolist() == [70, 0, 0]
+        assert episodes["queries"].tolist() == [200, 200, 200]  # the gate still asks; the cap refuses
+    assert pd.read_csv(free / "seed0" / "episodes.csv")["advice"].sum() > 70
+
+
 def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
     expert = policy_file("pendulum")
     full = train(tmp_path, "full", seeds=(0, 1), steps=900, expert=expert, eval_every=300)

@@ -28,7 +28,7 @@ def test_schema_and_dataclass_have_the_same_keys_and_defaults():
     assert SCHEMA["additionalProperties"] is False
 
 
-@pytest.mark.parametrize("profile", ["config", "ci", "paper"])
+@pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage"])
 def test_every_profile_loads(profile):
     data = yaml.safe_load((ROOT / "config" / f"{profile}.yaml").read_text())
     study = StudyConfig.from_dict(data)
@@ -38,3 +38,16 @@ def test_every_profile_loads(profile):
 def test_unknown_key_named():
     with pytest.raises(ConfigError, match="seedz"):
         StudyConfig.from_dict({"seedz": [1]})
+
+
+def test_task_seeds_override_seeds_per_task_and_group_them():
+    study = StudyConfig.from_dict({"tasks": ["pendulum", "walker2d"], "seeds": [0, 1, 2, 3, 4], "seed_group": 2,
+                                   "task_seeds": {"walker2d": [0, 1, 2]}})
+    assert study.seeds_of("pendulum") == (0, 1, 2, 3, 4) and study.seeds_of("walker2d") == (0, 1, 2)
+    assert study.seed_groups("pendulum") == [(0, 1), (2, 3), (4,)]
+    assert study.seed_groups("walker2d") == [(0, 1), (2,)]
+
+
+def test_task_seeds_for_a_task_not_studied_is_named():
+    with pytest.raises(ConfigError, match="walker"):
+        StudyConfig.from_dict({"tasks": ["pendulum"], "task_seeds": {"walker": [0]}})

@@ -124,3 +124,17 @@ def test_ablation_variants_pass_their_overrides():
                      "results/ablation_advantage/pendulum/qdp-l1-both/seed0/episodes.csv")
     assert result.returncode == 0, result.text
     assert "--method qdp-hrl" in result.text and "advice.advantage_critics=both" in result.text
+
+
+def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl():
+    # --force: every job is printed even where shipped runs exist; -p shows the shell commands
+    result = dry_run("--configfile=config/replication.yaml", "-p", "--forcerun", "train_method_s0_1_2",
+                     "train_method_s0_1_2_3_4", "match_advice", "--",
+                     "results/replication/walker2d/phrl-matched/seed2/episodes.csv",
+                     "results/replication/pendulum/td3/seed9/episodes.csv")
+    assert result.returncode == 0, result.text
+    jobs = scheduled_jobs(result.text)
+    assert jobs.get("train_method_s0_1_2") == 2  # walker2d: qdp-hrl (matched) and phrl-matched, 3 seeds
+    assert jobs.get("train_method_s5_6_7_8_9") == 1 and jobs.get("match_advice") == 1
+    assert "--seeds 0 1 2 " in result.text and "--seeds 5 6 7 8 9 " in result.text
+    assert "--set $(cat results/replication/walker2d/phrl-matched/matched_advice.sets)" in result.text

@@ -1,0 +1,34 @@
+# The measured replication (issue 15; docs/replication.md has the result): the four tasks, the four methods
+# of the paper and `phrl-matched` (PHRL spending QDP-HRL's advice; docs/deviations.md), on the fast default
+# path, within about 12 hours of a 2-core machine.
+#
+# Budgets (env steps per seed) and seeds, planned from the fast path's measured rates at one thread beside
+# another job (docs/performance.md, learning checks of 2026-12-14: 100k steps of a 3-seed job took TD3
+# ~1080 s and QDP-HRL ~1800 s on LunarLander and Walker2d; PHRL and phrl-matched are taken as ~1300 s,
+# and a 5-seed job as 1.43x a 3-seed one); the measured hours are in docs/replication.md:
+#   pendulum     40k steps = the paper's 200 episodes of 200 steps; 10 seeds in two jobs of 5    planned 1.2 h
+#   lunarlander  150k steps: >= 150 episodes for every seed (100k gave 134-173; the paper's QDP-HRL
+#                converges by ~120 and stops asking by ~50); 5 seeds                            planned 2.2 h
+#   bipedal_hardcore 100k steps (the paper runs millions; this budget decides the suggestion-count
+#                claim, Fig. 14, and shows the early curves); 5 seeds                            planned 1.7 h
+#   walker2d     450k steps: >= 1250 episodes for every seed (100k gave 470-609 episodes whose length
+#                grows as the walker learns; 1.25 x the paper's 1000 for QDP-HRL); 3 seeds       planned 4.6 h
+# What these budgets cannot decide (TD3 and PHRL converging at ~250 LunarLander and ~2000-2800 Walker2d
+# episodes) docs/replication.md names, with the budget that would.
+profile: replication
+tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
+methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
+seeds: [0, 1, 2, 3, 4]
+task_seeds:
+  pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+  walker2d: [0, 1, 2]
+seed_group: 5
+steps: {pendulum: 40000, lunarlander: 150000, bipedal_hardcore: 100000, walker2d: 450000}
+eval_every: 10000
+eval_episodes: 10
+checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
+experts_dir: experts
+pretrain_steps: {pendulum: 40000, lunarlander: 600000, bipedal_hardcore: 300000, walker2d: 1500000}  # the shipped experts' budgets
+smoothing_window: 10
+variants:
+  phrl-matched: {method: phrl, match_advice: qdp-hrl}
