@@ -329,6 +329,14 @@ def to_dict(config: RunConfig) -> dict:
     return dataclasses.asdict(config)
 
 
+def config_hash(config: dict) -> str:
+    """SHA-256 of a `to_dict` config as canonical JSON (sorted keys): equal configs, equal hashes."""
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(config, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
 EXECUTION_KEYS = ("threads", "td3.compile", "td3.compile_chunk")
 """Keys that change how fast a run goes, not what it computes: a checkpoint resumes under other values."""
 

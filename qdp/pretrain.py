@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qdp.config import ConfigError, RunConfig, to_dict
+from qdp.config import ConfigError, RunConfig, config_hash, to_dict
 from qdp.evaluate import Evaluator, eval_reset_seeds
 from qdp.policy_io import actor_state, file_sha256, load_policy, save_policy
 from qdp.runlog import write_json
@@ -137,7 +137,8 @@ def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: i
     candidates = out / ".candidates"
     if found["best"] is None:
         raise RuntimeError(f"pretraining of '{card.id}' completed no episode; raise --total-steps")
-    record = {"task": card.id, "config": to_dict(config), "steps_trained": steps,
+    record = {"task": card.id, "config": to_dict(config), "config_sha256": config_hash(to_dict(config)),
+              "steps_trained": steps,
               "evaluation": {"episodes": eval_episodes, "first_reset_seed": RECORD_EVAL_SEED,
                              "deterministic": True, "return": "raw environment return"}}
     chosen = {}

@@ -4,8 +4,9 @@
 # Usage: scripts/run_replication.sh WORKTREE [TASK ...]        (from main's checkout; tasks default: all four)
 #   once:  git worktree add --detach ../replication <commit>     (the commit the study runs; never moved)
 #
-# Runs each task's training cells in WORKTREE with main's virtual environment but WORKTREE's code
-# (PYTHONPATH, so every run's config.json records the pinned commit), qdp-hrl first (phrl-matched needs it).
+# Runs each task's training cells in WORKTREE with WORKTREE's code on main's installed packages (a small
+# WORKTREE/.venv whose .pth puts WORKTREE before main's site-packages, without main's editable qdp; so
+# every run's config.json records the pinned commit), qdp-hrl first (phrl-matched needs it).
 # When a task's cells are all done, their episodes.csv, evals.csv, config.json and the matched-advice
 # record are copied into this checkout's results/replication/ and committed (only those paths), so a
 # later session on a fresh machine keeps them. Stopped and started again, it skips what is committed
@@ -22,13 +23,25 @@ if [ -n "$(git -C "$worktree" status --porcelain --untracked-files=no)" ]; then
     echo "run_replication: $worktree has uncommitted changes; the study runs a pinned commit only" >&2
     exit 1
 fi
-export PATH="$main/.venv/bin:$PATH" PYTHONPATH="$worktree"
-python -c "import qdp, sys; sys.exit(0 if qdp.__file__.startswith('$worktree/') else 1)" || {
-    echo "run_replication: PYTHONPATH does not take qdp from $worktree" >&2; exit 1; }
+if [ ! -x "$worktree/.venv/bin/qdp" ]; then  # main's packages, the worktree's qdp (no pip, no download)
+    site=$("$main/.venv/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+    python3 -m venv --without-pip "$worktree/.venv"
+    own=$("$worktree/.venv/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+    printf '%s\n%s\n' "$worktree" "$site" > "$own/qdp-worktree.pth"  # a .pth line's own .pth files are not read
+    for tool in "qdp qdp.cli" "snakemake snakemake.cli"; do
+        read -r name module <<< "$tool"
+        printf '#!%s\nimport sys\nfrom %s import main\nsys.exit(main())\n' "$worktree/.venv/bin/python" "$module" \
+            > "$worktree/.venv/bin/$name"
+        chmod +x "$worktree/.venv/bin/$name"
+    done
+fi
+export PATH="$worktree/.venv/bin:$PATH"
 
 profile=replication
 config=config/replication.yaml
 cd "$worktree"
+python -c "import qdp, sys; sys.exit(0 if qdp.__file__.startswith('$worktree/') else 1)" || {
+    echo "run_replication: $worktree/.venv does not take qdp from $worktree" >&2; exit 1; }
 snakemake --unlock --configfile "$config" >/dev/null 2>&1 || true
 
 cells() {  # every per-seed episodes.csv of a task, optionally of one method

@@ -6,10 +6,13 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 from types import SimpleNamespace
 
+import pytest
+
 import qdp.pretrain as pretrain_module
-from qdp.config import make_config
+from qdp.config import config_hash, make_config, to_dict
 from qdp.policy_io import file_sha256
 from qdp.pretrain import TargetWatcher, pretrain
 from qdp.tasks import get_card
@@ -28,6 +31,13 @@ def test_unreached_targets_fall_back_to_the_best_checkpoint(tmp_path):
         assert len(record[name]["eval_returns"]) == 2
     on_disk = json.loads((tmp_path / "expert.json").read_text())
     assert on_disk["training_complete"] is True and on_disk["steps_trained"] == 800
+    assert on_disk["config_sha256"] == config_hash(on_disk["config"]) == config_hash(to_dict(config))
+
+
+@pytest.mark.parametrize("task", ["pendulum", "lunarlander", "bipedal_hardcore", "walker2d"])
+def test_shipped_expert_records_hash_their_config(task):
+    record = json.loads((Path(__file__).resolve().parent.parent / "experts" / task / "expert.json").read_text())
+    assert record["config_sha256"] == config_hash(record["config"])
 
 
 def test_finalize_writes_experts_from_an_unfinished_run(tmp_path):
