@@ -94,7 +94,7 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0) -
     """
     part = metrics[metrics["task"] == claim["task"]]
     values, bounds = _values(part, claim["method"], claim["metric"])
-    out = {k: claim.get(k) for k in ("id", "task", "source", "text", "paper_value")}
+    out = {k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
     out["seeds"] = int(values.size)
     nan = {"ours": float("nan"), "ci_low": float("nan"), "ci_high": float("nan"), "censored": 0}
     if claim["kind"] == "value":
@@ -152,6 +152,6 @@ def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps:
         if ran:
             rows.append(judge(claim, metrics, reps, seed))
         else:
-            rows.append({k: claim.get(k) for k in ("id", "task", "source", "text", "paper_value")}
+            rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile"})
     return pd.DataFrame(rows)

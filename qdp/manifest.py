@@ -32,7 +32,7 @@ def check_report(page: Path, figures: list[Path]) -> list[str]:
     """The HTML report must show every figure of the manifest and the claims table."""
     text = Path(page).read_text()
     problems = [f"{page} lacks figure {f.name}" for f in figures if f'alt="{f.name}"' not in text]
-    if "The paper&#x27;s claims, measured" not in text and "The paper's claims, measured" not in text:
+    if "<h2 id='claims'>" not in text:
         problems.append(f"{page} lacks the claims table")
     return problems
 

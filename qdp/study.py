@@ -13,11 +13,13 @@ from qdp.claims import human_cost, judge_all, per_seed_metrics
 
 
 def score_matrices(metrics: pd.DataFrame, tasks: list[str], methods: list[str]) -> dict[str, np.ndarray]:
-    """method -> (seeds, tasks) matrix of final expert-normalised scores."""
+    """method -> (seeds, tasks) matrix of final expert-normalised scores, over the seeds that ran on every task
+    (rliable needs as many runs on each task; a study with per-task seeds aggregates its common seeds)."""
     out = {}
     for method in methods:
         part = metrics[metrics["method"] == method]
-        out[method] = part.pivot_table(index="seed", columns="task", values="final_score")[tasks].to_numpy()
+        table = part.pivot_table(index="seed", columns="task", values="final_score").reindex(columns=tasks)
+        out[method] = table.dropna().to_numpy()
     return out
 
 
@@ -43,8 +45,8 @@ def sample_efficiency(evals: pd.DataFrame, totals: dict[str, int], baselines: di
                 last = part.sort_values("step").groupby("seed")["return_raw_mean"].last()
                 random_return, expert_return = baselines[task]
                 cols.append((last - random_return) / (expert_return - random_return))
-            matrix = pd.concat(cols, axis=1)
-            if matrix.isna().any().any() or matrix.empty:
+            matrix = pd.concat(cols, axis=1).dropna()  # the seeds that ran (and were evaluated) on every task
+            if matrix.empty:
                 break
             scores[method] = matrix.to_numpy()
         if len(scores) != len(methods):

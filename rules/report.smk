@@ -13,6 +13,7 @@ rule build_report:
         profile=PROFILE,
         tasks=STUDY.tasks,
         config=config,
+        captions="rules/captions",
     log:
         f"logs/{PROFILE}/build_report.log",
     conda:

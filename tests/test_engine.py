@@ -1,5 +1,7 @@
 """The engine end to end: batched seeds equal solo seeds, determinism, every method on every task, resume."""
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -260,3 +262,71 @@ def test_exploration_sigma_decay_and_learning_start_by_hand(tmp_path):
     trainer.close()
     # the first update follows the env step that brings the step count to 100
     assert updates[98] == 0 and updates[99] == 1 and updates[101] == 3
+
+
+def test_return_gate_closes_once_r_episode_passes_it_and_stays_open_below(tmp_path, policy_file):
+    # an untrained Pendulum policy returns about -1000 to -1600 an episode: R_episode passes I_R = -1e5 after
+    # the first episode (the gate is open before any), and never passes I_R = 1e9
+    expert = policy_file("pendulum")
+    for method in ("phrl", "qdp-hrl"):
+        sets = {"advice.bernoulli_p": 1.0}
+        closed = pd.read_csv(train(tmp_path, f"{method}-closed", method=method, steps=800, expert=expert,
+                                   **sets, **{"advice.return_gate": -1e5}) / "seed0" / "episodes.csv")
+        assert closed["queries"].iloc[0] > 0 and (closed["queries"].iloc[1:] == 0).all(), method
+        assert (closed["advice"].iloc[1:] == 0).all() and (closed["r_episode"] > -1e5).all()
+        open_ = pd.read_csv(train(tmp_path, f"{method}-open", method=method, steps=800, expert=expert,
+                                  **sets, **{"advice.return_gate": 1e9}) / "seed0" / "episodes.csv")
+        assert (open_["queries"] > 0).all(), method
+
+
+def test_advice_buffer_holds_exactly_the_advice_used(tmp_path, policy_file):
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 600, **TINY,
+                          "advice.advisor_abstain": 0.3, "advice.advice_min_gap": 0.3,
+                          "advice.return_gate": 1e9})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
+    trainer.run()
+    trainer.close()
+    for k, seed in enumerate((0, 1)):
+        episodes = pd.read_csv(tmp_path / "run" / f"seed{seed}" / "episodes.csv")
+        used = int(episodes["advice"].sum())
+        assert int(trainer.human.size[k]) == used > 0
+        assert episodes["queries"].sum() > used  # abstained and too-close answers were asked but not stored
+        assert episodes["abstained"].sum() > 0 and episodes["rejected_gap"].sum() > 0
+
+
+def test_phrl_asks_at_rate_p(tmp_path, policy_file):
+    out = train(tmp_path, "rate", method="phrl", seeds=(0, 1), steps=1000, expert=policy_file("pendulum"),
+                **{"advice.bernoulli_p": 0.3, "advice.return_gate": 1e9})
+    for seed in (0, 1):
+        rate = pd.read_csv(out / f"seed{seed}" / "episodes.csv")["queries"].sum() / 1000
+        assert abs(rate - 0.3) < 0.05  # binomial sd 0.0145: more than 3 sd
+
+
+@pytest.mark.parametrize("method, name", [("phrl", "expert.pt"), ("qdp-hrl", "expert.pt"),
+                                          ("qdp-subhrl", "subexpert.pt")])
+def test_each_method_reads_its_named_advisor_file(tmp_path, method, name):
+    from qdp.policy_io import file_sha256
+
+    config = make_config({"task": "pendulum", "method": method, "seeds": (0,), "total_steps": 5, **TINY})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / method)
+    trainer.run()
+    trainer.close()
+    assert trainer.expert_path.name == name and trainer.expert_path.parent.name == "pendulum"
+    record = json.loads((tmp_path / method / "config.json").read_text())
+    assert record["expert_sha256"] == file_sha256(trainer.expert_path)
+
+
+def test_queue_prefill_and_absolute_disagreement_reach_the_gate(tmp_path, policy_file, monkeypatch):
+    from qdp import gates
+
+    flags = []
+    real = gates.disagreement
+    monkeypatch.setattr(gates, "disagreement", lambda q, absolute=False: flags.append(absolute) or real(q, absolute))
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 5, **TINY,
+                          "advice.queue_prefill": 10, "advice.disagreement_abs": True})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "q", expert=policy_file("pendulum"))
+    queue = trainer.queue.clone()
+    trainer.run()
+    trainer.close()
+    assert torch.equal(queue, gates.empty_queue(2, 15, 10))  # 5 slots of -inf, then 10 zeros
+    assert flags == [True] * 5

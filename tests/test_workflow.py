@@ -103,7 +103,11 @@ def test_report_must_show_every_figure_and_the_claims(tmp_path):
     other = tmp_path / "pendulum_success.png"
     other.write_bytes(b"\x89PNG fake")
     page = tmp_path / "index.html"
-    build(page, "ci", [(figure, "reward")], {"The paper's claims, measured": pd.DataFrame({"id": ["x"]})}, {}, {})
+    claims = pd.DataFrame({"id": ["x"], "task": ["pendulum"], "source": ["Fig. 4"], "kind": ["less"],
+                           "metric": ["convergence"], "text": ["t"], "paper_value": [None], "seeds": [3],
+                           "ours": [1.0], "ci_low": [0.5], "ci_high": [2.0], "censored": [0],
+                           "verdict": ["reproduced"]})
+    build(page, "ci", ["pendulum"], {"pendulum_reward": figure}, {}, {"claims": claims}, {}, {})
     (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n{page}\t1\n")
     assert check(tmp_path / "all") == []
     (tmp_path / "all").write_text(f"profile: ci\n{figure}\t1\n{other}\t1\n{page}\t1\n")
@@ -138,3 +142,22 @@ def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl
     assert jobs.get("train_method_s5_6_7_8_9") == 1 and jobs.get("match_advice") == 1
     assert "--seeds 0 1 2 " in result.text and "--seeds 5 6 7 8 9 " in result.text
     assert "--set $(cat results/replication/walker2d/phrl-matched/matched_advice.sets)" in result.text
+
+
+def _shipped_replication_cells():
+    listed = subprocess.run(["git", "ls-files", "results/replication"], cwd=ROOT, capture_output=True, text=True)
+    return sorted(p for p in listed.stdout.split() if p.endswith("/episodes.csv"))
+
+
+def test_shipped_replication_cells_are_not_trained_again_unless_forced():
+    cells = _shipped_replication_cells()
+    if not cells:
+        pytest.skip("no replication runs are committed yet (issue 15)")
+    result = dry_run("--configfile=config/replication.yaml", "--", *cells)
+    assert result.returncode == 0, result.text
+    assert "Nothing to be done" in result.text, result.text  # no train job, no match_advice job
+    group = "_".join(map(str, range(5)))  # the first seed group of a 5-seed task
+    first = next(c for c in cells if "/seed0/" in c and "/walker2d/" not in c)
+    forced = dry_run("--configfile=config/replication.yaml", "--forcerun", f"train_method_s{group}", "--", first)
+    assert forced.returncode == 0, forced.text
+    assert scheduled_jobs(forced.text) == {f"train_method_s{group}": 1}, forced.text
