@@ -123,3 +123,34 @@ def test_advice_until_the_end_has_no_last_episode():
     assert np.isnan(row["last_advice"])
     episodes["advice"] = [1, 1, 1] + [0] * 7
     assert per_seed_metrics(episodes, evals, "lunarlander", 200, 150, -200, 200, 3).iloc[0]["last_advice"] == 3
+
+
+def test_value_claim_at_the_edges_of_its_tolerance():
+    # all seeds equal: the interval is a point, so the verdict turns exactly at paper value +- 25%
+    claim = claim_of("value", "convergence", paper_value=120, tolerance=0.25)
+    assert judge(claim, metrics((150, 150, 150), (1, 1, 1)))["verdict"] == "reproduced"
+    assert judge(claim, metrics((151, 151, 151), (1, 1, 1)))["verdict"] == "not reproduced"
+    assert judge(claim, metrics((90, 90, 90), (1, 1, 1)))["verdict"] == "reproduced"
+    assert judge(claim, metrics((89, 89, 89), (1, 1, 1)))["verdict"] == "not reproduced"
+
+
+def test_close_claim_at_the_edges_of_its_tolerance():
+    claim = claim_of("close", "success_rate", tolerance=0.1)  # |qdp - td3| <= 0.1; td3 at 0.2
+    assert judge(claim, metrics((1, 1, 1), (1, 1, 1), qdp_success=(0.3, 0.3, 0.3)))["verdict"] == "reproduced"
+    assert judge(claim, metrics((1, 1, 1), (1, 1, 1), qdp_success=(0.31, 0.31, 0.31)))["verdict"] == "not reproduced"
+    wide = judge(claim, metrics((1, 1, 1), (1, 1, 1), qdp_success=(0.0, 0.2, 0.4)))  # interval straddles 0.1
+    assert wide["verdict"].startswith("not enough")
+
+
+def test_less_claim_with_no_difference_decides_nothing():
+    claim = claim_of("less", "convergence")
+    assert judge(claim, metrics((100, 100, 100), (100, 100, 100)))["verdict"].startswith("not enough")
+
+
+def test_claims_of_tasks_or_methods_not_run_say_so():
+    from qdp.claims import judge_all
+
+    claims = [claim_of("less", "convergence"), claim_of("less", "convergence", task="walker2d"),
+              claim_of("less", "convergence", versus="phrl-matched")]
+    table = judge_all(claims, metrics((1, 2, 3), (5, 6, 7)), ["lunarlander"], 200, 0)
+    assert table["verdict"].tolist() == ["reproduced", "not run in this profile", "not run in this profile"]
