@@ -120,19 +120,21 @@ def _measured(claim: pd.Series) -> str:
     return f"{prefix}{bound}{ours} [{low}, {high}]"
 
 
-def claims_table(claims: pd.DataFrame) -> str:
+def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
+    """The claims with their figure linked where the report shows it (`anchors`)."""
     head = ("<tr><th>Claim</th><th>Figure</th><th>Paper</th><th>Measured [95% interval]</th><th>Seeds</th>"
             "<th>Censored</th><th>Verdict</th></tr>")
     rows = []
     for _, claim in claims.iterrows():
         label, anchor = claim_figure(claim)
+        link = f"<a href='#{anchor}'>{html.escape(label)}</a>" if anchor in anchors else html.escape(label)
         paper = claim.get("paper_value")
         paper = "–" if paper is None or pd.isna(paper) else number(paper, claim.get("metric", ""))
         verdict = str(claim["verdict"])
         colour = VERDICTS.get(verdict, "#fff")
         censored = claim.get("censored", 0)
         rows.append(
-            f"<tr><td>{html.escape(str(claim['text']))}</td><td><a href='#{anchor}'>{html.escape(label)}</a></td>"
+            f"<tr><td>{html.escape(str(claim['text']))}</td><td>{link}</td>"
             f"<td class='n'>{paper}</td><td class='n'>{html.escape(_measured(claim))}</td>"
             f"<td class='n'>{number(claim.get('seeds'), 'seeds')}</td>"
             f"<td class='n'>{number(censored, 'seeds') if censored else ''}</td>"
@@ -199,6 +201,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     tables: stem of each tables/*.csv -> frame.
     """
     claims = tables.get("claims")
+    anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>QDP-HRL replication — {html.escape(profile)}</title><style>{STYLE}</style></head><body>",
@@ -212,7 +215,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     if claims is not None:
         parts += ["<h2>Summary</h2>", summary_words(claims), "<h2 id='claims'>The claims, measured</h2>",
                   "<p>Each row links to the figure it is read from. Δ is the difference the claim is about "
-                  "(for “A below B”: B − A).</p>", claims_table(claims)]
+                  "(for “A below B”: B − A).</p>", claims_table(claims, anchors)]
     summary = tables.get("summary")
     for task in tasks:
         parts.append(f"<h2 id='task-{task}'>{html.escape(TASKS.get(task, task))}</h2>")
