@@ -17,8 +17,9 @@ from qdp.runlog import EPISODE_COLUMNS, EVAL_COLUMNS
 STILL_ADVISING = 0.9
 """Advice in the last 10% of a run's episodes means it had not stopped: its last episode is unknown (NaN)."""
 
-METHOD_LABELS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL"}
-"""Figure labels of the paper."""
+METHOD_LABELS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL",
+                 "phrl-matched": "PHRL (matched)"}
+"""The paper's names of the methods (and of the budget-matched PHRL), for figures and the report."""
 
 
 class LogError(ValueError):

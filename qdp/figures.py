@@ -63,6 +63,8 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(5, 4))
     data = [rates.loc[rates["method"] == m, "success_rate"].to_numpy() for m in methods]
     ax.boxplot(data, tick_labels=[METHOD_LABELS.get(m, m) for m in methods])
+    if len(methods) > 4:
+        ax.tick_params(axis="x", labelrotation=25)
     for i, values in enumerate(data, start=1):
         ax.scatter([i] * len(values), values, s=12, color="k", zorder=3)
     ax.set_ylabel("success rate over training episodes")

@@ -15,19 +15,22 @@ from pathlib import Path
 
 import pandas as pd
 
-METHODS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL",
-           "phrl-matched": "PHRL, matched advice"}
+from qdp.analysis import METHOD_LABELS as METHODS
+
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
          "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
 PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hardcore": (12, 13, 14),
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
 FIGURE_KINDS = ("reward", "success", "suggestions", "reward_steps", "return_vs_advice")
+CAPTIONS = {"reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
+                            "episodes reach fewer of them in the same steps)."}
+"""Captions of figures that have no caption file of their own."""
 VERDICTS = {"reproduced": "#d7f0d7", "not reproduced": "#f6d5d5", "not enough budget/seeds to say": "#f3ecd0",
             "not run in this profile": "#eeeeee"}
 COLUMNS = {
     "task": "Task", "method": "Method", "seeds": "Seeds", "seed": "Seed", "episodes": "Episodes",
-    "steps": "Env steps", "final_return_mean": "Final return", "final_return_std": "± std",
+    "steps": "Env steps", "final_return_mean": "Training return at the end", "final_return_std": "± std",
     "success_rate_mean": "Success rate", "success_rate_std": "± std", "advice_total_mean": "Advice (steps)",
     "advice_total_std": "± std", "episodes_mean": "Episodes", "episodes_std": "± std",
     "last_advice_episode_mean": "Last advised episode", "last_advice_episode_std": "± std",
@@ -50,7 +53,7 @@ STYLE = (
     ".grid{display:flex;flex-wrap:wrap;gap:10px}figure{margin:0;width:48%}figure img{width:100%}"
     "figcaption{font-size:12px;color:#444}details{margin:1em 0}summary{cursor:pointer;font-weight:600}"
     "pre{background:#f6f6f6;padding:8px;overflow:auto;font-size:12px}.summary{font-size:1.1em}"
-    ".badge{padding:1px 6px;border-radius:3px}"
+    ".badge{padding:1px 6px;border-radius:3px;white-space:nowrap}"
 )
 
 
@@ -213,9 +216,13 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         "expert-normalised: (return − random policy) / (expert − random policy), both measured.</p>",
     ]
     if claims is not None:
+        ran = claims["verdict"] != "not run in this profile"
         parts += ["<h2>Summary</h2>", summary_words(claims), "<h2 id='claims'>The claims, measured</h2>",
                   "<p>Each row links to the figure it is read from. Δ is the difference the claim is about "
-                  "(for “A below B”: B − A).</p>", claims_table(claims, anchors)]
+                  "(for “A below B”: B − A).</p>", claims_table(claims[ran], anchors)]
+        if not ran.all():
+            parts += ["<details><summary>Claims on tasks or methods this profile did not run</summary>",
+                      claims_table(claims[~ran], anchors), "</details>"]
     summary = tables.get("summary")
     for task in tasks:
         parts.append(f"<h2 id='task-{task}'>{html.escape(TASKS.get(task, task))}</h2>")
@@ -225,7 +232,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                 "last_advice_episode_mean", "episodes_mean"]))
         shown = [(kind, figures[f"{task}_{kind}"]) for kind in FIGURE_KINDS if f"{task}_{kind}" in figures]
         parts.append("<div class='grid'>" + "".join(
-            _figure(path, captions.get(kind, kind.replace("_", " ")), figure_anchor(task, kind))
+            _figure(path, captions.get(kind, CAPTIONS.get(kind, kind.replace("_", " "))), figure_anchor(task, kind))
             for kind, path in shown) + "</div>")
     parts.append("<h2>Across tasks</h2>")
     if "aggregates" in tables:
