@@ -60,28 +60,33 @@ class Abstain:
 
 
 def build_advisor(actor: Actor, advice_cfg, seeds: tuple[int, ...], act_dim: int, chunk: int, device):
-    """The configured advisor: the policy, then noise, epsilon-random and abstain models on top."""
-    advisor = PolicyAdvisor(actor, device)
+    """The configured advisor (the policy, then noise, epsilon-random and abstain models on top) and the random
+    streams it draws from, by name: (advisor, {name: Stream}). The caller owns the streams (checkpoints)."""
+    advisor, streams = PolicyAdvisor(actor, device), {}
+
+    def stream(name: str, shape: tuple[int, ...], kind: str) -> Stream:
+        streams[name] = Stream(seeds, name, shape, kind, chunk, device)
+        return streams[name]
+
     if advice_cfg.advisor_noise > 0:
-        advisor = GaussianNoise(advisor, advice_cfg.advisor_noise,
-                                Stream(seeds, "advisor_noise", (act_dim,), "normal", chunk, device))
+        advisor = GaussianNoise(advisor, advice_cfg.advisor_noise, stream("advisor_noise", (act_dim,), "normal"))
     if advice_cfg.advisor_epsilon > 0:
-        advisor = EpsilonRandom(advisor, advice_cfg.advisor_epsilon,
-                                Stream(seeds, "advisor_eps_coin", (), "uniform", chunk, device),
-                                Stream(seeds, "advisor_eps_action", (act_dim,), "uniform", chunk, device))
+        advisor = EpsilonRandom(advisor, advice_cfg.advisor_epsilon, stream("advisor_eps_coin", (), "uniform"),
+                                stream("advisor_eps_action", (act_dim,), "uniform"))
     if advice_cfg.advisor_abstain > 0:
-        advisor = Abstain(advisor, advice_cfg.advisor_abstain,
-                          Stream(seeds, "advisor_abstain", (), "uniform", chunk, device))
-    return advisor
+        advisor = Abstain(advisor, advice_cfg.advisor_abstain, stream("advisor_abstain", (), "uniform"))
+    return advisor, streams
 
 
-def streams_of(advisor) -> dict[str, Stream]:
-    """Every stream an advisor chain draws from, by attribute path (for checkpoints)."""
-    out, depth = {}, 0
-    while advisor is not None:
-        for name in ("stream", "coin", "action"):
-            stream = getattr(advisor, name, None)
-            if isinstance(stream, Stream):
-                out[f"{depth}.{name}"] = stream
-        advisor, depth = getattr(advisor, "inner", None), depth + 1
-    return out
+def legacy_stream_names(advice_cfg) -> dict[str, str]:
+    """Checkpoints before 2026-12-14 named the advisor's streams by their place in the chain ('advisor.0.coin',
+    outermost first); old name -> today's name, for the checkpoint converter."""
+    chain = [("advisor_abstain" if advice_cfg.advisor_abstain > 0 else None, {"coin": "advisor_abstain"}),
+             ("eps" if advice_cfg.advisor_epsilon > 0 else None,
+              {"coin": "advisor_eps_coin", "action": "advisor_eps_action"}),
+             ("noise" if advice_cfg.advisor_noise > 0 else None, {"stream": "advisor_noise"})]
+    names = {}
+    for depth, (_, fields) in enumerate(c for c in chain if c[0] is not None):
+        for field, name in fields.items():
+            names[f"advisor.{depth}.{field}"] = name
+    return names

@@ -77,7 +77,7 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, repeats: int,
 
     with tempfile.TemporaryDirectory() as out:
         trainer = Trainer(config, card, out, checkpoint_every=10**12)
-        trainer._prepare()
+        trainer.prepare()
         trainer.learning_starts = 1  # an update costs the same whatever the buffer holds
         for _ in range(warm):  # includes torch.compile's compilation when td3.compile is on
             trainer.step_once()

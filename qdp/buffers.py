@@ -43,6 +43,19 @@ class ReplayBuffer:
         rows = torch.arange(idx.shape[0], device=idx.device).unsqueeze(1)
         return tuple(t[rows, idx] for t in (self.obs, self.act, self.rew, self.next_obs, self.term))
 
+    FIELDS = ("obs", "next_obs", "act", "rew", "term")
+
+    def state_dict(self) -> dict:
+        """The filled part of every tensor (a checkpoint of an early run stays small) and the pointers."""
+        size = self.size
+        return {k: getattr(self, k)[:, :size].clone() for k in self.FIELDS} | {"ptr": self.ptr, "size": size}
+
+    def load_state_dict(self, state: dict) -> None:
+        size = state["size"]
+        for k in self.FIELDS:
+            getattr(self, k)[:, :size] = state[k]
+        self.ptr, self.size = state["ptr"], size
+
     def bytes_per_transition(self) -> int:
         """Bytes one stored transition of one seed occupies."""
         return sum(t[0, 0].numel() * t.element_size() for t in (self.obs, self.next_obs, self.act, self.rew, self.term))
@@ -71,6 +84,15 @@ class AdviceBuffer:
         step = keep.long()
         self.ptr = (self.ptr + step) % self.slots
         self.size = torch.clamp(self.size + step, max=self.capacity)
+
+    FIELDS = ("obs", "act", "ptr", "size")
+
+    def state_dict(self) -> dict:
+        return {k: getattr(self, k).clone() for k in self.FIELDS}
+
+    def load_state_dict(self, state: dict) -> None:
+        for k in self.FIELDS:
+            setattr(self, k, state[k])
 
     def sample(self, uniform: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(obs, act) of shapes (E, batch, ...) from uniform draws (E, batch); seeds with size 0 get slot garbage."""

@@ -1,100 +1,83 @@
-"""A training run's checkpoint: everything needed to continue it as if it had never stopped.
+"""A training run's checkpoint file: everything needed to continue it as if it had never stopped.
 
-Saved: networks and optimisers, both buffers (B up to its fill), every random stream's generator
-state and undrawn chunk, the query queue, R_episode and the episode counters, and each log's byte
-length. Resuming truncates the logs to those lengths and brings every env back to its state by
-resetting it with the episode's seed and replaying the episode's actions from B (then checks the
-observation), so a resumed run writes the same episodes.csv as an uninterrupted one.
+The file holds the config, the step, the current observations and ``parts``: each state owner's own
+``state_dict()`` by name (the learner, B, the random streams, the advice path with B_h, the episode
+book, the logs' byte lengths). This module knows the file, its format versions and how to bring the
+envs back; which parts a run has is the run's business (qdp.train). Resuming truncates the logs to
+the recorded lengths and brings every env back to its state by resetting it with the episode's seed and
+replaying the episode's actions from B (then checks the observation), so a resumed run writes the same
+episodes.csv as an uninterrupted one.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
-from qdp.config import ConfigError, config_differences, to_dict
+from qdp.advisors import legacy_stream_names
+from qdp.config import ConfigError, RunConfig, config_differences, to_dict
+from qdp.episodes import FIELDS as EPISODE_FIELDS
 from qdp.policy_io import atomic_torch_save
 from qdp.rng import reset_seed
 
-if TYPE_CHECKING:
-    from qdp.train import Trainer
-
-BUFFER_FIELDS = ("obs", "next_obs", "act", "rew", "term")
-ADVICE_FIELDS = ("obs", "act", "ptr", "size")
-HOST_FIELDS = ("r_episode", "episode", "episode_start", "ep_return", "ep_raw", "advice_total", "queries_total")
-COUNTERS = ("asked", "advised", "rejected", "abstained", "dis_sum")
-"""The trainer's per-episode device counters (E,), zeroed when a seed's episode ends."""
+FORMAT = 2
+"""1: the Trainer's attributes by name (before 2026-12-14; converted on load); 2: parts by name."""
 
 
-def save(trainer: Trainer, path: Path) -> None:
-    """Write the trainer's state to `path` atomically (temp file + rename)."""
-    buffer, human = trainer.buffer, trainer.human
-    size = buffer.size
-    for log in trainer.episode_logs + trainer.eval_logs:
-        log.sync()  # the sizes recorded below must be on disk before the checkpoint that names them
-    state = {
-        "config": to_dict(trainer.config), "step": trainer.step, "wall_offset": trainer.wall_offset,
-        "learner": trainer.learner.state_dict(),
-        "buffer": {k: getattr(buffer, k)[:, :size].clone() for k in BUFFER_FIELDS} | {"ptr": buffer.ptr, "size": size},
-        "human": None if human is None else {k: getattr(human, k).clone() for k in ADVICE_FIELDS},
-        "streams": {k: s.state_dict() for k, s in trainer.streams.items()},
-        "queue": trainer.queue.clone(), "obs": trainer.obs.copy(),
-        "host": {k: getattr(trainer, k).copy() for k in HOST_FIELDS},
-        "counters": {n: getattr(trainer, n).clone() for n in COUNTERS},
-        "logs": [[log.size() for log in trainer.episode_logs], [log.size() for log in trainer.eval_logs]],
-    }
+def save(path: Path, config: RunConfig, step: int, wall_offset: float, obs: np.ndarray, parts: dict) -> None:
+    """Write a checkpoint atomically (temp file + rename); parts: name -> object with state_dict()."""
+    state = {"format": FORMAT, "config": to_dict(config), "step": step, "wall_offset": wall_offset,
+             "obs": obs.copy(), "parts": {name: part.state_dict() for name, part in parts.items()}}
     atomic_torch_save(state, path)
 
 
-def load(trainer: Trainer, path: Path) -> None:
-    """Restore the trainer from `path`; a checkpoint of another config or an unreadable file is a ConfigError."""
+def read(path: Path, config: RunConfig, device: torch.device) -> dict:
+    """The checkpoint at `path` in today's format; an unreadable file, another config or an unknown format is
+    a ConfigError naming what to do."""
     try:
-        state = torch.load(path, map_location=trainer.device, weights_only=False)
+        state = torch.load(path, map_location=device, weights_only=False)
     except Exception as err:
         raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it to start over") from None
-    diff = config_differences(state["config"], to_dict(trainer.config))
+    diff = config_differences(state["config"], to_dict(config))
     if diff:
         raise ConfigError(f"checkpoint {path} belongs to a run with a different config (differs in: "
-                          f"{', '.join(diff)}); use another --out or delete {trainer.partial}")
-    logs = trainer.episode_logs + trainer.eval_logs
-    short = [f"{log.path} ({log.size()} < {size} bytes)" for log, size in zip(logs, sum(state["logs"], []))
-             if log.size() < size]
-    if short:  # rows the checkpoint counts are gone: resuming would log episodes that are not there
-        raise ConfigError(f"checkpoint {path} records more log rows than {', '.join(short)} holds; the logs "
-                          f"were cut after the checkpoint was written: delete {trainer.partial} to start over")
-    trainer.step, trainer.wall_offset = state["step"], state["wall_offset"]
-    trainer.learner.load_state_dict(state["learner"])
-    buffer, size = trainer.buffer, state["buffer"]["size"]
-    for k in BUFFER_FIELDS:
-        getattr(buffer, k)[:, :size] = state["buffer"][k]
-    buffer.ptr, buffer.size = state["buffer"]["ptr"], size
-    if trainer.human is not None:
-        for k in ADVICE_FIELDS:
-            setattr(trainer.human, k, state["human"][k])
-    for k, s in trainer.streams.items():
-        s.load_state_dict(state["streams"][k])
-    trainer.queue = state["queue"]
-    for k, v in (state["host"] | state["counters"]).items():
-        setattr(trainer, k, v)
-    for logs, sizes in zip((trainer.episode_logs, trainer.eval_logs), state["logs"]):
-        for log, size_bytes in zip(logs, sizes):
-            log.truncate_to(size_bytes)
-    trainer.obs = replay_current_episodes(trainer, state["obs"])
+                          f"{', '.join(diff)}); use another --out or delete {Path(path).parent}")
+    version = state.get("format", 1)
+    if version == 1:
+        return from_format_1(state, config)
+    if version != FORMAT:
+        raise ConfigError(f"checkpoint {path} has format {version}, this code reads 1 and {FORMAT}; "
+                          f"resume it with the code that wrote it, or delete {Path(path).parent} to start over")
+    return state
 
 
-def replay_current_episodes(trainer: Trainer, expected_obs: np.ndarray) -> np.ndarray:
-    """Bring each env back to the checkpointed state: reset with the episode's seed, replay its actions."""
+def from_format_1(state: dict, config: RunConfig) -> dict:
+    """A checkpoint written by the code before the run's state had owners, in today's layout."""
+    host, names = state["host"], legacy_stream_names(config.advice)
+    advice = {"queue": state["queue"], "counters": state["counters"], "human": state["human"],
+              "r_episode": host["r_episode"], "advice_total": host["advice_total"],
+              "queries_total": host["queries_total"]}
+    parts = {"learner": state["learner"], "buffer": state["buffer"],
+             "streams": {names.get(k, k): v for k, v in state["streams"].items()}, "advice": advice,
+             "episodes": {k: host[k] for k in EPISODE_FIELDS}, "logs": state["logs"]}
+    return {"format": FORMAT, "config": state["config"], "step": state["step"], "wall_offset": state["wall_offset"],
+            "obs": state["obs"], "parts": parts}
+
+
+def replay_current_episodes(envs, seeds: tuple[int, ...], episode: np.ndarray, episode_start: np.ndarray, step: int,
+                            actions: torch.Tensor, expected_obs: np.ndarray, where: Path) -> np.ndarray:
+    """Bring each env back to the checkpointed state: reset it with the episode's seed and replay the episode's
+    actions (B's `act`, a ring of actions.shape[1] slots); the result must equal `expected_obs`."""
     obs_now = np.zeros_like(expected_obs)
-    buffer = trainer.buffer
-    for k, (seed, env) in enumerate(zip(trainer.config.seeds, trainer.envs)):
-        obs, _ = env.reset(seed=reset_seed(seed, int(trainer.episode[k])))
-        for j in range(int(trainer.episode_start[k]), trainer.step):
-            obs, *_ = env.step(buffer.act[k, j % buffer.capacity].cpu().numpy())
+    capacity = actions.shape[1]
+    for k, (seed, env) in enumerate(zip(seeds, envs)):
+        obs, _ = env.reset(seed=reset_seed(seed, int(episode[k])))
+        for j in range(int(episode_start[k]), step):
+            obs, *_ = env.step(actions[k, j % capacity].cpu().numpy())
         obs_now[k] = obs
     if not np.allclose(obs_now, expected_obs, atol=1e-5):
         raise ConfigError("resume failed: replaying the current episodes did not reproduce the checkpointed "
-                          f"observations (the env is not deterministic here); delete {trainer.partial} to start over")
+                          f"observations (the env is not deterministic here); delete {where} to start over")
     return expected_obs.astype(np.float32)

@@ -6,6 +6,7 @@ import numpy as np
 import torch
 
 from qdp.networks import Actor
+from qdp.rng import derive_seed
 from qdp.tasks import TaskCard, make_env
 
 
@@ -52,6 +53,11 @@ class Evaluator:
     def close(self) -> None:
         for env in self.envs:
             env.close()
+
+
+def periodic_eval_seeds(seeds: tuple[int, ...], episodes: int) -> np.ndarray:
+    """(E, episodes) reset seeds of a training run's periodic evaluations: the same set at every evaluation."""
+    return np.array([[derive_seed(s, "eval") % 2**31 + i for i in range(episodes)] for s in seeds], dtype=np.int64)
 
 
 def eval_reset_seeds(base: int, episodes: int, rows: int = 1) -> np.ndarray:

@@ -59,3 +59,17 @@ class Stream:
         for g, s in zip(self.generators, state["generators"]):
             g.set_state(s)
         self.buffer, self.pos = state["buffer"].to(self.device), state["pos"]
+
+
+class Streams(dict):
+    """A run's named streams (name -> Stream), saved and loaded together."""
+
+    def state_dict(self) -> dict:
+        return {name: stream.state_dict() for name, stream in self.items()}
+
+    def load_state_dict(self, state: dict) -> None:
+        missing = sorted(set(self) - set(state))
+        if missing:
+            raise KeyError(f"checkpoint lacks random stream(s) {', '.join(missing)}")
+        for name, stream in self.items():
+            stream.load_state_dict(state[name])

@@ -143,9 +143,9 @@ def test_resume_accepts_other_execution_keys_and_names_other_differences(tmp_pat
         first.run()
     first.close()
     with pytest.raises(ConfigError, match=r"differs in: td3\.gamma\)"):
-        Trainer(make_config(base | {"td3.gamma": 0.9}), get_card("pendulum"), out)._prepare()
+        Trainer(make_config(base | {"td3.gamma": 0.9}), get_card("pendulum"), out).prepare()
     resumed = Trainer(make_config(base | {"threads": 1}), get_card("pendulum"), out)
-    resumed._prepare()  # threads changes the speed only
+    resumed.prepare()  # threads changes the speed only
     assert resumed.step == 200
     resumed.close()
 
@@ -167,7 +167,7 @@ def test_resume_refuses_logs_shorter_than_the_checkpoint_and_never_pads(tmp_path
     assert len(lines) == 4  # header + 3 episodes
     log.write_bytes(b"".join(lines[:2]))  # rows lost after the checkpoint was written
     with pytest.raises(ConfigError, match=r"records more log rows than .*episodes\.csv \(\d+ < \d+ bytes\)"):
-        Trainer(make_config(base), get_card("pendulum"), out)._prepare()
+        Trainer(make_config(base), get_card("pendulum"), out).prepare()
     assert log.read_bytes() == b"".join(lines[:2])  # unchanged: no NUL padding, nothing truncated
 
 
@@ -209,12 +209,12 @@ def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "nan")
-    trainer._prepare()
+    trainer.prepare()
     for _ in range(150):  # updates start at step 50
         trainer.step_once()
     trainer.learner.td_loss = torch.tensor([0.5, float("nan")])  # as if seed 4's last update diverged
     with pytest.raises(NonFinite, match=r"seed 4, step 150: critic TD loss is nan"):
-        trainer._finish_episodes([0, 1], 0.4, 1.0)
+        trainer.end_episodes([0, 1], 0.4, 1.0)
 
 
 def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
@@ -254,7 +254,7 @@ def test_exploration_sigma_decay_and_learning_start_by_hand(tmp_path):
     # sigma = 0.4 * 0.5^(step // 100): 0.4 up to step 99, 0.2 from 100, 0.1 from 200
     assert [trainer.sigma(s) for s in (0, 99, 100, 199, 200, 250)] == [0.4, 0.4, 0.2, 0.2, 0.1, 0.1]
     assert trainer.learning_starts == 100  # 0.5 x Pendulum's 200-step episodes
-    trainer._prepare()
+    trainer.prepare()
     updates = []
     for _ in range(102):
         trainer.step_once()
@@ -325,7 +325,7 @@ def test_queue_prefill_and_absolute_disagreement_reach_the_gate(tmp_path, policy
     config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 5, **TINY,
                           "advice.queue_prefill": 10, "advice.disagreement_abs": True})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "q", expert=policy_file("pendulum"))
-    queue = trainer.queue.clone()
+    queue = trainer.advice.queue.clone()
     trainer.run()
     trainer.close()
     assert torch.equal(queue, gates.empty_queue(2, 15, 10))  # 5 slots of -inf, then 10 zeros

@@ -47,7 +47,7 @@ def test_steps_read_back_only_the_action(tmp_path, policy_file, count_reads, met
                           "td3.compile": False})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run",
                       expert=None if method == "td3" else policy_file("pendulum"))
-    trainer._prepare()
+    trainer.prepare()
     if path == "functional":
         # td3.compile's step, not compiled: the Python that torch.compile traces (compiling it is the
         # slow test in test_compiled_update.py)
