@@ -14,6 +14,7 @@ validate(config, "config/schema.yaml")
 include: "rules/common.smk"
 include: "rules/experts.smk"
 include: "rules/train.smk"
+include: "rules/matching.smk"
 include: "rules/analysis.smk"
 include: "rules/report.smk"
 

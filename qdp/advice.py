@@ -57,10 +57,6 @@ class Advice:
         self.counters = {n: torch.zeros(seeds, device=device) for n in COUNTERS}
         self.sync()
 
-    @property
-    def asks(self) -> bool:
-        return self.advisor is not None
-
     def sync(self) -> None:
         """The device copies of R_episode and of the advice total (they change only when an episode ends)."""
         self.r_episode_t = torch.as_tensor(self.r_episode, dtype=torch.float32, device=self.device)

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import torch
 
-from qdp.update import actor_objective, critic_objective, polyak
+from qdp.objectives import actor_objective, critic_objective, polyak
 
 
 def adam_(params, grads, exp_avg, exp_avg_sq, bias1, bias2, lr: float, beta1: float, beta2: float,
