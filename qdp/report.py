@@ -66,9 +66,7 @@ def number(value, column: str = "") -> str:
     value = float(value)
     if column in PERCENT:
         return f"{100 * value:.0f}%"
-    if column in INTEGER or (abs(value) >= 100 and value == round(value)):
-        return f"{value:,.0f}"
-    if abs(value) >= 100:
+    if column in INTEGER or abs(value) >= 100:
         return f"{value:,.0f}"
     if abs(value) >= 10:
         return f"{value:.1f}"
