@@ -1,4 +1,4 @@
-"""Snakemake script: reports/<profile>/index.html (logic in qdp.report)."""
+"""Snakemake script: reports/<profile>/index.html (logic in qdp.study.report)."""
 
 import json
 import sys
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from qdp.report import build
-from qdp.runlog import git_revision, package_versions
+from qdp.engine.runlog import git_revision, package_versions
+from qdp.study.report import build
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

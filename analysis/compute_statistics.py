@@ -1,14 +1,14 @@
-"""Snakemake script: cross-task statistics, claims and human cost (logic in qdp.study)."""
+"""Snakemake script: cross-task statistics, claims and human cost (logic in qdp.study.tables)."""
 
 import json
 import sys
 
 import pandas as pd
 
-from qdp.analysis import read_runs, split_by_task
-from qdp.claims import load_claims
-from qdp.figures import plot_performance_profile, plot_sample_efficiency
-from qdp.study import compute
+from qdp.study.analysis import read_runs, split_by_task
+from qdp.study.claims import load_claims
+from qdp.study.figures import plot_performance_profile, plot_sample_efficiency
+from qdp.study.tables import compute
 from qdp.tasks import get_card
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

@@ -3,9 +3,9 @@
 import json
 import sys
 
-from qdp.analysis import read_episodes
-from qdp.matching import match_advice, set_args
-from qdp.runlog import EPISODE_COLUMNS
+from qdp.engine.runlog import EPISODE_COLUMNS
+from qdp.study.analysis import read_episodes
+from qdp.study.matching import match_advice, set_args
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

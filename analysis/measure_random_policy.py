@@ -3,8 +3,8 @@
 import sys
 from pathlib import Path
 
-from qdp.pretrain import RECORD_EVAL_SEED, random_policy_return
-from qdp.runlog import write_json
+from qdp.engine.pretrain import RECORD_EVAL_SEED, random_policy_return
+from qdp.files import write_json
 from qdp.tasks import get_card
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

@@ -2,8 +2,8 @@
 
 import sys
 
-from qdp.analysis import read_runs
-from qdp.figures import plot_suggestions
+from qdp.study.analysis import read_runs
+from qdp.study.figures import plot_suggestions
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
+from qdp.files import write_text
+
 sm = snakemake  # noqa: F821
 lines = [f"profile: {sm.params.profile}"] + [f"{p}\t{Path(p).stat().st_size}" for p in sm.input]
-tmp = Path(sm.output[0]).with_suffix(".tmp")
-tmp.write_text("\n".join(lines) + "\n")
-tmp.replace(sm.output[0])
+write_text(Path(sm.output[0]), "\n".join(lines) + "\n")

@@ -15,3 +15,8 @@ budgets:
   ci: 3000
   default: 20000             # the early phase (default profile: 60 min for all four tasks)
   paper: 3000000
+human_controls:              # advice.advisor=human: two sticks (left: leg 1 hip/knee, right: leg 2) or Q/A W/S O/L P/;
+  - {name: hip1, minus: a, plus: q, rest: 0.0, axis: 0}
+  - {name: knee1, minus: s, plus: w, rest: 0.0, axis: 1, invert: true}
+  - {name: hip2, minus: l, plus: o, rest: 0.0, axis: 3}
+  - {name: knee2, minus: ";", plus: p, rest: 0.0, axis: 4, invert: true}

@@ -13,3 +13,6 @@ budgets:
   ci: 3000
   default: 25000             # the early phase where advice matters (default profile: 60 min for all four tasks)
   paper: 400000              # about 800 episodes
+human_controls:              # advice.advisor=human: main engine on the up arrow (off at rest), sides on left/right
+  - {name: main, plus: up, rest: -1.0, axis: 1, invert: true}
+  - {name: side, minus: left, plus: right, rest: 0.0, axis: 0}

@@ -64,8 +64,8 @@ def _worker_engine(task: str, seeds: int, warm: int, measure: int, repeats: int,
     import torch
 
     from qdp.config import make_config
+    from qdp.engine.train import Trainer
     from qdp.tasks import get_card
-    from qdp.train import Trainer
 
     torch.set_num_threads(threads)
     card = get_card(task)
@@ -215,7 +215,7 @@ def whole_process(args) -> int:
     if args.json:
         from pathlib import Path
 
-        from qdp.runlog import write_json
+        from qdp.files import write_json
 
         write_json(Path(args.json), {"task": args.task, "steps": args.steps, "rows": results})
     return 0
@@ -286,7 +286,7 @@ def main(args) -> int:
     if args.json:
         from pathlib import Path
 
-        from qdp.runlog import write_json
+        from qdp.files import write_json
 
         write_json(Path(args.json), {"task": args.task, "threads": threads, "matmul_gflops": gflops,
                                      "matmul_gflops_bf16": gflops_bf16,

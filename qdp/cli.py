@@ -10,7 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from qdp.config import ConfigError, flat_keys, make_config, parse_sets
+from qdp.config import flat_keys, make_config, parse_sets
+from qdp.errors import ConfigError
 
 EPILOG = "Config keys for --set: run `qdp keys`. Task cards: `qdp tasks`."
 
@@ -42,8 +43,8 @@ def _check_out(out: Path) -> None:
 
 
 def cmd_train(args) -> int:
+    from qdp.engine.train import AlreadyComplete, Trainer
     from qdp.tasks import get_card
-    from qdp.train import AlreadyComplete, Trainer
 
     card = get_card(args.task)
     config = make_config(_overrides(args, method=args.method))
@@ -64,6 +65,20 @@ def cmd_train(args) -> int:
     finally:
         trainer.close()
     print(f"done: {out}")
+    if config.advice.advisor == "human":  # what the person spent
+        _print_cost(out)
+    return 0
+
+
+def _print_cost(out: Path) -> None:
+    from qdp.study.cost import run_cost
+
+    table = run_cost(out)
+    print(table.drop(columns=[c for c in table if table[c].isna().all()]).to_string(index=False, float_format="%.3g"))
+
+
+def cmd_cost(args) -> int:
+    _print_cost(Path(args.out))
     return 0
 
 
@@ -92,7 +107,7 @@ def _sub(card) -> str:
 
 
 def cmd_pretrain(args) -> int:
-    from qdp.pretrain import pretrain
+    from qdp.engine.pretrain import pretrain
     from qdp.tasks import get_card
 
     card = get_card(args.task)
@@ -110,8 +125,8 @@ def cmd_pretrain(args) -> int:
 def cmd_evaluate(args) -> int:
     import numpy as np
 
-    from qdp.evaluate import Evaluator, eval_reset_seeds
-    from qdp.policy_io import load_policy
+    from qdp.engine.evaluate import Evaluator, eval_reset_seeds
+    from qdp.engine.policy_io import load_policy
     from qdp.tasks import env_dims, get_card
 
     card = get_card(args.task)
@@ -134,7 +149,7 @@ def cmd_evaluate(args) -> int:
     print(f"{card.id}: {summary['mean']:.2f} ± {summary['std']:.2f} (raw return, {args.episodes} episodes, "
           f"reset seeds {args.seed}..{args.seed + args.episodes - 1})")
     if args.json:
-        from qdp.runlog import write_json
+        from qdp.files import write_json
 
         write_json(Path(args.json), summary)
     return 0
@@ -164,7 +179,7 @@ def cmd_keys(args) -> int:
 
 
 def cmd_status(args) -> int:
-    from qdp.status import main as status_main
+    from qdp.study.status import main as status_main
 
     return status_main(args.configfile, args.jobs)
 
@@ -225,6 +240,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-j", "--jobs", type=int, default=2, help="jobs at a time, as snakemake -j (default 2)")
     p.set_defaults(func=cmd_status)
 
+    p = sub.add_parser("cost", help="what advice cost the advisor in a finished run: prompts, answers, latency, "
+                                    "minutes asked to watch")
+    p.add_argument("out", help="the run's --out folder")
+    p.set_defaults(func=cmd_cost)
+
     p = sub.add_parser("bench", help="steps/s of this engine vs Stable-Baselines3 TD3")
     p.add_argument("--task", default="walker2d")
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 4, 8], help="E values to time")
@@ -241,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from qdp.train import Interrupted, NonFinite
+    from qdp.engine.train import Interrupted, NonFinite
 
     try:
         return args.func(args)

@@ -11,9 +11,11 @@ import dataclasses
 import typing
 from dataclasses import dataclass, field, fields
 
+from qdp.errors import ConfigError
 
-class ConfigError(ValueError):
-    """A user-facing configuration problem; the CLI prints it as one line."""
+EXECUTION = {"execution": True}
+"""Field metadata of the keys that change how fast a run goes, not what it computes: a checkpoint resumes
+under other values of them (`execution_keys`, `config_differences`)."""
 
 
 @dataclass(frozen=True)
@@ -51,11 +53,11 @@ class TD3Config:
     hidden_dtype: str = "bfloat16"
     """Precision of the hidden x hidden matmuls: bfloat16 (AMX/tensor cores; the fast default, learning-checked in
     docs/performance.md) or float32 (with `compile` false: the eager path, bit-for-bit reproducible)."""
-    compile: bool = True
+    compile: bool = field(default=True, metadata=EXECUTION)
     """Run each update as one torch.compile'd function (same arithmetic up to rounding; ~40 s of compiling per
     process the first time, a few seconds from inductor's cache). Without a C++ compiler on CPU the run falls
     back to the eager update and says so."""
-    compile_chunk: int = 0
+    compile_chunk: int = field(default=0, metadata=EXECUTION)
     """With `compile`: seeds per compiled call (0: the fastest measured on CPU, up to 2 seeds per call in float32
     and 4 in bfloat16 in calls of even size; all seeds on other devices)."""
 
@@ -67,7 +69,17 @@ class AdviceConfig:
     gate: str = "never"
     """Query rule: `never` (TD3), `bernoulli` (PHRL) or `qdp` (paper eq. 6-8)."""
     advisor: str = "expert"
-    """Which pretrained policy answers: `expert` or `subexpert`."""
+    """Who answers: `expert` or `subexpert` (a pretrained policy), `human` (a person at a window, one seed),
+    `replay` (a recorded person's answers, `advice_log`), `clone` (a policy fitted to them)."""
+    advice_log: str | None = None
+    """With `replay` or `clone`: the advice_log.csv that a human run wrote."""
+    human_timeout: float = 10.0
+    """With `human`, pace `pause`: seconds the env waits for an answer; none in time = abstain."""
+    human_pace: str = "pause"
+    """With `human`: `pause` (the env waits at each prompt) or `realtime` (it runs at `human_fps` while the
+    person watches; a prompt takes what the person holds at that moment)."""
+    human_fps: float = 30.0
+    """With `human`, pace `realtime`: env steps per second."""
     bernoulli_p: float = 0.2
     """Probability of asking each step under the `bernoulli` gate."""
     advice_budget: int | None = None
@@ -100,6 +112,9 @@ class AdviceConfig:
     """Probability that the advisor answers with a uniformly random action."""
     advisor_abstain: float = 0.0
     """Probability that the advisor gives no advice when asked."""
+    advisor_delay: int = 0
+    """Delay noise model: the advisor answers for the state this many steps earlier in the episode (a person who
+    reacts late); in an episode's first `advisor_delay` steps it abstains."""
 
 
 @dataclass(frozen=True)
@@ -120,7 +135,7 @@ class RunConfig:
     """Episodes per deterministic evaluation."""
     device: str = "cpu"
     """Torch device."""
-    threads: int = 1
+    threads: int = field(default=1, metadata=EXECUTION)
     """torch.set_num_threads: 1 keeps a run at its fair share when other jobs share the cores (two threads
     collapse to 0.05-0.14 of their rate beside busy processes, docs/performance.md "Shared cores"); 0 takes
     torch's default (all cores: ~1.3x faster on an otherwise idle 2-core machine)."""
@@ -142,7 +157,8 @@ METHODS: dict[str, dict[str, object]] = {
 
 _CHOICES = {
     "advice.gate": ("never", "bernoulli", "qdp"),
-    "advice.advisor": ("expert", "subexpert"),
+    "advice.advisor": ("expert", "subexpert", "human", "replay", "clone"),
+    "advice.human_pace": ("pause", "realtime"),
     "advice.return_average": ("ema", "last"),
     "advice.advantage_critics": ("q1", "both"),
     "td3.hidden_dtype": ("float32", "bfloat16"),
@@ -303,6 +319,16 @@ def validate(config: RunConfig) -> None:
     budget = config.advice.advice_budget
     checks.append(("advice.advice_budget", budget is None or budget >= 0, "must be >= 0 or none"))
     checks.append(("advice.advantage_clamp", clamp is None or clamp > 0, "must be > 0 or none"))
+    advice = config.advice
+    checks += [
+        ("advice.advisor_delay", advice.advisor_delay >= 0, "must be >= 0"),
+        ("advice.human_timeout", advice.human_timeout > 0, "must be > 0 (seconds)"),
+        ("advice.human_fps", advice.human_fps > 0, "must be > 0"),
+        ("advice.advisor", advice.advisor not in ("human", "replay") or len(config.seeds) == 1,
+         f"= {advice.advisor} advises one seed; got seeds {config.seeds} (give one seed)"),
+        ("advice.advice_log", advice.advisor not in ("replay", "clone") or advice.advice_log is not None,
+         f"is needed with advice.advisor={advice.advisor}: the advice_log.csv a human run wrote"),
+    ]
     for key, ok, message in checks:
         if not ok:
             raise ConfigError(f"config key '{key}' {message}")
@@ -337,15 +363,23 @@ def config_hash(config: dict) -> str:
     return hashlib.sha256(json.dumps(config, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-EXECUTION_KEYS = ("threads", "td3.compile", "td3.compile_chunk")
-"""Keys that change how fast a run goes, not what it computes: a checkpoint resumes under other values."""
+def execution_keys(cls=RunConfig, prefix: str = "") -> frozenset[str]:
+    """The dotted keys whose fields carry the EXECUTION metadata."""
+    out = set()
+    for f in fields(cls):
+        tp = _field_types(cls)[f.name]
+        if dataclasses.is_dataclass(tp):
+            out |= execution_keys(tp, f"{prefix}{f.name}.")
+        elif f.metadata.get("execution"):
+            out.add(prefix + f.name)
+    return frozenset(out)
 
 
 def config_differences(saved: dict, ours: dict) -> list[str]:
-    """Dotted keys whose values differ between two `to_dict` configs, leaving out EXECUTION_KEYS.
+    """Dotted keys whose values differ between two `to_dict` configs, leaving out the execution keys.
 
-    A key missing on one side (a field added since `saved` was written) counts as different unless it
-    is an execution key.
+    A key missing from `saved` (a field added since it was written) counts as different unless ours holds its
+    default (the code before the field computed what the default computes) or it is an execution key.
     """
     def flat(d: dict, prefix: str = "") -> dict:
         out = {}
@@ -353,10 +387,12 @@ def config_differences(saved: dict, ours: dict) -> list[str]:
             out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
         return out
 
-    a, b = flat(saved), flat(ours)
+    a, b, skip = flat(saved), flat(ours), execution_keys()
+    defaults = flat(to_dict(RunConfig()))
     missing = object()
     return sorted(k for k in a.keys() | b.keys()
-                  if k not in EXECUTION_KEYS and a.get(k, missing) != b.get(k, missing))
+                  if k not in skip and a.get(k, missing) != b.get(k, missing)
+                  and not (k not in a and k in defaults and b.get(k, missing) == defaults[k]))
 
 
 def parse_sets(pairs: list[str]) -> dict[str, str]:

@@ -14,21 +14,23 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from qdp.config import ConfigError
-from qdp.wrappers import WRAPPERS, RawReward
+from qdp.engine.wrappers import WRAPPERS, RawReward
+from qdp.errors import ConfigError
+from qdp.files import ROOT
 
 _CARD_KEYS = {
     "id": str, "make": str, "kwargs": dict, "max_episode_steps": int, "success_threshold": (int, float),
     "return_gate": (int, float), "r_max": (int, float), "t_h": (int, float), "wrappers": list,
     "expert_target": (int, float), "subexpert_target": (int, float), "subexpert_level": (int, float),
-    "budgets": dict,
+    "budgets": dict, "human_controls": list,
 }
+_CONTROL_KEYS = {"name": str, "minus": str, "plus": str, "rest": (int, float), "axis": int, "invert": bool}
 _REQUIRED = ("id", "make", "max_episode_steps", "success_threshold", "expert_target")
 
 
 def cards_dir() -> Path:
     """Where task cards live: $QDP_ENVS, else ``envs/`` at the project root."""
-    return Path(os.environ.get("QDP_ENVS", Path(__file__).resolve().parent.parent / "envs"))
+    return Path(os.environ.get("QDP_ENVS", ROOT / "envs"))
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,10 @@ class TaskCard:
     """Reward/observation wrappers, each a dict with `name` and its arguments."""
     budgets: dict = field(default_factory=dict)
     """Env steps per seed for each profile (ci, default, paper)."""
+    human_controls: tuple = ()
+    """How a person advises (advice.advisor=human): one entry per action dimension with `name`, the keys that
+    push it to -1 / +1 (`minus`, `plus`: pygame key names), its `rest` value with nothing held, and optionally a
+    gamepad `axis` (with `invert`). Empty: a person can not advise this task."""
 
 
 def load_card(path: Path) -> TaskCard:
@@ -93,6 +99,12 @@ def load_card(path: Path) -> TaskCard:
     for spec in wrappers:
         if not isinstance(spec, dict) or spec.get("name") not in WRAPPERS:
             raise ConfigError(f"task card {path}: wrapper {spec!r} unknown (known: {', '.join(WRAPPERS)})")
+    controls = tuple(raw.get("human_controls", []))
+    for i, entry in enumerate(controls):
+        bad = [k for k in entry if k not in _CONTROL_KEYS] if isinstance(entry, dict) else ["(not a mapping)"]
+        if bad or not all(isinstance(entry[k], _CONTROL_KEYS[k]) for k in entry):
+            raise ConfigError(f"task card {path}: human_controls[{i}] = {entry!r}: keys must be among "
+                              f"{', '.join(_CONTROL_KEYS)} with their types")
     return TaskCard(
         id=raw["id"], make=raw["make"], max_episode_steps=raw["max_episode_steps"],
         success_threshold=float(raw["success_threshold"]), return_gate=gate,
@@ -100,6 +112,7 @@ def load_card(path: Path) -> TaskCard:
         subexpert_target=float(raw["subexpert_target"]) if "subexpert_target" in raw else None,
         subexpert_level=float(raw["subexpert_level"]) if "subexpert_level" in raw else None,
         kwargs=dict(raw.get("kwargs", {})), wrappers=wrappers, budgets=dict(raw.get("budgets", {})),
+        human_controls=controls,
     )
 
 
@@ -116,14 +129,15 @@ def get_card(task: str) -> TaskCard:
     return load_card(path)
 
 
-def make_env(card: TaskCard) -> gym.Env:
-    """The card's env: raw-reward record, card wrappers, actions rescaled from [-1, 1].
+def make_env(card: TaskCard, render_mode: str | None = None) -> gym.Env:
+    """The card's env: raw-reward record, card wrappers, actions rescaled from [-1, 1] (render_mode: gymnasium's,
+    e.g. "rgb_array" for a person's window; it does not change the dynamics).
 
     ``info["reward_raw"]`` always holds the environment's own reward; the returned reward is the
     training (shaped) reward.
     """
     try:
-        env = gym.make(card.make, max_episode_steps=card.max_episode_steps, **card.kwargs)
+        env = gym.make(card.make, max_episode_steps=card.max_episode_steps, render_mode=render_mode, **card.kwargs)
     except gym.error.Error as err:
         raise ConfigError(f"task '{card.id}': gymnasium.make('{card.make}') failed: {err}") from None
     if not isinstance(env.action_space, gym.spaces.Box):

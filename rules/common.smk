@@ -1,11 +1,10 @@
 # Helpers shared by the rules: paths, budgets and seed groups, all derived from the config.
 import re
 
-import yaml
-from pathlib import Path
-
-from qdp.config import METHODS, ConfigError, make_config
-from qdp.study_config import StudyConfig
+from qdp.config import METHODS, make_config
+from qdp.errors import ConfigError
+from qdp.tasks import get_card as load_task_card
+from qdp.study.config import StudyConfig
 
 STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
 PROFILE = STUDY.profile
@@ -23,21 +22,18 @@ STUDY_TABLES = ["summary", "per_seed", "aggregates", "probability_of_improvement
 
 
 def get_card(task):
-    """The task card as a dict (validated again by qdp when a job runs)."""
-    path = Path("envs") / f"{task}.yaml"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in Path("envs").glob("*.yaml")))
-        raise ValueError(f"config lists unknown task '{task}'; known tasks: {known}")
-    return yaml.safe_load(path.read_text())
-
-
+    """The validated task card (qdp.tasks), or the error naming the unknown task and the known ones."""
+    try:
+        return load_task_card(task)
+    except ConfigError as err:
+        raise ValueError(f"config: {err}") from None
 
 
 def get_steps(task):
     """Env steps per seed for a task: config `steps`, else the card's budget for this profile."""
     if task in STUDY.steps:
         return STUDY.steps[task]
-    budgets = get_card(task).get("budgets", {})
+    budgets = get_card(task).budgets
     if STUDY.budget not in budgets:
         raise ValueError(f"task card envs/{task}.yaml has no budget '{STUDY.budget}'")
     return budgets[STUDY.budget]
@@ -63,10 +59,8 @@ def get_method_config(method):
 
 def get_return_gate(task, method):
     """I_R of a study method on a task: its advice.return_gate, else the task card's."""
-    from qdp.tasks import get_card as get_task_card
-
     gate = get_method_config(method).advice.return_gate
-    return get_task_card(task).return_gate if gate is None else gate
+    return get_card(task).return_gate if gate is None else gate
 
 
 def get_set_args(wildcards):
@@ -98,12 +92,20 @@ def get_matched_input(wildcards):
     return [f"{RESULTS}/{wildcards.task}/{wildcards.method}/matched_advice.sets"] if wildcards.method in MATCHED else []
 
 
-def get_all_outputs():
-    """Every figure and table the report lists."""
+def get_report_figures():
+    """Every figure the report shows: per task and kind, then the cross-task ones."""
     figures = [f"{REPORTS}/figures/{t}_{k}.png" for t in STUDY.tasks for k in FIGURE_KINDS]
-    figures += [f"{REPORTS}/figures/{name}.png" for name in ("performance_profile", "sample_efficiency")]
-    tables = [f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES]
-    return figures + tables + [f"{REPORTS}/index.html"]
+    return figures + [f"{REPORTS}/figures/{name}.png" for name in ("performance_profile", "sample_efficiency")]
+
+
+def get_report_tables():
+    """Every table the report shows."""
+    return [f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES]
+
+
+def get_all_outputs():
+    """Every figure and table the report lists, and the report."""
+    return get_report_figures() + get_report_tables() + [f"{REPORTS}/index.html"]
 
 
 # check the config's tasks and methods before any job is scheduled

@@ -2,7 +2,7 @@
 if MATCHED:
 
     rule match_advice:
-        """A budget-matched variant's p and cap from the finished runs of the method it matches (qdp.matching)."""
+        """A budget-matched variant's p and cap from the finished runs of the method it matches (qdp.study.matching)."""
         wildcard_constraints:
             method="|".join(map(re.escape, MATCHED)),
         input:

@@ -3,9 +3,8 @@
 
 rule build_report:
     input:
-        figures=[f"{REPORTS}/figures/{t}_{k}.png" for t in STUDY.tasks for k in FIGURE_KINDS]
-        + [f"{REPORTS}/figures/{n}.png" for n in ("performance_profile", "sample_efficiency")],
-        tables=[f"{REPORTS}/tables/{name}.csv" for name in STUDY_TABLES],
+        figures=get_report_figures(),
+        tables=get_report_tables(),
         experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
     output:
         f"{REPORTS}/index.html",

@@ -7,10 +7,11 @@
 # Runs each task's training cells in WORKTREE with WORKTREE's code on main's installed packages (a small
 # WORKTREE/.venv whose .pth puts WORKTREE before main's site-packages, without main's editable qdp; so
 # every run's config.json records the pinned commit), qdp-hrl first (phrl-matched needs it).
-# When a task's cells are all done, their episodes.csv, evals.csv, config.json and the matched-advice
-# record are copied into this checkout's results/replication/ and committed (only those paths), so a
-# later session on a fresh machine keeps them. Stopped and started again, it skips what is committed
-# and resumes running cells from their checkpoints (same machine) or restarts them (fresh machine).
+# As soon as a method's cells of a task are all done, their episodes.csv, evals.csv, config.json and the
+# matched-advice record are copied into this checkout's results/replication/ and committed (only those
+# paths), so a later session on a fresh machine keeps them. Stopped and started again, it copies the
+# committed cells back into the worktree (a fresh machine), skips them, and resumes running cells from
+# their checkpoints (same machine) or restarts them (fresh machine).
 set -euo pipefail
 
 main=$(git rev-parse --show-toplevel)
@@ -57,41 +58,94 @@ for method in study.methods:
 EOF
 }
 
-commit_task() {  # copy a finished task's logs into main and commit only them
-    local task=$1 files=() f
+method_files() {  # the files a finished method's cells leave: per-seed logs and config, its config, its matching record
+    local task=$1 method=$2 f name
     while read -r f; do
         for name in episodes.csv evals.csv config.json; do
-            files+=("$(dirname "$f")/$name")
+            echo "$(dirname "$f")/$name"
         done
-    done < <(cells "$task")
-    for f in results/$profile/$task/*/config.json results/$profile/$task/*/matched_advice.*; do
-        [ -e "$f" ] && files+=("$f")
+    done < <(cells "$task" "$method")
+    for f in results/$profile/$task/$method/config.json results/$profile/$task/$method/matched_advice.*; do
+        [ -e "$f" ] && echo "$f"
     done
+    return 0
+}
+
+committed() {  # are all of a task's (or one method's) cells in main's history?
+    local targets
+    mapfile -t targets < <(cells "$1" "${2:-}")
+    (cd "$main" && git ls-files --error-unmatch "${targets[@]}" >/dev/null 2>&1)
+}
+
+finished() {  # have all of a method's cells been published in the worktree (episodes.csv comes last)?
+    local targets f
+    mapfile -t targets < <(cells "$1" "$2")
+    for f in "${targets[@]}"; do [ -e "$f" ] || return 1; done
+}
+
+commit_method() {  # copy a finished method's logs into main and commit only them
+    local task=$1 method=$2 files f
+    mapfile -t files < <(method_files "$task" "$method")
     for f in "${files[@]}"; do
         mkdir -p "$main/$(dirname "$f")"
         cp -p "$f" "$main/$f"
     done
     for attempt in 1 2 3 4 5 6; do  # main may be busy with another git command for a moment
         if git -C "$main" add -f -- "${files[@]}" &&
-           git -C "$main" commit -q -m "replication: $task runs (${#files[@]} files, trained at $commit)" -- "${files[@]}"; then
-            echo "run_replication: committed $task (${#files[@]} files)"
+           git -C "$main" commit -q -m "replication: $task $method runs (${#files[@]} files, trained at $commit)" \
+               -- "${files[@]}"; then
+            echo "run_replication: committed $task $method (${#files[@]} files, $(date -u +%H:%M))"
             return 0
         fi
         sleep 10
     done
-    echo "run_replication: could not commit $task; its files are copied into $main/results/$profile/$task" >&2
+    echo "run_replication: could not commit $task $method; its files are copied into $main/results/$profile" >&2
     return 1
 }
 
+commit_finished() {  # commit every method of a task that has finished and is not committed yet
+    local method
+    for method in $(methods); do
+        if finished "$1" "$method" && ! committed "$1" "$method"; then
+            commit_method "$1" "$method" || true
+        fi
+    done
+}
+
+restore_committed() {  # a fresh machine: the task's committed cells back into the worktree, so the DAG keeps them
+    local f
+    (cd "$main" && git ls-files "results/$profile/$1") | sort -t/ -k5 | while read -r f; do
+        if [ ! -e "$f" ]; then  # new mtimes (no -p): newer than the worktree's experts, matched_advice last
+            mkdir -p "$(dirname "$f")"
+            cp "$main/$f" "$f"
+        fi
+    done
+    find "results/$profile/$1" -name 'matched_advice.*' -exec touch {} + 2>/dev/null || true
+}
+
+methods() {
+    python -c "import yaml; print(' '.join(yaml.safe_load(open('$config'))['methods']))"
+}
+
 for task in "${tasks[@]}"; do
-    mapfile -t targets < <(cells "$task")
-    if (cd "$main" && git ls-files --error-unmatch "${targets[@]}" >/dev/null 2>&1); then
+    if committed "$task"; then
         echo "run_replication: $task already committed; skipped"
         continue
     fi
+    restore_committed "$task"
+    targets=()
+    for method in $(methods); do
+        committed "$task" "$method" || mapfile -t -O "${#targets[@]}" targets < <(cells "$task" "$method")
+    done
     mapfile -t first < <(cells "$task" qdp-hrl)
-    echo "run_replication: $task: ${#targets[@]} cells from $commit ($(date -u +%H:%M))"
-    snakemake -j2 --configfile "$config" --prioritize "${first[@]}" --rerun-triggers mtime -- "${targets[@]}"
-    commit_task "$task"
+    echo "run_replication: $task: ${#targets[@]} cells to run from $commit ($(date -u +%H:%M))"
+    snakemake -j2 --configfile "$config" --prioritize "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
+    smk=$!
+    while kill -0 "$smk" 2>/dev/null; do  # commit each method as soon as its cells are done
+        sleep 60
+        commit_finished "$task"
+    done
+    wait "$smk" || { echo "run_replication: snakemake failed on $task" >&2; exit 1; }
+    commit_finished "$task"
 done
 echo "run_replication: done ($(date -u +%H:%M))"

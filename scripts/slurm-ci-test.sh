@@ -25,5 +25,5 @@ kill -9 "$pid"
 wait "$smk"
 grep -E "Error in rule|Trying to restart|resubmit|attempt" logs/slurm_ci/snakemake.log | head -n 5 || true
 tail -n 3 logs/slurm_ci/snakemake.log
-python -m qdp.manifest reports/all
+python -m qdp.study.manifest reports/all
 grep -c . results/slurm_ci/lunarlander/qdp-hrl/seed0/episodes.csv

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from qdp.networks import Actor
-from qdp.policy_io import actor_state, save_policy
+from qdp.engine.networks import Actor
+from qdp.engine.policy_io import actor_state, save_policy
 from qdp.tasks import env_dims, get_card
 
 EAGER = {"td3.compile": False, "td3.hidden_dtype": "float32"}

@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from qdp.analysis import (
+from qdp.engine.runlog import EPISODE_COLUMNS
+from qdp.study.analysis import (
     LogError,
     last_advice_episode,
     mean_ci,
@@ -14,7 +15,6 @@ from qdp.analysis import (
     success_rates,
     summary,
 )
-from qdp.runlog import EPISODE_COLUMNS
 
 
 def episodes(method, seed, returns, advice):
@@ -75,7 +75,7 @@ def test_missing_log_and_missing_columns_are_named(tmp_path):
 
 
 def test_figures_render(tmp_path):
-    from qdp.figures import plot_return_vs_advice, plot_reward, plot_success, plot_suggestions
+    from qdp.study.figures import plot_return_vs_advice, plot_reward, plot_success, plot_suggestions
 
     table = pd.concat([episodes("td3", s, [-1, 1, 1], [0, 0, 0]) for s in (0, 1)]
                       + [episodes("qdp-hrl", s, [1, 1, 1], [3, 1, 0]) for s in (0, 1)])

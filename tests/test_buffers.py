@@ -2,7 +2,7 @@
 
 import torch
 
-from qdp.buffers import AdviceBuffer, ReplayBuffer
+from qdp.engine.buffers import AdviceBuffer, ReplayBuffer
 
 
 def test_replay_buffer_wraps_and_samples_valid_rows():

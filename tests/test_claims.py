@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qdp.claims import human_cost, judge, load_claims
+from qdp.study.claims import human_cost, judge, load_claims
 
 CLAIMS = Path(__file__).resolve().parent.parent / "analysis" / "reference" / "paper_claims.yaml"
 
@@ -18,7 +18,8 @@ def metrics(qdp_conv, td3_conv, qdp_advice=(10, 12, 11), phrl_advice=(50, 55, 60
                                           ("phrl", td3_conv, phrl_advice, td3_success)):
         for seed, (c, a, r) in enumerate(zip(conv, advice, success)):
             rows.append({"task": "lunarlander", "method": method, "seed": seed, "convergence": c,
-                         "advice_total": a, "last_advice": 5 if a else 0, "monitoring_steps": 100,
+                         "advice_total": a, "queries_total": 2 * a, "last_advice": 5 if a else 0,
+                         "monitoring_steps": 100,
                          "final_return": 100.0 + a, "final_score": 0.5, "success_rate": r,
                          "episodes": episodes})
     return pd.DataFrame(rows)
@@ -100,9 +101,11 @@ def test_claims_file_is_well_formed():
 
 
 def test_human_cost_gain_per_advice():
-    table = human_cost(metrics((1, 1, 1), (1, 1, 1))).set_index("method")
+    table = human_cost(metrics((1, 1, 1), (1, 1, 1)), fps={"lunarlander": 50.0}).set_index("method")
     assert table.loc["td3", "return_gain_vs_td3"] == 0 and np.isnan(table.loc["td3", "gain_per_advice"])
     assert np.isclose(table.loc["qdp-hrl", "gain_per_advice"], 11.0 / 11.0)
+    assert table.loc["qdp-hrl", "prompts"] == 22  # mean queries over the seeds
+    assert np.isclose(table.loc["qdp-hrl", "watch_min_at_render_rate"], 100 / 50 / 60)  # 100 steps at 50 fps
 
 
 def test_two_seeds_give_no_verdict():
@@ -113,7 +116,7 @@ def test_two_seeds_give_no_verdict():
 
 
 def test_advice_until_the_end_has_no_last_episode():
-    from qdp.claims import per_seed_metrics
+    from qdp.study.claims import per_seed_metrics
 
     episodes = pd.DataFrame({"method": "phrl", "seed": 0, "episode": range(1, 11), "step": range(100, 1100, 100),
                              "length": 100, "return_raw": -100.0, "advice": [1] * 10, "queries": 1,
@@ -148,7 +151,7 @@ def test_less_claim_with_no_difference_decides_nothing():
 
 
 def test_claims_of_tasks_or_methods_not_run_say_so():
-    from qdp.claims import judge_all
+    from qdp.study.claims import judge_all
 
     claims = [claim_of("less", "convergence"), claim_of("less", "convergence", task="walker2d"),
               claim_of("less", "convergence", versus="phrl-matched")]

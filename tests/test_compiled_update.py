@@ -4,11 +4,14 @@ import pytest
 import torch
 
 from conftest import EAGER
-from qdp.compiled_update import CompiledUpdate, adam_, chunk_size, missing_compiler
 from qdp.config import make_config
-from qdp.update import TD3Learner
+from qdp.engine.compiled_update import CompiledUpdate, adam_, chunk_size, missing_compiler
+from qdp.engine.update import TD3Learner, native_bf16
 
 E, B, OBS, ACT = 2, 16, 3, 2
+
+
+EAGER_BF16 = {"td3.compile": False, "td3.hidden_dtype": "bfloat16"}
 
 
 def _learner(method: str, compiled: bool | None, seeds=(0, 1), **sets) -> TD3Learner:
@@ -119,15 +122,30 @@ def test_the_default_is_the_fast_path():
     assert config.threads == 1  # one thread: no collapse when the cores are shared (docs/performance.md)
     assert missing_compiler() is None  # this machine has g++ (CI installs it)
     learner = TD3Learner(make_config({"td3.hidden": 32}), OBS, ACT, torch.device("cpu"))
-    assert learner.compiled is not None and learner.actor.hidden_dtype == torch.bfloat16
+    native = native_bf16(torch.device("cpu"))  # bf16 where this CPU has it natively, else the float32 fallback
+    assert learner.compiled is not None and learner.actor.hidden_dtype == (torch.bfloat16 if native else torch.float32)
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_bfloat16_falls_back_to_float32_where_the_cpu_has_none_and_says_so(monkeypatch, capsys, native):
+    monkeypatch.setattr("qdp.engine.update.native_bf16", lambda device: native)
+    learner = TD3Learner(make_config({"td3.hidden": 32, **EAGER_BF16}), OBS, ACT, torch.device("cpu"))
+    err = capsys.readouterr().err
+    if native:
+        assert learner.actor.hidden_dtype == torch.bfloat16 and "bfloat16" not in err
+    else:
+        assert learner.actor.hidden_dtype == learner.critic.hidden_dtype == torch.float32
+        assert "no native bfloat16 matmul" in err and "running float32 instead" in err
+    assert learner.effective() == {"td3.hidden_dtype": "bfloat16" if native else "float32", "td3.compile": False}
 
 
 def test_without_a_compiler_the_run_falls_back_to_eager_and_says_so(monkeypatch, capsys):
-    monkeypatch.setattr("qdp.compiled_update.missing_compiler", lambda: "tried g++")
+    monkeypatch.setattr("qdp.engine.compiled_update.missing_compiler", lambda: "tried g++")
     learner = TD3Learner(make_config({"td3.hidden": 32, "seeds": (0, 1)}), OBS, ACT, torch.device("cpu"))
     assert learner.compiled is None
-    line = capsys.readouterr().err.strip()
-    assert len(line.splitlines()) == 1 and "no C++ compiler found (tried g++)" in line and "apt-get install g++" in line
+    lines = [x for x in capsys.readouterr().err.splitlines() if "bfloat16" not in x]  # (a CPU without bf16 says so)
+    line = "\n".join(lines)
+    assert len(lines) == 1 and "no C++ compiler found (tried g++)" in line and "apt-get install g++" in line
     _updates([learner], "td3", 2, seed=0)  # the eager update runs
     assert learner.updates == 2
 

@@ -2,7 +2,8 @@
 
 import pytest
 
-from qdp.config import ConfigError, make_config, parse_sets
+from qdp.config import make_config, parse_sets
+from qdp.errors import ConfigError
 
 
 def test_methods_are_deltas_over_one_default():

@@ -9,9 +9,9 @@ import torch
 
 from conftest import TINY
 from qdp.config import make_config
-from qdp.runlog import EPISODE_COLUMNS
+from qdp.engine.runlog import EPISODE_COLUMNS
+from qdp.engine.train import Trainer
 from qdp.tasks import get_card
-from qdp.train import Trainer
 
 METHODS = ["td3", "phrl", "qdp-hrl", "qdp-subhrl"]
 TASKS = ["pendulum", "lunarlander", "bipedal_hardcore", "walker2d"]
@@ -116,7 +116,7 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
     out = tmp_path / "cut"
     first = Trainer(config, get_card("pendulum"), out, expert=expert)
     first.on_episode = lambda t, k, row: setattr(t, "_stop", t.step >= 400)
-    from qdp.train import Interrupted
+    from qdp.engine.train import Interrupted
 
     with pytest.raises(Interrupted):
         first.run()
@@ -132,8 +132,8 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
 
 
 def test_resume_accepts_other_execution_keys_and_names_other_differences(tmp_path):
-    from qdp.config import ConfigError
-    from qdp.train import Interrupted
+    from qdp.engine.train import Interrupted
+    from qdp.errors import ConfigError
 
     base = {"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 600, **TINY}
     out = tmp_path / "run"
@@ -151,8 +151,8 @@ def test_resume_accepts_other_execution_keys_and_names_other_differences(tmp_pat
 
 
 def test_resume_refuses_logs_shorter_than_the_checkpoint_and_never_pads(tmp_path):
-    from qdp.config import ConfigError
-    from qdp.train import Interrupted
+    from qdp.engine.train import Interrupted
+    from qdp.errors import ConfigError
 
     base = {"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 1000, **TINY}
     out = tmp_path / "run"
@@ -174,7 +174,7 @@ def test_resume_refuses_logs_shorter_than_the_checkpoint_and_never_pads(tmp_path
 def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, policy_file):
     import gymnasium as gym
 
-    from qdp.train import NonFinite
+    from qdp.engine.train import NonFinite
 
     class Poison(gym.Wrapper):
         def step(self, action):
@@ -192,7 +192,7 @@ def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, pol
 def test_two_processes_cannot_train_into_one_folder(tmp_path):
     import fcntl
 
-    from qdp.config import ConfigError
+    from qdp.errors import ConfigError
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY})
     partial = tmp_path / "run" / ".partial-s0"
@@ -205,7 +205,7 @@ def test_two_processes_cannot_train_into_one_folder(tmp_path):
 
 
 def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
-    from qdp.train import NonFinite
+    from qdp.engine.train import NonFinite
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "nan")
@@ -218,7 +218,7 @@ def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
 
 
 def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
-    from qdp.train import NonFinite
+    from qdp.engine.train import NonFinite
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 2000, **TINY,
                           "td3.actor_lr": 1e30, "td3.critic_lr": 1e30})
@@ -231,7 +231,7 @@ def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
 
 
 def test_a_run_completed_meanwhile_is_not_trained_again(tmp_path):
-    from qdp.train import AlreadyComplete
+    from qdp.engine.train import AlreadyComplete
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY})
     out = tmp_path / "run"
@@ -305,7 +305,7 @@ def test_phrl_asks_at_rate_p(tmp_path, policy_file):
 @pytest.mark.parametrize("method, name", [("phrl", "expert.pt"), ("qdp-hrl", "expert.pt"),
                                           ("qdp-subhrl", "subexpert.pt")])
 def test_each_method_reads_its_named_advisor_file(tmp_path, method, name):
-    from qdp.policy_io import file_sha256
+    from qdp.engine.policy_io import file_sha256
 
     config = make_config({"task": "pendulum", "method": method, "seeds": (0,), "total_steps": 5, **TINY})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / method)
@@ -317,7 +317,7 @@ def test_each_method_reads_its_named_advisor_file(tmp_path, method, name):
 
 
 def test_queue_prefill_and_absolute_disagreement_reach_the_gate(tmp_path, policy_file, monkeypatch):
-    from qdp import gates
+    from qdp.engine import gates
 
     flags = []
     real = gates.disagreement

@@ -4,7 +4,7 @@ import math
 
 import torch
 
-from qdp import gates
+from qdp.engine import gates
 
 INF = float("inf")
 

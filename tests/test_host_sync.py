@@ -14,8 +14,8 @@ import torch
 
 from conftest import TINY
 from qdp.config import make_config
+from qdp.engine.train import Trainer
 from qdp.tasks import get_card
-from qdp.train import Trainer
 
 READS = ("item", "tolist", "numpy", "cpu", "__bool__", "__float__", "__int__", "__index__")
 
@@ -51,7 +51,7 @@ def test_steps_read_back_only_the_action(tmp_path, policy_file, count_reads, met
     if path == "functional":
         # td3.compile's step, not compiled: the Python that torch.compile traces (compiling it is the
         # slow test in test_compiled_update.py)
-        from qdp.compiled_update import CompiledUpdate
+        from qdp.engine.compiled_update import CompiledUpdate
 
         trainer.learner.compiled = CompiledUpdate(trainer.learner, compile=False)
     for _ in range(120):  # past learning start (50 steps), the first updates and the actor steps

@@ -5,7 +5,7 @@ import math
 import pandas as pd
 import pytest
 
-from qdp.matching import match_advice, set_args
+from qdp.study.matching import match_advice, set_args
 
 
 def run(lengths, r_episode, advice):

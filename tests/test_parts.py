@@ -5,18 +5,20 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 import torch
 
 from conftest import TINY, make_policy_file
-from qdp.advice import Advice
-from qdp.buffers import AdviceBuffer, ReplayBuffer
 from qdp.config import make_config
-from qdp.episodes import EpisodeBook
-from qdp.gates import empty_queue
-from qdp.rng import Stream, Streams
-from qdp.rundir import RunDir
+from qdp.engine.advice import Advice
+from qdp.engine.buffers import AdviceBuffer, ReplayBuffer
+from qdp.engine.episodes import EpisodeBook
+from qdp.engine.gates import empty_queue
+from qdp.engine.rng import Stream, Streams
+from qdp.engine.rundir import RunDir
+from qdp.engine.train import Trainer
+from qdp.errors import ConfigError
 from qdp.tasks import get_card
-from qdp.train import Trainer
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -76,9 +78,11 @@ def test_episode_book_streams_and_logs_round_trip(tmp_path):
     run.episode_logs[0].write({c: 1 for c in run.episode_logs[0].columns})
     sizes = run.state_dict()
     run.episode_logs[0].write({c: 2 for c in run.episode_logs[0].columns})
-    assert run.short_logs(sizes) == []
-    run.load_state_dict(sizes)
+    run.load_state_dict(sizes)  # the row written after the "checkpoint" is dropped
     assert run.state_dict() == sizes
+    cut = r"records more log rows than \S*seed0/episodes.csv \(\d+ < \d+ bytes\) holds"
+    with pytest.raises(ConfigError, match=cut):
+        run.load_state_dict([[sizes[0][0] + 5, 0], [0, 0]])  # the log was cut below what a checkpoint recorded
 
 
 def test_a_checkpoint_of_the_code_before_the_parts_resumes_to_the_same_logs(tmp_path):

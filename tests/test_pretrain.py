@@ -11,10 +11,10 @@ from types import SimpleNamespace
 
 import pytest
 
-import qdp.pretrain as pretrain_module
+import qdp.engine.pretrain as pretrain_module
 from qdp.config import config_hash, make_config, to_dict
-from qdp.policy_io import file_sha256
-from qdp.pretrain import TargetWatcher, pretrain
+from qdp.engine.policy_io import file_sha256
+from qdp.engine.pretrain import TargetWatcher, pretrain
 from qdp.tasks import get_card
 
 TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 0.5, "eval_every": 0,

@@ -1,5 +1,9 @@
 """The shipped replication runs are reproducible: a prefix of one shipped cell, re-run from this code, equals
-the shipped log bit for bit (issue 15). Slow: ~4 min of a compiled 5-seed run."""
+the shipped log bit for bit (issue 15). Slow: ~4 min of a compiled 5-seed run.
+
+Bit for bit holds on the kind of CPU that ran the cell: the Pendulum cells ran the bfloat16 fast path on a CPU
+with native bf16 (AMX); elsewhere (e.g. an AVX2-only CPU, where bf16 would be emulated and the engine falls back
+to float32) the rounding differs and the test is skipped, saying so."""
 
 import json
 from pathlib import Path
@@ -8,9 +12,10 @@ import pandas as pd
 import pytest
 
 from qdp.config import make_config
-from qdp.policy_io import file_sha256
+from qdp.engine.policy_io import file_sha256
+from qdp.engine.train import Trainer
+from qdp.engine.update import native_bf16
 from qdp.tasks import get_card
-from qdp.train import Trainer
 
 ROOT = Path(__file__).resolve().parent.parent
 CELL = ROOT / "results" / "replication" / "pendulum" / "qdp-hrl"
@@ -30,6 +35,9 @@ def test_a_prefix_of_a_shipped_cell_is_reproduced_bit_for_bit(tmp_path):
     if not record_path.is_file():
         pytest.skip("the replication's Pendulum runs are not committed yet (issue 15)")
     record = json.loads(record_path.read_text())
+    if record["config"]["td3"]["hidden_dtype"] == "bfloat16" and not native_bf16("cpu"):
+        pytest.skip("the shipped Pendulum cells ran bfloat16 on a CPU with native bf16; this CPU has none, so its "
+                    "float32 fallback rounds differently (the check needs the study's kind of CPU)")
     expert = ROOT / "experts" / "pendulum" / Path(record["expert"]).name  # recorded as the worktree's path
     assert file_sha256(expert) == record["expert_sha256"], "the shipped expert changed since the study ran"
     values = {k: tuple(v) if isinstance(v, list) else v for k, v in flat(record["config"]).items()}

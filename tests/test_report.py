@@ -4,7 +4,7 @@ import re
 
 import pandas as pd
 
-from qdp.report import build, number
+from qdp.study.report import build, number
 
 
 def claims():

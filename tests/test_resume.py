@@ -11,8 +11,8 @@ import pytest
 
 from conftest import TINY, make_policy_file
 from qdp.config import make_config
+from qdp.engine.train import Trainer
 from qdp.tasks import get_card
-from qdp.train import Trainer
 
 ARGS = ["train", "--task", "pendulum", "--method", "qdp-hrl", "--seeds", "0", "1", "--total-steps", "1600",
         "--checkpoint-every", "250", "--set", "td3.hidden=32", "td3.batch_size=32", "td3.learning_starts_episodes=0.5",

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from qdp import stats
+from qdp.study import stats
 
 
 def test_normalise_random_is_zero_expert_is_one():

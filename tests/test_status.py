@@ -3,7 +3,7 @@
 import os
 import time
 
-from qdp.status import collect, duration, load_study, report
+from qdp.study.status import collect, duration, load_study, report
 
 
 def _study(tmp_path):

@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 
-from qdp.study import score_matrices
+from qdp.study.tables import score_matrices
 
 
 def test_score_matrices_keep_the_seeds_every_task_ran():

@@ -1,4 +1,4 @@
-"""config/schema.yaml and qdp.study_config.StudyConfig describe the same keys with the same defaults."""
+"""config/schema.yaml and qdp.study.config.StudyConfig describe the same keys with the same defaults."""
 
 from dataclasses import MISSING, fields
 from pathlib import Path
@@ -6,8 +6,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from qdp.config import ConfigError, field_docs
-from qdp.study_config import StudyConfig
+from qdp.config import field_docs
+from qdp.errors import ConfigError
+from qdp.study.config import StudyConfig
 
 ROOT = Path(__file__).resolve().parent.parent
 SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())

@@ -5,7 +5,7 @@ import torch
 
 from conftest import EAGER
 from qdp.config import make_config
-from qdp.update import TD3Learner, advantage_loss, polyak, td_loss
+from qdp.engine.update import TD3Learner, advantage_loss, polyak, td_loss
 
 
 def test_polyak_by_hand():
@@ -80,7 +80,7 @@ def test_actor_step_gives_no_critic_gradients():
 def test_the_critic_update_raises_the_advantage_of_advised_actions(path):
     """Through TD3Learner.update (critic_objective): with lambda > 0 the gap Q1(s, a_h) - Q1(s, pi(s)) on
     B_h's states grows more than with lambda = 0 from the same networks and batches (the sign of eq. 9)."""
-    from qdp.compiled_update import CompiledUpdate
+    from qdp.engine.compiled_update import CompiledUpdate
 
     g = torch.Generator().manual_seed(3)
     B = 32
@@ -116,7 +116,7 @@ def test_an_inactive_advice_batch_leaves_the_update_a_td3_update():
 
 def test_td_targets_by_hand():
     """y = r + gamma (1 - terminated) min_i Q'_i(s', clip(pi'(s') + clip(eps, -c, c), -1, 1))."""
-    from qdp.update import td_targets
+    from qdp.engine.update import td_targets
 
     class Actor:  # pi'(s') = 0.7 for every state
         def forward_with(self, params, obs):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from qdp.manifest import check
+from qdp.study.manifest import check
 
 ROOT = Path(__file__).resolve().parent.parent
 SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or "snakemake"
@@ -96,7 +96,7 @@ def test_manifest_check_accepts_complete(tmp_path):
 def test_report_must_show_every_figure_and_the_claims(tmp_path):
     import pandas as pd
 
-    from qdp.report import build
+    from qdp.study.report import build
 
     figure = tmp_path / "pendulum_reward.png"
     figure.write_bytes(b"\x89PNG fake")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from qdp.config import ConfigError
+from qdp.errors import ConfigError
 from qdp.tasks import get_card, known_tasks, load_card, make_env
 
 
@@ -89,7 +89,7 @@ def test_card_needs_one_valid_subexpert_rule(tmp_path, lines, error):
 def test_fall_reward_by_hand_on_a_scripted_env():
     import gymnasium as gym
 
-    from qdp.wrappers import FallReward, RawReward
+    from qdp.engine.wrappers import FallReward, RawReward
 
     class Scripted(gym.Env):
         """Returns the (reward, terminated, truncated) of `steps` in turn."""

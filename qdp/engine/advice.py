@@ -1,0 +1,162 @@
+"""The advice path of a run: when to ask (a table of query rules over `gates`), who answers, which answers
+count, what goes into B_h, and the per-episode and per-run advice counts. One object per run, batched
+over the E seeds; it saves and loads its own state.
+
+Per step: ``act(obs, agent, critic)`` -> the executed actions (E, act_dim). Per finished episode:
+``end_episodes(done, returns)`` folds the episode's counters into the run totals and R_episode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from qdp.engine import gates
+from qdp.engine.backends import load_advisor
+from qdp.engine.buffers import AdviceBuffer
+
+COUNTERS = ("asked", "advised", "rejected", "abstained", "dis_sum")
+"""Per-episode device counters (E,), zeroed when a seed's episode ends."""
+
+
+def _ask_qdp(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """QDP (paper eq. 6-8): ask where the twin critics disagree more than anywhere in the window."""
+    q = critic.q(obs.unsqueeze(1), agent.unsqueeze(1)).squeeze(2)
+    i_s = gates.disagreement(q, advice.config.disagreement_abs)
+    ask, advice.queue = gates.qdp_query(i_s, advice.queue, advice.r_episode_t, advice.threshold)
+    advice.counters["dis_sum"] += i_s
+    return ask
+
+
+def _ask_bernoulli(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """PHRL: ask with probability p each step, under the same return gate."""
+    return gates.bernoulli_query(advice.ask_stream.next(), advice.config.bernoulli_p, advice.r_episode_t,
+                                 advice.threshold)
+
+
+QUERY_RULES = {"qdp": _ask_qdp, "bernoulli": _ask_bernoulli}
+"""advice.gate -> rule(advice, obs (E, obs_dim), agent action (E, act_dim), critic) -> ask (E,) bool.
+`never` (TD3) has no rule: such a run has no Advice object's advisor and never asks."""
+
+
+class Advice:
+    """Query rule, queue, R_episode, advisor, min-gap rule, advice cap, B_h writes and the advice counts.
+
+    config: an AdviceConfig; threshold: I_R; advisor: the advisor chain (None for TD3); human: B_h (None
+    without the advantage loss); ask_stream: the `ask` draws of the bernoulli rule; queue: Que at the start.
+    """
+
+    def __init__(self, config, threshold: float, seeds: int, queue: torch.Tensor, advisor,
+                 human: AdviceBuffer | None, ask_stream, device: torch.device):
+        self.config, self.threshold, self.E, self.device = config, threshold, seeds, device
+        self.advisor, self.human, self.ask_stream = advisor, human, ask_stream
+        self.expert_path = None
+        """The policy file the advisor came from (set by `for_run`)."""
+        self.rule = QUERY_RULES.get(config.gate)
+        self.queue = queue
+        self.r_episode = np.full(seeds, np.nan)        # host, float64: the gate's R_episode
+        self.advice_total = np.zeros(seeds, dtype=np.int64)
+        self.queries_total = np.zeros(seeds, dtype=np.int64)
+        self.counters = {n: torch.zeros(seeds, device=device) for n in COUNTERS}
+        self.sync()
+
+    @classmethod
+    def for_run(cls, config, card, obs_dim: int, act_dim: int, capacity: int, streams, expert, device,
+                folder=None, frame=None) -> Advice:
+        """The advice path of a run of RunConfig `config` on `card`: its advisor (read from `expert`, else the
+        shipped file; none for TD3), whose random streams join `streams`, an empty Que, B_h of `capacity` slots
+        per seed when the advantage loss is on, and I_R (the config's, else the card's). `expert_path` says
+        which file the advisor came from (None without one). folder, frame: where a human advisor writes its
+        log and how it gets the env's picture (qdp.engine.advisors.load_advisor)."""
+        advice, seeds = config.advice, config.seeds
+        advisor, path = None, None
+        if advice.gate != "never":
+            advisor, advisor_streams, path = load_advisor(advice, card, expert, obs_dim, act_dim, seeds,
+                                                          config.rng_chunk, device, folder, frame)
+            streams.update(advisor_streams)
+        E = len(seeds)
+        human = AdviceBuffer(E, capacity, obs_dim, act_dim, device) if advice.advantage_loss else None
+        threshold = card.return_gate if advice.return_gate is None else advice.return_gate
+        queue = gates.empty_queue(E, advice.queue_len, advice.queue_prefill, device)
+        out = cls(advice, threshold, E, queue, advisor, human, streams["ask"], device)
+        out.expert_path = path
+        return out
+
+    def sync(self) -> None:
+        """The device copies of R_episode and of the advice total (they change only when an episode ends)."""
+        self.r_episode_t = torch.as_tensor(self.r_episode, dtype=torch.float32, device=self.device)
+        self.advice_total_t = torch.as_tensor(self.advice_total, dtype=torch.float32, device=self.device)
+
+    @torch.no_grad()
+    def act(self, obs: torch.Tensor, agent: torch.Tensor, critic, step: int = 0) -> torch.Tensor:
+        """The executed actions at env step `step` (1-based): the advisor's where the rule asked and the answer was
+        given and counts, else the agent's. An interactive advisor is prompted only where the rule asked and the
+        advice cap (if any) is not reached."""
+        if self.advisor is None:
+            return agent
+        config, counters = self.config, self.counters
+        ask = prompt = self.rule(self, obs, agent, critic)
+        if config.advice_budget is not None:  # advice so far (ended episodes + this one) below the cap
+            prompt = ask & (self.advice_total_t + counters["advised"] < config.advice_budget)
+        advised_action, given = self.advisor(obs, agent, prompt, step)
+        far_enough = (advised_action - agent).abs().mean(dim=1) > config.advice_min_gap
+        use = prompt & given & far_enough
+        counters["asked"] += ask
+        counters["abstained"] += ask & ~given
+        counters["rejected"] += ask & given & ~far_enough
+        counters["advised"] += use
+        if self.human is not None:
+            self.human.add(obs, advised_action, use)
+        return torch.where(use.unsqueeze(1), advised_action, agent)
+
+    def episode_counts(self) -> dict[str, np.ndarray]:
+        """This episode's counters on the host (one sync, at an episode's end); copies: on a CPU device
+        `.numpy()` would share memory with the counters that `end_episodes` zeroes."""
+        return {n: c.cpu().numpy().copy() for n, c in self.counters.items()}
+
+    def end_episodes(self, done: list[int], counts: dict[str, np.ndarray], returns: np.ndarray) -> None:
+        """Fold the finished seeds' episode into the totals and R_episode, then zero their counters."""
+        for k in done:
+            self.advice_total[k] += int(counts["advised"][k])
+            self.queries_total[k] += int(counts["asked"][k])
+            self.r_episode[k] = gates.update_return_average(self.r_episode[k], returns[k], self.config.return_average,
+                                                            self.config.return_ema)
+        if self.advisor is not None:
+            self.advisor.end_episodes(done)
+        mask = np.zeros(self.E, dtype=bool)
+        mask[done] = True
+        m = torch.as_tensor(mask, device=self.device)
+        for counter in self.counters.values():
+            counter.masked_fill_(m, 0.0)
+        self.sync()
+
+    def interrupt(self) -> None:
+        if self.advisor is not None:
+            self.advisor.interrupt()
+
+    def close(self) -> None:
+        if self.advisor is not None:
+            self.advisor.close()
+
+    def mean_r_episode(self) -> float:
+        """Mean R_episode over the seeds that have ended an episode (NaN before any has)."""
+        known = self.r_episode[~np.isnan(self.r_episode)]
+        return float(known.mean()) if known.size else float("nan")
+
+    def state_dict(self) -> dict:
+        return {"queue": self.queue.clone(), "r_episode": self.r_episode.copy(),
+                "advice_total": self.advice_total.copy(), "queries_total": self.queries_total.copy(),
+                "counters": {n: c.clone() for n, c in self.counters.items()},
+                "human": None if self.human is None else self.human.state_dict(),
+                "advisor": {} if self.advisor is None else self.advisor.state_dict()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.queue = state["queue"]
+        self.r_episode, self.advice_total = state["r_episode"].copy(), state["advice_total"].copy()
+        self.queries_total = state["queries_total"].copy()
+        self.counters = {n: state["counters"][n].clone() for n in COUNTERS}
+        if self.human is not None:
+            self.human.load_state_dict(state["human"])
+        if self.advisor is not None:  # checkpoints before the advisor protocol (2026-12-16) hold no advisor state
+            self.advisor.load_state_dict(state.get("advisor", {}))
+        self.sync()

@@ -1,0 +1,150 @@
+"""A person's answers, recorded: the advice log, its replay, and a policy cloned from it.
+
+The human backend (qdp.engine.human) writes `advice_log.csv` beside the seed's episodes.csv: one row per
+prompt (a step where the gate asked), with the observation, the agent's proposed action, the person's
+action, whether they answered, how, when and how fast. Floats are written exactly (float32 values as
+shortest round-trip reprs), so `advice.advisor=replay` with the same config and seed re-creates the run bit
+for bit, and checks as it goes that it is the same run (each prompt's step and observation).
+`advice.advisor=clone` fits a small policy to the answered (observation, action) pairs: the person's
+skill as a teacher for other seeds and reruns.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from qdp.engine.advisors import Advisor
+from qdp.engine.networks import Actor
+from qdp.engine.rng import generator
+from qdp.engine.runlog import CsvLog
+from qdp.errors import ConfigError
+
+LOG_NAME = "advice_log.csv"
+HOW = ("answer", "declined", "timeout", "closed", "held", "idle")
+"""How a prompt ended: answered (pause mode), declined by the person, no answer in time, window closed or run
+stopped, the keys held when asked (realtime mode), nothing held when asked (realtime mode)."""
+
+
+def log_columns(obs_dim: int, act_dim: int) -> list[str]:
+    return (["step", "prompt_time", "latency_s", "answered", "how"] + [f"obs_{i}" for i in range(obs_dim)]
+            + [f"agent_{i}" for i in range(act_dim)] + [f"advice_{i}" for i in range(act_dim)])
+
+
+def _exact(values) -> list[str]:
+    return [repr(float(v)) for v in np.asarray(values, dtype=np.float32).ravel()]
+
+
+class AdviceLog:
+    """Appends prompts to `path`; its size is part of the advisor's checkpointed state (rolled back on resume)."""
+
+    def __init__(self, path: Path, obs_dim: int, act_dim: int):
+        self.columns = log_columns(obs_dim, act_dim)
+        self.log = CsvLog(path, self.columns)
+        self.path = self.log.path
+
+    def write(self, step: int, obs, agent, advice, answered: bool, how: str, prompt_time: float,
+              latency: float) -> None:
+        values = [str(step), f"{prompt_time:.3f}", f"{latency:.3f}", str(int(answered)), how]
+        values += _exact(obs) + _exact(agent) + _exact(advice)
+        self.log.write(dict(zip(self.columns, values)))
+
+    def state_dict(self) -> dict:
+        self.log.sync()
+        return {"size": self.log.size()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.log.truncate_to(state["size"])
+
+
+def read_advice_log(path: Path, obs_dim: int, act_dim: int) -> dict[str, np.ndarray]:
+    """The prompts of an advice log: step (n,), obs (n, obs_dim), agent and advice (n, act_dim) float32, answered
+    (n,) bool, latency_s (n,), how (n,). A missing, foreign or damaged file is a ConfigError naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"advice log {path} does not exist (a human run writes seed<k>/{LOG_NAME})")
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    expected = log_columns(obs_dim, act_dim)
+    if not rows or rows[0] != expected:
+        got = rows[0][:6] if rows else "an empty file"
+        raise ConfigError(f"advice log {path} is not an advice log of this task (obs/action sizes {obs_dim}/"
+                          f"{act_dim}): its header starts {got}")
+    body = rows[1:]
+    if any(len(r) != len(expected) for r in body):
+        raise ConfigError(f"advice log {path} has a row with the wrong number of fields (cut short?)")
+    try:
+        table = np.array([[float(v) for i, v in enumerate(r) if i != 4] for r in body], dtype=np.float64)
+    except ValueError as err:
+        raise ConfigError(f"advice log {path} has a damaged row: {err}") from None
+    table = table.reshape(len(body), len(expected) - 1)
+    o = 4  # step, prompt_time, latency_s, answered, then obs (how is left out above)
+    return {"step": table[:, 0].astype(np.int64), "prompt_time": table[:, 1], "latency_s": table[:, 2],
+            "answered": table[:, 3] > 0, "how": np.array([r[4] for r in body], dtype=object),
+            "obs": table[:, o:o + obs_dim].astype(np.float32),
+            "agent": table[:, o + obs_dim:o + obs_dim + act_dim].astype(np.float32),
+            "advice": table[:, o + obs_dim + act_dim:].astype(np.float32)}
+
+
+class ReplayDiverged(ConfigError):
+    """The replayed run is not the recorded one: the gate asked at another step, or saw another observation."""
+
+
+class ReplayAdvisor(Advisor):
+    """Answers as the recorded person did, prompt by prompt (one seed). Reads `ask` on the host each step."""
+
+    def __init__(self, path: Path, obs_dim: int, act_dim: int, device: torch.device):
+        self.path, self.device = Path(path), device
+        self.record = read_advice_log(path, obs_dim, act_dim)
+        self.cursor = 0
+
+    def __call__(self, obs, agent, ask, step):
+        steps, asked = self.record["step"], bool(ask[0])
+        next_step = int(steps[self.cursor]) if self.cursor < len(steps) else None
+        if next_step is not None and (next_step < step or (next_step == step and not asked)):
+            raise ReplayDiverged(f"replay of {self.path}: the recorded run was asked at step {next_step}, this run "
+                                 "was not (another config, seed or code version than the recording's)")
+        if not asked:
+            return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
+        if next_step != step:
+            raise ReplayDiverged(f"replay of {self.path}: this run asks at step {step}, the recorded run did not "
+                                 f"(its next prompt is at step {next_step})")
+        i = self.cursor
+        if not np.array_equal(obs[0].cpu().numpy(), self.record["obs"][i]):
+            raise ReplayDiverged(f"replay of {self.path}: at step {step} the observation differs from the recorded "
+                                 "one (another config, seed, environment version or code version)")
+        self.cursor += 1
+        advice = torch.from_numpy(self.record["advice"][i:i + 1]).to(self.device)
+        return advice, torch.tensor([bool(self.record["answered"][i])], device=self.device)
+
+    def state_dict(self) -> dict:
+        return {"cursor": self.cursor}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.cursor = int(state["cursor"])
+
+
+def fit_clone(path: Path, obs_dim: int, act_dim: int, hidden: int = 64, epochs: int = 500, lr: float = 3e-3,
+              seed: int = 0) -> tuple[Actor, dict]:
+    """Behaviour cloning: a tanh MLP fitted by full-batch Adam on the MSE to the answered prompts of an advice
+    log. Deterministic (its own generator). Returns the one-group actor and {pairs, loss_first, loss_last}."""
+    record = read_advice_log(path, obs_dim, act_dim)
+    answered = record["answered"]
+    if answered.sum() < 2:
+        raise ConfigError(f"advice log {path} has {int(answered.sum())} answered prompt(s); a clone needs at least 2")
+    obs = torch.from_numpy(record["obs"][answered]).unsqueeze(0)
+    target = torch.from_numpy(record["advice"][answered]).unsqueeze(0)
+    actor = Actor(obs_dim, act_dim, hidden, [generator(seed, "clone")])
+    optimiser = torch.optim.Adam(actor.parameters(), lr=lr)
+    losses = []
+    for _ in range(epochs):
+        loss = ((actor(obs) - target) ** 2).mean()
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        losses.append(float(loss.detach()))
+    actor.requires_grad_(False)
+    return actor, {"pairs": int(answered.sum()), "loss_first": losses[0], "loss_last": losses[-1]}

@@ -1,0 +1,67 @@
+"""A training run's checkpoint file: everything needed to continue it as if it had never stopped.
+
+The file holds the config, the step, the current observations and ``parts``: each state owner's own
+``state_dict()`` by name (the learner, B, the random streams, the advice path with B_h, the episode
+book, the logs' byte lengths). This module knows the file and its format versions; which parts a run
+has is the run's business (qdp.engine.train). Resuming truncates the logs to the recorded lengths and
+brings every env back by resetting it with the episode's seed and replaying the episode's actions from B
+(qdp.engine.envs, which checks the observation), so a resumed run writes the same episodes.csv as an
+uninterrupted one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from qdp.config import RunConfig, config_differences, to_dict
+from qdp.engine.advisors import legacy_stream_names
+from qdp.engine.episodes import FIELDS as EPISODE_FIELDS
+from qdp.engine.policy_io import atomic_torch_save
+from qdp.errors import ConfigError
+
+FORMAT = 2
+"""1: the Trainer's attributes by name (before 2026-12-14; converted on load); 2: parts by name."""
+
+
+def save(path: Path, config: RunConfig, step: int, wall_offset: float, obs: np.ndarray, parts: dict) -> None:
+    """Write a checkpoint atomically (temp file + rename); parts: name -> object with state_dict()."""
+    state = {"format": FORMAT, "config": to_dict(config), "step": step, "wall_offset": wall_offset,
+             "obs": obs.copy(), "parts": {name: part.state_dict() for name, part in parts.items()}}
+    atomic_torch_save(state, path)
+
+
+def read(path: Path, config: RunConfig, device: torch.device) -> dict:
+    """The checkpoint at `path` in today's format; an unreadable file, another config or an unknown format is
+    a ConfigError naming what to do."""
+    try:
+        state = torch.load(path, map_location=device, weights_only=False)
+    except Exception as err:
+        raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it to start over") from None
+    diff = config_differences(state["config"], to_dict(config))
+    if diff:
+        raise ConfigError(f"checkpoint {path} belongs to a run with a different config (differs in: "
+                          f"{', '.join(diff)}); use another --out or delete {Path(path).parent}")
+    version = state.get("format", 1)
+    if version == 1:
+        return from_format_1(state, config)
+    if version != FORMAT:
+        raise ConfigError(f"checkpoint {path} has format {version}, this code reads 1 and {FORMAT}; "
+                          f"resume it with the code that wrote it, or delete {Path(path).parent} to start over")
+    return state
+
+
+def from_format_1(state: dict, config: RunConfig) -> dict:
+    """A checkpoint written by the code before the run's state had owners, in today's layout."""
+    host, names = state["host"], legacy_stream_names(config.advice)
+    advice = {"queue": state["queue"], "counters": state["counters"], "human": state["human"],
+              "r_episode": host["r_episode"], "advice_total": host["advice_total"],
+              "queries_total": host["queries_total"]}
+    parts = {"learner": state["learner"], "buffer": state["buffer"],
+             "streams": {names.get(k, k): v for k, v in state["streams"].items()}, "advice": advice,
+             "episodes": {k: host[k] for k in EPISODE_FIELDS}, "logs": state["logs"]}
+    return {"format": FORMAT, "config": state["config"], "step": state["step"], "wall_offset": state["wall_offset"],
+            "obs": state["obs"], "parts": parts}
+

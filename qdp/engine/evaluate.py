@@ -1,0 +1,76 @@
+"""Deterministic evaluation of E policies (one per seed) on their own env copies, in lockstep."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from qdp.engine.networks import Actor
+from qdp.engine.rng import derive_seed
+from qdp.tasks import TaskCard, make_env
+
+
+class Evaluator:
+    """Holds E evaluation envs; `run` plays episodes with the actor's mean action (no noise)."""
+
+    def __init__(self, card: TaskCard, seeds: int, device: torch.device):
+        self.card, self.device = card, device
+        self.envs = [make_env(card) for _ in range(seeds)]
+
+    def run(self, actor: Actor, reset_seeds: np.ndarray) -> dict[str, np.ndarray]:
+        """reset_seeds (E, episodes) -> {"return", "return_raw", "length"} each (E, episodes).
+
+        Group g of `actor` plays env g; a one-group actor (an expert) plays every env.
+        """
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # results must not depend on the caller's thread count
+        try:
+            return self._run(actor, reset_seeds)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _run(self, actor: Actor, reset_seeds: np.ndarray) -> dict[str, np.ndarray]:
+        seeds, episodes = reset_seeds.shape
+        out = {k: np.zeros((seeds, episodes)) for k in ("return", "return_raw", "length")}
+        for ep in range(episodes):
+            obs = np.stack([env.reset(seed=int(reset_seeds[k, ep]))[0] for k, env in enumerate(self.envs)])
+            alive = np.ones(seeds, dtype=bool)
+            while alive.any():
+                with torch.no_grad():
+                    x = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+                    x = x.unsqueeze(0) if actor.groups == 1 else x.unsqueeze(1)
+                    act = actor(x).reshape(seeds, -1).cpu().numpy()
+                for k in np.flatnonzero(alive):
+                    o2, r, term, trunc, info = self.envs[k].step(act[k])
+                    obs[k] = o2
+                    out["return"][k, ep] += r
+                    out["return_raw"][k, ep] += info["reward_raw"]
+                    out["length"][k, ep] += 1
+                    if term or trunc:
+                        alive[k] = False
+        return out
+
+    def close(self) -> None:
+        for env in self.envs:
+            env.close()
+
+
+def eval_rows(result: dict[str, np.ndarray], step: int, success_threshold: float, wall: float) -> list[dict]:
+    """One evals.csv row per seed from `Evaluator.run`'s result."""
+    rows = []
+    for ret, raw in zip(result["return"], result["return_raw"]):
+        rows.append({"step": step, "episodes": ret.size, "return_mean": float(ret.mean()),
+                     "return_std": float(ret.std()), "return_raw_mean": float(raw.mean()),
+                     "return_raw_std": float(raw.std()), "success_rate": float((raw > success_threshold).mean()),
+                     "wall_time": round(wall, 3)})
+    return rows
+
+
+def periodic_eval_seeds(seeds: tuple[int, ...], episodes: int) -> np.ndarray:
+    """(E, episodes) reset seeds of a training run's periodic evaluations: the same set at every evaluation."""
+    return np.array([[derive_seed(s, "eval") % 2**31 + i for i in range(episodes)] for s in seeds], dtype=np.int64)
+
+
+def eval_reset_seeds(base: int, episodes: int, rows: int = 1) -> np.ndarray:
+    """Reset seeds base, base + 1, ... for `episodes` episodes, repeated for `rows` policies."""
+    return np.tile(np.arange(base, base + episodes, dtype=np.int64), (rows, 1))

@@ -1,0 +1,96 @@
+"""Where a run lives: ``<out>/.partial-s<seeds>/`` (its lock, config.json, CSV logs and checkpoint) while it
+trains, then ``<out>/seed<k>/`` once it publishes, so declared outputs appear whole or not at all."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import shutil
+from pathlib import Path
+
+from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, CsvLog
+from qdp.errors import ConfigError
+from qdp.files import write_json
+
+
+class AlreadyComplete(Exception):
+    """The run was completed (by another process) before this one took the folder's lock."""
+
+
+class RunDir:
+    """The work folder of one seed group (several groups can fill one method folder) and its logs."""
+
+    def __init__(self, out: Path, seeds: tuple[int, ...]):
+        self.out, self.seeds = Path(out), seeds
+        self.partial = self.out / f".partial-s{'-'.join(map(str, seeds))}"
+        self.episode_logs = [CsvLog(self.partial / f"seed{s}" / "episodes.csv", EPISODE_COLUMNS) for s in seeds]
+        self.eval_logs = [CsvLog(self.partial / f"seed{s}" / "evals.csv", EVAL_COLUMNS) for s in seeds]
+        self._lock = None
+
+    @property
+    def checkpoint(self) -> Path:
+        return self.partial / "state.pt"
+
+    def completed(self) -> bool:
+        """`out` holds this group's published run (episodes.csv is published last)."""
+        return (self.out / f"seed{self.seeds[-1]}" / "episodes.csv").exists()
+
+    def lock(self, skip_if_complete: bool) -> None:
+        """Hold the folder until the process ends; with `skip_if_complete`, a run completed meanwhile (it
+        published and removed the work folder and its lock file) raises AlreadyComplete, checked under the lock."""
+        self.partial.mkdir(parents=True, exist_ok=True)
+        self._lock = open(self.partial / "lock", "w")
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ConfigError(f"another process is training into {self.partial}; wait for it or stop it") from None
+        if skip_if_complete and self.completed():
+            raise AlreadyComplete(f"{self.out} already holds a completed run")
+
+    def start(self, meta: dict) -> None:
+        """A fresh run: its record, and logs back to their headers (a killed attempt's rows must not stay)."""
+        write_json(self.partial / "config.json", meta)
+        for log in self.logs:
+            log.reset()
+
+    @property
+    def logs(self) -> list[CsvLog]:
+        return self.episode_logs + self.eval_logs
+
+    def state_dict(self) -> list[list[int]]:
+        """The logs' byte lengths, forced to disk first (the checkpoint that records them must not outlive them)."""
+        for log in self.logs:
+            log.sync()
+        return [[log.size() for log in self.episode_logs], [log.size() for log in self.eval_logs]]
+
+    def load_state_dict(self, sizes: list[list[int]]) -> None:
+        """Drop the rows written after the checkpoint; a log shorter than the checkpoint says it was (its rows
+        are gone: resuming would log episodes that are not there) is a ConfigError naming it."""
+        short = [f"{log.path} ({log.size()} < {size} bytes)" for log, size in zip(self.logs, sum(sizes, []))
+                 if log.size() < size]
+        if short:
+            raise ConfigError(f"checkpoint {self.checkpoint} records more log rows than {', '.join(short)} holds; "
+                              f"the logs were cut after the checkpoint was written: delete {self.partial} to start "
+                              "over")
+        for logs, group in zip((self.episode_logs, self.eval_logs), sizes):
+            for log, size in zip(logs, group):
+                log.truncate_to(size)
+
+    def publish(self) -> None:
+        """Move each seed's files (final.pt, the logs, a person's advice log; episodes.csv last: it marks
+        completion) and config.json to their places, then remove the work folder with its checkpoint."""
+        for seed in self.seeds:
+            dest, work = self.out / f"seed{seed}", self.partial / f"seed{seed}"
+            dest.mkdir(parents=True, exist_ok=True)
+            names = sorted(p.name for p in work.iterdir() if p.is_file() and p.name != "episodes.csv")
+            for name in names + ["episodes.csv"]:
+                os.replace(work / name, dest / name)
+        for seed in self.seeds:
+            shutil.copyfile(self.partial / "config.json", self.out / f"seed{seed}" / "config.json")
+        os.replace(self.partial / "config.json", self.out / "config.json")
+        shutil.rmtree(self.partial)
+
+    def close(self) -> None:
+        if self._lock is not None:
+            self._lock.close()  # releases the folder lock
+            self._lock = None

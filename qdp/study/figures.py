@@ -1,0 +1,133 @@
+"""The paper's per-task figures (Fig. 4-18): reward curves, success-rate boxes, cumulative advice."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from qdp import files
+from qdp.study.analysis import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
+
+
+def _save(fig, path: Path) -> None:
+    path = Path(path)
+    try:
+        files.atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:], dpi=120, bbox_inches="tight"))
+    finally:
+        plt.close(fig)
+
+
+def _expert_lines(ax, experts: dict | None) -> None:
+    if not experts:
+        return
+    for name, style in (("expert", "-"), ("subexpert", "--")):
+        if name in experts:
+            label = "expert" if name == "expert" else "sub-optimal expert"
+            ax.axhline(experts[name]["eval_mean"], color="grey", ls=style, lw=1, label=label)
+
+
+def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None = None, x: str = "episode",
+                window: int = 10) -> None:
+    """Moving-average raw training return vs episode (or env steps), mean and 95% band over seeds."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for method, part in table.groupby("method", sort=False):
+        smoothed = part.sort_values("episode").copy()
+        smoothed["smoothed"] = smoothed.groupby("seed")["return_raw"].transform(
+            lambda s: moving_average(s.to_numpy(), window))
+        if x == "episode":
+            matrix = seed_matrix(smoothed, "smoothed")
+        else:  # align seeds on a common step grid
+            grid = pd.Index(sorted(smoothed["step"].unique()), name="step")
+            matrix = pd.concat({s: g.set_index("step")["smoothed"].reindex(grid).ffill()
+                                for s, g in smoothed.groupby("seed")}, axis=1)
+        mean, lo, hi = mean_ci(matrix.to_numpy())
+        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method))
+        ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
+    _expert_lines(ax, experts)
+    ax.set_xlabel("training episode" if x == "episode" else "env steps")
+    ax.set_ylabel(f"return ({window}-episode moving average)")
+    ax.set_title(f"{task}: reward (mean, 95% CI over seeds)")
+    ax.legend(fontsize=8)
+    _save(fig, path)
+
+
+def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
+    """Box plot of per-seed success rates (fraction of training episodes above the threshold)."""
+    rates = success_rates(table)
+    methods = list(dict.fromkeys(table["method"]))
+    fig, ax = plt.subplots(figsize=(5, 4))
+    data = [rates.loc[rates["method"] == m, "success_rate"].to_numpy() for m in methods]
+    ax.boxplot(data, tick_labels=[METHOD_LABELS.get(m, m) for m in methods])
+    if len(methods) > 4:
+        ax.tick_params(axis="x", labelrotation=25)
+    for i, values in enumerate(data, start=1):
+        ax.scatter([i] * len(values), values, s=12, color="k", zorder=3)
+    ax.set_ylabel("success rate over training episodes")
+    ax.set_title(f"{task}: success rate per seed")
+    _save(fig, path)
+
+
+def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
+    """Cumulative advice vs training episode, mean and 95% band over seeds."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for method, part in table.groupby("method", sort=False):
+        matrix = seed_matrix(part, "advice_cumulative").ffill()
+        mean, lo, hi = mean_ci(matrix.to_numpy())
+        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method))
+        ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("cumulative advice (steps advised)")
+    ax.set_title(f"{task}: suggestions")
+    ax.legend(fontsize=8)
+    _save(fig, path)
+
+
+def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: int = 10) -> None:
+    """Moving-average raw return against cumulative advice, one line per seed: what each piece of advice buys."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
+        if part["advice"].sum() == 0:
+            continue
+        for j, (_, run) in enumerate(part.groupby("seed")):
+            run = run.sort_values("episode")
+            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window), color=f"C{i}",
+                    alpha=0.7, lw=1, label=METHOD_LABELS.get(method, method) if j == 0 else None)
+    ax.set_xlabel("cumulative advice (steps advised)")
+    ax.set_ylabel(f"return ({window}-episode moving average)")
+    ax.set_title(f"{task}: return vs advice given")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    _save(fig, path)
+
+
+def plot_performance_profile(profile: dict, taus, path: Path) -> None:
+    """Fraction of runs with expert-normalised score above tau, per method (rliable-style)."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for method, fractions in profile.items():
+        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method))
+    ax.set_xlabel("expert-normalised score tau")
+    ax.set_ylabel("fraction of runs with score > tau")
+    ax.set_title("performance profile (all tasks, all seeds)")
+    ax.legend(fontsize=8)
+    _save(fig, path)
+
+
+def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
+    """IQM of expert-normalised evaluation scores vs env steps with a bootstrap band.
+
+    `curves` columns: method, step, value, ci_low, ci_high.
+    """
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for method, part in curves.groupby("method", sort=False):
+        line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method))
+        ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("fraction of each task's step budget")
+    ax.set_ylabel("IQM expert-normalised score")
+    ax.set_title("sample efficiency (IQM over tasks and seeds, 95% CI)")
+    ax.legend(fontsize=8)
+    _save(fig, path)

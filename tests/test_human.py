@@ -1,0 +1,225 @@
+"""A real person as the advisor, tested without one (issue 17): pygame's dummy video driver, and a scripted
+"person" thread that answers each prompt by posting gamepad events (the expert's action after a fixed delay),
+exactly as a stick and a button would. Also replay, clone, the delay model and the bad inputs."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from conftest import TINY
+from qdp.config import make_config
+from qdp.engine.advice_log import LOG_NAME, ReplayDiverged, fit_clone, read_advice_log
+from qdp.engine.advisors import Advisor, Delay
+from qdp.engine.human import ScriptedPerson
+from qdp.engine.policy_io import load_policy
+from qdp.engine.train import Trainer
+from qdp.errors import ConfigError
+from qdp.tasks import get_card
+
+ROOT = Path(__file__).resolve().parent.parent
+EXPERT = ROOT / "experts" / "pendulum" / "expert.pt"
+STEPS = 800  # 4 Pendulum episodes: the gate asks from the first steps (R_episode < I_R)
+DELAY = 0.01
+
+
+@pytest.fixture
+def display(monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    monkeypatch.delenv("DISPLAY", raising=False)
+
+
+def human_config(**extra):
+    return make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (3,), "total_steps": STEPS, **TINY,
+                        "advice.advisor": "human", "advice.human_timeout": 5.0, **extra})
+
+
+def run_with_person(out: Path, config, answer: bool = True) -> Trainer:
+    trainer = Trainer(config, get_card("pendulum"), out)
+    person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, answer)
+    person.start()
+    try:
+        trainer.run()
+    finally:
+        person.done.set()
+        trainer.close()
+    return trainer
+
+
+@pytest.fixture(scope="module")
+def human_run(tmp_path_factory):
+    import os
+
+    os.environ["SDL_VIDEODRIVER"] = "dummy"
+    out = tmp_path_factory.mktemp("human") / "run"
+    trainer = run_with_person(out, human_config())
+    return out, trainer
+
+
+def test_a_scripted_person_advises_and_every_prompt_is_logged(human_run):
+    out, trainer = human_run
+    episodes = pd.read_csv(out / "seed3" / "episodes.csv")
+    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    assert len(log["step"]) == episodes["queries"].sum() > 0  # one row per prompt
+    assert log["answered"].all() and set(log["how"]) == {"answer"}
+    assert (log["latency_s"] >= DELAY - 1e-3).all() and (log["latency_s"] < 5.0).all()
+    expert = load_policy(EXPERT, "pendulum", 3, 1)
+    with torch.no_grad():
+        wanted = expert(torch.from_numpy(log["obs"]).unsqueeze(0)).squeeze(0).numpy()
+    # the stick carried the expert's action; within the stick's dead zone it reads as the rest value (0)
+    from qdp.engine.human import DEADZONE
+
+    wanted = np.where(np.abs(wanted) > DEADZONE, np.clip(wanted, -1, 1), 0.0)
+    np.testing.assert_allclose(log["advice"], wanted, atol=1e-6)
+    # advice reached B_h: every advised step (the gap rule is off) is an answered prompt
+    assert episodes["advice"].sum() == len(log["step"]) == int(trainer.human.size[0])
+
+
+def test_the_replay_of_a_persons_log_reproduces_the_run_bit_for_bit(human_run, tmp_path):
+    out, _ = human_run
+    config = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME)})
+    replay = Trainer(config, get_card("pendulum"), tmp_path / "replay")
+    replay.run()
+    replay.close()
+    for name in ("episodes.csv", "evals.csv"):
+        ours = pd.read_csv(tmp_path / "replay" / "seed3" / name).drop(columns="wall_time")
+        theirs = pd.read_csv(out / "seed3" / name).drop(columns="wall_time")
+        pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
+
+
+def test_a_replay_with_another_seed_says_it_is_another_run(human_run, tmp_path):
+    out, _ = human_run
+    config = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME),
+                             "seeds": (4,)})
+    replay = Trainer(config, get_card("pendulum"), tmp_path / "replay")
+    with pytest.raises(ReplayDiverged, match="observation differs|was not|did not"):
+        replay.run()
+    replay.close()
+
+
+def test_the_clone_learns_the_persons_actions_and_advises_another_seed(human_run, tmp_path):
+    out, _ = human_run
+    path = out / "seed3" / LOG_NAME
+    log = read_advice_log(path, 3, 1)
+    n = len(log["step"])
+    held_out = np.arange(n) % 5 == 0
+    fit = tmp_path / "fit.csv"  # the same log without the held-out prompts
+    lines = path.read_text().splitlines()
+    fit.write_text("\n".join([lines[0]] + [line for i, line in enumerate(lines[1:]) if not held_out[i]]) + "\n")
+    actor, info = fit_clone(fit, 3, 1)
+    assert info["loss_last"] < 0.2 * info["loss_first"]
+    with torch.no_grad():
+        predicted = actor(torch.from_numpy(log["obs"][held_out]).unsqueeze(0)).squeeze(0).numpy()
+    assert np.abs(predicted - log["advice"][held_out]).mean() < 0.15  # close on prompts it never saw
+    config = human_config(**{"advice.advisor": "clone", "advice.advice_log": str(path), "seeds": (7, 8),
+                             "total_steps": 400})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "clone")
+    trainer.run()
+    trainer.close()
+    advised = sum(pd.read_csv(tmp_path / "clone" / f"seed{s}" / "episodes.csv")["advice"].sum() for s in (7, 8))
+    assert advised > 0
+
+
+def test_no_answer_in_time_abstains(display, tmp_path):
+    trainer = run_with_person(tmp_path / "run", human_config(**{"advice.human_timeout": 0.02, "total_steps": 400}),
+                              answer=False)
+    episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
+    log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
+    assert len(log["step"]) == episodes["queries"].sum() == episodes["abstained"].sum() > 0
+    assert set(log["how"]) == {"timeout"} and not log["answered"].any()
+    assert episodes["advice"].sum() == 0 and int(trainer.human.size[0]) == 0
+    assert (log["latency_s"] >= 0.02).all()
+
+
+def test_the_prompt_window_shows_the_banner(display, tmp_path):
+    from qdp.engine.human import HumanAdvisor
+
+    card = get_card("pendulum")
+    from qdp.tasks import make_env
+
+    env = make_env(card, "rgb_array")
+    env.reset(seed=0)
+    advisor = HumanAdvisor(card, human_config().advice, 3, 1, env.render, tmp_path, torch.device("cpu"))
+    advisor._draw(np.array([0.3], dtype=np.float32), prompt=True, left=4.0)
+    shot = tmp_path / "prompt.png"
+    advisor.screenshot(shot)
+    import pygame
+
+    image = pygame.surfarray.array3d(pygame.image.load(str(shot)))  # (width, height, 3)
+    banner, frame = image[:, :30], image[:, 80:]
+    assert (np.abs(banner.reshape(-1, 3).astype(int) - (200, 40, 40)).sum(axis=1) < 30).mean() > 0.5  # red banner
+    assert (banner.reshape(-1, 3) > 240).all(axis=1).any()  # with white text on it
+    assert frame.std() > 5  # and the env's picture below it
+    advisor.close()
+    env.close()
+
+
+def test_a_person_needs_one_seed_a_display_and_a_mapping(monkeypatch, tmp_path):
+    with pytest.raises(ConfigError, match="advises one seed"):
+        make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "advice.advisor": "human"})
+    with pytest.raises(ConfigError, match="advice_log' is needed"):
+        make_config({"task": "pendulum", "method": "qdp-hrl", "advice.advisor": "clone"})
+    for name in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"):
+        monkeypatch.delenv(name, raising=False)
+    with pytest.raises(ConfigError, match="needs a display"):
+        Trainer(human_config(), get_card("pendulum"), tmp_path / "a")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    config = make_config({"task": "walker2d", "method": "qdp-hrl", "seeds": (0,), **TINY, "advice.advisor": "human"})
+    with pytest.raises(ConfigError, match="walker2d' has no human_controls"):
+        Trainer(config, get_card("walker2d"), tmp_path / "b")
+    missing = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(tmp_path / "nope.csv")})
+    with pytest.raises(ConfigError, match="nope.csv does not exist"):
+        Trainer(missing, get_card("pendulum"), tmp_path / "c")
+
+
+class Echo(Advisor):
+    """Advises the observation's first entries itself: shows which state the advisor was given."""
+
+    def __call__(self, obs, agent, ask, step):
+        return obs[:, :1].clone(), torch.ones(obs.shape[0], dtype=torch.bool)
+
+
+def test_the_delay_model_answers_for_the_state_k_steps_earlier_and_abstains_before():
+    delay = Delay(Echo(), 2, 2, 3, torch.device("cpu"))
+    agent, ask = torch.zeros(2, 1), torch.ones(2, dtype=torch.bool)
+    seen = []
+    for t in range(5):
+        obs = torch.full((2, 3), float(t))
+        if t == 3:
+            delay.end_episodes([1])  # seed 1's episode ended after step 2 (t = 2): t = 3 starts a new one
+        advice, given = delay(obs, agent, ask, t + 1)
+        seen.append((advice[:, 0].tolist(), given.tolist()))
+    assert [g for _, g in seen] == [[False, False], [False, False], [True, True], [True, False], [True, False]]
+    assert [a[0] for a, _ in seen[2:]] == [0.0, 1.0, 2.0]  # seed 0: the state two steps earlier
+    copy = Delay(Echo(), 2, 2, 3, torch.device("cpu"))
+    copy.load_state_dict(delay.state_dict())
+    obs = torch.full((2, 3), 5.0)
+    assert torch.equal(copy(obs, agent, ask, 6)[0], delay(obs, agent, ask, 6)[0])
+
+
+def test_the_delay_model_composes_with_a_policy_advisor_in_a_run(policy_file, tmp_path):
+    config = make_config({"task": "pendulum", "method": "phrl", "seeds": (0,), "total_steps": 400, **TINY,
+                          "advice.bernoulli_p": 1.0, "advice.advisor_delay": 5})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
+    trainer.run()
+    trainer.close()
+    episodes = pd.read_csv(tmp_path / "run" / "seed0" / "episodes.csv")
+    # asked every step; the first 5 steps of each 200-step episode have no state 5 steps back: abstained
+    assert (episodes["queries"] == 200).all() and (episodes["abstained"] == 5).all()
+
+
+def test_the_cost_of_a_persons_run(human_run, tmp_path):
+    from qdp.study.cost import run_cost
+
+    out, _ = human_run
+    cost = run_cost(out).iloc[0]
+    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    assert cost["prompts"] == cost["answered"] == cost["advised"] == len(log["step"]) and cost["timeouts"] == 0
+    assert DELAY <= cost["latency_median_s"] < 5.0
+    assert 200 <= cost["watch_steps"] <= STEPS  # the gate is open in the first episode at least
+    assert np.isclose(cost["watch_min_at_render_rate"], cost["watch_steps"] / 30 / 60)  # Pendulum renders at 30 fps
+    assert 0 < cost["watch_min_wall"] < 10
+    with pytest.raises(ConfigError, match="no finished run"):
+        run_cost(tmp_path)
