@@ -13,6 +13,13 @@
 #                claim, Fig. 14, and shows the early curves); 5 seeds                            planned 1.7 h
 #   walker2d     450k steps: >= 1250 episodes for every seed (100k gave 470-609 episodes whose length
 #                grows as the walker learns; 1.25 x the paper's 1000 for QDP-HRL); 3 seeds       planned 4.6 h
+#
+# 2026-12-16: the study moved to a machine whose CPU (AMD EPYC, AVX2) has no bfloat16 matmul: the fast
+# default's bf16 hidden layers ran at ~1 env step/s there. Every task after Pendulum therefore runs the eager
+# float32 path (`set` below; measured on this CPU: LunarLander QDP-HRL, 5 seeds, 1 thread: 28 steps/s eager
+# float32 vs 30 compiled float32), and Walker2d's budget is 250k steps so that each of its jobs (~1.8 h)
+# ends within one 3-hour session (a session may start on a fresh machine where an unfinished job restarts).
+# Pendulum's 50 cells ran before, on the bf16 fast path (commit c340409); docs/deviations.md.
 # What these budgets cannot decide (TD3 and PHRL converging at ~250 LunarLander and ~2000-2800 Walker2d
 # episodes) docs/replication.md names, with the budget that would.
 profile: replication
@@ -23,12 +30,13 @@ task_seeds:
   pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
   walker2d: [0, 1, 2]
 seed_group: 5
-steps: {pendulum: 40000, lunarlander: 150000, bipedal_hardcore: 100000, walker2d: 450000}
+steps: {pendulum: 40000, lunarlander: 150000, bipedal_hardcore: 100000, walker2d: 250000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
 experts_dir: experts
 pretrain_steps: {pendulum: 40000, lunarlander: 600000, bipedal_hardcore: 300000, walker2d: 1500000}  # the shipped experts' budgets
 smoothing_window: 10
+set: {td3.hidden_dtype: float32, td3.compile: false}   # eager float32 (see 2026-12-16 above)
 variants:
   phrl-matched: {method: phrl, match_advice: qdp-hrl}
