@@ -17,8 +17,11 @@
 # 2026-12-16: the study moved to a machine whose CPU (AMD EPYC, AVX2) has no bfloat16 matmul: the fast
 # default's bf16 hidden layers ran at ~1 env step/s there. Every task after Pendulum therefore runs the eager
 # float32 path (`set` below; measured on this CPU: LunarLander QDP-HRL, 5 seeds, 1 thread: 28 steps/s eager
-# float32 vs 30 compiled float32), and Walker2d's budget is 250k steps so that each of its jobs (~1.8 h)
-# ends within one 3-hour session (a session may start on a fresh machine where an unfinished job restarts).
+# float32 vs 30 compiled float32; two such jobs side by side: 17 steps/s each). Every job must end within one
+# 3-hour session (a session may start on a fresh machine, where an unfinished job restarts from zero), and
+# the whole study within ~12 hours, so the budgets after Pendulum are cut: LunarLander 100k steps (a 5-seed
+# job ~1.6 h; 100k gave 134-173 episodes, the paper's QDP-HRL converges by ~120), hardcore and Walker2d
+# re-planned from their measured rates before they start (here 100k and 250k for now).
 # Pendulum's 50 cells ran before, on the bf16 fast path (commit c340409); docs/deviations.md.
 # What these budgets cannot decide (TD3 and PHRL converging at ~250 LunarLander and ~2000-2800 Walker2d
 # episodes) docs/replication.md names, with the budget that would.
@@ -30,7 +33,7 @@ task_seeds:
   pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
   walker2d: [0, 1, 2]
 seed_group: 5
-steps: {pendulum: 40000, lunarlander: 150000, bipedal_hardcore: 100000, walker2d: 250000}
+steps: {pendulum: 40000, lunarlander: 100000, bipedal_hardcore: 100000, walker2d: 250000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
