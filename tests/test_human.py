@@ -2,6 +2,7 @@
 "person" thread that answers each prompt by posting gamepad events (the expert's action after a fixed delay),
 exactly as a stick and a button would. Also replay, clone, the delay model and the bad inputs."""
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -223,3 +224,87 @@ def test_the_cost_of_a_persons_run(human_run, tmp_path):
     assert 0 < cost["watch_min_wall"] < 10
     with pytest.raises(ConfigError, match="no finished run"):
         run_cost(tmp_path)
+
+
+def _advisor(tmp_path, **sets):
+    from qdp.engine.human import HumanAdvisor
+    from qdp.tasks import make_env
+
+    card = get_card("pendulum")
+    env = make_env(card, "rgb_array")
+    env.reset(seed=0)
+    return HumanAdvisor(card, human_config(**sets).advice, 3, 1, env.render, tmp_path, torch.device("cpu")), env
+
+
+def _post_keys(*names, after: float = 0.0):
+    """Key presses, now or `after` seconds from now (a prompt drains what was pressed before it opened)."""
+    import threading
+
+    import pygame
+
+    def post():
+        for name in names:
+            pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=pygame.key.key_code(name), mod=0, unicode=""))
+    threading.Timer(after, post).start() if after else post()
+
+
+def test_keyboard_answers_declines_and_realtime_holding(display, tmp_path):
+    import pygame
+
+    obs, agent, ask = torch.zeros(1, 3), torch.full((1, 1), 0.3), torch.ones(1, dtype=torch.bool)
+    advisor, env = _advisor(tmp_path)
+    _post_keys("right", "space", after=0.2)  # while the prompt is open: hold → (torque +1), then send
+    advice, given = advisor(obs, agent, ask, 1)
+    assert given.item() and advice.item() == 1.0
+    pygame.event.post(pygame.event.Event(pygame.KEYUP, key=pygame.key.key_code("right"), mod=0, unicode=""))
+    _post_keys("n", after=0.2)  # decline
+    advice, given = advisor(obs, agent, ask, 2)
+    assert not given.item()
+    advice, given = advisor(obs, agent, torch.zeros(1, dtype=torch.bool), 3)  # not asked: no prompt, no row
+    assert not given.item()
+    log = read_advice_log(tmp_path / LOG_NAME, 3, 1)
+    assert list(log["how"]) == ["answer", "declined"] and list(log["step"]) == [1, 2]
+    advisor.close()
+    env.close()
+    realtime, env = _advisor(tmp_path / "rt", **{"advice.human_pace": "realtime", "advice.human_fps": 1000.0})
+    assert not realtime(obs, agent, ask, 1)[1].item()  # nothing held: abstains at once
+    _post_keys("left")
+    advice, given = realtime(obs, agent, ask, 2)  # held when asked: that is the answer, no waiting
+    assert given.item() and advice.item() == -1.0
+    assert list(read_advice_log(tmp_path / "rt" / LOG_NAME, 3, 1)["how"]) == ["idle", "held"]
+    realtime.close()
+    env.close()
+
+
+def test_closing_the_window_checkpoints_and_the_run_resumes(display, tmp_path):
+    import pygame
+
+    from qdp.engine.train import Interrupted
+
+    config = human_config(**{"total_steps": 400})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", checkpoint_every=10_000)
+    person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY)
+    original = person.run
+
+    def close_after_some(self=person):  # answers, then closes the window at its 20th prompt
+        import threading
+
+        def watch():
+            while person.answered < 20 and not person.done.is_set():
+                time.sleep(0.001)
+            pygame.event.post(pygame.event.Event(pygame.QUIT))
+        threading.Thread(target=watch, daemon=True).start()
+        original()
+    person.run = close_after_some
+    person.start()
+    with pytest.raises(Interrupted, match="checkpoint in"):
+        trainer.run()
+    person.done.set()
+    trainer.close()
+    assert (tmp_path / "run" / ".partial-s3" / "state.pt").exists()
+    resumed = run_with_person(tmp_path / "run", config)  # the same command again
+    episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
+    log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
+    assert list(episodes["episode"]) == [1, 2] and len(log["step"]) == episodes["queries"].sum()
+    assert (np.diff(log["step"]) > 0).all()  # rows after the checkpoint were rolled back, none repeated
+    assert resumed.step == 400
