@@ -67,5 +67,11 @@ def test_config_differences_leave_out_execution_keys():
     saved = to_dict(make_config({}))
     del saved["td3"]["compile"]  # a checkpoint written before the key existed
     assert config_differences(saved, ours) == ["td3.gamma"]
+    # a key the checkpoint lacks (added since) is no difference while ours holds its default, which computes
+    # what the code before the key did; with another value it is one
     del saved["td3"]["hidden"]
-    assert config_differences(saved, ours) == ["td3.gamma", "td3.hidden"]
+    assert config_differences(saved, ours) == ["td3.gamma"]
+    assert config_differences(saved, to_dict(make_config({"td3.hidden": 64, "td3.gamma": 0.9}))) == [
+        "td3.gamma", "td3.hidden"]
+    del saved["td3"]["gamma"]
+    assert config_differences(saved, ours) == ["td3.gamma"]
