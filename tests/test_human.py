@@ -272,6 +272,8 @@ def test_keyboard_answers_declines_and_realtime_holding(display, tmp_path):
     advice, given = realtime(obs, agent, ask, 2)  # held when asked: that is the answer, no waiting
     assert given.item() and advice.item() == -1.0
     assert list(read_advice_log(tmp_path / "rt" / LOG_NAME, 3, 1)["how"]) == ["idle", "held"]
+    realtime.start()  # a fresh run in the same folder (a killed attempt without checkpoint): its prompts go
+    assert len(read_advice_log(tmp_path / "rt" / LOG_NAME, 3, 1)["step"]) == 0
     realtime.close()
     env.close()
 

@@ -130,6 +130,10 @@ class Advice:
             counter.masked_fill_(m, 0.0)
         self.sync()
 
+    def start(self) -> None:
+        if self.advisor is not None:
+            self.advisor.start()
+
     def interrupt(self) -> None:
         if self.advisor is not None:
             self.advisor.interrupt()

@@ -4,7 +4,7 @@ The protocol (`Advisor`): called every step for all seeds with ``(obs (E, obs_di
 ask (E,) bool, step)`` it returns ``(advice (E, act_dim), given (E,) bool)``; the engine uses advice only
 where the gate asked and `given` holds. A simulated advisor answers everywhere (it never reads `ask`,
 so the loop needs no host sync); an interactive one (qdp.engine.human) answers where asked. Hooks:
-`end_episodes(done)`, `state_dict`/`load_state_dict` (what a checkpoint must keep beyond the random
+`start()`, `end_episodes(done)`, `state_dict`/`load_state_dict` (what a checkpoint must keep beyond the random
 streams), `interrupt()` (a stop was requested: stop waiting) and `close()`.
 
 Backends (`advice.advisor`): `expert`/`subexpert` (a pretrained policy), `human` (a person at a window),
@@ -25,6 +25,9 @@ class Advisor:
 
     def __call__(self, obs: torch.Tensor, agent: torch.Tensor, ask: torch.Tensor, step: int):
         raise NotImplementedError
+
+    def start(self) -> None:
+        """A run starts fresh (no checkpoint to resume): drop what a killed attempt may have left (logs)."""
 
     def end_episodes(self, done: list[int]) -> None:
         """The episodes of seed indices `done` ended (after the step that ended them)."""
@@ -47,6 +50,9 @@ class Wrapper(Advisor):
 
     def __init__(self, inner: Advisor):
         self.inner = inner
+
+    def start(self) -> None:
+        self.inner.start()
 
     def end_episodes(self, done: list[int]) -> None:
         self.inner.end_episodes(done)

@@ -122,6 +122,9 @@ class HumanAdvisor(Advisor):
         self.log.write(step, obs[0].cpu().numpy(), agent_np, action, answered, how, wall, latency)
         return torch.from_numpy(action).to(self.device).unsqueeze(0), torch.tensor([answered], device=self.device)
 
+    def start(self) -> None:
+        self.log.log.reset()  # a fresh run: no prompts of a killed attempt
+
     def state_dict(self) -> dict:
         return {"log": self.log.state_dict()}
 

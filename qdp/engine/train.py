@@ -175,6 +175,7 @@ class Trainer:
             print(f"resumed {self.partial} at step {self.step}", file=sys.stderr, flush=True)
         else:
             self.dir.start(run_record(to_dict(self.config), self.card, self.expert_path, self.learner.effective()))
+            self.advice.start()
             for k in range(self.E):
                 self.env_group.reset(k, 0)
 
