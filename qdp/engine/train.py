@@ -51,7 +51,9 @@ class Trainer:
         if config.threads:
             torch.set_num_threads(config.threads)
         seeds, td3 = config.seeds, config.td3
-        self.env_group = EnvGroup(card, seeds, render_mode="rgb_array" if config.advice.advisor == "human" else None)
+        # a person's run renders, and its replay steps the same envs (LunarLander adds particle bodies when rendering)
+        rendered = config.advice.advisor in ("human", "replay")
+        self.env_group = EnvGroup(card, seeds, render_mode="rgb_array" if rendered else None)
         self.E, self.obs_dim, self.act_dim = len(seeds), self.env_group.obs_dim, self.env_group.act_dim
         self.streams = training_streams(seeds, self.act_dim, td3.batch_size, config.rng_chunk, dev)
         capacity = min(td3.buffer_size, config.total_steps)
