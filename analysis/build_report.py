@@ -15,5 +15,6 @@ tables = {Path(p).stem: pd.read_csv(p) for p in sm.input.tables}
 figures = {Path(p).stem: Path(p) for p in sm.input.figures}
 captions = {p.stem: " ".join(p.read_text().split()) for p in Path(sm.params.captions).glob("*.rst")}
 experts = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.experts)}
+randoms = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.randoms)}
 meta = {"config": dict(sm.params.config), "versions": package_versions(), "git": git_revision()}
-build(Path(sm.output[0]), sm.params.profile, list(sm.params.tasks), figures, captions, tables, experts, meta)
+build(Path(sm.output[0]), sm.params.profile, list(sm.params.tasks), figures, captions, tables, experts, meta, randoms)

@@ -6,6 +6,7 @@ rule build_report:
         figures=get_report_figures(),
         tables=get_report_tables(),
         experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
+        randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in STUDY.tasks],
     output:
         f"{REPORTS}/index.html",
     params:

@@ -56,3 +56,13 @@ def test_number_formats():
     assert number(0.391, "success_rate") == "39%" and number(12345.0) == "12,345"
     assert number(-176.23) == "-176" and number(12.345) == "12.3" and number(0.1234) == "0.12"
     assert number(35.333, "last_advice") == "35"
+
+
+def test_the_aggregates_name_the_tasks_left_out():
+    from qdp.study.report import aggregates_words
+
+    table = pd.DataFrame({"method": ["td3"], "metric": ["IQM"], "value": [0.5], "tasks": ["lunarlander walker2d"]})
+    words = aggregates_words(table, ["pendulum", "lunarlander", "walker2d"])
+    assert "Left out: Pendulum" in words and "does not beat the random policy" in words
+    assert "Left out" not in aggregates_words(table, ["lunarlander", "walker2d"])
+    assert "No cross-task aggregate" in aggregates_words(table.iloc[:0], ["pendulum"])

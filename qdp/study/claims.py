@@ -7,7 +7,7 @@ import pandas as pd
 import yaml
 
 from qdp.study.analysis import last_advice_episode
-from qdp.study.stats import bootstrap_mean_ci, convergence_episode, monitoring_steps, normalise
+from qdp.study.stats import bootstrap_mean_ci, convergence_episode, monitoring_steps, normalisable, normalise
 
 MIN_SEEDS = 3
 """Fewer seeds than this give no verdict: a bootstrap over two values says little."""
@@ -19,8 +19,9 @@ LACK = "not enough budget/seeds to say"
 
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
                      gate: float, random_return: float, expert_return: float, window: int) -> pd.DataFrame:
-    """One row per (method, seed) of one task: convergence, advice, monitoring cost, final score."""
-    rows = []
+    """One row per (method, seed) of one task: convergence, advice, monitoring cost, final score (NaN where the
+    task's expert does not beat the random policy: no normalised score is defined there)."""
+    rows, scored = [], normalisable(random_return, expert_return)
     for (method, seed), run in episodes.groupby(["method", "seed"], sort=False):
         run = run.sort_values("episode")
         final = evals[(evals["method"] == method) & (evals["seed"] == seed)].sort_values("step")
@@ -33,7 +34,7 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
             "success_rate": float((run["return_raw"] > success_threshold).mean()),
             "monitoring_steps": monitoring_steps(run, gate),
             "final_return": final_return,
-            "final_score": float(normalise(final_return, random_return, expert_return)),
+            "final_score": float(normalise(final_return, random_return, expert_return)) if scored else float("nan"),
         })
     return pd.DataFrame(rows)
 

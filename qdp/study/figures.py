@@ -105,6 +105,15 @@ def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: in
     _save(fig, path)
 
 
+def _legend_or_nothing(ax, drawn: bool) -> None:
+    """A legend, or where nothing could be drawn, why (no task has an expert-normalised score)."""
+    if drawn:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no task's expert beats the random policy:\nno expert-normalised scores",
+                ha="center", va="center", transform=ax.transAxes)
+
+
 def plot_performance_profile(profile: dict, taus, path: Path) -> None:
     """Fraction of runs with expert-normalised score above tau, per method (rliable-style)."""
     fig, ax = plt.subplots(figsize=(5, 4))
@@ -113,7 +122,7 @@ def plot_performance_profile(profile: dict, taus, path: Path) -> None:
     ax.set_xlabel("expert-normalised score tau")
     ax.set_ylabel("fraction of runs with score > tau")
     ax.set_title("performance profile (all tasks, all seeds)")
-    ax.legend(fontsize=8)
+    _legend_or_nothing(ax, bool(profile))
     _save(fig, path)
 
 
@@ -129,5 +138,5 @@ def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
     ax.set_xlabel("fraction of each task's step budget")
     ax.set_ylabel("IQM expert-normalised score")
     ax.set_title("sample efficiency (IQM over tasks and seeds, 95% CI)")
-    ax.legend(fontsize=8)
+    _legend_or_nothing(ax, not curves.empty)
     _save(fig, path)

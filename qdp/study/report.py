@@ -178,29 +178,50 @@ def _figure(path: Path, caption: str, anchor: str = "") -> str:
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
-def experts_table(experts: dict[str, dict]) -> str:
+def aggregates_words(aggregates: pd.DataFrame, tasks: list[str]) -> str:
+    """What the cross-task aggregates cover, naming any task left out because its expert does not beat the random
+    policy (its `tasks` column: the tasks aggregated, space-separated; absent in tables of older runs)."""
+    if "tasks" not in aggregates.columns:
+        return "<p>Final expert-normalised scores over the seeds that ran on every task (rliable).</p>"
+    if aggregates.empty:
+        return ("<p><b>No cross-task aggregate</b>: no task has both an expert that beats the random policy (see "
+                "Experts) and seeds that ran on every such task.</p>")
+    covered = str(aggregates["tasks"].iloc[0]).split()
+    left = [html.escape(TASKS.get(t, t)) for t in tasks if t not in covered]
+    words = "<p>Final expert-normalised scores over the seeds that ran on every task (rliable)"
+    if left:
+        words += (f". <b>Left out: {', '.join(left)}</b>: the expert does not beat the random policy there (see "
+                  "Experts), so no expert-normalised score is defined")
+    return words + ".</p>"
+
+
+def experts_table(experts: dict[str, dict], randoms: dict[str, dict]) -> str:
     rows = []
     for task, record in experts.items():
+        random_return = randoms.get(task, {}).get("mean")
         for name in ("expert", "subexpert"):
             r = record.get(name, {})
             reached = {True: "yes", False: "no (best checkpoint)"}.get(r.get("target_reached"), "–")
             rows.append(
                 f"<tr><td>{html.escape(TASKS.get(task, task))}</td><td>{name}</td>"
                 f"<td class='n'>{number(r.get('eval_mean'))} ± {number(r.get('eval_std'))}</td>"
+                f"<td class='n'>{number(random_return)}</td>"
                 f"<td class='n'>{number(r.get('target'))}</td><td>{reached}</td>"
                 f"<td class='n'>{number(r.get('step'), 'steps')}</td><td class='n'>{r.get('seed', '–')}</td>"
                 f"<td><code>{html.escape(str(r.get('sha256', ''))[:12])}</code></td></tr>")
-    head = ("<tr><th>Task</th><th>Policy</th><th>Eval return (raw, mean ± std)</th><th>Target</th><th>Reached</th>"
+    head = ("<tr><th>Task</th><th>Policy</th><th>Eval return (raw, mean ± std)</th><th>Random policy</th>"
+            "<th>Target</th><th>Reached</th>"
             "<th>Taken at step</th><th>Seed</th><th>File SHA-256</th></tr>")
     return f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
 
 def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], captions: dict[str, str],
-          tables: dict[str, pd.DataFrame], experts: dict[str, dict], meta: dict) -> None:
+          tables: dict[str, pd.DataFrame], experts: dict[str, dict], meta: dict,
+          randoms: dict[str, dict] | None = None) -> None:
     """Write the report to `out`.
 
     figures: figure stem ('pendulum_reward', 'performance_profile') -> png; captions: kind -> caption;
-    tables: stem of each tables/*.csv -> frame.
+    tables: stem of each tables/*.csv -> frame; experts, randoms: task -> expert.json / random-policy record.
     """
     claims = tables.get("claims")
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
@@ -235,8 +256,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
             for kind, path in shown) + "</div>")
     parts.append("<h2>Across tasks</h2>")
     if "aggregates" in tables:
-        parts += ["<p>Final expert-normalised scores over the seeds that ran on every task (rliable).</p>",
-                  table(tables["aggregates"])]
+        parts += [aggregates_words(tables["aggregates"], tasks), table(tables["aggregates"].drop(columns="tasks",
+                                                                                              errors="ignore"))]
     if "probability_of_improvement" in tables:
         parts += ["<h3>Probability of improvement</h3>", table(tables["probability_of_improvement"])]
     parts.append("<div class='grid'>" + "".join(
@@ -246,7 +267,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         parts += ["<h2>Human cost</h2>", "<p>Advice given, steps during which the return gate was open (a "
                   "person had to watch), and the final return gained over TD3 per piece of advice.</p>",
                   table(tables["human_cost"])]
-    parts += ["<h2>Experts</h2>", experts_table(experts)]
+    parts += ["<h2>Experts</h2>", experts_table(experts, randoms or {})]
     if "per_seed" in tables:
         parts += ["<details><summary>Per seed (every run)</summary>", table(tables["per_seed"]), "</details>"]
     if "sample_efficiency" in tables:

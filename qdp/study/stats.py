@@ -10,6 +10,11 @@ import numpy as np
 import pandas as pd
 
 
+def normalisable(random_return: float, expert_return: float) -> bool:
+    """Is a task's expert-normalised score defined, i.e. does its expert score above the random policy?"""
+    return bool(expert_return > random_return)
+
+
 def normalise(returns: np.ndarray, random_return: np.ndarray, expert_return: np.ndarray) -> np.ndarray:
     """Expert-normalised scores; returns (..., tasks), random/expert (tasks,)."""
     random_return, expert_return = np.asarray(random_return, float), np.asarray(expert_return, float)

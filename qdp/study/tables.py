@@ -5,6 +5,8 @@ Everything here takes loaded tables; the Snakemake scripts in analysis/ only rea
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pandas as pd
 
@@ -33,6 +35,8 @@ def sample_efficiency(evals: pd.DataFrame, totals: dict[str, int], baselines: di
     """
     tasks = list(totals)
     rows = []
+    if not tasks:
+        return pd.DataFrame(rows, columns=["method", "step", "value", "ci_low", "ci_high"])
     for fraction in np.linspace(1.0 / points, 1.0, points):
         scores = {}
         for method in methods:
@@ -55,6 +59,20 @@ def sample_efficiency(evals: pd.DataFrame, totals: dict[str, int], baselines: di
     return pd.DataFrame(rows, columns=["method", "step", "value", "ci_low", "ci_high"])
 
 
+def normalised_tasks(baselines: dict[str, tuple[float, float]]) -> list[str]:
+    """The tasks whose expert beats the random policy (baselines: task -> (random, expert) return); the others have
+    no expert-normalised score and are left out of the cross-task statistics, each named on stderr."""
+    scored = []
+    for task, (random_return, expert_return) in baselines.items():
+        if stats.normalisable(random_return, expert_return):
+            scored.append(task)
+        else:
+            print(f"{task}: the expert's evaluation return ({expert_return:.1f}) does not beat the random policy's "
+                  f"({random_return:.1f}); no expert-normalised score: left out of the cross-task statistics",
+                  file=sys.stderr)
+    return scored
+
+
 def compute(episodes: pd.DataFrame, evals: pd.DataFrame, cards: dict, experts: dict, randoms: dict,
             totals: dict, methods: list[str], claims: list[dict], window: int, reps: int, seed: int) -> dict:
     """All cross-task tables. episodes/evals carry task, method, seed columns.
@@ -62,20 +80,25 @@ def compute(episodes: pd.DataFrame, evals: pd.DataFrame, cards: dict, experts: d
     cards: task -> TaskCard; experts: task -> expert.json record; randoms: task -> random-policy record.
     """
     tasks = list(cards)
+    baselines = {t: (randoms[t]["mean"], experts[t]["expert"]["eval_mean"]) for t in tasks}
+    scored = normalised_tasks(baselines)
     per_seed = pd.concat([
         per_seed_metrics(episodes[episodes["task"] == t], evals[evals["task"] == t], t, cards[t].success_threshold,
-                         cards[t].return_gate, randoms[t]["mean"], experts[t]["expert"]["eval_mean"], window)
+                         cards[t].return_gate, *baselines[t], window)
         for t in tasks], ignore_index=True)
-    scores = score_matrices(per_seed, tasks, methods)
-    baselines = {t: (randoms[t]["mean"], experts[t]["expert"]["eval_mean"]) for t in tasks}
+    scores = score_matrices(per_seed, scored, methods)
+    if not all(len(matrix) for matrix in scores.values()):
+        scores = {}  # no task normalised, or no seed that ran on every such task
     taus = np.linspace(-0.5, 1.5, 81)
     target = "qdp-hrl" if "qdp-hrl" in methods else methods[0]
+    aggregates = (stats.interval_estimates(scores, reps, seed) if scores else
+                  pd.DataFrame(columns=["method", "metric", "value", "ci_low", "ci_high"]))
     return {
         "per_seed": per_seed,
-        "aggregates": stats.interval_estimates(scores, reps, seed),
+        "aggregates": aggregates.assign(tasks=" ".join(scored)),
         "improvement": stats.probability_of_improvement(scores, target, reps, seed),
         "profile": (taus, stats.performance_profile(scores, taus)),
-        "efficiency": sample_efficiency(evals, totals, baselines, methods, reps, seed),
+        "efficiency": sample_efficiency(evals, {t: totals[t] for t in scored}, baselines, methods, reps, seed),
         "human_cost": human_cost(per_seed, {t: render_fps(cards[t]) for t in tasks}),
         "claims": judge_all(claims, per_seed, tasks, reps, seed),
     }
