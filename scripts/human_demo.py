@@ -38,12 +38,7 @@ def main() -> None:
         trainer.advice.advisor.record = Path(tmp)
         person = ScriptedPerson(trainer, load_policy(ROOT / "experts" / args.task / "expert.pt", args.task,
                                                      *env_dims(card)), delay=0.05)
-        person.start()
-        try:
-            trainer.run()
-        finally:
-            person.done.set()
-            trainer.close()
+        person.train()
         shots = sorted(Path(tmp).glob("prompt*.png"))
         if not shots:
             raise SystemExit("no prompt in this run: nothing to record")

@@ -39,13 +39,7 @@ def human_config(**extra):
 
 def run_with_person(out: Path, config, answer: bool = True) -> Trainer:
     trainer = Trainer(config, get_card("pendulum"), out)
-    person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, answer)
-    person.start()
-    try:
-        trainer.run()
-    finally:
-        person.done.set()
-        trainer.close()
+    ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, answer).train()
     return trainer
 
 

@@ -217,6 +217,15 @@ class ScriptedPerson(threading.Thread):
         self.trainer, self.policy, self.delay, self.answer = trainer, policy, delay, answer
         self.done, self.answered = threading.Event(), 0
 
+    def train(self) -> None:
+        """Run the trainer with this person answering its prompts, then stop answering and close the trainer."""
+        self.start()
+        try:
+            self.trainer.run()
+        finally:
+            self.done.set()
+            self.trainer.close()
+
     def run(self) -> None:
         import pygame
 
