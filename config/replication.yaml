@@ -21,7 +21,13 @@
 # 3-hour session (a session may start on a fresh machine, where an unfinished job restarts from zero), and
 # the whole study within ~12 hours, so the budgets after Pendulum are cut: LunarLander 100k steps (a 5-seed
 # job ~1.6 h; 100k gave 134-173 episodes, the paper's QDP-HRL converges by ~120), hardcore and Walker2d
-# re-planned from their measured rates before they start (here 100k and 250k for now).
+# re-planned from their measured rates before they start.
+# 2026-12-16 (session 9), before either started: LunarLander's first four jobs took 73 (PHRL), 107 (QDP-HRL), 66 (TD3)
+# and ~85 (phrl-matched, across a session stop) min, two at a time: this CPU is ~2.3x slower than the one the plan
+# above was made on (a 5-seed QDP-HRL job: 17 vs ~39 steps/s beside another job). At that factor a 3-seed
+# Walker2d QDP-HRL job runs ~24 steps/s beside another: 250k steps would take ~2.9 h, past a session; 150k
+# takes ~1.75 h (about 600-700 episodes per seed, so the Fig. 18 last-advice values of 700-1500 episodes are
+# censored, as docs/replication.md says). Hardcore stays at 100k (5 seeds, ~2 h for its QDP-HRL job).
 # Pendulum's 50 cells ran before, on the bf16 fast path (commit c340409); docs/deviations.md.
 # What these budgets cannot decide (TD3 and PHRL converging at ~250 LunarLander and ~2000-2800 Walker2d
 # episodes) docs/replication.md names, with the budget that would.
@@ -33,7 +39,7 @@ task_seeds:
   pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
   walker2d: [0, 1, 2]
 seed_group: 5
-steps: {pendulum: 40000, lunarlander: 100000, bipedal_hardcore: 100000, walker2d: 250000}
+steps: {pendulum: 40000, lunarlander: 100000, bipedal_hardcore: 100000, walker2d: 150000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
