@@ -3,7 +3,7 @@ VENV   ?= .venv
 PYTHON ?= python3
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test test-fast lint reports clean-venv
+.PHONY: install test test-fast lint reports clean-venv mutants
 
 install: $(STAMP)
 
@@ -29,3 +29,9 @@ reports: $(STAMP)
 
 clean-venv:
 	rm -rf $(VENV)
+
+# mutation score of the algorithm modules (docs/testing.md); niced: it may run beside a study
+mutants: $(STAMP)
+	$(VENV)/bin/pip install -q -c constraints.txt -e ".[mutation]"
+	cd $(CURDIR) && OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children 1
+	$(VENV)/bin/mutmut results --all true > docs/mutants.txt || true
