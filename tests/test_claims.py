@@ -4,6 +4,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
+import yaml
 
 from qdp.study.claims import human_cost, judge, load_claims
 
@@ -157,3 +159,185 @@ def test_claims_of_tasks_or_methods_not_run_say_so():
               claim_of("less", "convergence", versus="phrl-matched")]
     table = judge_all(claims, metrics((1, 2, 3), (5, 6, 7)), ["lunarlander"], 200, 0)
     assert table["verdict"].tolist() == ["reproduced", "not run in this profile", "not run in this profile"]
+
+
+ROW = {"id", "task", "source", "kind", "metric", "text", "paper_value", "seeds", "ours", "ci_low", "ci_high",
+       "censored", "verdict"}
+
+
+def pair(mine, versus, metric="advice_total", episodes=300):
+    """Per-seed metrics of two methods on lunarlander: qdp-hrl's and td3's values of `metric`."""
+    rows = [{"task": "lunarlander", "method": method, "seed": seed, metric: value, "episodes": episodes}
+            for method, values in (("qdp-hrl", mine), ("td3", versus)) for seed, value in enumerate(values)]
+    rows.append({"task": "walker2d", "method": "qdp-hrl", "seed": 9, metric: -1e9, "episodes": 1})  # other task
+    return pd.DataFrame(rows)
+
+
+def test_every_verdict_row_copies_its_claim_and_has_the_same_columns():
+    claims = [claim_of("value", "advice_total", paper_value=2.0, tolerance=0.1, source="Fig. 9", text="t"),
+              claim_of("less", "advice_total", id="l"), claim_of("more", "advice_total", id="m"),
+              claim_of("close", "advice_total", id="c", tolerance=1.0)]
+    for claim in claims:
+        for metrics_ in (pair((1.0, 2.0, 3.0), (2.0, 2.0, 2.0)), pair((1.0, 2.0), (2.0, 2.0))):  # 3 seeds, then 2
+            row = judge(claim, metrics_, reps=200)
+            assert set(row) == ROW, claim["kind"]
+            assert {k: row[k] for k in ("id", "task", "source", "kind", "metric", "text")} == {
+                k: claim[k] for k in ("id", "task", "source", "kind", "metric", "text")}
+            assert row["paper_value"] == claim.get("paper_value") and row["censored"] == 0
+            assert row["seeds"] == len(metrics_[(metrics_["method"] == "qdp-hrl")
+                                                & (metrics_["task"] == "lunarlander")])
+            if row["seeds"] < 3:
+                assert row["verdict"] == "not enough budget/seeds to say"
+
+
+def test_verdicts_are_deterministic_and_use_the_seed_given():
+    spread = pair((1.0, 5.3, 2.2, 8.9, 3.1), (3.4, 1.1, 4.7, 2.0, 0.6))
+    for kind in ("less", "more", "close", "value"):
+        claim = claim_of(kind, "advice_total", tolerance=0.5, paper_value=3.0)
+        first, again = judge(claim, spread, reps=300), judge(claim, spread, reps=300, seed=0)
+        assert first == again, kind  # the default seed is 0, and a seed fixes the bootstrap
+        assert judge(claim, spread, reps=300, seed=1)["ci_low"] != first["ci_low"], kind
+
+
+def test_more_and_less_turn_exactly_at_a_zero_difference():
+    more, less = claim_of("more", "advice_total"), claim_of("less", "advice_total")
+    lack = "not enough budget/seeds to say"
+    assert judge(more, pair((2.0,) * 3, (2.0,) * 3))["verdict"] == lack  # the interval is the point 0
+    assert judge(less, pair((2.0,) * 3, (2.0,) * 3))["verdict"] == lack
+    assert judge(more, pair((2.5,) * 3, (2.0,) * 3))["verdict"] == "reproduced"  # +0.5: a point above 0, below 1
+    assert judge(less, pair((2.0,) * 3, (2.5,) * 3))["verdict"] == "reproduced"
+    assert judge(more, pair((1.5,) * 3, (2.0,) * 3))["verdict"] == "not reproduced"  # -0.5
+    assert judge(less, pair((2.5,) * 3, (2.0,) * 3))["verdict"] == "not reproduced"
+    straddle = pair((0.0, 0.5, 1.0), (0.4,) * 3)  # +0.1, interval about [-0.23, 0.43]: inside (-1, 1), across 0
+    assert judge(more, straddle)["verdict"] == lack
+    assert judge(less, pair((0.4,) * 3, (0.0, 0.5, 1.0)))["verdict"] == lack
+
+
+def test_a_censored_method_in_a_less_claim_decides_only_slower():
+    claim = claim_of("less", "convergence")
+    lack = "not enough budget/seeds to say"
+    # qdp-hrl never converged in 100 episodes (bounds 100); td3 converged at the episodes given
+    at = lambda versus: judge(claim, pair((np.nan,) * 3, versus, metric="convergence", episodes=100))
+    assert at((100.0,) * 3)["verdict"] == lack and at((100.0,) * 3)["censored"] == 3  # upper bound of td3 - qdp: 0
+    assert at((100.5,) * 3)["verdict"] == lack                                          # 0.5: not below 0
+    assert at((99.5,) * 3)["verdict"] == "not reproduced"                               # td3 surely faster
+    mixed = judge(claim, pair((np.nan, 30.0, 40.0), (50.0,) * 3, metric="convergence", episodes=100))
+    assert mixed["censored"] == 1 and mixed["verdict"] == lack  # bound 100 > 50: qdp-hrl may still be slower
+    versus_cut = judge(claim, pair((30.0,) * 3, (np.nan, 60.0, 70.0), metric="convergence", episodes=100))
+    assert versus_cut["censored"] == 1 and versus_cut["verdict"] == "reproduced"
+
+
+def test_close_turns_exactly_at_the_tolerance():
+    claim = claim_of("close", "advice_total", tolerance=1.0)  # judged on td3 - qdp-hrl
+    lack = "not enough budget/seeds to say"
+    verdict = lambda mine, versus: judge(claim, pair(mine, versus))["verdict"]
+    assert verdict((0.0,) * 3, (1.0,) * 3) == "reproduced"   # the point +1: on the edge, inside
+    assert verdict((1.0,) * 3, (0.0,) * 3) == "reproduced"   # the point -1
+    # td3 - qdp-hrl in {1, 1, 2} per seed: the interval starts at exactly 1 (a bootstrap draws all-1 often)
+    assert verdict((0.0,) * 3, (1.0, 1.0, 2.0)) == lack
+    assert verdict((0.0,) * 3, (-1.0, -1.0, -2.0)) == lack   # ends at exactly -1
+    assert verdict((0.0,) * 3, (1.5,) * 3) == "not reproduced"
+
+
+def test_a_value_claim_needs_three_finite_seeds_and_censored_seeds_show_only_later():
+    claim = claim_of("value", "convergence", paper_value=100, tolerance=0.1)  # slack 10
+    lack = "not enough budget/seeds to say"
+    assert judge(claim, pair((100.0, 100.0), (1.0,) * 3, metric="convergence"))["verdict"] == lack  # 2 seeds
+    # censored at exactly paper value + slack: not beyond it
+    assert judge(claim, pair((np.nan,) * 3, (1,) * 3, metric="convergence", episodes=110))["verdict"] == lack
+    late = judge(claim, pair((np.nan,) * 3, (1,) * 3, metric="convergence", episodes=111))
+    assert late["verdict"] == "not reproduced" and late["censored"] == 3 and late["ours"] == 111
+
+
+def test_judge_all_passes_its_seed_and_runs_a_claim_without_versus():
+    from qdp.study.claims import judge_all
+
+    spread = pair((1.0, 5.3, 2.2, 8.9, 3.1), (3.4, 1.1, 4.7, 2.0, 0.6))
+    value = {k: v for k, v in claim_of("value", "advice_total", paper_value=4.0, tolerance=0.1).items()
+             if k != "versus"}
+    claims = [value, claim_of("more", "advice_total"), claim_of("more", "advice_total", task="pendulum")]
+    table = judge_all(claims, spread, ["lunarlander"], 300, 7)
+    assert table.iloc[0].to_dict() == judge(value, spread, 300, 7)
+    more = judge(claims[1], spread, 300, 7)
+    assert table.iloc[1].drop("paper_value").to_dict() == {k: v for k, v in more.items() if k != "paper_value"}
+    assert table.iloc[0]["ci_low"] != judge(value, spread, 300, 0)["ci_low"]  # the seed given, not the default
+    assert table.iloc[2][["seeds", "censored", "verdict", "id", "task", "kind", "metric", "text", "source"]].tolist() \
+        == [0, 0, "not run in this profile", "c", "pendulum", "more", "advice_total", "", ""]
+    assert set(table.columns) == ROW
+
+
+def test_the_claims_file_is_checked_entry_by_entry(tmp_path):
+    good = {"id": "a", "task": "pendulum", "source": "Fig. 4", "kind": "less", "metric": "convergence",
+            "method": "qdp-hrl", "versus": "td3", "text": "faster"}
+    cases = [({k: v for k, v in good.items() if k != "versus"}, r"claim a in .*missing \['versus'\]"),
+             ({k: v for k, v in good.items() if k != "text"}, r"claim a in .*missing \['text'\]"),
+             (good | {"kind": "value"}, r"claim a in .*unknown kind or missing \['paper_value', 'tolerance'\]"),
+             (good | {"kind": "most"}, r"claim a in .*unknown kind or missing \[\]"),
+             (good | {"kind": "close"}, r"missing \['tolerance'\]"),
+             (good | {"kind": "more"}, "claim a in .*kind 'more' takes no censored metric"),
+             (good | {"kind": "more", "metric": "last_advice"}, "kind 'more' takes no censored metric")]
+    for entry, message in cases:
+        path = tmp_path / "claims.yaml"
+        path.write_text(yaml.safe_dump([good, entry]))
+        with pytest.raises(ValueError, match=message):
+            load_claims(path)
+    path.write_text(yaml.safe_dump([good, good | {"id": "b", "kind": "more", "metric": "success_rate"}]))
+    assert [c["id"] for c in load_claims(path)] == ["a", "b"]
+
+
+def test_per_seed_metrics_by_hand():
+    from qdp.study.claims import per_seed_metrics
+
+    # td3 seed 1 then phrl seed 0, four episodes of 10 steps each; success above 50, gate 0, window 2
+    runs = []
+    for method, seed, returns, advice in (("td3", 1, [10.0, 50.0, 60.0, 70.0], [0, 0, 0, 0]),
+                                          ("phrl", 0, [-5.0, 20.0, 51.0, 90.0], [2, 1, 0, 0])):
+        for i, (ret, adv) in enumerate(zip(returns, advice)):
+            runs.append({"method": method, "seed": seed, "episode": i + 1, "step": 10 * (i + 1), "length": 10,
+                         "return_raw": ret, "advice": adv, "queries": adv + 1, "r_episode": [-1.0, 1.0, -1.0, 1.0][i]})
+    episodes = pd.concat([pd.DataFrame(runs[3::-1]), pd.DataFrame(runs[:3:-1])])  # td3 first, episodes reversed
+    evals = pd.DataFrame({"method": ["td3", "td3", "phrl", "phrl", "td3"], "seed": [1, 1, 0, 0, 0],
+                          "step": [40, 20, 20, 40, 40], "return_raw_mean": [65.0, 30.0, 10.0, 80.0, -999.0]})
+    table = per_seed_metrics(episodes, evals, "lunarlander", 50.0, 0.0, -100.0, 100.0, 2)
+    assert table.to_dict("records") == [  # in the order the runs come (td3 first)
+        {"task": "lunarlander", "method": "td3", "seed": 1, "episodes": 4, "steps": 40, "convergence": 3.0,
+         "last_advice": 0.0, "advice_total": 0, "queries_total": 4, "success_rate": 0.5, "monitoring_steps": 30,
+         "final_return": 65.0, "final_score": 0.825},  # 50 is no success: above 50 counts
+        {"task": "lunarlander", "method": "phrl", "seed": 0, "episodes": 4, "steps": 40, "convergence": 4.0,
+         "last_advice": 2.0, "advice_total": 3, "queries_total": 7, "success_rate": 0.5, "monitoring_steps": 30,
+         "final_return": 80.0, "final_score": 0.9}]
+    alone = per_seed_metrics(episodes, evals[evals["method"] == "phrl"], "lunarlander", 50.0, 0.0, -100.0, 100.0, 2)
+    assert np.isnan(alone.loc[0, "final_return"]) and np.isnan(alone.loc[0, "final_score"])  # td3 never evaluated
+
+
+def test_difference_interval_is_the_2_5_and_97_5_percentiles_of_resampled_means():
+    from qdp.study.claims import _difference_ci
+
+    # the mean of 15 draws from ten 1s and five 0s is Binomial(15, 2/3) / 15: its 2.5% quantile is 6/15 (the 3.5%
+    # one 7/15) and its 97.5% quantile 13/15 (the 98.5% one 14/15), each 0.4% of probability away from the next
+    diff, low, high = _difference_ci(np.array([1.0] * 10 + [0.0] * 5), np.array([0.0]), reps=20_000, seed=0)
+    assert (diff, low, high) == (pytest.approx(2 / 3), pytest.approx(6 / 15), pytest.approx(13 / 15))
+    assert _difference_ci(np.array([1.0] * 10 + [0.0] * 5), np.array([0.0, 1.0]), 2000, 3) == \
+        _difference_ci(np.array([1.0] * 10 + [0.0] * 5), np.array([0.0, 1.0]), 2000, 3)  # seeded
+
+
+def test_human_cost_table_by_hand():
+    rows = [{"task": task, "method": method, "seed": seed, "queries_total": q, "advice_total": a, "last_advice": last,
+             "monitoring_steps": m, "final_return": r}
+            for task, method, seed, q, a, last, m, r in [
+                ("walker2d", "td3", 0, 0, 0, 0.0, 500, 10.0), ("walker2d", "td3", 1, 0, 0, 0.0, 700, 30.0),
+                ("walker2d", "qdp-hrl", 0, 9, 1, 4.0, 250, 21.0), ("walker2d", "qdp-hrl", 1, 11, 1, 6.0, 250, 21.0),
+                ("pendulum", "td3", 0, 0, 0, 0.0, 100, -200.0), ("pendulum", "phrl", 0, 40, 30, np.nan, 90, -140.0)]]
+    table = human_cost(pd.DataFrame(rows), fps={"walker2d": 125.0, "pendulum": 30.0})
+    assert list(table.columns) == ["task", "method", "seeds", "prompts", "advice_total", "last_advice",
+                                   "monitoring_steps", "watch_min_at_render_rate", "final_return",
+                                   "return_gain_vs_td3", "gain_per_advice"]
+    assert table[["task", "method"]].values.tolist() == [["walker2d", "td3"], ["walker2d", "qdp-hrl"],
+                                                         ["pendulum", "td3"], ["pendulum", "phrl"]]  # as they came
+    expected = [[2, 0.0, 0.0, 0.0, 600.0, 600 / 125 / 60, 20.0, 0.0],
+                [2, 10.0, 1.0, 5.0, 250.0, 250 / 125 / 60, 21.0, 1.0],
+                [1, 0.0, 0.0, 0.0, 100.0, 100 / 30 / 60, -200.0, 0.0],
+                [1, 40.0, 30.0, np.nan, 90.0, 90 / 30 / 60, -140.0, 60.0]]
+    np.testing.assert_allclose(table.iloc[:, 2:-1].to_numpy(float), expected)
+    np.testing.assert_allclose(table["gain_per_advice"], [np.nan, 1.0, np.nan, 2.0])  # one advice: gain / 1
+    assert "watch_min_at_render_rate" not in human_cost(pd.DataFrame(rows)).columns  # no fps: no minutes

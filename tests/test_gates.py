@@ -87,3 +87,23 @@ def test_return_average_ema_and_last():
     r = gates.update_return_average(r, 0.0, "ema", 0.9)
     assert math.isclose(r, -900.0)
     assert gates.update_return_average(-900.0, 5.0, "last", 0.9) == 5.0
+
+
+def test_edges_of_the_return_gate_and_of_the_bernoulli_draw():
+    # R_episode equal to I_R closes the gate (eq. 8 asks for R_episode < I_R); a draw equal to p does not ask
+    assert gates.return_gate(torch.tensor([-800.0, -800.5]), -800.0).tolist() == [False, True]
+    open_ = torch.full((3,), math.nan)
+    assert gates.bernoulli_query(torch.tensor([0.25, 0.2499, 0.0]), 0.25, open_, 0.0).tolist() == [False, True, True]
+
+
+def test_return_average_weights_both_terms():
+    # 0.9 * -1000 + 0.1 * 200 = -880 (a nonzero new return: its term counts)
+    assert math.isclose(gates.update_return_average(-1000.0, 200.0, "ema", 0.9), -880.0)
+    assert math.isclose(gates.update_return_average(-1000.0, 200.0, "ema", 0.5), -400.0)
+
+
+def test_empty_queue_by_hand():
+    queue = gates.empty_queue(2, 4, prefill=1)
+    assert queue.tolist() == [[-INF, -INF, -INF, 0.0]] * 2 and queue.dtype == torch.float32
+    assert gates.empty_queue(1, 3).tolist() == [[-INF, -INF, -INF]]
+    assert gates.empty_queue(1, 3, prefill=3).tolist() == [[0.0, 0.0, 0.0]]

@@ -13,7 +13,6 @@ import torch
 from conftest import TINY
 from qdp.config import make_config
 from qdp.engine.advice_log import LOG_NAME, ReplayDiverged, fit_clone, read_advice_log
-from qdp.engine.advisors import Advisor, Delay
 from qdp.engine.human import ScriptedPerson
 from qdp.engine.policy_io import load_policy
 from qdp.engine.train import Trainer
@@ -167,42 +166,6 @@ def test_a_person_needs_one_seed_a_display_and_a_mapping(monkeypatch, tmp_path):
     missing = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(tmp_path / "nope.csv")})
     with pytest.raises(ConfigError, match="nope.csv does not exist"):
         Trainer(missing, get_card("pendulum"), tmp_path / "c")
-
-
-class Echo(Advisor):
-    """Advises the observation's first entries itself: shows which state the advisor was given."""
-
-    def __call__(self, obs, agent, ask, step):
-        return obs[:, :1].clone(), torch.ones(obs.shape[0], dtype=torch.bool)
-
-
-def test_the_delay_model_answers_for_the_state_k_steps_earlier_and_abstains_before():
-    delay = Delay(Echo(), 2, 2, 3, torch.device("cpu"))
-    agent, ask = torch.zeros(2, 1), torch.ones(2, dtype=torch.bool)
-    seen = []
-    for t in range(5):
-        obs = torch.full((2, 3), float(t))
-        if t == 3:
-            delay.end_episodes([1])  # seed 1's episode ended after step 2 (t = 2): t = 3 starts a new one
-        advice, given = delay(obs, agent, ask, t + 1)
-        seen.append((advice[:, 0].tolist(), given.tolist()))
-    assert [g for _, g in seen] == [[False, False], [False, False], [True, True], [True, False], [True, False]]
-    assert [a[0] for a, _ in seen[2:]] == [0.0, 1.0, 2.0]  # seed 0: the state two steps earlier
-    copy = Delay(Echo(), 2, 2, 3, torch.device("cpu"))
-    copy.load_state_dict(delay.state_dict())
-    obs = torch.full((2, 3), 5.0)
-    assert torch.equal(copy(obs, agent, ask, 6)[0], delay(obs, agent, ask, 6)[0])
-
-
-def test_the_delay_model_composes_with_a_policy_advisor_in_a_run(policy_file, tmp_path):
-    config = make_config({"task": "pendulum", "method": "phrl", "seeds": (0,), "total_steps": 400, **TINY,
-                          "advice.bernoulli_p": 1.0, "advice.advisor_delay": 5})
-    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
-    trainer.run()
-    trainer.close()
-    episodes = pd.read_csv(tmp_path / "run" / "seed0" / "episodes.csv")
-    # asked every step; the first 5 steps of each 200-step episode have no state 5 steps back: abstained
-    assert (episodes["queries"] == 200).all() and (episodes["abstained"] == 5).all()
 
 
 def test_the_cost_of_a_persons_run(human_run, tmp_path):

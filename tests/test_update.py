@@ -138,3 +138,31 @@ def test_td_targets_by_hand():
     actor_low = type("A", (), {"forward_with": lambda self, p, o: torch.full((*o.shape[:2], 1), -0.2)})()
     y = td_targets(actor_low, Critic(), [], [], rew, torch.zeros(1, 4, 3), term, noise, gamma=0.5, noise_clip=0.5)
     assert torch.allclose(y[0, 0], torch.tensor(1 + 0.5 * 20 * -0.7))
+
+
+def test_native_bf16_asks_onednn_on_cpu_and_trusts_other_devices(monkeypatch):
+    from qdp.engine import update
+
+    for answer in (True, False):
+        monkeypatch.setattr(torch.ops.mkldnn, "_is_mkldnn_bf16_supported", lambda a=answer: a)
+        assert update.native_bf16(torch.device("cpu")) is answer
+
+    def broken():
+        raise RuntimeError("no such op")
+    monkeypatch.setattr(torch.ops.mkldnn, "_is_mkldnn_bf16_supported", broken)
+    assert update.native_bf16(torch.device("cpu")) is True  # an unknown build keeps the config's precision
+    monkeypatch.setattr(torch.ops.mkldnn, "_is_mkldnn_bf16_supported", lambda: False)
+    assert update.native_bf16(torch.device("meta")) is True  # not a CPU: no check
+
+
+def test_bf16_without_native_support_falls_back_to_float32_and_says_so(monkeypatch, capsys):
+    from qdp.engine import update
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "td3.hidden": 8,
+                          "td3.hidden_dtype": "bfloat16", "td3.compile": False})
+    monkeypatch.setattr(update, "native_bf16", lambda device: False)
+    learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    assert learner.hidden_dtype == "float32" and "no native bfloat16 matmul" in capsys.readouterr().err
+    monkeypatch.setattr(update, "native_bf16", lambda device: True)
+    assert TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu")).hidden_dtype == "bfloat16"
+    assert capsys.readouterr().err == ""

@@ -1,0 +1,209 @@
+"""The advisors' noise models and chain on hand-written draws (qdp.engine.advisors)."""
+
+import dataclasses
+
+import pandas as pd
+import torch
+
+from conftest import TINY
+from qdp.config import AdviceConfig, make_config
+from qdp.engine.advisors import (
+    Abstain,
+    Advisor,
+    Delay,
+    EpsilonRandom,
+    GaussianNoise,
+    PolicyAdvisor,
+    Wrapper,
+    build_advisor,
+    legacy_stream_names,
+)
+from qdp.engine.networks import Actor
+from qdp.engine.train import Trainer
+from qdp.tasks import get_card
+
+CPU = torch.device("cpu")
+ASK = torch.ones(2, dtype=torch.bool)
+AGENT = torch.zeros(2, 1)
+
+
+class Scripted:
+    """A stand-in for a Stream: next() returns the given tensors in turn."""
+
+    def __init__(self, *draws):
+        self.draws = [torch.tensor(d, dtype=torch.float32) for d in draws]
+
+    def next(self):
+        return self.draws.pop(0)
+
+
+class Fixed(Advisor):
+    """Always advises `action` (E, act_dim) and gives it where `given` says."""
+
+    def __init__(self, action, given=(True, True)):
+        self.action, self.given = torch.tensor(action), torch.tensor(given)
+        self.ended, self.state = [], {"calls": 0}
+
+    def __call__(self, obs, agent, ask, step):
+        return self.action.clone(), self.given.clone()
+
+    def end_episodes(self, done):
+        self.ended.append(list(done))
+
+    def state_dict(self):
+        return dict(self.state)
+
+    def load_state_dict(self, state):
+        self.state = dict(state)
+
+
+class Echo(Advisor):
+    """Advises the observation's first entry itself: shows which state the advisor was given."""
+
+    def __call__(self, obs, agent, ask, step):
+        return obs[:, :1].clone(), torch.ones(obs.shape[0], dtype=torch.bool)
+
+
+def test_gaussian_noise_adds_std_times_the_draw_and_clips():
+    noisy = GaussianNoise(Fixed([[0.5, -0.5], [0.9, 0.0]], (True, False)), 0.2, Scripted([[1.0, -1.0], [1.0, 2.0]]))
+    advice, given = noisy(None, AGENT, ASK, 1)
+    assert torch.allclose(advice, torch.tensor([[0.7, -0.7], [1.0, 0.4]]))  # 0.9 + 0.2 clipped to 1
+    assert given.tolist() == [True, False]  # the inner advisor's answer, untouched
+    low = GaussianNoise(Fixed([[-0.9]]), 1.0, Scripted([[-0.5]]))
+    assert low(None, AGENT, ASK, 1)[0].tolist() == [[-1.0]]
+
+
+def test_epsilon_random_replaces_advice_when_the_coin_is_below_epsilon():
+    # coin draws: seed 0 below epsilon (random action), seed 1 exactly epsilon (kept)
+    eps = EpsilonRandom(Fixed([[0.5, 0.5], [0.5, 0.5]], (True, False)), 0.3, Scripted([0.1, 0.3]),
+                        Scripted([[0.0, 0.75], [1.0, 0.25]]))
+    advice, given = eps(None, AGENT, ASK, 1)
+    assert advice.tolist() == [[-1.0, 0.5], [0.5, 0.5]]  # uniform draw u -> 2u - 1
+    assert given.tolist() == [True, False]
+
+
+def test_abstain_withholds_when_the_coin_is_below_q():
+    abstain = Abstain(Fixed([[0.5], [0.5]], (True, True)), 0.4, Scripted([0.39, 0.4]))
+    advice, given = abstain(None, AGENT, ASK, 1)
+    assert given.tolist() == [False, True] and advice.tolist() == [[0.5], [0.5]]
+    inner_no = Abstain(Fixed([[0.5], [0.5]], (False, False)), 0.4, Scripted([0.9, 0.9]))
+    assert inner_no(None, AGENT, ASK, 1)[1].tolist() == [False, False]  # cannot give what the inner withheld
+
+
+def test_the_delay_model_answers_for_the_state_k_steps_earlier_and_abstains_before():
+    delay = Delay(Echo(), 2, 2, 3, CPU)
+    seen = []
+    for t in range(5):
+        obs = torch.full((2, 3), float(t))
+        if t == 3:
+            delay.end_episodes([1])  # seed 1's episode ended after step 2 (t = 2): t = 3 starts a new one
+        advice, given = delay(obs, AGENT, ASK, t + 1)
+        seen.append((advice[:, 0].tolist(), given.tolist()))
+    assert [g for _, g in seen] == [[False, False], [False, False], [True, True], [True, False], [True, False]]
+    assert [a[0] for a, _ in seen[2:]] == [0.0, 1.0, 2.0]  # seed 0: the state two steps earlier
+    copy = Delay(Echo(), 2, 2, 3, CPU)
+    copy.load_state_dict(delay.state_dict())
+    assert copy.pos == delay.pos and torch.equal(copy.age, delay.age) and torch.equal(copy.history, delay.history)
+    obs = torch.full((2, 3), 5.0)
+    assert torch.equal(copy(obs, AGENT, ASK, 6)[0], delay(obs, AGENT, ASK, 6)[0])
+    state = delay.state_dict()
+    state["history"].fill_(-7.0)  # a state dict is a copy: the advisor goes on unchanged
+    assert not (delay.history == -7.0).any()
+
+
+def test_the_delay_model_of_one_step():
+    delay = Delay(Echo(), 1, 1, 2, CPU)
+    outs = [delay(torch.full((1, 2), float(t)), AGENT[:1], ASK[:1], t + 1) for t in range(3)]
+    assert [g.tolist() for _, g in outs] == [[False], [True], [True]]
+    assert [a.tolist() for a, _ in outs[1:]] == [[[0.0]], [[1.0]]]
+
+
+def test_a_policy_advisor_acts_for_every_seed_and_always_answers():
+    actor = Actor(3, 2, 8, [torch.Generator().manual_seed(0)])
+    obs = torch.randn(4, 3, generator=torch.Generator().manual_seed(1))
+    advice, given = PolicyAdvisor(actor, CPU)(obs, torch.zeros(4, 2), torch.zeros(4, dtype=torch.bool), 1)
+    with torch.no_grad():
+        expected = torch.stack([actor(o.view(1, 1, 3)).view(2) for o in obs])
+    assert torch.allclose(advice, expected) and given.tolist() == [True] * 4
+
+
+def test_the_chain_is_delay_then_noise_then_epsilon_then_abstain_with_its_own_streams():
+    actor = Actor(3, 2, 8, [torch.Generator().manual_seed(0)])
+    config = dataclasses.replace(AdviceConfig(), advisor_noise=0.1, advisor_epsilon=0.2, advisor_abstain=0.3,
+                                 advisor_delay=4)
+    advisor, streams = build_advisor(actor, config, (5, 6), 2, 16, CPU, obs_dim=3)
+    chain = []
+    while isinstance(advisor, Wrapper):
+        chain.append(type(advisor).__name__)
+        advisor = advisor.inner
+    assert chain == ["Abstain", "EpsilonRandom", "GaussianNoise", "Delay"] and isinstance(advisor, PolicyAdvisor)
+    assert {n: (s.kind, s.shape, len(s.generators), s.chunk) for n, s in streams.items()} == {
+        "advisor_noise": ("normal", (2,), 2, 16), "advisor_eps_coin": ("uniform", (), 2, 16),
+        "advisor_eps_action": ("uniform", (2,), 2, 16), "advisor_abstain": ("uniform", (), 2, 16)}
+    outer, _ = build_advisor(actor, config, (5, 6), 2, 16, CPU, obs_dim=3)
+    assert (outer.probability, outer.inner.epsilon, outer.inner.inner.std, outer.inner.inner.inner.k) == \
+        (0.3, 0.2, 0.1, 4)
+    plain, none = build_advisor(actor, AdviceConfig(), (5,), 2, 16, CPU)
+    assert isinstance(plain, PolicyAdvisor) and none == {}
+
+
+def test_wrappers_pass_the_hooks_and_nest_their_state():
+    inner = Fixed([[0.0]])
+    chain = Abstain(GaussianNoise(inner, 0.1, Scripted()), 0.5, Scripted())
+    chain.end_episodes([0, 1])
+    assert inner.ended == [[0, 1]]
+    inner.state = {"calls": 3}
+    assert chain.state_dict() == {"inner": {"inner": {"calls": 3}}}
+    other = Fixed([[0.0]])
+    Abstain(GaussianNoise(other, 0.1, Scripted()), 0.5, Scripted()).load_state_dict(chain.state_dict())
+    assert other.state == {"calls": 3}
+
+
+def test_legacy_stream_names_follow_the_old_chain_positions():
+    every = dataclasses.replace(AdviceConfig(), advisor_noise=0.1, advisor_epsilon=0.2, advisor_abstain=0.3)
+    assert legacy_stream_names(every) == {"advisor.0.coin": "advisor_abstain", "advisor.1.coin": "advisor_eps_coin",
+                                          "advisor.1.action": "advisor_eps_action",
+                                          "advisor.2.stream": "advisor_noise"}
+    noise_only = dataclasses.replace(AdviceConfig(), advisor_noise=0.1)
+    assert legacy_stream_names(noise_only) == {"advisor.0.stream": "advisor_noise"}
+    assert legacy_stream_names(AdviceConfig()) == {}
+
+
+def test_the_delay_model_composes_with_a_policy_advisor_in_a_run(policy_file, tmp_path):
+    config = make_config({"task": "pendulum", "method": "phrl", "seeds": (0,), "total_steps": 400, **TINY,
+                          "advice.bernoulli_p": 1.0, "advice.advisor_delay": 5})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
+    trainer.run()
+    trainer.close()
+    episodes = pd.read_csv(tmp_path / "run" / "seed0" / "episodes.csv")
+    # asked every step; the first 5 steps of each 200-step episode have no state 5 steps back: abstained
+    assert (episodes["queries"] == 200).all() and (episodes["abstained"] == 5).all()
+
+
+def test_the_advice_path_passes_start_interrupt_and_close_and_averages_the_known_r_episode():
+    from qdp.engine import gates
+    from qdp.engine.advice import Advice
+
+    class Hooks(Fixed):
+        def __init__(self):
+            super().__init__([[0.0]] * 3, (True,) * 3)
+            self.calls = []
+
+        def start(self):
+            self.calls.append("start")
+
+        def interrupt(self):
+            self.calls.append("interrupt")
+
+        def close(self):
+            self.calls.append("close")
+
+    hooks = Hooks()
+    advice = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), hooks, None, None, CPU)
+    advice.start(), advice.interrupt(), advice.close()
+    assert hooks.calls == ["start", "interrupt", "close"]
+    assert advice.mean_r_episode() != advice.mean_r_episode()  # NaN before any episode ended
+    advice.r_episode[:] = [float("nan"), 2.0, 5.0]
+    assert advice.mean_r_episode() == 3.5
+    silent = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), None, None, None, CPU)  # TD3: no advisor
+    silent.start(), silent.interrupt(), silent.close()
