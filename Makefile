@@ -33,5 +33,5 @@ clean-venv:
 # mutation score of the algorithm modules (docs/testing.md); niced: it may run beside a study
 mutants: $(STAMP)
 	$(VENV)/bin/pip install -q -c constraints.txt -e ".[mutation]"
-	cd $(CURDIR) && OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children 1
-	$(VENV)/bin/mutmut results --all true > docs/mutants.txt || true
+	OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children 1
+	$(VENV)/bin/python scripts/mutation_score.py

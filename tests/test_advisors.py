@@ -207,3 +207,48 @@ def test_the_advice_path_passes_start_interrupt_and_close_and_averages_the_known
     assert advice.mean_r_episode() == 3.5
     silent = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), None, None, None, CPU)  # TD3: no advisor
     silent.start(), silent.interrupt(), silent.close()
+
+
+class Recorder(Advisor):
+    """Advises zeros and remembers what it was called with."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, obs, agent, ask, step):
+        self.calls.append((obs.clone(), agent, ask, step))
+        return torch.zeros(obs.shape[0], 1), torch.ones(obs.shape[0], dtype=torch.bool)
+
+
+def test_every_noise_model_hands_the_agent_action_the_question_and_the_step_to_its_inner_advisor():
+    obs, agent, ask = torch.ones(2, 3), torch.full((2, 1), 0.25), torch.tensor([True, False])
+    for wrap in (lambda r: GaussianNoise(r, 0.1, Scripted([[0.0], [0.0]])),
+                 lambda r: EpsilonRandom(r, 0.5, Scripted([0.9, 0.9]), Scripted([[0.0], [0.0]])),
+                 lambda r: Abstain(r, 0.5, Scripted([0.9, 0.9])),
+                 lambda r: Delay(r, 1, 2, 3, CPU)):
+        recorder = Recorder()
+        wrap(recorder)(obs, agent, ask, 17)
+        _, seen_agent, seen_ask, seen_step = recorder.calls[0]
+        assert seen_agent is agent and seen_ask is ask and seen_step == 17
+
+
+def test_the_delay_model_keeps_its_state_on_the_runs_device_and_passes_episode_ends_on():
+    meta = Delay(Echo(), 3, 2, 4, torch.device("meta"))
+    assert meta.history.device.type == "meta" and meta.age.device.type == "meta"
+    inner = Fixed([[0.0], [0.0]])
+    Delay(inner, 2, 2, 1, CPU).end_episodes([1])
+    assert inner.ended == [[1]]
+
+
+def test_the_advice_path_checkpoints_its_advisors_state():
+    from qdp.engine import gates
+    from qdp.engine.advice import Advice
+
+    def advice_with(advisor):
+        return Advice(AdviceConfig(), 0.0, 2, gates.empty_queue(2, 2), advisor, None, None, CPU)
+
+    first = Fixed([[0.0], [0.0]])
+    first.state = {"calls": 5}
+    second = Fixed([[0.0], [0.0]])
+    advice_with(second).load_state_dict(advice_with(first).state_dict())
+    assert second.state == {"calls": 5}

@@ -276,6 +276,7 @@ def test_the_claims_file_is_checked_entry_by_entry(tmp_path):
              (good | {"kind": "close"}, r"missing \['tolerance'\]"),
              (good | {"kind": "more"}, "claim a in .*kind 'more' takes no censored metric"),
              (good | {"kind": "more", "metric": "last_advice"}, "kind 'more' takes no censored metric")]
+    cases.append(({k: v for k, v in good.items() if k != "id"}, r"claim \{.*'text': 'faster'.* missing \['id'\]"))
     for entry, message in cases:
         path = tmp_path / "claims.yaml"
         path.write_text(yaml.safe_dump([good, entry]))
@@ -341,3 +342,19 @@ def test_human_cost_table_by_hand():
     np.testing.assert_allclose(table.iloc[:, 2:-1].to_numpy(float), expected)
     np.testing.assert_allclose(table["gain_per_advice"], [np.nan, 1.0, np.nan, 2.0])  # one advice: gain / 1
     assert "watch_min_at_render_rate" not in human_cost(pd.DataFrame(rows)).columns  # no fps: no minutes
+
+
+def test_less_with_both_sides_censored_or_a_missing_value_decides_nothing():
+    claim = claim_of("less", "convergence")
+    lack = "not enough budget/seeds to say"
+    both = judge(claim, pair((np.nan, 30.0, 40.0), (np.nan, np.nan, 50.0), metric="convergence", episodes=100))
+    assert both["verdict"] == lack and both["censored"] == 3 and np.isnan(both["ours"])
+    # a metric that is not censored but missing for a seed (no evaluation): no verdict, nothing censored
+    score = judge(claim_of("less", "final_score"), pair((0.1, np.nan, 0.2), (0.5, 0.6, 0.7), metric="final_score"))
+    assert score["verdict"] == lack and score["censored"] == 0 and np.isnan(score["ci_low"])
+
+
+def test_the_censored_method_branch_is_seeded_too():
+    claim = claim_of("less", "convergence")
+    data = pair((np.nan, 30.0, 41.0, 52.0), (20.0, 35.0, 33.0, 60.0), metric="convergence", episodes=100)
+    assert judge(claim, data, reps=300, seed=4) == judge(claim, data, reps=300, seed=4)

@@ -182,12 +182,11 @@ def build_advisor(base: Advisor | Actor, advice_cfg, seeds: tuple[int, ...], act
 def legacy_stream_names(advice_cfg) -> dict[str, str]:
     """Checkpoints before 2026-12-14 named the advisor's streams by their place in the chain ('advisor.0.coin',
     outermost first); old name -> today's name, for the checkpoint converter."""
-    chain = [("advisor_abstain" if advice_cfg.advisor_abstain > 0 else None, {"coin": "advisor_abstain"}),
-             ("eps" if advice_cfg.advisor_epsilon > 0 else None,
-              {"coin": "advisor_eps_coin", "action": "advisor_eps_action"}),
-             ("noise" if advice_cfg.advisor_noise > 0 else None, {"stream": "advisor_noise"})]
+    chain = [(advice_cfg.advisor_abstain > 0, {"coin": "advisor_abstain"}),
+             (advice_cfg.advisor_epsilon > 0, {"coin": "advisor_eps_coin", "action": "advisor_eps_action"}),
+             (advice_cfg.advisor_noise > 0, {"stream": "advisor_noise"})]
     names = {}
-    for depth, (_, fields) in enumerate(c for c in chain if c[0] is not None):
+    for depth, (_, fields) in enumerate(c for c in chain if c[0]):
         for field, name in fields.items():
             names[f"advisor.{depth}.{field}"] = name
     return names

@@ -54,8 +54,7 @@ def human_cost(metrics: pd.DataFrame, fps: dict[str, float] | None = None) -> pd
     td3 = table[table["method"] == "td3"].set_index("task")["final_return"]
     gain = table["final_return"] - table["task"].map(td3)
     table["return_gain_vs_td3"] = gain
-    table["gain_per_advice"] = np.where(table["advice_total"] > 0, gain / table["advice_total"].where(
-        table["advice_total"] > 0), np.nan)
+    table["gain_per_advice"] = gain / table["advice_total"].where(table["advice_total"] > 0)  # NaN without advice
     return table
 
 
