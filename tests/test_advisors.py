@@ -7,6 +7,8 @@ import torch
 
 from conftest import TINY
 from qdp.config import AdviceConfig, make_config
+from qdp.engine import gates
+from qdp.engine.advice import Advice
 from qdp.engine.advisors import (
     Abstain,
     Advisor,
@@ -181,9 +183,6 @@ def test_the_delay_model_composes_with_a_policy_advisor_in_a_run(policy_file, tm
 
 
 def test_the_advice_path_passes_start_interrupt_and_close_and_averages_the_known_r_episode():
-    from qdp.engine import gates
-    from qdp.engine.advice import Advice
-
     class Hooks(Fixed):
         def __init__(self):
             super().__init__([[0.0]] * 3, (True,) * 3)
@@ -241,9 +240,6 @@ def test_the_delay_model_keeps_its_state_on_the_runs_device_and_passes_episode_e
 
 
 def test_the_advice_path_checkpoints_its_advisors_state():
-    from qdp.engine import gates
-    from qdp.engine.advice import Advice
-
     def advice_with(advisor):
         return Advice(AdviceConfig(), 0.0, 2, gates.empty_queue(2, 2), advisor, None, None, CPU)
 
@@ -252,3 +248,34 @@ def test_the_advice_path_checkpoints_its_advisors_state():
     second = Fixed([[0.0], [0.0]])
     advice_with(second).load_state_dict(advice_with(first).state_dict())
     assert second.state == {"calls": 5}
+
+
+def test_the_qdp_rule_reads_the_critics_at_the_agents_action_of_several_dimensions():
+    from qdp.engine.advice import _ask_qdp
+    from qdp.engine.networks import TwinCritic
+
+    critic = TwinCritic(3, 2, 8, [torch.Generator().manual_seed(s) for s in (0, 1)])
+    obs = torch.tensor([[0.1, -0.2, 0.3], [1.0, 0.5, -0.5]])
+    agent = torch.tensor([[0.9, -0.9], [-0.3, 0.6]])
+    advice = Advice(dataclasses.replace(AdviceConfig(), queue_len=2), 0.0, 2, gates.empty_queue(2, 2), Fixed([[0.0]]),
+                    None, None, CPU)
+    with torch.no_grad():
+        ask = _ask_qdp(advice, obs, agent, critic)
+        q = torch.stack([critic.q(obs[k].view(1, 1, 3).repeat(2, 1, 1), agent[k].view(1, 1, 2).repeat(2, 1, 1))[k, :, 0]
+                         for k in range(2)])
+    assert ask.tolist() == [True, True]  # an empty queue blocks nothing, the gate is open before any episode
+    assert torch.allclose(advice.counters["dis_sum"], q[:, 0] - q[:, 1])  # I(s) = Q1(s, a) - Q2(s, a)
+    assert torch.allclose(advice.queue[:, -1], q[:, 0] - q[:, 1])
+
+
+def test_every_state_tensor_of_the_advice_path_and_buffers_lives_on_the_runs_device():
+    from qdp.engine.buffers import AdviceBuffer, ReplayBuffer
+
+    meta = torch.device("meta")
+    replay, human = ReplayBuffer(2, 8, 3, 1, meta), AdviceBuffer(2, 8, 3, 1, meta)
+    advice = Advice(AdviceConfig(), 0.0, 2, torch.zeros(2, 3, device=meta), None, human, None, meta)
+    tensors = {**{f"replay.{k}": getattr(replay, k) for k in ReplayBuffer.FIELDS},
+               **{f"human.{k}": getattr(human, k) for k in AdviceBuffer.FIELDS},
+               **{f"counter.{k}": v for k, v in advice.counters.items()},
+               "r_episode_t": advice.r_episode_t, "advice_total_t": advice.advice_total_t}
+    assert {k: t.device.type for k, t in tensors.items()} == {k: "meta" for k in tensors}
