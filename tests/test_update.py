@@ -163,6 +163,38 @@ def test_bf16_without_native_support_falls_back_to_float32_and_says_so(monkeypat
     monkeypatch.setattr(update, "native_bf16", lambda device: False)
     learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
     assert learner.hidden_dtype == "float32" and "no native bfloat16 matmul" in capsys.readouterr().err
+    assert learner.effective() == {"td3.hidden_dtype": "float32", "td3.compile": False}  # what config.json records
     monkeypatch.setattr(update, "native_bf16", lambda device: True)
     assert TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu")).hidden_dtype == "bfloat16"
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("critics", ["q1", "both"])
+def test_the_critic_objective_by_hand(critics):
+    """critic_objective = sum over seeds of the TD loss - lambda * mean_b [Q_c(s, a_h) - Q_c(s, pi(s))] summed over
+    the critics c it names (Q1 alone, or Q1 and Q2), only for the seeds whose B_h is full enough."""
+    from qdp.engine.objectives import critic_objective
+
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "td3.hidden": 16, **EAGER,
+                          "advice.advantage_critics": critics, "advice.advantage_weight": 0.7,
+                          "td3.gamma": 0.9, "td3.target_noise_clip": 0.3})
+    learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    g = torch.Generator().manual_seed(5)
+    E, B = 2, 6
+    obs, act = torch.randn(E, B, 3, generator=g), torch.rand(E, B, 1, generator=g) * 2 - 1
+    rew, next_obs = torch.randn(E, B, generator=g), torch.randn(E, B, 3, generator=g)
+    term = torch.tensor([[0.0, 1.0, 0.0, 0.0, 1.0, 0.0]] * E)
+    noise = torch.randn(E, B, 1, generator=g)  # some beyond the clip of 0.3
+    obs_h, act_h = torch.randn(E, B, 3, generator=g), torch.rand(E, B, 1, generator=g) * 2 - 1
+    active = torch.tensor([True, False])
+    loss, per_seed = critic_objective(learner.critic.parameter_list(), learner.nets(), (obs, act, rew, next_obs, term),
+                                      noise, (obs_h, act_h, active), config)
+    with torch.no_grad():
+        next_act = (learner.actor_target(next_obs) + noise.clamp(-0.3, 0.3)).clamp(-1, 1)
+        y = rew + 0.9 * (1 - term) * learner.critic_target.q(next_obs, next_act).min(dim=1).values
+        td = ((learner.critic.q(obs, act) - y.unsqueeze(1)) ** 2).mean(dim=2).sum(dim=1)
+        c = 1 if critics == "q1" else 2
+        gap = (learner.critic.q(obs_h, act_h) - learner.critic.q(obs_h, learner.actor(obs_h)))[:, :c]
+        advantage = gap.mean(dim=2).sum(dim=1)
+    assert torch.allclose(per_seed, td) and not per_seed.requires_grad
+    assert torch.allclose(loss, td.sum() - 0.7 * advantage[0], atol=1e-6)  # seed 1's B_h is not full: no term
