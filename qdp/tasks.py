@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from qdp.engine.wrappers import WRAPPERS, RawReward
+from qdp.engine.wrappers import WRAPPERS, FreshWorld, RawReward, needs_fresh_world
 from qdp.errors import ConfigError
 from qdp.files import ROOT
 
@@ -133,7 +133,8 @@ def make_env(card: TaskCard, render_mode: str | None = None) -> gym.Env:
     """The card's env: raw-reward record, card wrappers, actions rescaled from [-1, 1] (render_mode: gymnasium's,
     e.g. "rgb_array" for a person's window; it does not change the dynamics).
 
-    ``info["reward_raw"]`` always holds the environment's own reward; the returned reward is the
+    A Box2D env gets a new physics world at every reset (FreshWorld), so an episode depends only on its seed
+    and actions. ``info["reward_raw"]`` always holds the environment's own reward; the returned reward is the
     training (shaped) reward.
     """
     try:
@@ -142,6 +143,8 @@ def make_env(card: TaskCard, render_mode: str | None = None) -> gym.Env:
         raise ConfigError(f"task '{card.id}': gymnasium.make('{card.make}') failed: {err}") from None
     if not isinstance(env.action_space, gym.spaces.Box):
         raise ConfigError(f"task '{card.id}': action space must be Box, got {env.action_space}")
+    if needs_fresh_world(env):
+        env = FreshWorld(env)
     env = RawReward(env)
     for spec in card.wrappers:
         args = {k: v for k, v in spec.items() if k != "name"}

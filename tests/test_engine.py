@@ -131,6 +131,36 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
             pd.testing.assert_frame_equal(a, b)
 
 
+def test_a_hardcore_run_resumes_to_the_uninterrupted_runs_logs(tmp_path):
+    # BipedalWalker's Box2D world carried its history across episodes, so replaying the current episode on a new
+    # env missed and later episodes drifted (the study's hardcore checkpoints would not resume); FreshWorld gives
+    # every episode a new world. 100-step episodes: enough of them for the history to matter (tests/test_wrappers.py)
+    import dataclasses
+
+    from qdp.engine.train import Interrupted
+
+    card = dataclasses.replace(get_card("bipedal_hardcore"), max_episode_steps=100)
+    config = make_config({"task": "bipedal_hardcore", "method": "td3", "seeds": (0,), "total_steps": 1200, **TINY})
+
+    def run(out, stop=None):
+        trainer = Trainer(config, card, tmp_path / out)
+        if stop is not None:
+            trainer.on_episode = lambda t, k, row: setattr(t, "_stop", t.step >= stop)
+        try:
+            trainer.run()
+        finally:
+            trainer.close()
+
+    run("full")
+    with pytest.raises(Interrupted):
+        run("cut", stop=700)
+    run("cut")
+    a = pd.read_csv(tmp_path / "full" / "seed0" / "episodes.csv").drop(columns="wall_time")
+    b = pd.read_csv(tmp_path / "cut" / "seed0" / "episodes.csv").drop(columns="wall_time")
+    assert len(a) >= 12
+    pd.testing.assert_frame_equal(a, b)
+
+
 def test_resume_accepts_other_execution_keys_and_names_other_differences(tmp_path):
     from qdp.engine.train import Interrupted
     from qdp.errors import ConfigError

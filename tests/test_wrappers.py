@@ -116,3 +116,27 @@ def test_fall_reward_by_hand_on_a_scripted_env():
     assert [r for _, r, *_ in out] == [-1.0, -100.0, -100.0, 5.0, -99.0, -1.0]
     assert [info["fell"] for *_, info in out] == [True, False, False, False, False, True]
     assert [info["reward_raw"] for *_, info in out] == [s[0] for s in Scripted.steps]
+
+
+def test_a_walker_episode_depends_only_on_its_seed_and_actions():
+    # gymnasium's BipedalWalker keeps one Box2D world for all its episodes, and the world's history changes later
+    # episodes' floats (with these actions, episode 8 of a used env differs from the same episode on a new env);
+    # the resume replays one episode on a new env, so make_env gives every episode a new world
+    from qdp.engine.rng import reset_seed
+
+    card = get_card("bipedal_hardcore")
+    used, rng = make_env(card), np.random.default_rng(1)
+
+    def episode(env, n, actions):
+        obs = [env.reset(seed=reset_seed(0, n))[0]]
+        for a in actions:
+            o, _, terminated, truncated, _ = env.step(a)
+            obs.append(o)
+            if terminated or truncated:
+                break
+        return np.array(obs)
+
+    for n in range(10):
+        actions = rng.uniform(-1, 1, (200, 4)).astype(np.float32)
+        np.testing.assert_array_equal(episode(used, n, actions), episode(make_env(card), n, actions),
+                                      err_msg=f"episode {n}")
