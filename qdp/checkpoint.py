@@ -86,15 +86,36 @@ def load(trainer: Trainer, path: Path) -> None:
 
 
 def replay_current_episodes(trainer: Trainer, expected_obs: np.ndarray) -> np.ndarray:
-    """Bring each env back to the checkpointed state: reset with the episode's seed, replay its actions."""
+    """Bring each env back to the checkpointed state: reset with the episode's seed, replay its actions.
+
+    A Box2D env keeps one physics world for all its episodes, and the world's history (its broad-phase tree,
+    the order of its contacts) changes the float results of later episodes; replaying only the current episode
+    on a fresh world can then miss. An env whose current episode does not reproduce is replayed from its first
+    episode when B still holds every step of the run, which rebuilds the world's history exactly.
+    """
     obs_now = np.zeros_like(expected_obs)
     buffer = trainer.buffer
     for k, (seed, env) in enumerate(zip(trainer.config.seeds, trainer.envs)):
         obs, _ = env.reset(seed=reset_seed(seed, int(trainer.episode[k])))
         for j in range(int(trainer.episode_start[k]), trainer.step):
             obs, *_ = env.step(buffer.act[k, j % buffer.capacity].cpu().numpy())
+        if not np.allclose(obs, expected_obs[k], atol=1e-5) and buffer.size == trainer.step:
+            obs = replay_whole_run(env, seed, buffer.act[k].cpu().numpy(), trainer.step, int(trainer.episode[k]))
         obs_now[k] = obs
     if not np.allclose(obs_now, expected_obs, atol=1e-5):
         raise ConfigError("resume failed: replaying the current episodes did not reproduce the checkpointed "
                           f"observations (the env is not deterministic here); delete {trainer.partial} to start over")
     return expected_obs.astype(np.float32)
+
+
+def replay_whole_run(env, seed: int, actions: np.ndarray, steps: int, episode: int) -> np.ndarray:
+    """Replay one env's `steps` actions from its first episode, resetting as the run did; the last observation
+    (NaN when the replay's episodes do not line up with the run's, so the caller's check fails)."""
+    obs, _ = env.reset(seed=reset_seed(seed, 0))
+    n = 0
+    for j in range(steps):
+        obs, _, terminated, truncated, _ = env.step(actions[j])
+        if terminated or truncated:
+            n += 1
+            obs, _ = env.reset(seed=reset_seed(seed, n))
+    return obs if n == episode else np.full_like(obs, np.nan)
