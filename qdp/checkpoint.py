@@ -18,6 +18,7 @@ import torch
 from qdp.config import ConfigError, config_differences, to_dict
 from qdp.policy_io import atomic_torch_save
 from qdp.rng import reset_seed
+from qdp.tasks import make_env
 
 if TYPE_CHECKING:
     from qdp.train import Trainer
@@ -100,6 +101,8 @@ def replay_current_episodes(trainer: Trainer, expected_obs: np.ndarray) -> np.nd
         for j in range(int(trainer.episode_start[k]), trainer.step):
             obs, *_ = env.step(buffer.act[k, j % buffer.capacity].cpu().numpy())
         if not np.allclose(obs, expected_obs[k], atol=1e-5) and buffer.size == trainer.step:
+            env.close()  # the replay needs a world with no history: a new env
+            env = trainer.envs[k] = make_env(trainer.card)
             obs = replay_whole_run(env, seed, buffer.act[k].cpu().numpy(), trainer.step, int(trainer.episode[k]))
         obs_now[k] = obs
     if not np.allclose(obs_now, expected_obs, atol=1e-5):
