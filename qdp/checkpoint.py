@@ -87,23 +87,26 @@ def load(trainer: Trainer, path: Path) -> None:
 
 
 def replay_current_episodes(trainer: Trainer, expected_obs: np.ndarray) -> np.ndarray:
-    """Bring each env back to the checkpointed state: reset with the episode's seed, replay its actions.
+    """Bring each env back to the checkpointed state.
 
     A Box2D env keeps one physics world for all its episodes, and the world's history (its broad-phase tree,
-    the order of its contacts) changes the float results of later episodes; replaying only the current episode
-    on a fresh world can then miss. An env whose current episode does not reproduce is replayed from its first
-    episode when B still holds every step of the run, which rebuilds the world's history exactly.
+    the order of its contacts) changes the float results of later episodes: replaying only the current episode
+    can miss the checkpointed observation, and where it hits, later episodes still drift from the uninterrupted
+    run's. So while B holds every step of the run, each env is replaced by a new one and replayed from the run's
+    first step, which rebuilds its history exactly; once B has wrapped, the current episode is replayed
+    (reset with the episode's seed, then its actions).
     """
     obs_now = np.zeros_like(expected_obs)
     buffer = trainer.buffer
     for k, (seed, env) in enumerate(zip(trainer.config.seeds, trainer.envs)):
-        obs, _ = env.reset(seed=reset_seed(seed, int(trainer.episode[k])))
-        for j in range(int(trainer.episode_start[k]), trainer.step):
-            obs, *_ = env.step(buffer.act[k, j % buffer.capacity].cpu().numpy())
-        if not np.allclose(obs, expected_obs[k], atol=1e-5) and buffer.size == trainer.step:
+        if buffer.size == trainer.step:
             env.close()  # the replay needs a world with no history: a new env
             env = trainer.envs[k] = make_env(trainer.card)
             obs = replay_whole_run(env, seed, buffer.act[k].cpu().numpy(), trainer.step, int(trainer.episode[k]))
+        else:
+            obs, _ = env.reset(seed=reset_seed(seed, int(trainer.episode[k])))
+            for j in range(int(trainer.episode_start[k]), trainer.step):
+                obs, *_ = env.step(buffer.act[k, j % buffer.capacity].cpu().numpy())
         obs_now[k] = obs
     if not np.allclose(obs_now, expected_obs, atol=1e-5):
         raise ConfigError("resume failed: replaying the current episodes did not reproduce the checkpointed "
