@@ -1,15 +1,17 @@
-"""The shipped replication runs are reproducible: a prefix of one shipped cell, re-run from this code, equals
-the shipped log bit for bit (issue 15). Slow: ~4 min of a compiled 5-seed run.
+"""The shipped replication runs are reproducible: a prefix of a shipped cell, re-run from this code, equals the
+shipped log bit for bit (issue 15). Slow: a few minutes of a 5-seed run per cell.
 
-Bit for bit holds on the kind of CPU that ran the cell: the Pendulum cells ran the bfloat16 fast path on a CPU
-with native bf16 (AMX); elsewhere (e.g. an AVX2-only CPU, where bf16 would be emulated and the engine falls back
-to float32) the rounding differs and the test is skipped, saying so."""
+Bit for bit holds on the kind of CPU that ran the cell, which the test checks first and otherwise skips, saying
+so: the Pendulum cells ran the bfloat16 fast path on a CPU with native bf16 (AMX; elsewhere the engine falls back
+to float32, which rounds differently); the LunarLander cells ran the eager float32 path on an AVX2-only CPU
+(docs/deviations.md row 29; float32 kernels for AVX-512 round differently)."""
 
 import json
 from pathlib import Path
 
 import pandas as pd
 import pytest
+import torch
 
 from qdp.config import make_config
 from qdp.engine.policy_io import file_sha256
@@ -18,8 +20,10 @@ from qdp.engine.update import native_bf16
 from qdp.tasks import get_card
 
 ROOT = Path(__file__).resolve().parent.parent
-CELL = ROOT / "results" / "replication" / "pendulum" / "qdp-hrl"
-PREFIX = 10_000  # env steps: 50 Pendulum episodes, advice included (it stops around episode 35)
+PREFIX = {  # env steps of each cell re-run, with advice and updates in them
+    "pendulum": 10_000,     # 50 episodes; Pendulum's advice stops around episode 35
+    "lunarlander": 5_000,   # ~20 episodes per seed: advice throughout, 3000 updates
+}
 
 
 def flat(d: dict, prefix: str = "") -> dict:
@@ -29,34 +33,48 @@ def flat(d: dict, prefix: str = "") -> dict:
     return out
 
 
-@pytest.mark.slow
-def test_a_prefix_of_a_shipped_cell_is_reproduced_bit_for_bit(tmp_path):
-    record_path = CELL / "seed0" / "config.json"
-    if not record_path.is_file():
-        pytest.skip("the replication's Pendulum runs are not committed yet (issue 15)")
-    record = json.loads(record_path.read_text())
+def cpu_mismatch(task: str, record: dict) -> str | None:
+    """Why this CPU cannot reproduce the task's shipped cells bit for bit, or None."""
     if record["config"]["td3"]["hidden_dtype"] == "bfloat16" and not native_bf16("cpu"):
-        pytest.skip("the shipped Pendulum cells ran bfloat16 on a CPU with native bf16; this CPU has none, so its "
-                    "float32 fallback rounds differently (the check needs the study's kind of CPU)")
-    expert = ROOT / "experts" / "pendulum" / Path(record["expert"]).name  # recorded as the worktree's path
+        return (f"the shipped {task} cells ran bfloat16 on a CPU with native bf16; this CPU has none, so its "
+                "float32 fallback rounds differently (the check needs the study's kind of CPU)")
+    if task == "lunarlander" and torch.backends.cpu.get_cpu_capability() != "AVX2":
+        return (f"the shipped {task} cells ran float32 on an AVX2 CPU; this one is "
+                f"{torch.backends.cpu.get_cpu_capability()}, whose kernels round differently")
+    return None
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", sorted(PREFIX))
+def test_a_prefix_of_a_shipped_cell_is_reproduced_bit_for_bit(tmp_path, task):
+    cell = ROOT / "results" / "replication" / task / "qdp-hrl"
+    record_path = cell / "seed0" / "config.json"
+    if not record_path.is_file():
+        pytest.skip(f"the replication's {task} runs are not committed yet (issue 15)")
+    record = json.loads(record_path.read_text())
+    reason = cpu_mismatch(task, record)
+    if reason:
+        pytest.skip(reason)
+    expert = ROOT / "experts" / task / Path(record["expert"]).name  # recorded as the worktree's path
     assert file_sha256(expert) == record["expert_sha256"], "the shipped expert changed since the study ran"
     values = {k: tuple(v) if isinstance(v, list) else v for k, v in flat(record["config"]).items()}
     config = make_config(values)
-    trainer = Trainer(config, get_card("pendulum"), tmp_path / "prefix", expert=expert)
+    trainer = Trainer(config, get_card(task), tmp_path / "prefix", expert=expert)
 
     def stop(t, k, row):
-        if t.step >= PREFIX:
+        if t.step >= PREFIX[task]:
             t.finish_early = True
 
     trainer.on_episode = stop
     trainer.run()
     trainer.close()
     for seed in config.seeds:
-        shipped = pd.read_csv(CELL / f"seed{seed}" / "episodes.csv").drop(columns="wall_time")
+        shipped = pd.read_csv(cell / f"seed{seed}" / "episodes.csv").drop(columns="wall_time")
         ours = pd.read_csv(tmp_path / "prefix" / f"seed{seed}" / "episodes.csv").drop(columns="wall_time")
-        assert ours["step"].iloc[-1] == PREFIX
+        assert len(ours) >= 3 and ours["step"].iloc[-1] <= PREFIX[task] + get_card(task).max_episode_steps
+        assert ours["advice"].sum() > 0
         pd.testing.assert_frame_equal(ours, shipped.iloc[:len(ours)], check_exact=True)
-        shipped_evals = pd.read_csv(CELL / f"seed{seed}" / "evals.csv").drop(columns="wall_time")
+        shipped_evals = pd.read_csv(cell / f"seed{seed}" / "evals.csv").drop(columns="wall_time")
         ours_evals = pd.read_csv(tmp_path / "prefix" / f"seed{seed}" / "evals.csv").drop(columns="wall_time")
-        periodic = shipped_evals[shipped_evals["step"] <= PREFIX].reset_index(drop=True)
+        periodic = shipped_evals[shipped_evals["step"] <= ours["step"].iloc[-1]].reset_index(drop=True)
         pd.testing.assert_frame_equal(ours_evals.iloc[:len(periodic)], periodic, check_exact=True)
