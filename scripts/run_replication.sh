@@ -3,6 +3,10 @@
 #
 # Usage: scripts/run_replication.sh WORKTREE [TASK ...]        (from main's checkout; tasks default: all four)
 #   once:  git worktree add --detach ../replication <commit>     (the commit the study runs; never moved)
+#   JOBS=N (default 2): snakemake's -j;  METHODS="a b": only these methods' cells (default: every method).
+#   Two tasks side by side, one job each, in two worktrees of the same commit:
+#     JOBS=1 scripts/run_replication.sh ../replication bipedal_hardcore &
+#     JOBS=1 METHODS=qdp-hrl scripts/run_replication.sh ../replication-2 walker2d &
 #
 # Runs each task's training cells in WORKTREE with WORKTREE's code on main's installed packages (a small
 # WORKTREE/.venv whose .pth puts WORKTREE before main's site-packages, without main's editable qdp; so
@@ -123,8 +127,16 @@ restore_committed() {  # a fresh machine: the task's committed cells back into t
     find "results/$profile/$1" -name 'matched_advice.*' -exec touch {} + 2>/dev/null || true
 }
 
-methods() {
-    python -c "import yaml; print(' '.join(yaml.safe_load(open('$config'))['methods']))"
+methods() {  # the config's methods, or those of METHODS (each must be one of the config's)
+    python - "${METHODS:-}" <<'EOF'
+import sys, yaml
+listed = yaml.safe_load(open("config/replication.yaml"))["methods"]
+wanted = sys.argv[1].split() or listed
+unknown = [m for m in wanted if m not in listed]
+if unknown:
+    sys.exit(f"run_replication: METHODS names {unknown}, not among the study's methods {listed}")
+print(" ".join(wanted))
+EOF
 }
 
 for task in "${tasks[@]}"; do
@@ -134,12 +146,13 @@ for task in "${tasks[@]}"; do
     fi
     restore_committed "$task"
     targets=()
-    for method in $(methods); do
+    wanted=$(methods)
+    for method in $wanted; do
         committed "$task" "$method" || mapfile -t -O "${#targets[@]}" targets < <(cells "$task" "$method")
     done
     mapfile -t first < <(cells "$task" qdp-hrl)
     echo "run_replication: $task: ${#targets[@]} cells to run from $commit ($(date -u +%H:%M))"
-    snakemake -j2 --configfile "$config" --prioritize "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
+    snakemake -j"${JOBS:-2}" --configfile "$config" --prioritize "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
     smk=$!
     while kill -0 "$smk" 2>/dev/null; do  # commit each method as soon as its cells are done
         sleep 60
