@@ -1,6 +1,7 @@
 """`qdp status`: job states, rates and the time left, read from a study's logs and finished runs."""
 
 import os
+import statistics
 import time
 
 from qdp.study.status import collect, duration, load_study, report
@@ -50,3 +51,31 @@ def test_nothing_measured_yet_says_so(tmp_path):
 
 def test_durations():
     assert [duration(x) for x in (None, 45, 432, 3840)] == ["?", "45 s", "7 min 12 s", "1 h 04 min"]
+
+
+def test_cluster_estimate_is_the_longest_chain_of_jobs(tmp_path):
+    path = tmp_path / "study.yaml"
+    path.write_text("profile: t\ntasks: [pendulum]\nmethods: [td3, qdp-hrl, phrl-matched]\nseeds: [0, 1]\n"
+                    "seed_group: 1\nsteps: {pendulum: 1000}\n"
+                    "variants: {phrl-matched: {method: phrl, match_advice: qdp-hrl}}\n")
+    study = load_study(path)
+    for method, seed, wall in [("td3", 0, 50.0), ("td3", 1, 70.0), ("qdp-hrl", 0, 30.0), ("qdp-hrl", 1, 40.0),
+                               ("phrl-matched", 0, 20.0)]:
+        run = tmp_path / "results" / "t" / "pendulum" / method / f"seed{seed}"
+        run.mkdir(parents=True)
+        (run / "episodes.csv").write_text(f"episode,step,return,wall_time\n5,1000,-1,{wall}\n")
+    jobs = collect(study, tmp_path)
+    matched = [j for j in jobs if j.method == "phrl-matched"]
+    assert [j.after for j in matched] == ["qdp-hrl", "qdp-hrl"]
+    # phrl-matched seed 1 has no log: the task's median rate, 1000 steps / 40 s -> 40 s of work, not started
+    assert matched[1].whole == 1000 / statistics.median([1000 / w for w in (50, 70, 30, 40, 20)])
+    text = report(study, jobs, parallel=2)
+    # td3 seed 1 alone takes 70 s, but phrl-matched seed 1 waits for both qdp-hrl jobs: 40 s + 40 s = 80 s
+    assert "with a core per job (e.g. a SLURM array, at these per-job times): ~1 min 20 s, the longest chain " \
+           "(pendulum/qdp-hrl then phrl-matched)" in text
+    assert f"{(50 + 70 + 30 + 40 + 20 + 40) / 3600:.1f} core-hours in all" in text
+
+
+def test_no_cluster_estimate_while_a_jobs_time_is_unknown(tmp_path):
+    study = _study(tmp_path)
+    assert "core per job" not in report(study, collect(study, tmp_path), parallel=2)

@@ -40,6 +40,17 @@ class Job:
     """done, running, stopped (a log, but no progress for STALE_S: killed, or the study is not running) or waiting."""
     seconds: float | None = None
     """done: the run's wall time; otherwise the estimated time left (None while no rate is known)."""
+    after: str | None = None
+    """The method whose runs of the same task this job waits for (a `match_advice` variant), if any."""
+
+    @property
+    def whole(self) -> float | None:
+        """The job's whole time: measured if done, else its steps at its measured (or its task's median) rate."""
+        if self.state == "done":
+            return self.seconds
+        if self.seconds is None:
+            return None
+        return self.seconds + (self.step / self.rate if self.rate else 0.0)
 
     @property
     def name(self) -> str:
@@ -98,7 +109,7 @@ def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None
         total = steps_of(study, task)
         for method in study.methods:
             for group in study.seed_groups(task):
-                job = Job(task, method, group, total)
+                job = Job(task, method, group, total, after=study.variants.get(method, {}).get("match_advice"))
                 tag = "_".join(map(str, group))
                 log = root / "logs" / study.profile / f"train_{task}_{method}_s{tag}.log"
                 done = _finished(root / "results" / study.profile / task / method, group)
@@ -133,6 +144,24 @@ def duration(seconds: float | None) -> str:
     return f"{s // 60} min {s % 60:02d} s" if s >= 60 else f"{s} s"
 
 
+def cluster_estimate(jobs: list[Job]) -> str | None:
+    """How long the study's training would take with a core per job (a SLURM array at this machine's per-job
+    times): its longest chain of jobs (a matched variant starts when its task's runs of the method it matches
+    have all finished), and the core-hours of all jobs. None until every job's time is measured or estimated."""
+    whole = [job.whole for job in jobs]
+    if not jobs or any(w is None for w in whole):
+        return None
+
+    def chain(job: Job) -> float:
+        before = [chain(j) for j in jobs if j.after is None and j.task == job.task and j.method == job.after]
+        return job.whole + max(before, default=0.0)
+
+    longest = max(jobs, key=chain)
+    path = f"{longest.task}/{longest.after} then {longest.method}" if longest.after else longest.name
+    return (f"with a core per job (e.g. a SLURM array, at these per-job times): ~{duration(chain(longest))}, "
+            f"the longest chain ({path}); {sum(whole) / 3600:.1f} core-hours in all")
+
+
 def report(study: StudyConfig, jobs: list[Job], parallel: int) -> str:
     """The table `qdp status` prints, with the study's estimated time left at `parallel` jobs at a time."""
     counts = {state: sum(j.state == state for j in jobs) for state in ("done", "running", "stopped", "waiting")}
@@ -149,6 +178,9 @@ def report(study: StudyConfig, jobs: list[Job], parallel: int) -> str:
         else:
             state = f"{job.state}, ~{duration(job.seconds)} left"
         lines.append(f"{job.name:{width}s} {job.step:>8d}/{job.total:<8d} {rate}  {state}")
+    cluster = cluster_estimate(jobs)
+    if cluster:
+        lines.append(cluster)
     left = [j for j in jobs if j.state != "done"]
     if not left:
         lines.append("all training jobs are done (the figures and the report follow in a few minutes)")
