@@ -59,6 +59,12 @@
    text: "PHRL's advice stops after about 200 episodes"}
 - {id: lunar_advice_sub, task: lunarlander, source: "Fig. 10", kind: value, metric: last_advice, method: qdp-subhrl, paper_value: 50, tolerance: 0.25,
    text: "QDP-subHRL's advice stops after about 50 episodes"}
+- {id: hardcore_faster_td3, task: bipedal_hardcore, source: "Fig. 12", kind: less, metric: convergence, method: qdp-hrl, versus: td3,
+   text: "QDP-HRL converges faster than TD3 (BipedalWalker hardcore)"}
+- {id: hardcore_faster_phrl, task: bipedal_hardcore, source: "Fig. 12", kind: less, metric: convergence, method: qdp-hrl, versus: phrl,
+   text: "QDP-HRL converges faster than PHRL (BipedalWalker hardcore)"}
+- {id: hardcore_sub_close, task: bipedal_hardcore, source: "Fig. 12", kind: close, metric: final_score, method: qdp-subhrl, versus: qdp-hrl, tolerance: 0.1,
+   text: "QDP-subHRL performs close to QDP-HRL (final score within 0.1 of the expert's; BipedalWalker hardcore)"}
 - {id: hardcore_success_td3, task: bipedal_hardcore, source: "Fig. 13", kind: more, metric: success_rate, method: qdp-hrl, versus: td3,
    text: "QDP-HRL has a higher success rate than TD3 (BipedalWalker hardcore)"}
 - {id: hardcore_success_phrl, task: bipedal_hardcore, source: "Fig. 13", kind: more, metric: success_rate, method: qdp-hrl, versus: phrl,
