@@ -63,6 +63,12 @@
    text: "QDP-HRL converges faster than TD3 (BipedalWalker hardcore)"}
 - {id: hardcore_faster_phrl, task: bipedal_hardcore, source: "Fig. 12", kind: less, metric: convergence, method: qdp-hrl, versus: phrl,
    text: "QDP-HRL converges faster than PHRL (BipedalWalker hardcore)"}
+# Fig. 12's "convergence is better" is also read as the curve's height at the end of the budget (the final
+# score): where no method reaches the success threshold within the budget, that is what the curve shows.
+- {id: hardcore_score_td3, task: bipedal_hardcore, source: "Fig. 12", kind: more, metric: final_score, method: qdp-hrl, versus: td3,
+   text: "QDP-HRL ends with a higher score than TD3 (Fig. 12's curve above TD3's; BipedalWalker hardcore)"}
+- {id: hardcore_score_phrl, task: bipedal_hardcore, source: "Fig. 12", kind: more, metric: final_score, method: qdp-hrl, versus: phrl,
+   text: "QDP-HRL ends with a higher score than PHRL (Fig. 12's curve above PHRL's; BipedalWalker hardcore)"}
 - {id: hardcore_sub_close, task: bipedal_hardcore, source: "Fig. 12", kind: close, metric: final_score, method: qdp-subhrl, versus: qdp-hrl, tolerance: 0.1,
    text: "QDP-subHRL performs close to QDP-HRL (final score within 0.1 of the expert's; BipedalWalker hardcore)"}
 - {id: hardcore_success_td3, task: bipedal_hardcore, source: "Fig. 13", kind: more, metric: success_rate, method: qdp-hrl, versus: td3,
@@ -75,6 +81,11 @@
    text: "QDP-HRL converges faster than TD3 (Walker2d)"}
 - {id: walker_faster_phrl, task: walker2d, source: "Fig. 16", kind: less, metric: convergence, method: qdp-hrl, versus: phrl,
    text: "QDP-HRL converges faster than PHRL (Walker2d)"}
+# "outperforms TD3 and PHRL in performance" (Section V-E, Fig. 16): the final score
+- {id: walker_score_td3, task: walker2d, source: "Fig. 16", kind: more, metric: final_score, method: qdp-hrl, versus: td3,
+   text: "QDP-HRL outperforms TD3 (final score; Walker2d)"}
+- {id: walker_score_phrl, task: walker2d, source: "Fig. 16", kind: more, metric: final_score, method: qdp-hrl, versus: phrl,
+   text: "QDP-HRL outperforms PHRL (final score; Walker2d)"}
 - {id: walker_conv_qdp, task: walker2d, source: "Fig. 16", kind: value, metric: convergence, method: qdp-hrl, paper_value: 1000, tolerance: 0.25,
    text: "QDP-HRL converges in about 1000 episodes"}
 - {id: walker_conv_phrl, task: walker2d, source: "Fig. 16", kind: value, metric: convergence, method: phrl, paper_value: 2000, tolerance: 0.25,
