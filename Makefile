@@ -3,7 +3,7 @@ VENV   ?= .venv
 PYTHON ?= python3
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test test-fast lint reports clean-venv mutants
+.PHONY: install test test-fast lint reports clean-venv mutants mutants-save
 
 install: $(STAMP)
 
@@ -31,7 +31,13 @@ clean-venv:
 	rm -rf $(VENV)
 
 # mutation score of the algorithm modules (docs/testing.md); niced: it may run beside a study
+# (it goes on from the verdicts saved in results/mutation/; `make mutants-save` saves them there, to commit)
 mutants: $(STAMP)
 	$(VENV)/bin/pip install -q -c constraints.txt -e ".[mutation]"
-	OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children 1
+	scripts/mutation_state.sh restore
+	OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children 1; status=$$?; \
+	    scripts/mutation_state.sh save; exit $$status
 	$(VENV)/bin/python scripts/mutation_score.py
+
+mutants-save:
+	scripts/mutation_state.sh save
