@@ -150,9 +150,13 @@ for task in "${tasks[@]}"; do
     for method in $wanted; do
         committed "$task" "$method" || mapfile -t -O "${#targets[@]}" targets < <(cells "$task" "$method")
     done
-    mapfile -t first < <(cells "$task" qdp-hrl)
+    first=()  # QDP-HRL first where it is to run (phrl-matched waits for it); --prioritize also adds its files to the DAG
+    if [[ " $wanted " == *" qdp-hrl "* ]] && ! committed "$task" qdp-hrl; then
+        mapfile -t first < <(cells "$task" qdp-hrl)
+        first=(--prioritize "${first[@]}")
+    fi
     echo "run_replication: $task: ${#targets[@]} cells to run from $commit ($(date -u +%H:%M))"
-    snakemake -j"${JOBS:-2}" --configfile "$config" --prioritize "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
+    snakemake -j"${JOBS:-2}" --configfile "$config" "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
     smk=$!
     while kill -0 "$smk" 2>/dev/null; do  # commit each method as soon as its cells are done
         sleep 60
