@@ -1,6 +1,7 @@
 """The advisors' noise models and chain on hand-written draws (qdp.engine.advisors)."""
 
 import dataclasses
+import warnings
 
 import pandas as pd
 import torch
@@ -201,7 +202,9 @@ def test_the_advice_path_passes_start_interrupt_and_close_and_averages_the_known
     advice = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), hooks, None, None, CPU)
     advice.start(), advice.interrupt(), advice.close()
     assert hooks.calls == ["start", "interrupt", "close"]
-    assert advice.mean_r_episode() != advice.mean_r_episode()  # NaN before any episode ended
+    with warnings.catch_warnings():  # NaN before any episode ended, and no "mean of empty slice" in the log
+        warnings.simplefilter("error")
+        assert advice.mean_r_episode() != advice.mean_r_episode()
     advice.r_episode[:] = [float("nan"), 2.0, 5.0]
     assert advice.mean_r_episode() == 3.5
     silent = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), None, None, None, CPU)  # TD3: no advisor

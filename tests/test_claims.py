@@ -342,6 +342,11 @@ def test_human_cost_table_by_hand():
     np.testing.assert_allclose(table.iloc[:, 2:-1].to_numpy(float), expected)
     np.testing.assert_allclose(table["gain_per_advice"], [np.nan, 1.0, np.nan, 2.0])  # one advice: gain / 1
     assert "watch_min_at_render_rate" not in human_cost(pd.DataFrame(rows)).columns  # no fps: no minutes
+    # asked but never advised (an advisor that always abstained) and still ahead of TD3: no gain per advice
+    rows.append({**rows[2], "method": "qdp-subhrl", "advice_total": 0, "final_return": 25.0})
+    table = human_cost(pd.DataFrame(rows)).set_index(["task", "method"])
+    assert table.loc[("walker2d", "qdp-subhrl"), "return_gain_vs_td3"] == 5.0
+    assert np.isnan(table.loc[("walker2d", "qdp-subhrl"), "gain_per_advice"])
 
 
 def test_less_with_both_sides_censored_or_a_missing_value_decides_nothing():

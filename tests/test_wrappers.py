@@ -140,3 +140,20 @@ def test_a_walker_episode_depends_only_on_its_seed_and_actions():
         actions = rng.uniform(-1, 1, (200, 4)).astype(np.float32)
         np.testing.assert_array_equal(episode(used, n, actions), episode(make_env(card), n, actions),
                                       err_msg=f"episode {n}")
+
+
+@pytest.mark.parametrize("attributes", [("world",), ("_destroy",), ()])
+def test_fresh_world_refuses_an_env_without_a_box2d_world(attributes):
+    import gymnasium as gym
+
+    from qdp.engine.wrappers import FreshWorld
+
+    class NotBox2D(gym.Env):
+        observation_space = gym.spaces.Box(-1, 1, (1,))
+        action_space = gym.spaces.Box(-1, 1, (1,))
+
+    env = NotBox2D()
+    for name in attributes:
+        setattr(env, name, None)
+    with pytest.raises(TypeError, match=r"FreshWorld needs a gymnasium Box2D env with _destroy\(\) and world, got"):
+        FreshWorld(env)
