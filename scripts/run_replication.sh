@@ -156,6 +156,10 @@ for task in "${tasks[@]}"; do
         first=(--prioritize "${first[@]}")
     fi
     echo "run_replication: $task: ${#targets[@]} cells to run from $commit ($(date -u +%H:%M))"
+    if [ ${#targets[@]} -eq 0 ]; then  # (snakemake without targets would build the default target: the whole study)
+        commit_finished "$task"
+        continue
+    fi
     snakemake -j"${JOBS:-2}" --configfile "$config" "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
     smk=$!
     while kill -0 "$smk" 2>/dev/null; do  # commit each method as soon as its cells are done
