@@ -148,6 +148,23 @@ def test_the_chain_is_delay_then_noise_then_epsilon_then_abstain_with_its_own_st
         (0.3, 0.2, 0.1, 4)
     plain, none = build_advisor(actor, AdviceConfig(), (5,), 2, 16, CPU)
     assert isinstance(plain, PolicyAdvisor) and none == {}
+    backend = Fixed([[0.0, 0.0]])  # a backend that is not a policy (a person, a replay) is used as it is
+    assert build_advisor(backend, AdviceConfig(), (5,), 2, 16, CPU) == (backend, {})
+
+
+def test_the_advisor_chain_lives_on_the_runs_device():
+    meta = torch.device("meta")
+    actor = Actor(3, 2, 8, [torch.Generator().manual_seed(0)])
+    config = dataclasses.replace(AdviceConfig(), advisor_noise=0.1, advisor_epsilon=0.2, advisor_abstain=0.3,
+                                 advisor_delay=1)  # the shortest delay still delays
+    advisor, streams = build_advisor(actor, config, (5, 6), 2, 16, meta, obs_dim=3)
+    delay = advisor.inner.inner.inner
+    assert isinstance(delay, Delay) and delay.k == 1 and delay.history.device.type == "meta"
+    policy = delay.inner
+    assert {p.device.type for p in policy.actor.parameters()} == {"meta"}
+    assert {name: s.device.type for name, s in streams.items()} == {name: "meta" for name in streams}
+    advice, given = policy(torch.zeros(2, 3, device=meta), torch.zeros(2, 2, device=meta), ASK.to(meta), 1)
+    assert (advice.device.type, given.device.type, given.dtype, tuple(given.shape)) == ("meta", "meta", torch.bool, (2,))
 
 
 def test_wrappers_pass_the_hooks_and_nest_their_state():
@@ -280,5 +297,5 @@ def test_every_state_tensor_of_the_advice_path_and_buffers_lives_on_the_runs_dev
     tensors = {**{f"replay.{k}": getattr(replay, k) for k in ReplayBuffer.FIELDS},
                **{f"human.{k}": getattr(human, k) for k in AdviceBuffer.FIELDS},
                **{f"counter.{k}": v for k, v in advice.counters.items()},
-               "r_episode_t": advice.r_episode_t, "advice_total_t": advice.advice_total_t}
+               "r_episode_t": advice.r_episode_t, "advice_total_t": advice.advice_total_t, "human._rows": human._rows}
     assert {k: t.device.type for k, t in tensors.items()} == {k: "meta" for k in tensors}
