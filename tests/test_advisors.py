@@ -164,7 +164,8 @@ def test_the_advisor_chain_lives_on_the_runs_device():
     assert {p.device.type for p in policy.actor.parameters()} == {"meta"}
     assert {name: s.device.type for name, s in streams.items()} == {name: "meta" for name in streams}
     advice, given = policy(torch.zeros(2, 3, device=meta), torch.zeros(2, 2, device=meta), ASK.to(meta), 1)
-    assert (advice.device.type, given.device.type, given.dtype, tuple(given.shape)) == ("meta", "meta", torch.bool, (2,))
+    assert (advice.device.type, given.device.type, given.dtype, tuple(given.shape)) == \
+        ("meta", "meta", torch.bool, (2,))
 
 
 def test_wrappers_pass_the_hooks_and_nest_their_state():
