@@ -3,6 +3,7 @@
 import dataclasses
 import warnings
 
+import numpy as np
 import pandas as pd
 import torch
 
@@ -300,3 +301,17 @@ def test_every_state_tensor_of_the_advice_path_and_buffers_lives_on_the_runs_dev
                **{f"counter.{k}": v for k, v in advice.counters.items()},
                "r_episode_t": advice.r_episode_t, "advice_total_t": advice.advice_total_t, "human._rows": human._rows}
     assert {k: t.device.type for k, t in tensors.items()} == {k: "meta" for k in tensors}
+
+
+def test_end_episodes_folds_only_the_finished_seeds_by_hand():
+    config = dataclasses.replace(AdviceConfig(), return_average="last")
+    delayed = Delay(Echo(), 2, 2, 1, CPU)
+    advice = Advice(config, 0.0, 2, gates.empty_queue(2, 2), delayed, None, None, CPU)
+    delayed(torch.zeros(2, 1), AGENT, ASK, 1)  # both seeds one step into their episodes
+    counts = {"advised": np.array([3, 4]), "asked": np.array([5, 6])}
+    advice.end_episodes([0], counts, np.array([10.0, 99.0]))
+    advice.end_episodes([0], counts, np.array([20.0, 99.0]))
+    assert advice.queries_total.tolist() == [10, 0] and advice.advice_total.tolist() == [6, 0]  # summed, seed 0 only
+    assert advice.r_episode[0] == 20.0 and np.isnan(advice.r_episode[1])  # `last`: the latest return, not an EMA
+    assert delayed.age.tolist() == [0, 1]  # the advisor ends seed 0's episode only
+    assert advice.advice_total_t.tolist() == [6.0, 0.0]  # the device copy follows
