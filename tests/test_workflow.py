@@ -132,9 +132,9 @@ def test_ablation_variants_pass_their_overrides():
 
 def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl():
     # -p shows the shell commands
-    # --forcerun: the plan is the same whether or not the runs are shipped
-    result = dry_run("--configfile=config/replication.yaml", "-p", "--forcerun", "train_method_s0_1_2",
-                     "train_method_s0_1_2_3_4", "train_method_s5_6_7_8_9", "match_advice", "--",
+    # --forceall: the plan is the same whether or not the runs are shipped (a forced rule alone plans only the
+    # jobs a target still needs: with Walker2d's QDP-HRL runs shipped, not their retraining nor match_advice)
+    result = dry_run("--configfile=config/replication.yaml", "-p", "--forceall", "--",
                      "results/replication/walker2d/phrl-matched/seed2/episodes.csv",
                      "results/replication/pendulum/td3/seed9/episodes.csv")
     assert result.returncode == 0, result.text
