@@ -128,10 +128,10 @@ restore_committed() {  # a fresh machine: the task's committed cells back into t
 }
 
 methods() {  # the config's methods, or those of METHODS (each must be one of the config's)
-    python - "${METHODS:-}" <<'EOF'
+    python - "$config" "${METHODS:-}" <<'EOF'
 import sys, yaml
-listed = yaml.safe_load(open("config/replication.yaml"))["methods"]
-wanted = sys.argv[1].split() or listed
+listed = yaml.safe_load(open(sys.argv[1]))["methods"]
+wanted = sys.argv[2].split() or listed
 unknown = [m for m in wanted if m not in listed]
 if unknown:
     sys.exit(f"run_replication: METHODS names {unknown}, not among the study's methods {listed}")

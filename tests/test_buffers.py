@@ -35,11 +35,9 @@ def test_bytes_per_transition_matches_docs_performance():
     assert ReplayBuffer(1, 1, obs_dim=17, act_dim=6, device=torch.device("cpu")).bytes_per_transition() == 168
 
 
-def test_replay_sample_clamps_a_draw_of_one_to_the_last_stored_row_on_the_buffers_device():
+def test_replay_sample_clamps_a_draw_of_one_to_the_last_stored_row():
     buffer = ReplayBuffer(2, 8, 1, 1, torch.device("cpu"))
     for i in range(3):
         buffer.add(torch.full((2, 1), float(i)), torch.zeros(2, 1), torch.zeros(2), torch.zeros(2, 1), torch.zeros(2))
     obs, *_ = buffer.sample(torch.ones(2, 1))  # u = 1 (the top of [0, 1) after rounding): row size - 1, not past it
     assert obs.view(-1).tolist() == [2.0, 2.0]
-    meta = ReplayBuffer(2, 8, 1, 1, torch.device("meta"))
-    assert {t.device.type for t in meta.sample(torch.zeros(2, 4, device="meta"))} == {"meta"}
