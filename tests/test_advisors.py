@@ -23,6 +23,7 @@ from qdp.engine.advisors import (
     legacy_stream_names,
 )
 from qdp.engine.networks import Actor
+from qdp.engine.rng import training_streams
 from qdp.engine.train import Trainer
 from qdp.tasks import get_card
 
@@ -301,6 +302,22 @@ def test_every_state_tensor_of_the_advice_path_and_buffers_lives_on_the_runs_dev
                **{f"counter.{k}": v for k, v in advice.counters.items()},
                "r_episode_t": advice.r_episode_t, "advice_total_t": advice.advice_total_t, "human._rows": human._rows}
     assert {k: t.device.type for k, t in tensors.items()} == {k: "meta" for k in tensors}
+
+
+def test_a_runs_advice_path_is_built_on_its_device_and_a_person_logs_into_its_folder(tmp_path, monkeypatch):
+    meta = torch.device("meta")
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), **TINY})
+    streams = training_streams(config.seeds, 1, 4, config.rng_chunk, meta)
+    advice = Advice.for_run(config, get_card("pendulum"), 3, 1, 8, streams, None, meta)
+    assert isinstance(advice.advisor, PolicyAdvisor)  # the shipped expert, moved to the run's device
+    assert {p.device.type for p in advice.advisor.actor.parameters()} == {"meta"}
+    assert advice.human.obs.device.type == "meta" and advice.queue.device.type == "meta"
+
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a person's window without a screen
+    person = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (3,), **TINY, "advice.advisor": "human"})
+    streams = training_streams(person.seeds, 1, 4, person.rng_chunk, CPU)
+    advice = Advice.for_run(person, get_card("pendulum"), 3, 1, 8, streams, None, CPU, tmp_path, lambda: None)
+    assert advice.advisor.log.path == tmp_path / "advice_log.csv"  # the run's folder, beside its episodes.csv
 
 
 def test_end_episodes_folds_only_the_finished_seeds_by_hand():
