@@ -257,13 +257,14 @@ def test_judge_all_passes_its_seed_and_runs_a_claim_without_versus():
              if k != "versus"}
     claims = [value, claim_of("more", "advice_total"), claim_of("more", "advice_total", task="pendulum")]
     table = judge_all(claims, spread, ["lunarlander"], 300, 7)
-    assert table.iloc[0].to_dict() == judge(value, spread, 300, 7)
+    assert table.iloc[0].drop("seeds_to_decide").to_dict() == judge(value, spread, 300, 7)
     more = judge(claims[1], spread, 300, 7)
-    assert table.iloc[1].drop("paper_value").to_dict() == {k: v for k, v in more.items() if k != "paper_value"}
+    assert table.iloc[1].drop(["paper_value", "seeds_to_decide"]).to_dict() == {
+        k: v for k, v in more.items() if k != "paper_value"}
     assert table.iloc[0]["ci_low"] != judge(value, spread, 300, 0)["ci_low"]  # the seed given, not the default
     assert table.iloc[2][["seeds", "censored", "verdict", "id", "task", "kind", "metric", "text", "source"]].tolist() \
         == [0, 0, "not run in this profile", "c", "pendulum", "more", "advice_total", "", ""]
-    assert set(table.columns) == ROW
+    assert set(table.columns) == ROW | {"seeds_to_decide"}
 
 
 def test_the_claims_file_is_checked_entry_by_entry(tmp_path):
@@ -363,3 +364,42 @@ def test_the_censored_method_branch_is_seeded_too():
     claim = claim_of("less", "convergence")
     data = pair((np.nan, 30.0, 41.0, 52.0), (20.0, 35.0, 33.0, 60.0), metric="convergence", episodes=100)
     assert judge(claim, data, reps=300, seed=4) == judge(claim, data, reps=300, seed=4)
+
+
+def test_seeds_to_decide_by_hand():
+    from qdp.study.claims import LACK, seeds_to_decide
+
+    def undecided(ours, low, high, seeds=5, censored=0, verdict=LACK):
+        return {"ours": ours, "ci_low": low, "ci_high": high, "seeds": seeds, "censored": censored, "verdict": verdict}
+
+    none = pair((1.0, 2.0, 3.0), (-10.0, -20.0, -30.0))
+    # half-width 1 at distance 0.5 from 0: 5 seeds x (2.8 / 1.96 x 1 / 0.5)^2 = 40.8 -> 41
+    assert seeds_to_decide(claim_of("more", "advice_total"), undecided(0.5, -0.5, 1.5), none) == 41
+    # a negative difference is as far from 0: half-width 1 at 0.25, 5 x (2.8 / 1.96 x 4)^2 = 163.3 -> 164
+    assert seeds_to_decide(claim_of("less", "advice_total"), undecided(-0.25, -1.25, 0.75), none) == 164
+    close = claim_of("close", "advice_total", tolerance=0.1)
+    assert seeds_to_decide(close, undecided(0.15, -0.05, 0.35), none) == 164  # outside the tolerance by 0.05
+    assert seeds_to_decide(close, undecided(-0.15, -0.35, 0.05), none) == 164  # on the other side alike
+    assert seeds_to_decide(close, undecided(0.02, -0.08, 0.12), none) == 16  # inside by 0.08: 15.9 -> 16
+    # relative: 0.1 x |mean of versus (td3: -20)| = 2; 1 from it, half-width 3, 3 seeds: 3 x (2.8/1.96 x 3)^2 -> 56
+    relative = claim_of("close", "advice_total", tolerance=0.1, relative=True)
+    assert seeds_to_decide(relative, undecided(1.0, -2.0, 4.0, seeds=3), none) == 56
+    assert seeds_to_decide(claim_of("more", "advice_total"), undecided(0.0, -1.0, 1.0), none) == float("inf")
+    assert seeds_to_decide(close, undecided(0.1, -0.2, 0.4), none) == float("inf")  # exactly at the tolerance
+    for claim, row in ((claim_of("more", "advice_total"), undecided(0.5, 0.1, 0.9, verdict="reproduced")),
+                       (claim_of("less", "convergence"), undecided(0.5, -0.5, 1.5, censored=2)),  # budget, not seeds
+                       (claim_of("value", "advice_total", paper_value=1.0, tolerance=0.1), undecided(0.5, -0.5, 1.5)),
+                       (claim_of("more", "advice_total"), undecided(float("nan"), float("nan"), float("nan")))):
+        assert np.isnan(seeds_to_decide(claim, row, none)), claim["kind"]
+
+
+def test_judge_all_gives_the_seeds_to_decide_of_each_claim():
+    from qdp.study.claims import judge_all, seeds_to_decide
+
+    spread = pair((1.0, 5.3, 2.2, 8.9, 3.1), (3.4, 1.1, 4.7, 2.0, 0.6))
+    claims = [claim_of("more", "advice_total"), claim_of("less", "advice_total", factor=0.1)]
+    table = judge_all(claims, spread, ["lunarlander"], 300, 0)
+    undecided, decided = table.iloc[0].to_dict(), table.iloc[1].to_dict()
+    assert undecided["verdict"] == "not enough budget/seeds to say" and decided["verdict"] == "not reproduced"
+    assert undecided["seeds_to_decide"] == seeds_to_decide(claims[0], judge(claims[0], spread, 300, 0), spread) > 5
+    assert np.isnan(decided["seeds_to_decide"])

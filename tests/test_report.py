@@ -24,6 +24,7 @@ def claims():
     frame = pd.DataFrame(rows, columns=names)
     frame["text"] = frame["id"]
     frame["seeds"] = 3
+    frame["seeds_to_decide"] = [float("nan"), float("nan"), float("nan"), 41.0, float("nan")]
     return frame
 
 
@@ -49,6 +50,21 @@ def test_report_order_links_and_numbers(tmp_path):
     assert "12,345" in text and "39%" in text and "−" not in number(-1580.0) and "-1,580" in text
     assert not re.search(r"\de[+-]\d", text.split("<details><summary>Configuration")[0])  # no 1e+03
     assert "≥ 151 [140, 160]" in text  # a censored value is a lower bound
+    assert "Of the undecided, 1 wait on a longer budget" in text and "and 0 on more seeds" in text
+    matched = text[text.index(">pendulum_matched_score<"):]
+    assert matched.index("~41 seeds") < matched.index("</tr>")  # the extension row's last cell
+
+
+def test_what_would_decide_a_claim():
+    from qdp.study.report import _decided_by
+
+    lack = "not enough budget/seeds to say"
+    assert _decided_by({"verdict": "reproduced", "seeds_to_decide": 9.0}) == ""
+    assert _decided_by({"verdict": lack, "seeds_to_decide": 1234.0, "kind": "more"}) == "~1,234 seeds"
+    assert _decided_by({"verdict": lack, "seeds_to_decide": float("inf")}) == "no difference measured"
+    assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "censored": 2}) == "a longer budget"
+    assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "kind": "value"}) == "a longer budget"
+    assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "kind": "more"}) == "≥ 3 seeds"
 
 
 def test_number_formats():

@@ -23,6 +23,11 @@
 #   close:  |metric(method) - metric(versus)| <= tolerance (x versus's mean with `relative: true`):
 #           reproduced if the interval of the difference lies inside +-tolerance, not reproduced if it
 #           lies outside, otherwise not enough to say
+# What would decide an undecided claim (claims.csv `seeds_to_decide`, the report's last column): for `less`,
+#   `more` and `close` without censored seeds, the seeds per method at which the 95% interval would clear the
+#   deciding bound (0, or the tolerance) with 80% power if the measured difference and spread held (the
+#   half-width shrinks as 1/sqrt(seeds)): seeds x ((1.96 + 0.84) / 1.96 x half-width / distance)^2. With
+#   censored seeds, and for `value` claims, a longer budget decides instead.
 # Rows with source "extension" are not the paper's: phrl-matched is PHRL spending QDP-HRL's advice
 # (docs/deviations.md 19), first checked to spend the same (within 10%), then compared at equal advice.
 - {id: pendulum_faster, task: pendulum, source: "Fig. 4", kind: less, metric: convergence, method: qdp-hrl, versus: td3,

@@ -15,6 +15,9 @@ CENSORED = ("convergence", "last_advice")
 """Metrics that a run's budget can cut short: a seed without a value (never converged, or still advised)
 is right-censored at its number of episodes, i.e. its value is known to lie beyond that."""
 LACK = "not enough budget/seeds to say"
+POWER = (1.96 + 0.84) / 1.96
+"""A 95% interval's half-width h is 1.96 standard errors; with 80% power it excludes a bound at distance d once
+(1.96 + 0.84) standard errors fit into d, i.e. once h shrinks to d / POWER."""
 
 
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
@@ -149,14 +152,37 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0) -
     return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": 0, "verdict": verdict}
 
 
+def seeds_to_decide(claim: dict, row: dict, metrics: pd.DataFrame) -> float:
+    """Seeds per method at which an undecided claim would get a verdict, if the measured difference and spread
+    held: the interval's half-width shrinks as 1/sqrt(seeds), and with 80% power it clears the bound that decides
+    the claim (0 for `less`/`more`, the tolerance for `close`) once it is the distance to that bound / POWER.
+    NaN where the verdict is in, and where seeds would not decide it: `value` claims and censored seeds (there a
+    longer budget decides, not more seeds), or no interval; inf for a difference exactly at its bound."""
+    if row["verdict"] != LACK or claim["kind"] == "value" or row["censored"] or not np.isfinite(row["ci_low"]):
+        return float("nan")
+    distance = abs(row["ours"])
+    if claim["kind"] == "close":
+        tol = claim["tolerance"]
+        if claim.get("relative"):
+            part = metrics[metrics["task"] == claim["task"]]
+            tol *= abs(_values(part, claim["versus"], claim["metric"])[0].mean())
+        distance = abs(distance - tol)
+    if distance == 0:
+        return float("inf")
+    half = (row["ci_high"] - row["ci_low"]) / 2
+    return float(np.ceil(row["seeds"] * (POWER * half / distance) ** 2))
+
+
 def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps: int, seed: int) -> pd.DataFrame:
-    """Verdicts for the claims whose task and methods were run; the others say so."""
+    """Verdicts for the claims whose task and methods were run, with the seeds that would decide an undecided one
+    (`seeds_to_decide`); the others say they were not run."""
     rows = []
     methods = set(metrics["method"])
     for claim in claims:
         ran = claim["task"] in tasks and claim["method"] in methods and claim.get("versus", claim["method"]) in methods
         if ran:
-            rows.append(judge(claim, metrics, reps, seed))
+            row = judge(claim, metrics, reps, seed)
+            rows.append(row | {"seeds_to_decide": seeds_to_decide(claim, row, metrics)})
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile"})

@@ -17,6 +17,7 @@ import pandas as pd
 
 from qdp import files
 from qdp.study.analysis import METHOD_LABELS as METHODS
+from qdp.study.claims import LACK, MIN_SEEDS
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
          "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
@@ -122,10 +123,23 @@ def _measured(claim: pd.Series) -> str:
     return f"{prefix}{bound}{ours} [{low}, {high}]"
 
 
+def _decided_by(claim) -> str:
+    """What would decide an undecided claim: the seeds per method (at the measured difference and spread, 80%
+    power; qdp.study.claims.seeds_to_decide), or a longer budget where censored seeds hold it back."""
+    if claim.get("verdict") != LACK:
+        return ""
+    n = claim.get("seeds_to_decide", float("nan"))
+    if n is not None and not pd.isna(n):
+        return "no difference measured" if math.isinf(n) else f"~{number(n, 'seeds')} seeds"
+    if claim.get("censored", 0) or claim.get("kind") == "value":
+        return "a longer budget"
+    return f"≥ {MIN_SEEDS} seeds"
+
+
 def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
     """The claims with their figure linked where the report shows it (`anchors`)."""
     head = ("<tr><th>Claim</th><th>Figure</th><th>Paper</th><th>Measured [95% interval]</th><th>Seeds</th>"
-            "<th>Censored</th><th>Verdict</th></tr>")
+            "<th>Censored</th><th>Verdict</th><th>Would be decided by</th></tr>")
     rows = []
     for _, claim in claims.iterrows():
         label, anchor = claim_figure(claim)
@@ -140,7 +154,8 @@ def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
             f"<td class='n'>{paper}</td><td class='n'>{html.escape(_measured(claim))}</td>"
             f"<td class='n'>{number(claim.get('seeds'), 'seeds')}</td>"
             f"<td class='n'>{number(censored, 'seeds') if censored else ''}</td>"
-            f"<td><span class='badge' style='background:{colour}'>{html.escape(verdict)}</span></td></tr>")
+            f"<td><span class='badge' style='background:{colour}'>{html.escape(verdict)}</span></td>"
+            f"<td>{html.escape(_decided_by(claim))}</td></tr>")
     return f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
 
@@ -150,13 +165,19 @@ def summary_words(claims: pd.DataFrame) -> str:
     def counts(part):
         got = part["verdict"].value_counts()
         return (int(got.get("reproduced", 0)), int(got.get("not reproduced", 0)),
-                int(got.get("not enough budget/seeds to say", 0)))
+                int(got.get(LACK, 0)))
     yes, no, open_ = counts(ran)
     paper = ran[ran["source"] != "extension"]
     p_yes, p_no, p_open = counts(paper)
     lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claims of the paper checked here, <b>{p_yes}</b> "
              f"reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with this study's "
              f"budget and seeds.</p>"]
+    if p_open:
+        wants = [_decided_by(claim) for _, claim in paper[paper["verdict"] == LACK].iterrows()]
+        budget = sum(w == "a longer budget" for w in wants)
+        lines.append(f"<p>Of the undecided, {budget} wait on a longer budget (seeds still unconverged or still "
+                     f"advised when it ended) and {len(wants) - budget} on more seeds or show no difference "
+                     f"(the claims table's last column says which).</p>")
     if len(ran) > len(paper):
         e_yes, e_no, e_open = yes - p_yes, no - p_no, open_ - p_open
         lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: random asking "
