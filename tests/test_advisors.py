@@ -312,6 +312,7 @@ def test_a_runs_advice_path_is_built_on_its_device_and_a_person_logs_into_its_fo
     assert isinstance(advice.advisor, PolicyAdvisor)  # the shipped expert, moved to the run's device
     assert {p.device.type for p in advice.advisor.actor.parameters()} == {"meta"}
     assert advice.human.obs.device.type == "meta" and advice.queue.device.type == "meta"
+    assert advice.counters["asked"].device.type == "meta" and advice.r_episode_t.device.type == "meta"
     phrl = make_config({"task": "pendulum", "method": "phrl", "seeds": (0, 1), **TINY})
     assert Advice.for_run(phrl, get_card("pendulum"), 3, 1, 8, streams, None, meta).human is None  # no B_h: no A loss
 
