@@ -403,3 +403,21 @@ def test_judge_all_gives_the_seeds_to_decide_of_each_claim():
     assert undecided["verdict"] == "not enough budget/seeds to say" and decided["verdict"] == "not reproduced"
     assert undecided["seeds_to_decide"] == seeds_to_decide(claims[0], judge(claims[0], spread, 300, 0), spread) > 5
     assert np.isnan(decided["seeds_to_decide"])
+
+
+def test_success_rates_at_their_floor_on_both_sides_decide_nothing():
+    from qdp.study.claims import seeds_to_decide
+
+    zero, some = (0.0, 0.0, 0.0), (0.01, 0.02, 0.03)
+    for kind in ("more", "less", "close"):
+        claim = claim_of(kind, "success_rate", tolerance=0.1)
+        row = judge(claim, pair(zero, zero, "success_rate"), reps=200)
+        assert (row["verdict"], row["ours"], row["ci_low"], row["ci_high"]) == (
+            "not enough budget/seeds to say", 0.0, 0.0, 0.0), kind  # not "close": no episode passed the threshold
+        assert np.isnan(seeds_to_decide(claim, row, pair(zero, zero, "success_rate")))  # a longer budget decides
+    more = judge(claim_of("more", "success_rate"), pair(some, zero, "success_rate"), reps=200)
+    assert more["verdict"] == "reproduced"
+    assert judge(claim_of("close", "success_rate", tolerance=0.1), pair(some, zero, "success_rate"),
+                 reps=200)["verdict"] == "reproduced"  # one side off the floor: judged as usual
+    assert judge(claim_of("close", "advice_total", tolerance=0.1), pair(zero, zero), reps=200)["verdict"] == \
+        "reproduced"  # the floor is the success rate's only

@@ -65,6 +65,8 @@ def test_what_would_decide_a_claim():
     assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "censored": 2}) == "a longer budget"
     assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "kind": "value"}) == "a longer budget"
     assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "kind": "more"}) == "≥ 3 seeds"
+    at_floor = {"verdict": lack, "seeds_to_decide": float("nan"), "kind": "close", "ci_low": 0.0, "ci_high": 0.0}
+    assert _decided_by(at_floor) == "a longer budget"
 
 
 def test_number_formats():

@@ -15,6 +15,9 @@ CENSORED = ("convergence", "last_advice")
 """Metrics that a run's budget can cut short: a seed without a value (never converged, or still advised)
 is right-censored at its number of episodes, i.e. its value is known to lie beyond that."""
 LACK = "not enough budget/seeds to say"
+FLOOR = {"success_rate": 0.0}
+"""A metric's floor: where every seed of both methods sits at it (no training episode passed the success
+threshold), the budget ended before the metric could tell them apart; such a comparison gets no verdict."""
 POWER = (1.96 + 0.84) / 1.96
 """A 95% interval's half-width h is 1.96 standard errors; with 80% power it excludes a bound at distance d once
 (1.96 + 0.84) standard errors fit into d, i.e. once h shrinks to d / POWER."""
@@ -124,6 +127,9 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0) -
     out["seeds"] = int(n)
     if n < MIN_SEEDS or not (np.all(np.isfinite(bounds)) and np.all(np.isfinite(other_bounds))):
         return out | nan | {"verdict": LACK}
+    floor = FLOOR.get(claim["metric"])
+    if floor is not None and np.all(values == floor) and np.all(other == floor):
+        return out | {"ours": 0.0, "ci_low": 0.0, "ci_high": 0.0, "censored": 0, "verdict": LACK}
     if claim["kind"] == "less":  # method < factor x versus, judged on factor x versus - method
         factor = float(claim.get("factor", 1.0))
         other, other_bounds = factor * other, factor * other_bounds
@@ -156,8 +162,9 @@ def seeds_to_decide(claim: dict, row: dict, metrics: pd.DataFrame) -> float:
     """Seeds per method at which an undecided claim would get a verdict, if the measured difference and spread
     held: the interval's half-width shrinks as 1/sqrt(seeds), and with 80% power it clears the bound that decides
     the claim (0 for `less`/`more`, the tolerance for `close`) once it is the distance to that bound / POWER.
-    NaN where the verdict is in, and where seeds would not decide it: `value` claims and censored seeds (there a
-    longer budget decides, not more seeds), or no interval; inf for a difference exactly at its bound."""
+    NaN where the verdict is in, and where seeds would not decide it: `value` claims, censored seeds and an
+    interval of zero width, e.g. both methods at a FLOOR (there a longer budget decides, not more seeds), or no
+    interval; inf for a difference exactly at its bound."""
     if row["verdict"] != LACK or claim["kind"] == "value" or row["censored"] or not np.isfinite(row["ci_low"]):
         return float("nan")
     distance = abs(row["ours"])
@@ -167,9 +174,11 @@ def seeds_to_decide(claim: dict, row: dict, metrics: pd.DataFrame) -> float:
             part = metrics[metrics["task"] == claim["task"]]
             tol *= abs(_values(part, claim["versus"], claim["metric"])[0].mean())
         distance = abs(distance - tol)
+    half = (row["ci_high"] - row["ci_low"]) / 2
+    if half == 0:  # every resample alike (e.g. both at a floor): more seeds of the same say nothing new
+        return float("nan")
     if distance == 0:
         return float("inf")
-    half = (row["ci_high"] - row["ci_low"]) / 2
     return float(np.ceil(row["seeds"] * (POWER * half / distance) ** 2))
 
 

@@ -125,13 +125,16 @@ def _measured(claim: pd.Series) -> str:
 
 def _decided_by(claim) -> str:
     """What would decide an undecided claim: the seeds per method (at the measured difference and spread, 80%
-    power; qdp.study.claims.seeds_to_decide), or a longer budget where censored seeds hold it back."""
+    power; qdp.study.claims.seeds_to_decide), or a longer budget where censored seeds, or both methods at the
+    metric's floor (a zero-width interval), hold it back."""
     if claim.get("verdict") != LACK:
         return ""
     n = claim.get("seeds_to_decide", float("nan"))
     if n is not None and not pd.isna(n):
         return "no difference measured" if math.isinf(n) else f"~{number(n, 'seeds')} seeds"
-    if claim.get("censored", 0) or claim.get("kind") == "value":
+    low = claim.get("ci_low")
+    flat = low is not None and not pd.isna(low) and low == claim.get("ci_high")
+    if claim.get("censored", 0) or claim.get("kind") == "value" or flat:
         return "a longer budget"
     return f"≥ {MIN_SEEDS} seeds"
 
