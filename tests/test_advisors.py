@@ -339,3 +339,5 @@ def test_end_episodes_folds_only_the_finished_seeds_by_hand():
     assert advice.r_episode[0] == 20.0 and np.isnan(advice.r_episode[1])  # `last`: the latest return, not an EMA
     assert delayed.age.tolist() == [0, 1]  # the advisor ends seed 0's episode only
     assert advice.advice_total_t.tolist() == [6.0, 0.0]  # the device copy follows
+    # R_episode meets I_R in float32 (docs/deviations.md), as does the advice total the cap reads
+    assert advice.r_episode_t.dtype == torch.float32 and advice.advice_total_t.dtype == torch.float32

@@ -138,6 +138,10 @@ def test_td_targets_by_hand():
     actor_low = type("A", (), {"forward_with": lambda self, p, o: torch.full((*o.shape[:2], 1), -0.2)})()
     y = td_targets(actor_low, Critic(), [], [], rew, torch.zeros(1, 4, 3), term, noise, gamma=0.5, noise_clip=0.5)
     assert torch.allclose(y[0, 0], torch.tensor(1 + 0.5 * 20 * -0.7))
+    # -0.8 - 0.5 = -1.3: clipped to the lower action bound -1.0 too, so Q'_2 = -20
+    actor_lower = type("A", (), {"forward_with": lambda self, p, o: torch.full((*o.shape[:2], 1), -0.8)})()
+    y = td_targets(actor_lower, Critic(), [], [], rew, torch.zeros(1, 4, 3), term, noise, gamma=0.5, noise_clip=0.5)
+    assert torch.allclose(y[0, 0], torch.tensor(1 + 0.5 * 20 * -1.0))
 
 
 def test_native_bf16_asks_onednn_on_cpu_and_trusts_other_devices(monkeypatch):
@@ -160,9 +164,11 @@ def test_bf16_without_native_support_falls_back_to_float32_and_says_so(monkeypat
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "td3.hidden": 8,
                           "td3.hidden_dtype": "bfloat16", "td3.compile": False})
-    monkeypatch.setattr(update, "native_bf16", lambda device: False)
+    asked = []
+    monkeypatch.setattr(update, "native_bf16", lambda device: asked.append(device) or False)
     learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
     assert learner.hidden_dtype == "float32" and "no native bfloat16 matmul" in capsys.readouterr().err
+    assert asked == [torch.device("cpu")]  # about the run's device
     assert learner.effective() == {"td3.hidden_dtype": "float32", "td3.compile": False}  # what config.json records
     monkeypatch.setattr(update, "native_bf16", lambda device: True)
     assert TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu")).hidden_dtype == "bfloat16"
@@ -177,6 +183,7 @@ def test_the_critic_objective_by_hand(critics):
 
     config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "td3.hidden": 16, **EAGER,
                           "advice.advantage_critics": critics, "advice.advantage_weight": 0.7,
+                          "advice.advantage_clamp": 0.02,
                           "td3.gamma": 0.9, "td3.target_noise_clip": 0.3})
     learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
     g = torch.Generator().manual_seed(5)
@@ -194,7 +201,9 @@ def test_the_critic_objective_by_hand(critics):
         y = rew + 0.9 * (1 - term) * learner.critic_target.q(next_obs, next_act).min(dim=1).values
         td = ((learner.critic.q(obs, act) - y.unsqueeze(1)) ** 2).mean(dim=2).sum(dim=1)
         c = 1 if critics == "q1" else 2
-        gap = (learner.critic.q(obs_h, act_h) - learner.critic.q(obs_h, learner.actor(obs_h)))[:, :c]
+        raw = (learner.critic.q(obs_h, act_h) - learner.critic.q(obs_h, learner.actor(obs_h)))[:, :c]
+        gap = raw.clamp(-0.02, 0.02)  # advantage_clamp
         advantage = gap.mean(dim=2).sum(dim=1)
+    assert (raw[0].abs() > 0.02).any() and (raw[0].abs() < 0.02).any()  # the clamp bites on some pairs, not all
     assert torch.allclose(per_seed, td) and not per_seed.requires_grad
     assert torch.allclose(loss, td.sum() - 0.7 * advantage[0], atol=1e-6)  # seed 1's B_h is not full: no term
