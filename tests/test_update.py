@@ -167,11 +167,15 @@ def test_bf16_without_native_support_falls_back_to_float32_and_says_so(monkeypat
     asked = []
     monkeypatch.setattr(update, "native_bf16", lambda device: asked.append(device) or False)
     learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
-    assert learner.hidden_dtype == "float32" and "no native bfloat16 matmul" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert learner.hidden_dtype == "float32" and "no native bfloat16 matmul" in err
+    assert torch.backends.cpu.get_cpu_capability() in err  # says which CPU capability it found
     assert asked == [torch.device("cpu")]  # about the run's device
     assert learner.effective() == {"td3.hidden_dtype": "float32", "td3.compile": False}  # what config.json records
     monkeypatch.setattr(update, "native_bf16", lambda device: True)
-    assert TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu")).hidden_dtype == "bfloat16"
+    native = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    assert native.hidden_dtype == "bfloat16"
+    assert native.actor.hidden_dtype == native.critic.hidden_dtype == torch.bfloat16  # the nets compute in it
     assert capsys.readouterr().err == ""
 
 
