@@ -23,6 +23,8 @@
 #   close:  |metric(method) - metric(versus)| <= tolerance (x versus's mean with `relative: true`):
 #           reproduced if the interval of the difference lies inside +-tolerance, not reproduced if it
 #           lies outside, otherwise not enough to say
+# Floor: a success_rate comparison in which every seed of both methods has rate 0 (no training episode passed
+#   the threshold) gets no verdict: the budget ended before the metric could tell them apart.
 # What would decide an undecided claim (claims.csv `seeds_to_decide`, the report's last column): for `less`,
 #   `more` and `close` without censored seeds, the seeds per method at which the 95% interval would clear the
 #   deciding bound (0, or the tolerance) with 80% power if the measured difference and spread held (the
