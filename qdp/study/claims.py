@@ -158,14 +158,21 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0) -
     return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": 0, "verdict": verdict}
 
 
+def waits_on_budget(kind: str, row) -> bool:
+    """Whether more seeds cannot decide an undecided claim, a longer budget can: a `value` claim, censored seeds,
+    or an interval of zero width (every resample alike, e.g. both methods at a FLOOR)."""
+    low = row.get("ci_low")
+    flat = low is not None and not pd.isna(low) and low == row.get("ci_high")
+    return kind == "value" or bool(row.get("censored", 0)) or flat
+
+
 def seeds_to_decide(claim: dict, row: dict, metrics: pd.DataFrame) -> float:
     """Seeds per method at which an undecided claim would get a verdict, if the measured difference and spread
     held: the interval's half-width shrinks as 1/sqrt(seeds), and with 80% power it clears the bound that decides
     the claim (0 for `less`/`more`, the tolerance for `close`) once it is the distance to that bound / POWER.
-    NaN where the verdict is in, and where seeds would not decide it: `value` claims, censored seeds and an
-    interval of zero width, e.g. both methods at a FLOOR (there a longer budget decides, not more seeds), or no
+    NaN where the verdict is in, where a longer budget decides instead (`waits_on_budget`), or without an
     interval; inf for a difference exactly at its bound."""
-    if row["verdict"] != LACK or claim["kind"] == "value" or row["censored"] or not np.isfinite(row["ci_low"]):
+    if row["verdict"] != LACK or waits_on_budget(claim["kind"], row) or not np.isfinite(row["ci_low"]):
         return float("nan")
     distance = abs(row["ours"])
     if claim["kind"] == "close":
@@ -175,8 +182,6 @@ def seeds_to_decide(claim: dict, row: dict, metrics: pd.DataFrame) -> float:
             tol *= abs(_values(part, claim["versus"], claim["metric"])[0].mean())
         distance = abs(distance - tol)
     half = (row["ci_high"] - row["ci_low"]) / 2
-    if half == 0:  # every resample alike (e.g. both at a floor): more seeds of the same say nothing new
-        return float("nan")
     if distance == 0:
         return float("inf")
     return float(np.ceil(row["seeds"] * (POWER * half / distance) ** 2))

@@ -17,7 +17,7 @@ import pandas as pd
 
 from qdp import files
 from qdp.study.analysis import METHOD_LABELS as METHODS
-from qdp.study.claims import LACK, MIN_SEEDS
+from qdp.study.claims import LACK, MIN_SEEDS, waits_on_budget
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
          "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
@@ -125,16 +125,13 @@ def _measured(claim: pd.Series) -> str:
 
 def _decided_by(claim) -> str:
     """What would decide an undecided claim: the seeds per method (at the measured difference and spread, 80%
-    power; qdp.study.claims.seeds_to_decide), or a longer budget where censored seeds, or both methods at the
-    metric's floor (a zero-width interval), hold it back."""
+    power; qdp.study.claims.seeds_to_decide), or a longer budget (qdp.study.claims.waits_on_budget)."""
     if claim.get("verdict") != LACK:
         return ""
     n = claim.get("seeds_to_decide", float("nan"))
     if n is not None and not pd.isna(n):
         return "no difference measured" if math.isinf(n) else f"~{number(n, 'seeds')} seeds"
-    low = claim.get("ci_low")
-    flat = low is not None and not pd.isna(low) and low == claim.get("ci_high")
-    if claim.get("censored", 0) or claim.get("kind") == "value" or flat:
+    if waits_on_budget(claim.get("kind"), claim):
         return "a longer budget"
     return f"≥ {MIN_SEEDS} seeds"
 
