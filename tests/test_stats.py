@@ -48,3 +48,16 @@ def test_monitoring_steps_uses_the_previous_average():
 def test_bootstrap_mean_ci_brackets_the_mean_and_skips_nan():
     mean, low, high = stats.bootstrap_mean_ci(np.array([1.0, 2.0, 3.0, np.nan]), reps=500, seed=0)
     assert mean == 2.0 and 1.0 <= low <= mean <= high <= 3.0
+
+
+def test_the_rliable_intervals_depend_on_the_seed_given_only():
+    # rliable 1.2's stratified bootstraps draw from numpy's global RNG whatever random_state says
+    rng = np.random.default_rng(3)
+    scores = {"qdp-hrl": rng.random((5, 3)), "td3": rng.random((5, 3))}
+    first = stats.interval_estimates(scores, reps=200, seed=0)
+    np.random.seed(123)  # someone else's draws in between
+    assert first.equals(stats.interval_estimates(scores, reps=200, seed=0))
+    assert not first.equals(stats.interval_estimates(scores, reps=200, seed=1))
+    improvement = stats.probability_of_improvement(scores, "qdp-hrl", reps=200, seed=0)
+    np.random.seed(7)
+    assert improvement.equals(stats.probability_of_improvement(scores, "qdp-hrl", reps=200, seed=0))

@@ -6,6 +6,8 @@ Score matrices are (seeds, tasks) per method, of expert-normalised scores
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 import pandas as pd
 
@@ -24,6 +26,18 @@ def normalise(returns: np.ndarray, random_return: np.ndarray, expert_return: np.
     return (np.asarray(returns, float) - random_return) / span
 
 
+@contextlib.contextmanager
+def _seeded(seed: int):
+    """numpy's global RNG seeded inside, restored after: rliable 1.2's stratified bootstraps draw their indices
+    from it (`np.random.choice`) and ignore the `random_state` they are given."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield np.random.RandomState(seed)
+    finally:
+        np.random.set_state(saved)
+
+
 def interval_estimates(scores: dict[str, np.ndarray], reps: int, seed: int,
                        metrics: tuple[str, ...] = ("IQM", "mean")) -> pd.DataFrame:
     """IQM and/or mean with stratified-bootstrap 95% intervals per method; scores: method -> (seeds, tasks).
@@ -36,7 +50,8 @@ def interval_estimates(scores: dict[str, np.ndarray], reps: int, seed: int,
     def chosen(x):
         return np.array([aggregate[name](x) for name in metrics])
 
-    point, ci = rly.get_interval_estimates(scores, chosen, reps=reps, random_state=np.random.RandomState(seed))
+    with _seeded(seed) as state:
+        point, ci = rly.get_interval_estimates(scores, chosen, reps=reps, random_state=state)
     rows = []
     for method in scores:
         for i, name in enumerate(metrics):
@@ -53,8 +68,9 @@ def probability_of_improvement(scores: dict[str, np.ndarray], target: str, reps:
     pairs = {f"{target},{other}": (scores[target], scores[other]) for other in scores if other != target}
     if not pairs:
         return pd.DataFrame(columns=["method", "versus", "probability", "ci_low", "ci_high"])
-    point, ci = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=reps,
-                                           random_state=np.random.RandomState(seed))
+    with _seeded(seed) as state:
+        point, ci = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=reps,
+                                               random_state=state)
     rows = []
     for key in pairs:
         low, high = np.ravel(ci[key])[:2]
