@@ -31,11 +31,13 @@ clean-venv:
 	rm -rf $(VENV)
 
 # mutation score of the algorithm modules (docs/testing.md); niced: it may run beside a study
-# (it goes on from the verdicts saved in results/mutation/; `make mutants-save` saves them there, to commit)
+# (it goes on from the verdicts saved in results/mutation/; `make mutants-save` saves them there, to commit).
+# One test process by default; `make mutants MUTANT_CHILDREN=2` on an otherwise idle 2-core machine.
+MUTANT_CHILDREN ?= 1
 mutants: $(STAMP)
 	$(VENV)/bin/pip install -q -c constraints.txt -e ".[mutation]"
 	scripts/mutation_state.sh restore
-	OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children 1; status=$$?; \
+	OMP_NUM_THREADS=1 nice -n 10 $(VENV)/bin/mutmut run --max-children $(MUTANT_CHILDREN); status=$$?; \
 	    scripts/mutation_state.sh save; exit $$status
 	$(VENV)/bin/python scripts/mutation_score.py
 

@@ -382,8 +382,9 @@ def test_seeds_to_decide_by_hand():
     assert seeds_to_decide(close, undecided(-0.15, -0.35, 0.05), none) == 164  # on the other side alike
     assert seeds_to_decide(close, undecided(0.02, -0.08, 0.12), none) == 16  # inside by 0.08: 15.9 -> 16
     # relative: 0.1 x |mean of versus (td3: -20)| = 2; 1 from it, half-width 3, 3 seeds: 3 x (2.8/1.96 x 3)^2 -> 56
+    # (a tolerance of 0.1 / 20 would leave 3 - 0.005 to go: 7 seeds)
     relative = claim_of("close", "advice_total", tolerance=0.1, relative=True)
-    assert seeds_to_decide(relative, undecided(1.0, -2.0, 4.0, seeds=3), none) == 56
+    assert seeds_to_decide(relative, undecided(3.0, 0.0, 6.0, seeds=3), none) == 56
     assert seeds_to_decide(claim_of("more", "advice_total"), undecided(0.0, -1.0, 1.0), none) == float("inf")
     assert seeds_to_decide(close, undecided(0.1, -0.2, 0.4), none) == float("inf")  # exactly at the tolerance
     for claim, row in ((claim_of("more", "advice_total"), undecided(0.5, 0.1, 0.9, verdict="reproduced")),
@@ -397,11 +398,14 @@ def test_judge_all_gives_the_seeds_to_decide_of_each_claim():
     from qdp.study.claims import judge_all, seeds_to_decide
 
     spread = pair((1.0, 5.3, 2.2, 8.9, 3.1), (3.4, 1.1, 4.7, 2.0, 0.6))
-    claims = [claim_of("more", "advice_total"), claim_of("less", "advice_total", factor=0.1)]
+    claims = [claim_of("more", "advice_total"), claim_of("less", "advice_total", factor=0.1),
+              claim_of("close", "advice_total", tolerance=0.5, relative=True)]  # needs the metrics: versus's mean
     table = judge_all(claims, spread, ["lunarlander"], 300, 0)
-    undecided, decided = table.iloc[0].to_dict(), table.iloc[1].to_dict()
-    assert undecided["verdict"] == "not enough budget/seeds to say" and decided["verdict"] == "not reproduced"
+    undecided, decided, relative = (table.iloc[i].to_dict() for i in range(3))
+    assert undecided["verdict"] == relative["verdict"] == "not enough budget/seeds to say"
+    assert decided["verdict"] == "not reproduced"
     assert undecided["seeds_to_decide"] == seeds_to_decide(claims[0], judge(claims[0], spread, 300, 0), spread) > 5
+    assert relative["seeds_to_decide"] == seeds_to_decide(claims[2], judge(claims[2], spread, 300, 0), spread) > 5
     assert np.isnan(decided["seeds_to_decide"])
 
 
@@ -412,8 +416,9 @@ def test_success_rates_at_their_floor_on_both_sides_decide_nothing():
     for kind in ("more", "less", "close"):
         claim = claim_of(kind, "success_rate", tolerance=0.1)
         row = judge(claim, pair(zero, zero, "success_rate"), reps=200)
-        assert (row["verdict"], row["ours"], row["ci_low"], row["ci_high"]) == (
-            "not enough budget/seeds to say", 0.0, 0.0, 0.0), kind  # not "close": no episode passed the threshold
+        assert (row["verdict"], row["ours"], row["ci_low"], row["ci_high"], row["censored"]) == (
+            "not enough budget/seeds to say", 0.0, 0.0, 0.0, 0), kind  # not "close": no episode passed the threshold
+        assert set(row) == ROW  # the same columns as a judged row
         assert np.isnan(seeds_to_decide(claim, row, pair(zero, zero, "success_rate")))  # a longer budget decides
     more = judge(claim_of("more", "success_rate"), pair(some, zero, "success_rate"), reps=200)
     assert more["verdict"] == "reproduced"
@@ -421,3 +426,14 @@ def test_success_rates_at_their_floor_on_both_sides_decide_nothing():
                  reps=200)["verdict"] == "reproduced"  # one side off the floor: judged as usual
     assert judge(claim_of("close", "advice_total", tolerance=0.1), pair(zero, zero), reps=200)["verdict"] == \
         "reproduced"  # the floor is the success rate's only
+
+
+def test_a_row_without_a_censored_count_has_none():
+    """The report asks waits_on_budget about rows it builds (tests/test_report.py) that may not carry `censored`:
+    none censored, so a claim with an interval of some width waits on seeds, not on a budget."""
+    from qdp.study.claims import waits_on_budget
+
+    assert waits_on_budget("more", {"ci_low": -1.0, "ci_high": 1.0}) is False
+    assert waits_on_budget("more", {"ci_low": -1.0, "ci_high": 1.0, "censored": 1}) is True
+    assert waits_on_budget("more", {"ci_low": 0.0, "ci_high": 0.0}) is True  # zero width: at a floor
+    assert waits_on_budget("value", {}) is True

@@ -179,6 +179,42 @@ def test_bf16_without_native_support_falls_back_to_float32_and_says_so(monkeypat
     assert capsys.readouterr().err == ""
 
 
+def test_a_learner_lives_on_the_runs_device_and_its_td_loss_starts_at_zero():
+    """The four nets and the per-seed TD loss (read at an episode's end, before any update too) on the run's device:
+    built on `meta`, where a missing `.to(device)` shows (on CPU it would be a no-op)."""
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1, 2), "td3.hidden": 8, **EAGER})
+    meta = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("meta"))
+    for net in (meta.actor, meta.critic, meta.actor_target, meta.critic_target):
+        assert {p.device.type for p in net.parameters()} == {"meta"}
+    assert meta.td_loss.device.type == "meta" and meta.td_loss.shape == (3,)
+    cpu = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    assert torch.equal(cpu.td_loss, torch.zeros(3))
+
+
+def test_compile_falls_back_to_eager_with_the_compilers_reason_and_is_built_otherwise(monkeypatch, capsys):
+    """td3.compile on a CPU without a C++ compiler: the eager update, one line on stderr saying why, recorded in
+    config.json's `effective`; with one, or on another device (no CPU compiler needed), the compiled step of this
+    learner. CompiledUpdate itself is stubbed: building it compiles (~40 s; tests/test_compiled_update.py)."""
+    from qdp.engine import compiled_update
+
+    built = []
+    monkeypatch.setattr(compiled_update, "CompiledUpdate", lambda learner: built.append(learner) or "compiled")
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "td3.hidden": 8, "td3.compile": True,
+                          "td3.hidden_dtype": "float32"})
+    monkeypatch.setattr(compiled_update, "missing_compiler", lambda: "no g++ on PATH")
+    eager = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    assert capsys.readouterr().err == "qdp: " + compiled_update.NO_COMPILER.format(why="no g++ on PATH") + "\n"
+    assert eager.compiled is None and built == []
+    assert eager.effective() == {"td3.hidden_dtype": "float32", "td3.compile": False}
+    monkeypatch.setattr(compiled_update, "missing_compiler", lambda: None)
+    fast = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    assert fast.compiled == "compiled" and built == [fast] and fast.effective()["td3.compile"] is True
+    monkeypatch.setattr(compiled_update, "missing_compiler", lambda: pytest.fail("asked off the CPU"))
+    other = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("meta"))
+    assert other.compiled == "compiled" and built == [fast, other]
+    assert capsys.readouterr() == ("", "")
+
+
 @pytest.mark.parametrize("critics", ["q1", "both"])
 def test_the_critic_objective_by_hand(critics):
     """critic_objective = sum over seeds of the TD loss - lambda * mean_b [Q_c(s, a_h) - Q_c(s, pi(s))] summed over

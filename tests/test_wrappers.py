@@ -157,3 +157,22 @@ def test_fresh_world_refuses_an_env_without_a_box2d_world(attributes):
         setattr(env, name, None)
     with pytest.raises(TypeError, match=r"FreshWorld needs a gymnasium Box2D env with _destroy\(\) and world, got"):
         FreshWorld(env)
+
+
+def test_only_an_env_holding_a_box2d_world_gets_a_fresh_one():
+    """tasks.make_env wraps an env in FreshWorld where needs_fresh_world says so: a world object from the Box2D
+    package (the class's module names it), not just any attribute called `world`, nor None."""
+    import gymnasium as gym
+
+    from qdp.engine.wrappers import needs_fresh_world
+
+    class Env(gym.Env):
+        observation_space = gym.spaces.Box(-1, 1, (1,))
+        action_space = gym.spaces.Box(-1, 1, (1,))
+
+    box2d_world = type("b2World", (), {"__module__": "Box2D.Box2D"})
+    for world, fresh in ((box2d_world(), True), (object(), False), (None, False)):
+        env = Env()
+        env.world = world
+        assert needs_fresh_world(env) is fresh, world
+    assert needs_fresh_world(Env()) is False  # no world at all
