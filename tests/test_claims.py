@@ -275,8 +275,9 @@ def test_the_claims_file_is_checked_entry_by_entry(tmp_path):
              (good | {"kind": "value"}, r"claim a in .*unknown kind or missing \['paper_value', 'tolerance'\]"),
              (good | {"kind": "most"}, r"claim a in .*unknown kind or missing \[\]"),
              (good | {"kind": "close"}, r"missing \['tolerance'\]"),
+             (good | {"kind": "close", "tolerance": 0.1}, r"claim a in .*kind 'close' takes no censored metric \(use"),
              (good | {"kind": "more"}, "claim a in .*kind 'more' takes no censored metric"),
-             (good | {"kind": "more", "metric": "last_advice"}, "kind 'more' takes no censored metric")]
+             (good | {"kind": "more", "metric": "last_advice"}, "kind 'more' takes no censored metric \\(use 'less'")]
     cases.append(({k: v for k, v in good.items() if k != "id"}, r"claim \{.*'text': 'faster'.* missing \['id'\]"))
     for entry, message in cases:
         path = tmp_path / "claims.yaml"

@@ -19,10 +19,11 @@
 #           only show "reproduced"); censored seeds of `method` likewise can only show "not reproduced";
 #           censored seeds on both sides decide nothing
 #   more:   metric(method) > metric(versus): reproduced if the interval of method - versus is above 0,
-#           not reproduced if below 0, otherwise not enough to say
+#           not reproduced if below 0, otherwise not enough to say (no censored metric: a bound cannot
+#           show "more"; write it as `less` with the methods swapped)
 #   close:  |metric(method) - metric(versus)| <= tolerance (x versus's mean with `relative: true`):
 #           reproduced if the interval of the difference lies inside +-tolerance, not reproduced if it
-#           lies outside, otherwise not enough to say
+#           lies outside, otherwise not enough to say (no censored metric: a bound cannot show "close")
 # Floor: a success_rate comparison in which every seed of both methods has rate 0 (no training episode passed
 #   the threshold) gets no verdict: the budget ended before the metric could tell them apart.
 # What would decide an undecided claim (claims.csv `seeds_to_decide`, the report's last column): for `less`,

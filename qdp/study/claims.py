@@ -74,8 +74,9 @@ def load_claims(path) -> list[dict]:
         missing = (base | needs.get(claim.get("kind"), set())) - set(claim)
         if claim.get("kind") not in needs or missing:
             raise ValueError(f"claim {claim.get('id', claim)} in {path}: unknown kind or missing {sorted(missing)}")
-        if claim["kind"] == "more" and claim["metric"] in CENSORED:
-            raise ValueError(f"claim {claim['id']} in {path}: kind 'more' takes no censored metric (use 'less')")
+        if claim["kind"] in ("more", "close") and claim["metric"] in CENSORED:  # a bound decides only "later"
+            raise ValueError(f"claim {claim['id']} in {path}: kind '{claim['kind']}' takes no censored metric "
+                             f"(use 'less', or 'value' against the paper's number)")
     return claims
 
 
