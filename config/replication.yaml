@@ -31,15 +31,32 @@
 # Pendulum's 50 cells ran before, on the bf16 fast path (commit c340409); docs/deviations.md.
 # What these budgets cannot decide (TD3 and PHRL converging at ~250 LunarLander and ~2000-2800 Walker2d
 # episodes) docs/replication.md names, with the budget that would.
+# Phase two (issue 29, 2026-12-17), planned before it started: LunarLander at 300k steps per seed (the 100k cells of
+# phase one had 121-163 episodes, their last 20 episodes ~780-1000 steps long, so 300k gives every seed >= ~320
+# episodes even if it hovers to the 1000-step limit from then on; 250k could give ~270), 5 seeds, all five methods;
+# Walker2d two more seeds (3, 4) at the shipped 150k, all five methods; Pendulum and hardcore as shipped.
+# Speed (docs/performance.md, "Phase two's job shape": scripts/lab/study_speed.py, LunarLander QDP-HRL on this AMD
+# EPYC AVX2 CPU, 2026-12-17): compiled float32 at one seed per job, two jobs side by side, gives 163 seed-steps/s
+# (83 + 80) against 67-89 for one job of 1-5 seeds; eager float32 is 15-20% slower than compiled at every E. So
+# LunarLander runs one seed per job, compiled float32 (`task_set`; the compiled float32 path's learning check is
+# docs/performance.md's Pendulum check), two jobs at a time: a job is ~65 min (QDP-HRL) and a lost job costs at most
+# that. Walker2d's new seeds run as the shipped ones did (eager float32) in one job of seeds 3-4 (`task_seed_group`:
+# groups 0-2 and 3-4, so the shipped job of seeds 0-2 is not planned again); its phrl-matched keeps the shipped
+# matched_advice record (matched to QDP-HRL's seeds 0-2; rule match_advice's inputs are `ancient`).
+# Planned: LunarLander 25 jobs x 300k steps at ~80 steps/s per job (TD3 and PHRL faster, QDP-HRL ~75) = ~26 job-hours,
+# ~13 h of the machine; Walker2d 5 jobs x 2 seeds x 150k at ~45 steps/s per seed (phase one's 3-seed jobs: 24-40)
+# = ~9 job-hours, ~4.5 h. Order: LunarLander QDP-HRL, TD3, PHRL; then QDP-subHRL and phrl-matched (its matched
+# record from the new QDP-HRL cells); then Walker2d's seeds 3-4. Measured hours: docs/replication.md.
 profile: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
 seeds: [0, 1, 2, 3, 4]
 task_seeds:
   pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
-  walker2d: [0, 1, 2]
+  walker2d: [0, 1, 2, 3, 4]
 seed_group: 5
-steps: {pendulum: 40000, lunarlander: 100000, bipedal_hardcore: 100000, walker2d: 150000}
+task_seed_group: {lunarlander: 1, walker2d: 3}
+steps: {pendulum: 40000, lunarlander: 300000, bipedal_hardcore: 100000, walker2d: 150000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
@@ -47,5 +64,7 @@ experts_dir: experts
 pretrain_steps: {pendulum: 40000, lunarlander: 600000, bipedal_hardcore: 300000, walker2d: 1500000}  # the shipped experts' budgets
 smoothing_window: 10
 set: {td3.hidden_dtype: float32, td3.compile: false}   # eager float32 (see 2026-12-16 above)
+task_set:
+  lunarlander: {td3.compile: true}                     # phase two: compiled float32 (see 2026-12-17 above)
 variants:
   phrl-matched: {method: phrl, match_advice: qdp-hrl}

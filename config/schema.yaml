@@ -38,6 +38,11 @@ properties:
     minimum: 1
     description: Seeds trained together in one job (the engine is batched over seeds).
     default: 3
+  task_seed_group:
+    type: object
+    additionalProperties: {type: integer, minimum: 1}
+    description: Per-task override of `seed_group` (task id -> seeds per job).
+    default: {}
   budget:
     type: string
     description: Which entry of each task card's `budgets` gives the env steps per seed.
@@ -81,6 +86,11 @@ properties:
   set:
     type: object
     description: Extra `--set key=value` overrides passed to every training run (see `qdp keys`).
+    default: {}
+  task_set:
+    type: object
+    additionalProperties: {type: object}
+    description: Per-task `--set` overrides (task id -> {key - value}), applied after `set` and before a variant's own.
     default: {}
   variants:
     type: object

@@ -44,28 +44,31 @@ def get_base_method(method):
     return STUDY.variants[method]["method"] if method in STUDY.variants else method
 
 
-def get_method_sets(method):
-    """The --set overrides of a study method: the study's `set`, then the variant's own."""
-    return {**STUDY.set, **STUDY.variants.get(method, {}).get("set", {})}
+def get_method_sets(method, task=None):
+    """The --set overrides of a study method on a task: the study's `set`, the task's `task_set`, then the
+    variant's own."""
+    return {**STUDY.set, **STUDY.task_set.get(task, {}), **STUDY.variants.get(method, {}).get("set", {})}
 
 
-def get_method_config(method):
+def get_method_config(method, task=None):
     """The fully resolved qdp RunConfig of a study method (a typo'd key fails here, before any job)."""
     try:
-        return make_config({"method": get_base_method(method), **get_method_sets(method)})
+        return make_config({"method": get_base_method(method), **get_method_sets(method, task)})
     except ConfigError as err:
-        raise ValueError(f"config: method '{method}': {err}") from None
+        where = f" on task '{task}'" if task else ""
+        raise ValueError(f"config: method '{method}'{where}: {err}") from None
 
 
 def get_return_gate(task, method):
     """I_R of a study method on a task: its advice.return_gate, else the task card's."""
-    gate = get_method_config(method).advice.return_gate
+    gate = get_method_config(method, task).advice.return_gate
     return get_card(task).return_gate if gate is None else gate
 
 
 def get_set_args(wildcards):
-    """The method's overrides as `--set` arguments."""
-    items = [f"{k}={v}" for k, v in get_method_sets(getattr(wildcards, "method", None)).items()]
+    """The method's overrides on the job's task as `--set` arguments."""
+    items = [f"{k}={v}" for k, v in get_method_sets(getattr(wildcards, "method", None),
+                                                     getattr(wildcards, "task", None)).items()]
     return ("--set " + " ".join(items)) if items else ""
 
 
@@ -114,7 +117,8 @@ for _task in STUDY.tasks:
 for _method in STUDY.methods:
     if _method not in METHODS and _method not in STUDY.variants:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")
-    get_method_config(_method)
+    for _task in STUDY.tasks:
+        get_method_config(_method, _task)
 for _method in MATCHED:
     _target = STUDY.variants[_method]["match_advice"]
     if _target not in STUDY.methods or _target in MATCHED:

@@ -11,11 +11,13 @@
 # Runs each task's training cells in WORKTREE with WORKTREE's code on main's installed packages (a small
 # WORKTREE/.venv whose .pth puts WORKTREE before main's site-packages, without main's editable qdp; so
 # every run's config.json records the pinned commit), qdp-hrl first (phrl-matched needs it).
-# As soon as a method's cells of a task are all done, their episodes.csv, evals.csv, config.json and the
-# matched-advice record are copied into this checkout's results/replication/ and committed (only those
-# paths), so a later session on a fresh machine keeps them. Stopped and started again, it copies the
-# committed cells back into the worktree (a fresh machine), skips them, and resumes running cells from
-# their checkpoints (same machine) or restarts them (fresh machine).
+# As soon as a seed group's cells of a method are done (one training job), their episodes.csv, evals.csv,
+# config.json, the method's config.json and its matched-advice record are copied into this checkout's
+# results/replication/ and committed (only those paths), so a later session on a fresh machine keeps them and a
+# lost job costs at most one job's hours. Stopped and started again, it copies the committed cells back into the
+# worktree (a fresh machine), skips them, and resumes running cells from their checkpoints (same machine) or
+# restarts them (fresh machine). A committed cell trained at another budget than the config's `steps` is not
+# "done": it is neither restored nor skipped, and its new run replaces it.
 set -euo pipefail
 
 main=$(git rev-parse --show-toplevel)
@@ -49,76 +51,94 @@ python -c "import qdp, sys; sys.exit(0 if qdp.__file__.startswith('$worktree/') 
     echo "run_replication: $worktree/.venv does not take qdp from $worktree" >&2; exit 1; }
 snakemake --unlock --configfile "$config" >/dev/null 2>&1 || true
 
-cells() {  # every per-seed episodes.csv of a task, optionally of one method
+cells() {  # every per-seed episodes.csv of a task, optionally of one method, one seed group a line
     python - "$1" "${2:-}" <<'EOF'
 import sys, yaml
-from qdp.study_config import StudyConfig
+from qdp.study.config import StudyConfig
 study = StudyConfig.from_dict(yaml.safe_load(open("config/replication.yaml")))
 task, only = sys.argv[1], sys.argv[2]
 for method in study.methods:
     if not only or method == only:
-        for seed in study.seeds_of(task):
-            print(f"results/{study.profile}/{task}/{method}/seed{seed}/episodes.csv")
+        for group in study.seed_groups(task):
+            print(" ".join(f"results/{study.profile}/{task}/{method}/seed{seed}/episodes.csv" for seed in group))
 EOF
 }
 
-method_files() {  # the files a finished method's cells leave: per-seed logs and config, its config, its matching record
-    local task=$1 method=$2 f name
-    while read -r f; do
+stale() {  # of these committed cells (episodes.csv paths), those trained at another budget than the config's
+    (cd "$main" && python - "$@" <<'EOF'
+import json, sys, yaml
+from pathlib import Path
+from qdp.study.config import StudyConfig
+study = StudyConfig.from_dict(yaml.safe_load(open("config/replication.yaml")))
+for cell in sys.argv[1:]:
+    record, task = Path(cell).with_name("config.json"), Path(cell).parts[2]
+    if record.exists() and task in study.steps and json.load(open(record))["config"]["total_steps"] != study.steps[task]:
+        print(cell)
+EOF
+    )
+}
+
+group_files() {  # the files a finished seed group leaves: per-seed logs and config, the method's config and matching record
+    local cell name dir
+    for cell in "$@"; do
         for name in episodes.csv evals.csv config.json; do
-            echo "$(dirname "$f")/$name"
+            echo "$(dirname "$cell")/$name"
         done
-    done < <(cells "$task" "$method")
-    for f in results/$profile/$task/$method/config.json results/$profile/$task/$method/matched_advice.*; do
-        [ -e "$f" ] && echo "$f"
+    done
+    dir=$(dirname "$(dirname "$1")")
+    for cell in "$dir/config.json" "$dir"/matched_advice.*; do
+        [ -e "$cell" ] && echo "$cell"
     done
     return 0
 }
 
-committed() {  # are all of a task's (or one method's) cells in main's history?
-    local targets
-    mapfile -t targets < <(cells "$1" "${2:-}")
-    (cd "$main" && git ls-files --error-unmatch "${targets[@]}" >/dev/null 2>&1)
+committed() {  # are all these cells (episodes.csv paths) in main's history, trained at the config's budget?
+    (cd "$main" && git ls-files --error-unmatch "$@" >/dev/null 2>&1) && [ -z "$(stale "$@")" ]
 }
 
-finished() {  # have all of a method's cells been published in the worktree (episodes.csv comes last)?
-    local targets f
-    mapfile -t targets < <(cells "$1" "$2")
-    for f in "${targets[@]}"; do [ -e "$f" ] || return 1; done
+finished() {  # have all these cells been published in the worktree (episodes.csv comes last)?
+    local f
+    for f in "$@"; do [ -e "$f" ] || return 1; done
 }
 
-commit_method() {  # copy a finished method's logs into main and commit only them
-    local task=$1 method=$2 files f
-    mapfile -t files < <(method_files "$task" "$method")
+commit_group() {  # copy a finished seed group's logs into main and commit only them
+    local files f label seeds
+    mapfile -t files < <(group_files "$@")
+    label=${1#results/$profile/}; label=${label%%/seed*}
+    seeds=$(for f in "$@"; do basename "$(dirname "$f")"; done | paste -sd' ')
     for f in "${files[@]}"; do
         mkdir -p "$main/$(dirname "$f")"
         cp -p "$f" "$main/$f"
     done
     for attempt in 1 2 3 4 5 6; do  # main may be busy with another git command for a moment
         if git -C "$main" add -f -- "${files[@]}" &&
-           git -C "$main" commit -q -m "replication: $task $method runs (${#files[@]} files, trained at $commit)" \
+           git -C "$main" commit -q -m "replication: $label $seeds runs (${#files[@]} files, trained at $commit)" \
                -- "${files[@]}"; then
-            echo "run_replication: committed $task $method (${#files[@]} files, $(date -u +%H:%M))"
+            echo "run_replication: committed $label $seeds (${#files[@]} files, $(date -u +%H:%M))"
             return 0
         fi
         sleep 10
     done
-    echo "run_replication: could not commit $task $method; its files are copied into $main/results/$profile" >&2
+    echo "run_replication: could not commit $label $seeds; its files are copied into $main/results/$profile" >&2
     return 1
 }
 
-commit_finished() {  # commit every method of a task that has finished and is not committed yet
-    local method
+commit_finished() {  # commit every seed group of a task that has finished and is not committed yet
+    local method group
     for method in $(methods); do
-        if finished "$1" "$method" && ! committed "$1" "$method"; then
-            commit_method "$1" "$method" || true
-        fi
+        while read -r -a group; do
+            if finished "${group[@]}" && ! committed "${group[@]}"; then
+                commit_group "${group[@]}" || true
+            fi
+        done < <(cells "$1" "$method")
     done
 }
 
 restore_committed() {  # a fresh machine: the task's committed cells back into the worktree, so the DAG keeps them
-    local f
+    local f old
+    old=" $(stale $(cd "$main" && git ls-files "results/$profile/$1" | grep '/episodes.csv$') | paste -sd' ') "
     (cd "$main" && git ls-files "results/$profile/$1") | sort -t/ -k5 | while read -r f; do
+        [[ $old == *" $(dirname "$f")/episodes.csv "* ]] && continue  # another budget's cell: it is run again
         if [ ! -e "$f" ]; then  # new mtimes (no -p): newer than the worktree's experts, matched_advice last
             mkdir -p "$(dirname "$f")"
             cp "$main/$f" "$f"
@@ -140,7 +160,8 @@ EOF
 }
 
 for task in "${tasks[@]}"; do
-    if committed "$task"; then
+    mapfile -t all < <(cells "$task" | tr ' ' '\n')
+    if committed "${all[@]}"; then
         echo "run_replication: $task already committed; skipped"
         continue
     fi
@@ -148,12 +169,16 @@ for task in "${tasks[@]}"; do
     targets=()
     wanted=$(methods)
     for method in $wanted; do
-        committed "$task" "$method" || mapfile -t -O "${#targets[@]}" targets < <(cells "$task" "$method")
+        while read -r -a group; do
+            committed "${group[@]}" || targets+=("${group[@]}")
+        done < <(cells "$task" "$method")
     done
     first=()  # QDP-HRL first where it is to run (phrl-matched waits for it); --prioritize also adds its files to the DAG
-    if [[ " $wanted " == *" qdp-hrl "* ]] && ! committed "$task" qdp-hrl; then
-        mapfile -t first < <(cells "$task" qdp-hrl)
-        first=(--prioritize "${first[@]}")
+    if [[ " $wanted " == *" qdp-hrl "* ]]; then
+        for cell in "${targets[@]}"; do
+            [[ $cell == */qdp-hrl/* ]] && first+=("$cell")
+        done
+        [ ${#first[@]} -gt 0 ] && first=(--prioritize "${first[@]}")
     fi
     echo "run_replication: $task: ${#targets[@]} cells to run from $commit ($(date -u +%H:%M))"
     if [ ${#targets[@]} -eq 0 ]; then  # (snakemake without targets would build the default target: the whole study)
@@ -162,7 +187,7 @@ for task in "${tasks[@]}"; do
     fi
     snakemake -j"${JOBS:-2}" --configfile "$config" "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
     smk=$!
-    while kill -0 "$smk" 2>/dev/null; do  # commit each method as soon as its cells are done
+    while kill -0 "$smk" 2>/dev/null; do  # commit each seed group as soon as its cells are done
         sleep 60
         commit_finished "$task"
     done

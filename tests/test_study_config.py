@@ -49,6 +49,16 @@ def test_task_seeds_override_seeds_per_task_and_group_them():
     assert study.seed_groups("walker2d") == [(0, 1), (2,)]
 
 
+def test_task_seed_group_overrides_the_group_size_per_task():
+    # phase two of the replication: Walker2d's shipped job of seeds 0-2 stays one job, its new seeds 3-4 another
+    study = StudyConfig.from_dict({"tasks": ["lunarlander", "walker2d"], "seeds": [0, 1, 2, 3, 4], "seed_group": 2,
+                                   "task_seed_group": {"walker2d": 3}})
+    assert study.seed_groups("walker2d") == [(0, 1, 2), (3, 4)]
+    assert study.seed_groups("lunarlander") == [(0, 1), (2, 3), (4,)]
+
+
 def test_task_seeds_for_a_task_not_studied_is_named():
     with pytest.raises(ConfigError, match="walker"):
         StudyConfig.from_dict({"tasks": ["pendulum"], "task_seeds": {"walker": [0]}})
+    with pytest.raises(ConfigError, match="task_seed_group names task.*walker"):
+        StudyConfig.from_dict({"tasks": ["pendulum"], "task_seed_group": {"walker": 2}})

@@ -26,6 +26,8 @@ class StudyConfig:
     """Per-task override of `seeds` (task id -> seeds)."""
     seed_group: int = 3
     """Seeds trained together in one job (the engine is batched over seeds)."""
+    task_seed_group: dict = field(default_factory=dict)
+    """Per-task override of `seed_group` (task id -> seeds per job)."""
     budget: str = "default"
     """Which entry of each task card's `budgets` gives the env steps per seed."""
     steps: dict = field(default_factory=dict)
@@ -44,6 +46,8 @@ class StudyConfig:
     """Seeds trained in lockstep when pretraining an expert (the first to reach a target gives it)."""
     set: dict = field(default_factory=dict)
     """Extra `--set key=value` overrides passed to every training run (see `qdp keys`)."""
+    task_set: dict = field(default_factory=dict)
+    """Per-task `--set` overrides (task id -> {key - value}), applied after `set` and before a variant's own."""
     variants: dict = field(default_factory=dict)
     """Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train."""
     smoothing_window: int = 10
@@ -64,9 +68,10 @@ class StudyConfig:
             raise ConfigError(f"unknown study config key(s): {', '.join(unknown)}")
         values = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
         study = cls(**values)
-        stray = sorted(set(study.task_seeds) - set(study.tasks))
-        if stray:
-            raise ConfigError(f"task_seeds names task(s) not in `tasks`: {', '.join(stray)}")
+        for key in ("task_seeds", "task_seed_group", "task_set"):
+            stray = sorted(set(getattr(study, key)) - set(study.tasks))
+            if stray:
+                raise ConfigError(f"{key} names task(s) not in `tasks`: {', '.join(stray)}")
         return study
 
     def seeds_of(self, task: str) -> tuple[int, ...]:
@@ -75,5 +80,5 @@ class StudyConfig:
 
     def seed_groups(self, task: str) -> list[tuple[int, ...]]:
         """A task's seeds in the groups that one training job trains together."""
-        seeds = self.seeds_of(task)
-        return [seeds[i : i + self.seed_group] for i in range(0, len(seeds), self.seed_group)]
+        seeds, size = self.seeds_of(task), self.task_seed_group.get(task, self.seed_group)
+        return [seeds[i : i + size] for i in range(0, len(seeds), size)]
