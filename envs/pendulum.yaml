@@ -8,6 +8,7 @@ return_gate: -800            # I_R, given directly by the paper (§V-B)
 wrappers: []
 expert_target: -200          # moving-average training return at which expert.pt is taken
 subexpert_target: -1000      # ... and subexpert.pt (the issue says -400; docs/deviations.md 13d)
+paper_episodes: 200          # the paper's Fig. 4-6 span 200 episodes; claims undecided at this length are undecidable at the paper's budget
 budgets:                     # env steps per seed for each profile
   ci: 1500
   default: 15000             # 75 episodes of 200 steps (default profile: 60 min for all four tasks)

@@ -10,6 +10,7 @@ t_h: 2
 wrappers: []
 expert_target: 4000
 subexpert_target: 2500
+paper_episodes: 3500           # §V-E: "3500 episodes are employed"; claims undecided at this length are undecidable at the paper's budget
 budgets:
   ci: 3000
   default: 20000             # the early phase (default profile: 60 min for all four tasks)

@@ -22,7 +22,7 @@ _CARD_KEYS = {
     "id": str, "make": str, "kwargs": dict, "max_episode_steps": int, "success_threshold": (int, float),
     "return_gate": (int, float), "r_max": (int, float), "t_h": (int, float), "wrappers": list,
     "expert_target": (int, float), "subexpert_target": (int, float), "subexpert_level": (int, float),
-    "budgets": dict, "human_controls": list,
+    "budgets": dict, "human_controls": list, "paper_episodes": int,
 }
 _CONTROL_KEYS = {"name": str, "minus": str, "plus": str, "rest": (int, float), "axis": int, "invert": bool}
 _REQUIRED = ("id", "make", "max_episode_steps", "success_threshold", "expert_target")
@@ -61,6 +61,10 @@ class TaskCard:
     """Reward/observation wrappers, each a dict with `name` and its arguments."""
     budgets: dict = field(default_factory=dict)
     """Env steps per seed for each profile (ci, default, paper)."""
+    paper_episodes: int | None = None
+    """Training episodes the paper's figures span for this task, where the paper says (Pendulum 200, Walker2d 3500):
+    a claim left undecided by a run at least this long is undecidable at the paper's budget, not "a longer budget"
+    away. None where the paper does not say."""
     human_controls: tuple = ()
     """How a person advises (advice.advisor=human): one entry per action dimension with `name`, the keys that
     push it to -1 / +1 (`minus`, `plus`: pygame key names), its `rest` value with nothing held, and optionally a
@@ -112,7 +116,7 @@ def load_card(path: Path) -> TaskCard:
         subexpert_target=float(raw["subexpert_target"]) if "subexpert_target" in raw else None,
         subexpert_level=float(raw["subexpert_level"]) if "subexpert_level" in raw else None,
         kwargs=dict(raw.get("kwargs", {})), wrappers=wrappers, budgets=dict(raw.get("budgets", {})),
-        human_controls=controls,
+        human_controls=controls, paper_episodes=raw.get("paper_episodes"),
     )
 
 

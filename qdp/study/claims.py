@@ -6,14 +6,16 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from qdp.study import verdicts
 from qdp.study.analysis import last_advice_episode
-from qdp.study.stats import bootstrap_mean_ci, convergence_episode, monitoring_steps, normalisable, normalise
+from qdp.study.stats import convergence_episode, first_crossing, monitoring_steps, normalisable, normalise
 
 MIN_SEEDS = 3
-"""Fewer seeds than this give no verdict: a bootstrap over two values says little."""
-CENSORED = ("convergence", "last_advice")
-"""Metrics that a run's budget can cut short: a seed without a value (never converged, or still advised)
-is right-censored at its number of episodes, i.e. its value is known to lie beyond that."""
+"""Fewer seeds per method than this give no verdict: an exact permutation test of 3 against 3 seeds has 20
+relabellings, so its smallest one-sided p-value is 1/20 = 0.05 (the level); 2 against 2 cannot go below 1/6."""
+CENSORED = ("convergence", "convergence_first", "last_advice")
+"""Metrics that a run's budget can cut short: a seed without a value (never converged, or still advised) is
+right-censored at its number of episodes, i.e. its value is known to lie beyond that."""
 LACK = "not enough budget/seeds to say"
 FLOOR = {"success_rate": 0.0}
 """A metric's floor: where every seed of both methods sits at it (no training episode passed the success
@@ -21,6 +23,28 @@ threshold), the budget ended before the metric could tell them apart; such a com
 POWER = (1.96 + 0.84) / 1.96
 """A 95% interval's half-width h is 1.96 standard errors; with 80% power it excludes a bound at distance d once
 (1.96 + 0.84) standard errors fit into d, i.e. once h shrinks to d / POWER."""
+SEED_CAP = 1000
+"""More seeds than this per method to decide a claim: there is no difference worth finding ("> 1000 seeds")."""
+TRAIN_TAIL = 0.1
+"""The training-curve reading of a final score: the mean raw return of the last 10% of training episodes."""
+LAST_EVALS = 3
+"""The smoothed evaluation reading of a final score: the mean of the last 3 deterministic evaluations."""
+READINGS = {
+    "final_score": (("last 10% of training episodes", "final_score_train", "mean"),
+                    ("last evaluation", "final_score", "mean"),
+                    (f"mean of the last {LAST_EVALS} evaluations", "final_score_last3", "mean")),
+    "convergence": (("first crossing", "convergence_first", "mean"),
+                    ("stays above to the end", "convergence", "mean")),
+    "success_rate": (("median over seeds", "success_rate", "median"),
+                     ("mean over seeds", "success_rate", "mean")),
+}
+"""Every reasonable reading of a metric: (name, per-seed column, statistic over seeds); the first is the primary
+one (PRIMARY_WHY says why). A metric not listed has one reading: its own column, the mean."""
+PRIMARY_WHY = {
+    "final_score": "the paper's reward figures plot the training return, not a separate evaluation",
+    "convergence": "a reward figure shows where its moving average reaches the threshold; a later dip is not read",
+    "success_rate": "the paper's success figures are box plots, whose line is the median",
+}
 
 
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
@@ -32,15 +56,22 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
         run = run.sort_values("episode")
         final = evals[(evals["method"] == method) & (evals["seed"] == seed)].sort_values("step")
         final_return = float(final["return_raw_mean"].iloc[-1]) if len(final) else float("nan")
+        last3 = float(final["return_raw_mean"].iloc[-LAST_EVALS:].mean()) if len(final) else float("nan")
+        tail = run["return_raw"].iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
+        score = (lambda r: float(normalise(r, random_return, expert_return))) if scored else (lambda r: float("nan"))
         rows.append({
             "task": task, "method": method, "seed": seed, "episodes": len(run), "steps": int(run["step"].iloc[-1]),
             "convergence": convergence_episode(run["return_raw"].to_numpy(), success_threshold, window),
+            "convergence_first": first_crossing(run["return_raw"].to_numpy(), success_threshold, window),
             "last_advice": last_advice_episode(run["episode"], run["advice"]),
             "advice_total": int(run["advice"].sum()), "queries_total": int(run["queries"].sum()),
             "success_rate": float((run["return_raw"] > success_threshold).mean()),
             "monitoring_steps": monitoring_steps(run, gate),
             "final_return": final_return,
-            "final_score": float(normalise(final_return, random_return, expert_return)) if scored else float("nan"),
+            "final_score": score(final_return),
+            "final_score_last3": score(last3),
+            "final_return_train": float(tail.mean()),
+            "final_score_train": score(float(tail.mean())),
         })
     return pd.DataFrame(rows)
 
@@ -80,124 +111,180 @@ def load_claims(path) -> list[dict]:
     return claims
 
 
-def _values(part: pd.DataFrame, method: str, metric: str) -> tuple[np.ndarray, np.ndarray]:
-    """A method's per-seed values and, for a censored metric, the bound each value is known to exceed
+def _values(part: pd.DataFrame, method: str, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """A method's per-seed values and, for a censored column, the bound each value is known to exceed
     (the value itself where it was observed, the seed's episode count where it was not)."""
     rows = part[part["method"] == method]
-    values = rows[metric].to_numpy(float)
-    if metric not in CENSORED:
+    values = rows[column].to_numpy(float)
+    if column not in CENSORED:
         return values, values
     return values, np.where(np.isfinite(values), values, rows["episodes"].to_numpy(float))
 
 
-def _difference_ci(a: np.ndarray, b: np.ndarray, reps: int, seed: int) -> tuple[float, float, float]:
-    """mean(a) - mean(b) with a percentile-bootstrap 95% interval (seeds resampled within each side)."""
+def readings(claim: dict) -> tuple[tuple[str, str, str], ...]:
+    """The readings a claim is judged under, (name, per-seed column, statistic), the primary one first. `close`
+    and `value` claims are judged by t-based equivalence tests, which compare means: their median readings are
+    left out."""
+    listed = READINGS.get(claim["metric"], ((claim["metric"], claim["metric"], "mean"),))
+    if claim["kind"] in ("close", "value"):
+        listed = tuple(r for r in listed if r[2] == "mean")
+    return listed
+
+
+def _difference_ci(a: np.ndarray, b: np.ndarray, statistic: str, reps: int, seed: int) -> tuple[float, float, float]:
+    """stat(a) - stat(b) with a 95% interval for the table: Welch-t for means, a percentile bootstrap (seeds
+    resampled within each side) for medians. The verdict comes from the permutation test, not from this."""
+    if statistic == "mean":
+        return verdicts.welch_interval(a, b, level=0.95)
     rng = np.random.default_rng(seed)
-    diffs = rng.choice(a, (reps, a.size)).mean(1) - rng.choice(b, (reps, b.size)).mean(1)
+    diffs = np.median(rng.choice(a, (reps, a.size)), 1) - np.median(rng.choice(b, (reps, b.size)), 1)
     low, high = np.percentile(diffs, [2.5, 97.5])
-    return float(a.mean() - b.mean()), float(low), float(high)
+    return float(np.median(a) - np.median(b)), float(low), float(high)
 
 
-def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0) -> dict:
-    """Our value with a 95% interval and the verdict for one claim (rules in paper_claims.yaml).
-
-    Censored seeds (CENSORED) enter at their bound, and only where that is conservative: a bound can show
-    that a value is later than the paper's, or that B (censored) is later than A (observed), never the
-    reverse. `censored` counts the seeds that entered at a bound; `ours` is then a lower bound.
-    """
-    part = metrics[metrics["task"] == claim["task"]]
-    values, bounds = _values(part, claim["method"], claim["metric"])
-    out = {k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
-    out["seeds"] = int(values.size)
-    nan = {"ours": float("nan"), "ci_low": float("nan"), "ci_high": float("nan"), "censored": 0}
-    if claim["kind"] == "value":
-        censored = int((~np.isfinite(values)).sum())
-        mean, low, high = bootstrap_mean_ci(bounds, reps, seed)
-        out |= {"ours": mean, "ci_low": low, "ci_high": high, "censored": censored}
-        slack = claim["tolerance"] * abs(claim["paper_value"])
-        if values.size < MIN_SEEDS or not np.all(np.isfinite(bounds)):
-            out["verdict"] = LACK
-        elif censored:  # the true mean lies above `mean`: only "later than the paper" can be shown
-            out["verdict"] = "not reproduced" if low - slack > claim["paper_value"] else LACK
-        else:
-            inside = low - slack <= claim["paper_value"] <= high + slack
-            out["verdict"] = "reproduced" if inside else "not reproduced"
-        return out
-    other, other_bounds = _values(part, claim["versus"], claim["metric"])
-    n = min(values.size, other.size)
-    out["seeds"] = int(n)
-    if n < MIN_SEEDS or not (np.all(np.isfinite(bounds)) and np.all(np.isfinite(other_bounds))):
-        return out | nan | {"verdict": LACK}
-    floor = FLOOR.get(claim["metric"])
-    if floor is not None and np.all(values == floor) and np.all(other == floor):
-        return out | {"ours": 0.0, "ci_low": 0.0, "ci_high": 0.0, "censored": 0, "verdict": LACK}
-    if claim["kind"] == "less":  # method < factor x versus, judged on factor x versus - method
-        factor = float(claim.get("factor", 1.0))
-        other, other_bounds = factor * other, factor * other_bounds
-        mine_seen, other_seen = np.isfinite(values).all(), np.isfinite(other).all()
-        if not (mine_seen or other_seen):
-            return out | nan | {"censored": int((~np.isfinite(values)).sum() + (~np.isfinite(other)).sum()),
-                                "verdict": LACK}
-        if mine_seen:  # versus at its bounds: a lower bound of the difference, so only "> 0" is decided by it
-            diff, low, high = _difference_ci(other_bounds, values, reps, seed)
-            censored = int((~np.isfinite(other)).sum())
-            verdict = "reproduced" if low > 0 else ("not reproduced" if high < 0 and not censored else LACK)
-        else:  # method at its bounds, versus observed: an upper bound of the difference decides only "< 0"
-            diff, low, high = _difference_ci(other, bounds, reps, seed)
-            censored = int((~np.isfinite(values)).sum())
-            verdict = "not reproduced" if high < 0 else LACK
-        return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": censored, "verdict": verdict}
-    if claim["kind"] == "more":  # method > versus, judged on method - versus
-        diff, low, high = _difference_ci(values, other, reps, seed)
-        verdict = "reproduced" if low > 0 else ("not reproduced" if high < 0 else LACK)
-        return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": 0, "verdict": verdict}
-    # close: |method - versus| <= tolerance (x versus's mean with `relative`), judged on versus - method
-    diff, low, high = _difference_ci(other, values, reps, seed)
-    tol = claim["tolerance"] * (abs(other.mean()) if claim.get("relative") else 1.0)
-    inside, outside = (-tol <= low and high <= tol), (low > tol or high < -tol)
-    verdict = "reproduced" if inside else ("not reproduced" if outside else LACK)
-    return out | {"ours": diff, "ci_low": low, "ci_high": high, "censored": 0, "verdict": verdict}
-
-
-def waits_on_budget(kind: str, row) -> bool:
-    """Whether more seeds cannot decide an undecided claim, a longer budget can: a `value` claim, censored seeds,
-    or an interval of zero width (every resample alike, e.g. both methods at a FLOOR)."""
-    low = row.get("ci_low")
-    flat = low is not None and not pd.isna(low) and low == row.get("ci_high")
-    return kind == "value" or bool(row.get("censored", 0)) or flat
-
-
-def seeds_to_decide(claim: dict, row: dict, metrics: pd.DataFrame) -> float:
-    """Seeds per method at which an undecided claim would get a verdict, if the measured difference and spread
-    held: the interval's half-width shrinks as 1/sqrt(seeds), and with 80% power it clears the bound that decides
-    the claim (0 for `less`/`more`, the tolerance for `close`) once it is the distance to that bound / POWER.
-    NaN where the verdict is in, where a longer budget decides instead (`waits_on_budget`), or without an
-    interval; inf for a difference exactly at its bound."""
-    if row["verdict"] != LACK or waits_on_budget(claim["kind"], row) or not np.isfinite(row["ci_low"]):
+def _seeds_needed(seeds: int, half: float, distance: float) -> float:
+    """Seeds per method at which an interval of half-width `half` (at `seeds`) shrinks, as 1/sqrt(seeds), until
+    it clears a bound at `distance` with 80% power; inf for a difference exactly at its bound."""
+    if not (np.isfinite(half) and np.isfinite(distance)):
         return float("nan")
-    distance = abs(row["ours"])
-    if claim["kind"] == "close":
-        tol = claim["tolerance"]
-        if claim.get("relative"):
-            part = metrics[metrics["task"] == claim["task"]]
-            tol *= abs(_values(part, claim["versus"], claim["metric"])[0].mean())
-        distance = abs(distance - tol)
-    half = (row["ci_high"] - row["ci_low"]) / 2
-    if distance == 0:
+    if distance <= 0:
         return float("inf")
-    return float(np.ceil(row["seeds"] * (POWER * half / distance) ** 2))
+    return float(max(seeds, np.ceil(seeds * (POWER * half / distance) ** 2)))
 
 
-def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps: int, seed: int) -> pd.DataFrame:
-    """Verdicts for the claims whose task and methods were run, with the seeds that would decide an undecided one
-    (`seeds_to_decide`); the others say they were not run."""
+def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, reps: int = 2000,
+                  seed: int = 0) -> dict:
+    """One reading's verdict (rules in paper_claims.yaml's header): verdict, ours, ci_low, ci_high, level (of the
+    interval), p_value (of the permutation test, for less/more), censored, leans (the side the measured value
+    falls on: 'reproduced' or 'not'), off_floor (seeds above a FLOOR) and seeds_to_decide."""
+    values, bounds = _values(part, claim["method"], column)
+    out = {"seeds": int(values.size), "ours": float("nan"), "ci_low": float("nan"), "ci_high": float("nan"),
+           "level": float("nan"), "p_value": float("nan"), "censored": 0, "leans": "", "off_floor": float("nan"),
+           "seeds_to_decide": float("nan"), "verdict": LACK}
+    observed = np.isfinite(values)
+    if claim["kind"] == "value":
+        censored = int((~observed).sum())
+        out["censored"] = censored
+        if values.size < MIN_SEEDS or not np.all(np.isfinite(bounds)):
+            return out
+        mean, low, high = verdicts.t_interval(bounds, 0.90)
+        slack = claim["tolerance"] * abs(claim["paper_value"])
+        lower, upper = claim["paper_value"] - slack, claim["paper_value"] + slack
+        out |= {"ours": mean, "ci_low": low, "ci_high": high, "level": 0.90}
+        if censored:  # the true mean lies above `mean`: only "later than the paper" can be shown
+            out["verdict"] = "not reproduced" if low > upper else LACK
+            out["leans"] = "not" if mean > upper else ""
+            return out
+        out["verdict"] = {"inside": "reproduced", "outside": "not reproduced", "open": LACK}[
+            verdicts.equivalence(low, high, lower, upper)]
+        inside = lower <= mean <= upper
+        out["leans"] = "reproduced" if inside else "not"
+        distance = min(mean - lower, upper - mean) if inside else max(lower - mean, mean - upper)
+        if out["verdict"] == LACK:
+            out["seeds_to_decide"] = _seeds_needed(values.size, (high - low) / 2, distance)
+        return out
+    other, other_bounds = _values(part, claim["versus"], column)
+    other_observed = np.isfinite(other)
+    n = min(values.size, other.size)
+    out |= {"seeds": int(n), "censored": int((~observed).sum() + (~other_observed).sum())}
+    if n < MIN_SEEDS or not (np.all(np.isfinite(bounds)) and np.all(np.isfinite(other_bounds))):
+        return out
+    floor = FLOOR.get(claim["metric"])
+    if floor is not None:
+        out["off_floor"] = int(np.sum(values != floor) + np.sum(other != floor))
+        if out["off_floor"] == 0:  # every seed at the floor: nothing to compare
+            return out | {"ours": 0.0, "ci_low": 0.0, "ci_high": 0.0, "level": 0.95}
+    if claim["kind"] == "close":  # |method - versus| <= tolerance (x versus's mean with `relative`)
+        diff, low, high = verdicts.welch_interval(other, values, level=0.90)
+        tol = claim["tolerance"] * (abs(other.mean()) if claim.get("relative") else 1.0)
+        verdict = {"inside": "reproduced", "outside": "not reproduced", "open": LACK}[
+            verdicts.equivalence(low, high, -tol, tol)]
+        out |= {"ours": diff, "ci_low": low, "ci_high": high, "level": 0.90, "verdict": verdict,
+                "leans": "reproduced" if abs(diff) <= tol else "not"}
+        if verdict == LACK:
+            out["seeds_to_decide"] = _seeds_needed(n, (high - low) / 2, abs(tol - abs(diff)))
+        return out
+    if claim["kind"] == "less":  # method < factor x versus: is factor x versus the larger?
+        factor = float(claim.get("factor", 1.0))
+        big, big_seen, small, small_seen = factor * other_bounds, other_observed, bounds, observed
+    else:  # more: method > versus
+        big, big_seen, small, small_seen = bounds, observed, other_bounds, other_observed
+    if column in CENSORED:
+        p_yes = verdicts.gehan_p(big, big_seen, small, small_seen, seed)
+        p_no = verdicts.gehan_p(small, small_seen, big, big_seen, seed)
+    else:
+        p_yes = verdicts.permutation_p(big, small, statistic, seed)
+        p_no = verdicts.permutation_p(small, big, statistic, seed)
+    diff, low, high = _difference_ci(big, small, statistic, reps, seed)
+    verdict = "reproduced" if p_yes <= verdicts.ALPHA else ("not reproduced" if p_no <= verdicts.ALPHA else LACK)
+    out |= {"ours": diff, "ci_low": low, "ci_high": high, "level": 0.95, "p_value": min(p_yes, 1.0),
+            "verdict": verdict, "leans": "reproduced" if diff > 0 else ("not" if diff < 0 else "")}
+    if verdict == LACK and not out["censored"]:
+        out["seeds_to_decide"] = _seeds_needed(n, (high - low) / 2, abs(diff))
+    return out
+
+
+def decided_by(row: dict, episodes: np.ndarray, paper_episodes: float | None) -> str:
+    """What would decide an undecided reading, in words: a longer budget (where a seed was censored, or the metric
+    sat at its floor, before the paper's own number of episodes), 'undecidable at the paper's budget' (where that
+    happened at or beyond it), '~N seeds', or '> 1000 seeds: no difference to find'."""
+    if row["verdict"] != LACK:
+        return ""
+    floor = np.isfinite(row.get("off_floor", np.nan)) and row["off_floor"] < MIN_SEEDS
+    if row.get("censored") or floor or not np.isfinite(row.get("ours", np.nan)):
+        if paper_episodes is not None and episodes.size and episodes.min() >= paper_episodes:
+            return "undecidable at the paper's budget"
+        return "a longer budget"
+    n = row.get("seeds_to_decide", float("nan"))
+    if not np.isfinite(n) and not (isinstance(n, float) and np.isinf(n)):
+        return f"≥ {MIN_SEEDS} seeds"
+    if n > SEED_CAP:
+        return f"> {SEED_CAP} seeds: no difference to find"
+    return f"~{int(n)} seeds"
+
+
+def break_even_p(claim: dict, part: pd.DataFrame) -> float:
+    """For a suggestion-count claim against PHRL: the probability at which PHRL, asking on its logged gate-open
+    steps, would spend what the method spent (x 1 / factor): the claim holds for any PHRL p above it."""
+    if claim["metric"] != "advice_total" or claim.get("versus") != "phrl" or claim["kind"] != "less":
+        return float("nan")
+    spent = part.loc[part["method"] == claim["method"], "advice_total"].mean()
+    watched = part.loc[part["method"] == "phrl", "monitoring_steps"].mean()
+    return float(spent / (float(claim.get("factor", 1.0)) * watched)) if watched > 0 else float("nan")
+
+
+def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
+          paper_episodes: float | None = None) -> dict:
+    """One claim under every reading (`readings`): the primary reading's verdict and numbers, the others'
+    verdicts, whether all agree (`robust`), what would decide it and which way it leans, the break-even p."""
+    part = metrics[metrics["task"] == claim["task"]]
+    out = {k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
+    episodes = part.loc[part["method"].isin([claim["method"], claim.get("versus", claim["method"])]), "episodes"]
+    listed = readings(claim)
+    judged = [judge_reading(claim, part, column, statistic, reps, seed) for _, column, statistic in listed]
+    primary = judged[0]
+    out |= {k: v for k, v in primary.items() if k != "off_floor"}
+    out["reading"] = listed[0][0]
+    out["why"] = PRIMARY_WHY.get(claim["metric"], "") if len(listed) > 1 else ""
+    out["other_readings"] = "; ".join(f"{name}: {row['verdict']}" for (name, _, _), row in zip(listed[1:], judged[1:]))
+    out["robust"] = all(row["verdict"] == primary["verdict"] for row in judged)
+    out["decided_by"] = decided_by(primary, episodes.to_numpy(float), paper_episodes)
+    if out["decided_by"] and not out["decided_by"].startswith("~"):
+        out["seeds_to_decide"] = float("nan")
+    out["break_even_p"] = break_even_p(claim, part)
+    return out
+
+
+def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps: int, seed: int,
+              paper_episodes: dict[str, float | None] | None = None) -> pd.DataFrame:
+    """Verdicts for the claims whose task and methods were run (`judge`); the others say they were not run.
+    paper_episodes: task -> the episodes the paper's figures span (what "a longer budget" is measured against)."""
     rows = []
     methods = set(metrics["method"])
     for claim in claims:
         ran = claim["task"] in tasks and claim["method"] in methods and claim.get("versus", claim["method"]) in methods
         if ran:
-            row = judge(claim, metrics, reps, seed)
-            rows.append(row | {"seeds_to_decide": seeds_to_decide(claim, row, metrics)})
+            rows.append(judge(claim, metrics, reps, seed, (paper_episodes or {}).get(claim["task"])))
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile"})

@@ -99,6 +99,15 @@ def convergence_episode(returns: np.ndarray, threshold: float, window: int) -> f
     return float(below[-1] + 2) if below.size else 1.0
 
 
+def first_crossing(returns: np.ndarray, threshold: float, window: int) -> float:
+    """First episode (1-based) at which the `window`-episode moving average is above `threshold` (where a reader of
+    the smoothed reward curve sees it reach the level). NaN when it never gets there within the budget."""
+    from qdp.study.analysis import moving_average
+
+    above = np.flatnonzero(moving_average(np.asarray(returns, float), window) > threshold)
+    return float(above[0] + 1) if above.size else float("nan")
+
+
 def monitoring_steps(episodes: pd.DataFrame, gate: float) -> int:
     """Env steps during which the return gate (eq. 8) was open, i.e. a human had to watch.
 

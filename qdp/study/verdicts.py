@@ -1,0 +1,134 @@
+"""Small-sample tests that turn per-seed values into verdicts (analysis/reference/paper_claims.yaml's header).
+
+- `permutation_p`: the one-sided permutation p-value of a difference in a statistic (mean or median) between two
+  methods' seeds, exact over every relabelling when there are at most `EXACT_LIMIT` of them, else Monte Carlo
+  with the (1 + k) / (1 + R) correction. Exact under the null that both methods' seeds come from one
+  distribution, at any n and any shape (normal, skewed, zero-inflated): its false-"reproduced" rate is at most
+  the level (tests/test_verdicts.py measures it).
+- `gehan_p`: the same test on right-censored values (a seed that never converged, or was still advised, lies
+  beyond its bound): Gehan's score, each pair of seeds counted only where their order is certain.
+- `t_interval`, `welch_interval`: intervals for `value` and `close` claims, judged as equivalence tests (TOST):
+  a 90% interval inside the margin is "reproduced" at the 5% level, one wholly outside it is "not reproduced".
+
+Arrays in, floats out; no pandas.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+
+import numpy as np
+from scipy import stats as sps
+
+ALPHA = 0.05
+"""Each one-sided test's level: a verdict is at most this likely to be wrong in its direction."""
+EXACT_LIMIT = 50_000
+"""Enumerate every relabelling up to this many (C(20, 10) = 184756 is sampled instead)."""
+MC_DRAWS = 20_000
+"""Random relabellings of the Monte Carlo test beyond EXACT_LIMIT."""
+
+
+@functools.lru_cache(maxsize=64)
+def _splits(n_a: int, n_b: int, seed: int) -> np.ndarray:
+    """Boolean (R, n_a + n_b) masks of which pooled values go to side a: every split when few, else MC_DRAWS random
+    ones (the observed split is not added: the Monte Carlo p-value adds it as the +1). Read-only (cached)."""
+    n = n_a + n_b
+    if math.comb(n, n_a) <= EXACT_LIMIT:
+        masks = np.zeros((math.comb(n, n_a), n), bool)
+        for row, chosen in enumerate(itertools.combinations(range(n), n_a)):
+            masks[row, list(chosen)] = True
+    else:
+        rng = np.random.default_rng(seed)
+        order = np.argsort(rng.random((MC_DRAWS, n)), axis=1)[:, :n_a]
+        masks = np.zeros((MC_DRAWS, n), bool)
+        np.put_along_axis(masks, order, True, axis=1)
+    masks.flags.writeable = False
+    return masks
+
+
+def _p_value(observed: np.ndarray, permuted: np.ndarray, exact: bool) -> np.ndarray:
+    """P(permuted >= observed) per row, counting ties (with a tolerance for float sums); Monte Carlo adds the
+    observed split. observed (T,), permuted (T, R)."""
+    tol = 1e-9 * np.maximum(1.0, np.abs(observed))
+    hits = np.sum(permuted >= (observed - tol)[:, None], axis=1)
+    return hits / permuted.shape[1] if exact else (hits + 1) / (permuted.shape[1] + 1)
+
+
+def permutation_p(a, b, statistic: str = "mean", seed: int = 0):
+    """One-sided p-value of stat(a) - stat(b) > 0 under exchangeable labels. a (n_a,), b (n_b,): per-seed values,
+    a float out; or a (T, n_a), b (T, n_b): T studies at once (the same relabellings for each), (T,) out."""
+    one = np.ndim(a) == 1
+    a, b = np.atleast_2d(np.asarray(a, float)), np.atleast_2d(np.asarray(b, float))
+    n_a, n_b = a.shape[1], b.shape[1]
+    pooled = np.concatenate([a, b], axis=1)
+    masks = _splits(n_a, n_b, seed)
+    exact = masks.shape[0] == math.comb(n_a + n_b, n_a)
+    if statistic == "mean":
+        sum_a = pooled @ masks.T.astype(float)
+        permuted = sum_a / n_a - (pooled.sum(axis=1, keepdims=True) - sum_a) / n_b
+        observed = a.mean(axis=1) - b.mean(axis=1)
+    else:
+        permuted = np.stack([np.nanmedian(np.where(masks, row, np.nan), axis=1)
+                             - np.nanmedian(np.where(~masks, row, np.nan), axis=1) for row in pooled])
+        observed = np.median(a, axis=1) - np.median(b, axis=1)
+    p = _p_value(observed, permuted, exact)
+    return float(p[0]) if one else p
+
+
+def _gehan_matrix(values: np.ndarray, observed: np.ndarray) -> np.ndarray:
+    """(n, n) matrix: +1 where value i is certainly greater than value j, -1 where certainly smaller, else 0.
+    A censored value lies beyond its bound: it is certainly greater than any observed value below its bound."""
+    vi, vj = values[:, None], values[None, :]
+    oi, oj = observed[:, None], observed[None, :]
+    greater = oj & ((oi & (vi > vj)) | (~oi & (vi >= vj)))  # j observed, below i's value or i's bound
+    return greater.astype(int) - greater.T.astype(int)
+
+
+def gehan_p(a, a_observed, b, b_observed, seed: int = 0) -> float:
+    """One-sided p-value that a's values are larger than b's, on right-censored data (Gehan's generalised
+    Wilcoxon score, sum over pairs of +1 / -1 where the order is certain, permuted over labels).
+
+    a, b: values, or for a censored seed its bound (the value lies beyond it); *_observed: which were observed."""
+    values = np.concatenate([np.asarray(a, float), np.asarray(b, float)])
+    observed = np.concatenate([np.asarray(a_observed, bool), np.asarray(b_observed, bool)])
+    order = _gehan_matrix(values, observed)
+    scores = order.sum(axis=1)  # each seed's (certainly above) - (certainly below) over every other seed
+    masks = _splits(len(a), len(b), seed)
+    exact = masks.shape[0] == math.comb(values.size, len(a))
+    permuted = masks.astype(float) @ scores  # a's total score under each relabelling (the pairs within a cancel)
+    return float(_p_value(np.array([scores[: len(a)].sum()], float), permuted[None, :], exact)[0])
+
+
+def t_interval(values, level: float = 0.90) -> tuple[float, float, float]:
+    """Mean with a Student-t interval (n - 1 degrees of freedom); zero width for one value or no spread."""
+    values = np.asarray(values, float)
+    mean = float(values.mean())
+    if values.size < 2:
+        return mean, mean, mean
+    half = sps.t.ppf(0.5 + level / 2, values.size - 1) * values.std(ddof=1) / math.sqrt(values.size)
+    return mean, float(mean - half), float(mean + half)
+
+
+def welch_interval(a, b, level: float = 0.90) -> tuple[float, float, float]:
+    """mean(a) - mean(b) with a Welch-t interval (Welch-Satterthwaite degrees of freedom)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    diff = float(a.mean() - b.mean())
+    va = a.var(ddof=1) / a.size if a.size > 1 else 0.0
+    vb = b.var(ddof=1) / b.size if b.size > 1 else 0.0
+    se = math.sqrt(va + vb)
+    if se == 0:
+        return diff, diff, diff
+    dof = (va + vb) ** 2 / ((va**2 / (a.size - 1) if a.size > 1 else 0) + (vb**2 / (b.size - 1) if b.size > 1 else 0))
+    half = sps.t.ppf(0.5 + level / 2, dof) * se
+    return diff, float(diff - half), float(diff + half)
+
+
+def equivalence(low: float, high: float, lower: float, upper: float) -> str:
+    """TOST on a 90% interval [low, high] against the margin [lower, upper]: 'inside', 'outside' or 'open'."""
+    if lower <= low and high <= upper:
+        return "inside"
+    if low > upper or high < lower:
+        return "outside"
+    return "open"

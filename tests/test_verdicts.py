@@ -1,0 +1,154 @@
+"""The small-sample verdict rules (qdp.study.verdicts): hand-checked p-values, and their error rates on simulated
+null data shaped like the study's per-seed values (`pytest tests/test_verdicts.py -s` prints the tables that
+docs/replication.md quotes)."""
+
+import itertools
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from qdp.study import verdicts
+from qdp.study.claims import judge
+
+SHAPES = {  # per-seed values like the study's: final scores, skewed advice/episode counts, success rates
+    "normal": lambda rng, size: rng.normal(0.5, 0.2, size),
+    "skewed": lambda rng, size: rng.lognormal(0.0, 1.0, size),
+    "zero-inflated": lambda rng, size: np.where(rng.random(size) < 0.6, 0.0, rng.beta(2, 5, size)),
+}
+TRIALS = {3: 2000, 5: 1000, 10: 300}
+"""Simulated studies per seed count (n = 10 uses the Monte Carlo test: fewer, each costlier)."""
+
+
+def test_exact_permutation_p_by_hand():
+    # 3 against 3: 20 relabellings; fully separated, the observed split is the most extreme one of 20
+    assert verdicts.permutation_p([4, 5, 6], [1, 2, 3]) == pytest.approx(1 / 20)
+    assert verdicts.permutation_p([1, 2, 3], [4, 5, 6]) == 1.0
+    # medians tie more: a = {3, 5, 6} against {1, 2, 4} also has medians 5 and 2, so 2 of 20 splits reach 3
+    assert verdicts.permutation_p([4, 5, 6], [1, 2, 3], "median") == pytest.approx(2 / 20)
+    # one success among six seeds: the difference is as large in every split that puts it on a's side, C(5, 2) of 20
+    assert verdicts.permutation_p([1, 0, 0], [0, 0, 0]) == pytest.approx(10 / 20)
+    assert verdicts.permutation_p([0, 0, 0], [0, 0, 0]) == 1.0  # ties count as "as extreme"
+    # 3 against 2 cannot reach the level: its most extreme split is 1 of C(5, 2) = 10
+    assert verdicts.permutation_p([7, 8, 9], [1, 2]) == pytest.approx(1 / 10)
+    # 4 against 4: of the C(8, 4) = 70 splits only the observed one gives a a sum >= 26 (the nearest, swapping
+    # 4.5 and 5, gives 25.5): p = 1/70, the same as counting the splits one by one
+    a, b = [5, 6, 7, 8], [1, 2, 3, 4.5]
+    pooled = np.array(a + b)
+    sums = [pooled[list(c)].sum() for c in itertools.combinations(range(8), 4)]
+    assert verdicts.permutation_p(a, b) == pytest.approx(np.mean(np.array(sums) >= 26 - 1e-9))
+    assert verdicts.permutation_p(a, b) == pytest.approx(1 / 70)
+
+
+def test_monte_carlo_permutation_beyond_the_exact_limit():
+    a, b = np.arange(10) + 5.0, np.arange(10.0)  # C(20, 10) = 184756 > EXACT_LIMIT: random relabellings
+    p = verdicts.permutation_p(a, b, seed=1)
+    assert p == verdicts.permutation_p(a, b, seed=1)  # seeded
+    assert 1 / (verdicts.MC_DRAWS + 1) <= p < 0.01
+    assert verdicts.permutation_p(b, a, seed=1) > 0.99
+
+
+def test_gehan_p_on_censored_values_by_hand():
+    # a never converged (censored at 10 episodes), b converged at 1, 2, 3: a is certainly later than every b
+    assert verdicts.gehan_p([10, 10, 10], [False] * 3, [1, 2, 3], [True] * 3) == pytest.approx(1 / 20)
+    assert verdicts.gehan_p([1, 2, 3], [True] * 3, [10, 10, 10], [False] * 3) == 1.0
+    # a = 5 (seen), >10 (censored); b = 7 (seen), >3 (censored). Certain orders: 5 < 7, 5 < >10, >10 > 7; the rest
+    # (5 vs >3, >10 vs >3, 7 vs >3) unknown. Scores: a0 -2, a1 +2, b0 0, b1 0; a's sum 0; of the 6 splits of 2 + 2,
+    # the sums are 0, -2, -2, 2, 2, 0: four are >= 0
+    assert verdicts.gehan_p([5, 10], [True, False], [7, 3], [True, False]) == pytest.approx(4 / 6)
+    # without censoring it is the Mann-Whitney test: the same p as the permutation test of ranks
+    a, b = [3.0, 9.0, 4.0, 8.0], [1.0, 2.0, 6.0, 0.5]
+    ranks = pd.Series(a + b).rank().to_numpy()
+    assert verdicts.gehan_p(a, [True] * 4, b, [True] * 4) == pytest.approx(verdicts.permutation_p(ranks[:4], ranks[4:]))
+
+
+def test_t_and_welch_intervals_by_hand():
+    mean, low, high = verdicts.t_interval([1.0, 2.0, 3.0], level=0.90)
+    half = 2.919986 * 1.0 / math.sqrt(3)  # t(0.95, 2 dof) x sd 1 / sqrt(3)
+    assert (mean, low, high) == (2.0, pytest.approx(2 - half, abs=1e-5), pytest.approx(2 + half, abs=1e-5))
+    diff, low, high = verdicts.welch_interval([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], level=0.95)
+    # equal variances 1 and sizes 3: Welch's dof = 4, se = sqrt(2/3); t(0.975, 4) = 2.776445
+    assert diff == 0 and high == pytest.approx(2.776445 * math.sqrt(2 / 3), abs=1e-5) and low == -high
+    assert verdicts.welch_interval([1.0, 1.0], [2.0, 2.0]) == (-1.0, -1.0, -1.0)  # no spread: zero width
+    assert verdicts.equivalence(-0.05, 0.05, -0.1, 0.1) == "inside"
+    assert verdicts.equivalence(0.11, 0.3, -0.1, 0.1) == "outside"
+    assert verdicts.equivalence(0.05, 0.3, -0.1, 0.1) == "open"
+
+
+def _claim(kind, **extra):
+    return {"id": "c", "task": "t", "source": "", "kind": kind, "metric": "advice_total", "method": "a",
+            "versus": "b", "text": ""} | extra
+
+
+def _table(a, b, column="advice_total"):
+    rows = [{"task": "t", "method": m, "seed": i, column: v, "episodes": 100, "monitoring_steps": 1}
+            for m, values in (("a", a), ("b", b)) for i, v in enumerate(values)]
+    return pd.DataFrame(rows)
+
+
+def _studies(shape, n, shift=0.0, trials=None):
+    """`trials` simulated studies of n seeds per method: a (T, n) and b (T, n), b shifted by `shift` of the
+    shape's standard deviations."""
+    rng = np.random.default_rng(n * 1000 + len(shape))
+    draw = SHAPES[shape]
+    spread = draw(np.random.default_rng(0), 100_000).std()
+    trials = trials or TRIALS[n]
+    return draw(rng, (trials, n)), draw(rng, (trials, n)) + shift * spread, spread
+
+
+def _less_rates(shape, n, shift=0.0, statistic="mean"):
+    """Fraction of studies in which the rule (judge_reading's: the one-sided permutation p at most ALPHA) calls
+    "a less than b" reproduced, and not reproduced."""
+    a, b, _ = _studies(shape, n, shift)
+    p_yes = verdicts.permutation_p(b, a, statistic)
+    p_no = verdicts.permutation_p(a, b, statistic)
+    return float(np.mean(p_yes <= verdicts.ALPHA)), float(np.mean((p_no <= verdicts.ALPHA) & (p_yes > verdicts.ALPHA)))
+
+
+def _allowance(n):
+    """The simulation's own error: two standard errors of a rate of 5% over TRIALS[n] studies."""
+    return 2 * math.sqrt(0.05 * 0.95 / TRIALS[n])
+
+
+def test_the_simulation_applies_the_rule_judge_applies():
+    a, b, _ = _studies("skewed", 5, shift=1.0, trials=40)
+    for trial, (x, y) in enumerate(zip(a, b)):
+        row = judge(_claim("less"), _table(x, y), reps=200, seed=0)
+        p_yes = verdicts.permutation_p(y, x)
+        expected = "reproduced" if p_yes <= 0.05 else ("not reproduced" if verdicts.permutation_p(x, y) <= 0.05
+                                                        else row["verdict"])
+        assert row["verdict"] == expected and row["p_value"] == pytest.approx(p_yes), trial
+
+
+@pytest.mark.parametrize("n", [3, 5, 10])
+def test_the_rules_false_reproduced_rate_on_null_data_is_at_most_5_percent(n):
+    print(f"\nn = {n} seeds per method, {TRIALS[n]} simulated studies of two methods from one distribution: "
+          "false 'reproduced' of 'a less than b' (mean; median for the zero-inflated shape too)")
+    for shape in SHAPES:
+        for statistic in ("mean", "median") if shape == "zero-inflated" else ("mean",):
+            rate, _ = _less_rates(shape, n, statistic=statistic)
+            print(f"  {shape:<14} {statistic:<7} {rate:.3f}")
+            assert rate <= 0.05 + _allowance(n), (shape, statistic, rate)
+
+
+@pytest.mark.parametrize("n", [3, 5, 10])
+def test_a_close_claim_at_its_tolerance_is_rarely_called_reproduced(n):
+    # b - a = tolerance exactly: "close" is false there (the null's boundary); judged as judge_reading does
+    for shape in ("normal", "skewed"):
+        a, b, spread = _studies(shape, n, shift=0.5)
+        tol = 0.5 * spread
+        inside = [verdicts.equivalence(*verdicts.welch_interval(y, x, 0.90)[1:], -tol, tol) == "inside"
+                  for x, y in zip(a, b)]
+        rate = float(np.mean(inside))
+        print(f"\nn = {n}, {shape}: false 'close' at the tolerance {rate:.3f}")
+        assert rate <= 0.05 + _allowance(n), (shape, rate)
+
+
+def test_the_rule_finds_a_real_difference():
+    # power on a shift of b above a (the claim "a less than b" is true), normal values
+    power = {(n, shift): _less_rates("normal", n, shift)[0] for n, shift in ((3, 2.0), (5, 1.5), (10, 1.0))}
+    print(f"\npower of 'a less than b', normal values, shift in standard deviations: {power}")
+    assert power[(3, 2.0)] >= 0.25 and power[(5, 1.5)] >= 0.45 and power[(10, 1.0)] >= 0.45, power
+    # and the wrong direction is almost never called reproduced
+    assert _less_rates("normal", 5, -1.5)[0] <= 0.01
