@@ -17,4 +17,8 @@ captions = {p.stem: " ".join(p.read_text().split()) for p in Path(sm.params.capt
 experts = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.experts)}
 randoms = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.randoms)}
 meta = {"config": dict(sm.params.config), "versions": package_versions(), "git": git_revision()}
-build(Path(sm.output[0]), sm.params.profile, list(sm.params.tasks), figures, captions, tables, experts, meta, randoms)
+# provenance from each cell's own config.json (written beside its logs; not a DAG input: a cell's logs are)
+cells = {t: {m: [json.load(open(p)) if Path(p).is_file() else {} for p in paths] for m, paths in methods.items()}
+         for t, methods in dict(sm.params.cells).items()}
+build(Path(sm.output[0]), sm.params.profile, list(sm.params.tasks), figures, captions, tables, experts, meta, randoms,
+      cells)

@@ -6,8 +6,8 @@ import sys
 import pandas as pd
 
 from qdp.study.analysis import read_runs, split_by_task
-from qdp.study.claims import load_claims
-from qdp.study.figures import plot_performance_profile, plot_sample_efficiency
+from qdp.study.claims import READINGS, load_claims
+from qdp.study.figures import plot_final_scores, plot_performance_profile, plot_sample_efficiency
 from qdp.study.tables import compute
 from qdp.tasks import get_card
 
@@ -34,3 +34,6 @@ for name in ("per_seed", "aggregates", "improvement", "human_cost", "claims", "e
 taus, profile = result["profile"]
 plot_performance_profile(profile, taus, sm.output.profile)
 plot_sample_efficiency(result["efficiency"], sm.output.efficiency_plot)
+readings = [(name, column) for name, column, _ in READINGS["final_score"]]
+for task, path in zip(tasks, sm.output.final_scores):
+    plot_final_scores(result["per_seed"][result["per_seed"]["task"] == task], task, path, readings)

@@ -134,6 +134,7 @@ rule compute_statistics:
             caption="captions/sample_efficiency.rst",
             category="Across tasks",
         ),
+        final_scores=[f"{REPORTS}/figures/{t}_final_score.png" for t in STUDY.tasks],
     params:
         tasks=STUDY.tasks,
         methods=STUDY.methods,

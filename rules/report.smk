@@ -14,6 +14,7 @@ rule build_report:
         tasks=STUDY.tasks,
         config=config,
         captions="rules/captions",
+        cells={t: {m: get_run_logs(t, [m], name="config.json") for m in STUDY.methods} for t in STUDY.tasks},
     log:
         f"logs/{PROFILE}/build_report.log",
     conda:

@@ -25,6 +25,15 @@ def claims():
     frame["text"] = frame["id"]
     frame["seeds"] = 3
     frame["seeds_to_decide"] = [float("nan"), float("nan"), float("nan"), 41.0, float("nan")]
+    frame["decided_by"] = ["", "", "a longer budget", "~41 seeds", ""]
+    frame["leans"] = ["reproduced", "not", "not", "reproduced", ""]
+    frame["reading"] = ["first crossing", "advice_total", "first crossing", "last 10% of training episodes", ""]
+    frame["why"] = ["a reader sees the curve reach the level", "", "", "", ""]
+    frame["other_readings"] = ["stays above to the end: reproduced", "", "", "last evaluation: reproduced", ""]
+    frame["robust"] = [True, True, False, False, float("nan")]
+    frame["p_value"] = [0.01, 0.0004, float("nan"), 0.2, float("nan")]
+    frame["level"] = [0.95, 0.95, 0.90, 0.95, float("nan")]
+    frame["break_even_p"] = [float("nan"), 0.0712, float("nan"), float("nan"), float("nan")]
     return frame
 
 
@@ -44,29 +53,69 @@ def test_report_order_links_and_numbers(tmp_path):
     assert order == sorted(order)
     assert "Of the <b>3</b> claims of the paper checked here, <b>1</b> reproduced, <b>1</b> did not, and " \
            "<b>1</b> could not be decided" in text
+    assert "<b>2</b> of the 2 verdicts are <i>robust</i>" in text
+    assert "Reproduced: pendulum_faster." in text and "Not reproduced: fewer_pendulum." in text  # the answer in words
+    assert "Holds for PHRL's p above 0.071" in text and "< 0.001" in text  # break-even p; a tiny p in words
+    assert "stays above to the end: reproduced" in text and "(robust)" in text
     for anchor in re.findall(r"<a href='#([^']+)'>", text):  # every claim's figure link lands on a figure
         assert f"id='{anchor}'" in text, anchor
     assert "QDP-HRL" in text and "qdp-hrl</td>" not in text  # method names, not ids
     assert "12,345" in text and "39%" in text and "−" not in number(-1580.0) and "-1,580" in text
     assert not re.search(r"\de[+-]\d", text.split("<details><summary>Configuration")[0])  # no 1e+03
-    assert "≥ 151 [140, 160]" in text  # a censored value is a lower bound
-    assert "Of the undecided, 1 wait on a longer budget" in text and "and 0 on more seeds" in text
+    assert "≥ 151 [140, 160] (90%)" in text  # a censored value is a lower bound
+    assert "Of the undecided, 1 wait on a longer budget" in text and "and 0 wait on more seeds" in text
     matched = text[text.index(">pendulum_matched_score<"):]
-    assert matched.index("~41 seeds") < matched.index("</tr>")  # the extension row's last cell
+    assert matched.index("~41 seeds; leans reproduced") < matched.index("</tr>")  # the extension row's last cell
+    assert "(paper Fig. 4)" not in text or "Fig. 4, 8" not in text
 
 
-def test_what_would_decide_a_claim():
+def test_what_would_decide_a_claim_and_which_way_it_leans():
     from qdp.study.report import _decided_by
 
     lack = "not enough budget/seeds to say"
-    assert _decided_by({"verdict": "reproduced", "seeds_to_decide": 9.0}) == ""
-    assert _decided_by({"verdict": lack, "seeds_to_decide": 1234.0, "kind": "more"}) == "~1,234 seeds"
-    assert _decided_by({"verdict": lack, "seeds_to_decide": float("inf")}) == "no difference measured"
-    assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "censored": 2}) == "a longer budget"
-    assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "kind": "value"}) == "a longer budget"
-    assert _decided_by({"verdict": lack, "seeds_to_decide": float("nan"), "kind": "more"}) == "≥ 3 seeds"
-    at_floor = {"verdict": lack, "seeds_to_decide": float("nan"), "kind": "close", "ci_low": 0.0, "ci_high": 0.0}
-    assert _decided_by(at_floor) == "a longer budget"
+    assert _decided_by({"verdict": "reproduced", "decided_by": "", "leans": "reproduced"}) == ""
+    leaning = {"verdict": lack, "decided_by": "~12 seeds", "leans": "not"}
+    assert _decided_by(leaning) == "~12 seeds; leans not reproduced"
+    assert _decided_by({"verdict": lack, "decided_by": "a longer budget", "leans": ""}) == "a longer budget"
+
+
+def test_captions_cite_the_tasks_own_figure_and_the_human_cost_table_speaks_words():
+    from qdp.study.report import human_cost_table, task_caption
+
+    caption = "Success rate per seed (paper Fig. 5, 9, 13, 17)."
+    assert task_caption(caption, "lunarlander", "success") == "Success rate per seed (paper Fig. 9)."
+    assert task_caption(caption, "walker2d", "final_score") == "Success rate per seed."
+    cost = pd.DataFrame({"task": ["pendulum"] * 2, "method": ["td3", "qdp-hrl"], "seeds": [3, 3],
+                         "prompts": [0.0, 900.0], "advice_total": [0.0, 700.0], "last_advice": [0.0, 36.0],
+                         "monitoring_steps": [8000.0, 8000.0], "watch_min_at_render_rate": [4.4, 4.4],
+                         "final_return": [-170.0, -171.0], "return_gain_vs_td3": [0.0, -1.0],
+                         "gain_per_advice": [float("nan"), -1 / 700]})
+    html_table = human_cost_table(cost)
+    assert "watch_min_at_render_rate" not in html_table and "Minutes watched at the render rate" in html_table
+    assert "-0.0014" in html_table and "-0.00<" not in html_table  # two significant digits
+    td3 = html_table[html_table.index("<td>TD3</td>"):html_table.index("</tr>", html_table.index("<td>TD3</td>"))]
+    assert td3.count("—") == 7  # a method that asks nothing: no prompts, advice, watching, gain
+
+
+def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit(tmp_path):
+    png = tmp_path / "f.png"
+    png.write_bytes(b"\x89PNG fake")
+    page = tmp_path / "index.html"
+    record = {"git": "abcdef1234567890", "versions": {"cpu_capability": "AVX2"},
+              "config": {"total_steps": 300000, "td3": {"hidden_dtype": "float32", "compile": True}}}
+    cells = {"pendulum": {"td3": [record, record | {"git": "1234567890ab-dirty"}]}}
+    build(page, "p", ["pendulum"], {"pendulum_reward": png}, {}, {"claims": claims()}, {}, {"git": "ffff-dirty"},
+          cells=cells)
+    text = page.read_text()
+    assert text.index("built from a modified tree") < text.index("<h2>Summary</h2>")
+    assert "cells trained from a modified tree: pendulum/td3" in text
+    row = text[text.index("<td>Pendulum</td><td>TD3</td>"):]
+    row = row[:row.index("</tr>")]
+    assert "abcdef123456" in row and "1234567890ab-dirty" in row and "AVX2" in row and "300,000" in row
+    clean = tmp_path / "clean.html"
+    build(clean, "p", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "ffff"},
+          cells={"pendulum": {"td3": [record]}})
+    assert "modified tree" not in clean.read_text()
 
 
 def test_number_formats():

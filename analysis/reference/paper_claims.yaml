@@ -1,36 +1,53 @@
 # The paper's claims, each with its source figure and the computed quantity it is checked against.
-# Metrics (per seed, from episodes.csv):
-#   convergence   first episode after which the moving-average raw return (smoothing_window episodes)
-#                 stays above the task's success threshold; none if it never settles there
+# Metrics (per seed, from episodes.csv and evals.csv), each read every reasonable way (qdp/study/claims.py READINGS;
+# the first reading is the primary one, the verdict; the others' verdicts are listed beside it, and a verdict is
+# *robust* only where every reading gives the same one):
+#   convergence   the episode at which the moving-average raw return (smoothing_window episodes) first exceeds
+#                 the task's success threshold (primary: where a reader of the reward figure sees the curve
+#                 reach the level), or the first episode after which it stays above it to the end; none if never
 #   last_advice   last training episode in which any advice was given (0 if none; none if the run still
 #                 gave advice in its last 10% of episodes: it had not stopped)
 #   advice_total  advice given over the whole run
-#   success_rate  fraction of training episodes whose raw return exceeds the success threshold (Fig. 5...)
-#   final_score   expert-normalised final deterministic evaluation return
-# Right-censoring: a seed with no convergence or last_advice value ran out of budget first, so its value
-# lies beyond its number of episodes; it enters the statistics at that bound, where this is conservative.
-# Kinds and verdicts (95% bootstrap intervals over seeds; fewer than 3 seeds: not enough to say):
-#   value:  reproduced if the paper's value lies in our interval widened by `tolerance` x paper value,
-#           not reproduced if it lies outside. With censored seeds the interval (of the bounds) is a lower
-#           bound: not reproduced if even it lies above the paper's value + tolerance, else not enough
-#   less:   metric(method) < factor x metric(versus) (factor 1 unless given): reproduced if the interval
-#           of factor x versus - method is above 0, not reproduced if below 0, otherwise not enough to say.
-#           Censored seeds of `versus` enter at their bound (a lower bound of the difference: they can
-#           only show "reproduced"); censored seeds of `method` likewise can only show "not reproduced";
-#           censored seeds on both sides decide nothing
-#   more:   metric(method) > metric(versus): reproduced if the interval of method - versus is above 0,
-#           not reproduced if below 0, otherwise not enough to say (no censored metric: a bound cannot
-#           show "more"; write it as `less` with the methods swapped)
-#   close:  |metric(method) - metric(versus)| <= tolerance (x versus's mean with `relative: true`):
-#           reproduced if the interval of the difference lies inside +-tolerance, not reproduced if it
-#           lies outside, otherwise not enough to say (no censored metric: a bound cannot show "close")
+#   success_rate  fraction of training episodes whose raw return exceeds the success threshold, compared by the
+#                 median over seeds (primary: the paper's success figures are box plots) and by the mean
+#   final_score   expert-normalised final return: the mean raw return of the last 10% of training episodes
+#                 (primary: the paper's reward figures plot the training return), the last deterministic
+#                 evaluation, or the mean of the last 3 evaluations
+# Right-censoring: a seed with no convergence or last_advice value ran out of budget first, so its value lies
+# beyond its number of episodes (its bound).
+# Verdicts (qdp/study/verdicts.py; each one-sided test at the 5% level, so a verdict is wrong in its direction at
+# most 5% of the time whatever the seeds' distribution; tests/test_verdicts.py measures it on simulated null data):
+#   less / more   an exact permutation test over seeds (every relabelling of the pooled seeds; Monte Carlo with
+#           20000 when there are more than 50000) of the difference in the reading's statistic (mean or
+#           median): reproduced if p <= 0.05 in the claimed direction, not reproduced if p <= 0.05 in the
+#           other, otherwise not enough to say. On a censored metric, Gehan's test: the same permutation of a
+#           score that counts, for each pair of seeds, only an order that is certain (a censored seed is later
+#           than an observed one below its bound). `factor` (fewer than half: 0.5) scales `versus`'s values.
+#           The 95% interval shown (Welch-t of the difference of means; a bootstrap for medians) is for reading,
+#           the test decides.
+#   value   an equivalence test: the 90% Student-t interval of the mean (two one-sided 5% tests) inside the
+#           paper's value +- tolerance x value is reproduced, wholly outside it not reproduced, otherwise not
+#           enough to say. With censored seeds the interval (of the bounds) is a lower bound: only "not
+#           reproduced" (even the lower bound is later than the paper's value + tolerance) can be shown
+#   close   |metric(method) - metric(versus)| <= tolerance (x versus's mean with `relative: true`): the same
+#           equivalence test on the 90% Welch-t interval of the difference (means only: a close claim has no
+#           median reading). No censored metric: a bound cannot show "close"; `more` likewise takes none
+#           (write it as `less` with the methods swapped)
+# Smallest seed count at which a verdict is possible at all: 3 seeds per method (3 against 3 has 20
+#   relabellings: the most extreme one has p = 1/20 = 0.05; 2 against 2 cannot go below 1/6), and 4 for a
+#   median reading (at 3 the swap of a's lowest seed with b's highest keeps both medians: p >= 2/20). Fewer: no
+#   verdict. With 3 seeds "reproduced" needs every seed of one method beyond every seed of the other.
 # Floor: a success_rate comparison in which every seed of both methods has rate 0 (no training episode passed
-#   the threshold) gets no verdict: the budget ended before the metric could tell them apart.
-# What would decide an undecided claim (claims.csv `seeds_to_decide`, the report's last column): for `less`,
-#   `more` and `close` without censored seeds, the seeds per method at which the 95% interval would clear the
-#   deciding bound (0, or the tolerance) with 80% power if the measured difference and spread held (the
-#   half-width shrinks as 1/sqrt(seeds)): seeds x ((1.96 + 0.84) / 1.96 x half-width / distance)^2. With
-#   censored seeds, and for `value` claims, a longer budget decides instead.
+#   the threshold) gets no verdict: the budget ended before the metric could tell them apart; where fewer than 3
+#   seeds of the two are off the floor, it is the budget, not the seeds, that would decide it.
+# What would decide an undecided claim (claims.csv `decided_by`): "a longer budget" where a seed was censored (or
+#   at the floor) before the paper's own number of episodes (task cards' paper_episodes; unknown: assumed longer),
+#   "undecidable at the paper's budget" where the runs were already that long; otherwise the seeds per method at
+#   which the interval would clear the deciding bound with 80% power if the measured difference and spread held
+#   (seeds x (2.8 / 1.96 x half-width / distance)^2), "> 1000 seeds: no difference to find" beyond 1000. `leans`
+#   says which side of the claim the measured value falls on. Suggestion-count claims against PHRL carry
+#   `break_even_p`: PHRL's probability at which it would spend what the method spent, from PHRL's logged gate-open
+#   steps (the paper does not give PHRL's p; we run 0.2, docs/deviations.md): the claim holds for any p above it.
 # Rows with source "extension" are not the paper's: phrl-matched is PHRL spending QDP-HRL's advice
 # (docs/deviations.md 19), first checked to spend the same (within 10%), then compared at equal advice.
 - {id: pendulum_faster, task: pendulum, source: "Fig. 4", kind: less, metric: convergence, method: qdp-hrl, versus: td3,
@@ -59,6 +76,8 @@
    text: "QDP-HRL has a higher success rate than TD3 (LunarLander)"}
 - {id: lunar_success_phrl, task: lunarlander, source: "Fig. 9", kind: more, metric: success_rate, method: qdp-hrl, versus: phrl,
    text: "QDP-HRL has a higher success rate than PHRL (LunarLander)"}
+- {id: lunar_sub_success, task: lunarlander, source: "Fig. 9", kind: more, metric: success_rate, method: qdp-subhrl, versus: td3,
+   text: "Under the sub-optimal expert, QDP-subHRL also reaches a high success rate: above TD3's (LunarLander)"}
 - {id: fewer_lunar, task: lunarlander, source: "Fig. 10", kind: less, metric: advice_total, method: qdp-hrl, versus: phrl,
    text: "QDP-HRL needs fewer suggestions than PHRL (LunarLander)"}
 - {id: lunar_advice_qdp, task: lunarlander, source: "Fig. 10", kind: value, metric: last_advice, method: qdp-hrl, paper_value: 50, tolerance: 0.25,
@@ -67,6 +86,8 @@
    text: "PHRL's advice stops after about 200 episodes"}
 - {id: lunar_advice_sub, task: lunarlander, source: "Fig. 10", kind: value, metric: last_advice, method: qdp-subhrl, paper_value: 50, tolerance: 0.25,
    text: "QDP-subHRL's advice stops after about 50 episodes"}
+- {id: lunar_advice_earlier, task: lunarlander, source: "Fig. 10", kind: less, metric: last_advice, method: qdp-hrl, versus: phrl,
+   text: "QDP-HRL's advice stops earlier than PHRL's: less monitoring (LunarLander)"}
 - {id: hardcore_faster_td3, task: bipedal_hardcore, source: "Fig. 12", kind: less, metric: convergence, method: qdp-hrl, versus: td3,
    text: "QDP-HRL converges faster than TD3 (BipedalWalker hardcore)"}
 - {id: hardcore_faster_phrl, task: bipedal_hardcore, source: "Fig. 12", kind: less, metric: convergence, method: qdp-hrl, versus: phrl,
@@ -100,6 +121,10 @@
    text: "PHRL needs about 2000 episodes"}
 - {id: walker_conv_td3, task: walker2d, source: "Fig. 16", kind: value, metric: convergence, method: td3, paper_value: 2800, tolerance: 0.25,
    text: "TD3 needs about 2800 episodes"}
+- {id: walker_conv_sub, task: walker2d, source: "Fig. 16", kind: value, metric: convergence, method: qdp-subhrl, paper_value: 1000, tolerance: 0.25,
+   text: "QDP-subHRL converges in about 1000 episodes"}
+- {id: walker_sub_score, task: walker2d, source: "Fig. 16", kind: more, metric: final_score, method: qdp-subhrl, versus: td3,
+   text: "The sub-optimal expert helps reach good performance: QDP-subHRL ends above TD3 (Walker2d)"}
 - {id: walker_success_td3, task: walker2d, source: "Fig. 17", kind: more, metric: success_rate, method: qdp-hrl, versus: td3,
    text: "QDP-HRL has a higher success rate than TD3 (Walker2d)"}
 - {id: walker_success_phrl, task: walker2d, source: "Fig. 17", kind: more, metric: success_rate, method: qdp-hrl, versus: phrl,
@@ -114,6 +139,8 @@
    text: "PHRL's advice stops after about 1500 episodes"}
 - {id: walker_advice_sub, task: walker2d, source: "Fig. 18", kind: value, metric: last_advice, method: qdp-subhrl, paper_value: 800, tolerance: 0.25,
    text: "QDP-subHRL's advice stops after about 800 episodes"}
+- {id: walker_advice_earlier, task: walker2d, source: "Fig. 18", kind: less, metric: last_advice, method: qdp-hrl, versus: phrl,
+   text: "QDP-HRL's advice stops earlier than PHRL's: less monitoring (Walker2d)"}
 - {id: pendulum_matched_advice, task: pendulum, source: extension, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "phrl-matched spends QDP-HRL's advice, within 10% (Pendulum)"}
 - {id: pendulum_matched_score, task: pendulum, source: extension, kind: more, metric: final_score, method: qdp-hrl, versus: phrl-matched,

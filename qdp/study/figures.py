@@ -13,27 +13,51 @@ import pandas as pd  # noqa: E402
 from qdp import files
 from qdp.study.analysis import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
 
+DPI = 160
+"""Figures are written at this resolution (6 x 4 inches: 960 x 640 pixels)."""
+LEGEND = 9
+"""Legend font size (points)."""
+
 
 def _save(fig, path: Path) -> None:
     path = Path(path)
     try:
-        files.atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:], dpi=120, bbox_inches="tight"))
+        files.atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:], dpi=DPI, bbox_inches="tight"))
     finally:
         plt.close(fig)
 
 
 def _expert_lines(ax, experts: dict | None) -> None:
+    """The expert and sub-optimal expert levels as horizontal lines where they fall inside the axis, else as a note
+    at the axis edge (an expert far above every curve would squeeze the curves into the bottom of the plot)."""
     if not experts:
         return
+    low, high = ax.get_ylim()
     for name, style in (("expert", "-"), ("subexpert", "--")):
         if name in experts:
             label = "expert" if name == "expert" else "sub-optimal expert"
-            ax.axhline(experts[name]["eval_mean"], color="grey", ls=style, lw=1, label=label)
+            level = float(experts[name]["eval_mean"])
+            if low <= level <= high:
+                ax.axhline(level, color="grey", ls=style, lw=1, label=label)
+            else:
+                where = "above" if level > high else "below"
+                ax.annotate(f"{label}: {level:,.0f} ({where} the axis)", xy=(0.99, 0.98 if level > high else 0.02),
+                            xycoords="axes fraction", ha="right", va="top" if level > high else "bottom",
+                            fontsize=LEGEND, color="grey")
+    ax.set_ylim(low, high)
+
+
+def _with_half_the_seeds(matrix: pd.DataFrame) -> pd.DataFrame:
+    """The rows (episodes or steps) where at least half of the seeds have data: past them the mean would average
+    fewer and fewer seeds (a jagged tail whose band vanishes)."""
+    count = matrix.notna().sum(axis=1)
+    return matrix[count >= (matrix.shape[1] + 1) // 2]
 
 
 def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None = None, x: str = "episode",
                 window: int = 10) -> None:
-    """Moving-average raw training return vs episode (or env steps), mean and 95% band over seeds."""
+    """Moving-average raw training return vs episode (or env steps), mean and 95% band over seeds, drawn while at
+    least half of the seeds have data; the y-axis fits the curves, the expert levels are lines or edge notes."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for method, part in table.groupby("method", sort=False):
         smoothed = part.sort_values("episode").copy()
@@ -45,14 +69,15 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
             grid = pd.Index(sorted(smoothed["step"].unique()), name="step")
             matrix = pd.concat({s: g.set_index("step")["smoothed"].reindex(grid).ffill()
                                 for s, g in smoothed.groupby("seed")}, axis=1)
+        matrix = _with_half_the_seeds(matrix)
         mean, lo, hi = mean_ci(matrix.to_numpy())
-        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method))
+        line, = ax.plot(matrix.index, mean, label=f"{METHOD_LABELS.get(method, method)} ({matrix.shape[1]} seeds)")
         ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
     _expert_lines(ax, experts)
     ax.set_xlabel("training episode" if x == "episode" else "env steps")
     ax.set_ylabel(f"return ({window}-episode moving average)")
-    ax.set_title(f"{task}: reward (mean, 95% CI over seeds)")
-    ax.legend(fontsize=8)
+    ax.set_title(f"{task}: reward (mean, 95% CI over seeds; drawn while at least half have data)", fontsize=10)
+    ax.legend(fontsize=LEGEND)
     _save(fig, path)
 
 
@@ -60,8 +85,16 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
     """Box plot of per-seed success rates (fraction of training episodes above the threshold)."""
     rates = success_rates(table)
     methods = list(dict.fromkeys(table["method"]))
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = plt.subplots(figsize=(6, 4))
     data = [rates.loc[rates["method"] == m, "success_rate"].to_numpy() for m in methods]
+    if not any((values > 0).any() for values in data):  # no box to draw: say so instead of an empty plot
+        ax.text(0.5, 0.5, f"no successful episode in {len(table):,} training episodes\n"
+                f"({len(methods)} methods, {rates['seed'].nunique()} seeds each)", ha="center", va="center",
+                transform=ax.transAxes, fontsize=11)
+        ax.set_axis_off()
+        ax.set_title(f"{task}: success rate per seed")
+        _save(fig, path)
+        return
     ax.boxplot(data, tick_labels=[METHOD_LABELS.get(m, m) for m in methods])
     if len(methods) > 4:
         ax.tick_params(axis="x", labelrotation=25)
@@ -83,7 +116,7 @@ def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
     ax.set_xlabel("training episode")
     ax.set_ylabel("cumulative advice (steps advised)")
     ax.set_title(f"{task}: suggestions")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=LEGEND)
     _save(fig, path)
 
 
@@ -101,14 +134,14 @@ def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: in
     ax.set_ylabel(f"return ({window}-episode moving average)")
     ax.set_title(f"{task}: return vs advice given")
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=LEGEND)
     _save(fig, path)
 
 
 def _legend_or_nothing(ax, drawn: bool) -> None:
     """A legend, or where nothing could be drawn, why (no task has an expert-normalised score)."""
     if drawn:
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=LEGEND)
     else:
         ax.text(0.5, 0.5, "no task's expert beats the random policy:\nno expert-normalised scores",
                 ha="center", va="center", transform=ax.transAxes)
@@ -139,4 +172,29 @@ def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
     ax.set_ylabel("IQM expert-normalised score")
     ax.set_title("sample efficiency (IQM over tasks and seeds, 95% CI)")
     _legend_or_nothing(ax, not curves.empty)
+    _save(fig, path)
+
+
+def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -> None:
+    """Per-seed final scores of each method under every reading (`readings`: (name, column) pairs, the primary
+    one first, drawn filled and labelled "primary"): the figure the final-score claims are read from."""
+    methods = list(dict.fromkeys(per_seed["method"]))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    width = 0.8 / len(readings)
+    for j, (name, column) in enumerate(readings):
+        for i, method in enumerate(methods):
+            values = per_seed.loc[per_seed["method"] == method, column].to_numpy(float)
+            xs = [i + (j - (len(readings) - 1) / 2) * width] * len(values)
+            ax.scatter(xs, values, s=22, color=f"C{j}", marker="o" if j == 0 else "x", zorder=3,
+                       label=(f"{name} (primary)" if j == 0 else name) if i == 0 else None)
+            if len(values):
+                ax.hlines(values.mean(), xs[0] - width / 2.5, xs[0] + width / 2.5, color=f"C{j}", lw=2)
+    ax.set_xticks(range(len(methods)), [METHOD_LABELS.get(m, m) for m in methods])
+    if len(methods) > 4:
+        ax.tick_params(axis="x", labelrotation=25)
+    ax.axhline(0, color="grey", lw=0.8, ls=":")
+    ax.axhline(1, color="grey", lw=0.8)
+    ax.set_ylabel("expert-normalised score (0 random, 1 expert)")
+    ax.set_title(f"{task}: final score per seed, each reading (bar: mean)", fontsize=10)
+    ax.legend(fontsize=LEGEND)
     _save(fig, path)

@@ -11,21 +11,26 @@ import base64
 import html
 import json
 import math
+import re
 from pathlib import Path
 
 import pandas as pd
 
 from qdp import files
 from qdp.study.analysis import METHOD_LABELS as METHODS
-from qdp.study.claims import LACK, MIN_SEEDS, waits_on_budget
+from qdp.study.claims import LACK
+from qdp.tasks import get_card
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
          "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
 PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hardcore": (12, 13, 14),
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
-FIGURE_KINDS = ("reward", "success", "suggestions", "reward_steps", "return_vs_advice")
-CAPTIONS = {"reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
+FIGURE_KINDS = ("reward", "final_score", "success", "suggestions", "reward_steps", "return_vs_advice")
+CAPTIONS = {"final_score": "Final expert-normalised score of every seed under each reading: the mean raw return of "
+                           "the last 10% of training episodes (primary, dots), the last evaluation and the mean of "
+                           "the last 3 evaluations (crosses); bars are means. The final-score claims are read here.",
+            "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
 VERDICTS = {"reproduced": "#d7f0d7", "not reproduced": "#f6d5d5", "not enough budget/seeds to say": "#f3ecd0",
@@ -104,10 +109,13 @@ def claim_figure(claim: pd.Series) -> tuple[str, str]:
     """(label, anchor) of the figure a claim is read from."""
     task, source = claim["task"], str(claim["source"])
     numbers = PAPER_FIGURES.get(task, ())
+    if claim.get("metric") == "final_score":  # read off the final-score figure, whichever curve the paper cites
+        return source, figure_anchor(task, "final_score")
     if source.startswith("Fig. ") and source[5:].isdigit() and int(source[5:]) in numbers:
         kind = ("reward", "success", "suggestions")[numbers.index(int(source[5:]))]
         return source, figure_anchor(task, kind)
-    kind = "suggestions" if claim.get("metric") == "advice_total" else "reward"
+    kind = {"advice_total": "suggestions", "last_advice": "suggestions", "final_score": "final_score",
+            "success_rate": "success"}.get(claim.get("metric"), "reward")
     return source, figure_anchor(task, kind)
 
 
@@ -115,81 +123,256 @@ def _measured(claim: pd.Series) -> str:
     """'ours [low, high]' in the claim's unit; '≥' where censored seeds make it a lower bound."""
     metric = claim.get("metric", "")
     if claim.get("verdict") == "not run in this profile" or pd.isna(claim.get("ours")):
-        return "–"
+        return "—"
     unit = metric if metric in PERCENT | INTEGER else ""
     ours, low, high = (number(claim[k], unit) for k in ("ours", "ci_low", "ci_high"))
     bound = "≥ " if claim.get("kind") == "value" and claim.get("censored", 0) else ""
     prefix = "" if claim.get("kind") == "value" else "Δ "
-    return f"{prefix}{bound}{ours} [{low}, {high}]"
+    level = claim.get("level")
+    level = f" ({100 * level:.0f}%)" if level is not None and not pd.isna(level) else ""
+    return f"{prefix}{bound}{ours} [{low}, {high}]{level}"
 
 
 def _decided_by(claim) -> str:
-    """What would decide an undecided claim: the seeds per method (at the measured difference and spread, 80%
-    power; qdp.study.claims.seeds_to_decide), or a longer budget (qdp.study.claims.waits_on_budget)."""
+    """What would decide an undecided claim and which way it leans (claims.csv's decided_by and leans)."""
     if claim.get("verdict") != LACK:
         return ""
-    n = claim.get("seeds_to_decide", float("nan"))
-    if n is not None and not pd.isna(n):
-        return "no difference measured" if math.isinf(n) else f"~{number(n, 'seeds')} seeds"
-    if waits_on_budget(claim.get("kind"), claim):
-        return "a longer budget"
-    return f"≥ {MIN_SEEDS} seeds"
+    words = str(claim.get("decided_by") or "")
+    leans = claim.get("leans")
+    if isinstance(leans, str) and leans:
+        words += f"; leans {'reproduced' if leans == 'reproduced' else 'not reproduced'}"
+    return words
+
+
+def _p(claim) -> str:
+    p = claim.get("p_value")
+    if p is None or pd.isna(p):
+        return "—"
+    return f"{p:.3f}" if p >= 0.001 else "< 0.001"
+
+
+def _break_even(claim) -> str:
+    p = claim.get("break_even_p")
+    if p is None or pd.isna(p):
+        return ""
+    return f" Holds for PHRL's p above {p:.3f} (we ran 0.2; <a href='#caveats'>caveats</a>)."
 
 
 def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
-    """The claims with their figure linked where the report shows it (`anchors`)."""
-    head = ("<tr><th>Claim</th><th>Figure</th><th>Paper</th><th>Measured [95% interval]</th><th>Seeds</th>"
-            "<th>Censored</th><th>Verdict</th><th>Would be decided by</th></tr>")
+    """The claims with their figure linked where the report shows it (`anchors`), the primary reading's numbers,
+    the permutation p, the other readings' verdicts and what would decide an undecided one."""
+    head = ("<tr><th>Claim</th><th>Figure</th><th>Paper</th><th>Reading (primary)</th>"
+            "<th>Measured [interval]</th><th>p</th><th>Seeds</th><th>Verdict</th><th>Other readings</th>"
+            "<th>Would be decided by</th></tr>")
     rows = []
     for _, claim in claims.iterrows():
         label, anchor = claim_figure(claim)
         link = f"<a href='#{anchor}'>{html.escape(label)}</a>" if anchor in anchors else html.escape(label)
         paper = claim.get("paper_value")
-        paper = "–" if paper is None or pd.isna(paper) else number(paper, claim.get("metric", ""))
+        paper = "—" if paper is None or pd.isna(paper) else number(paper, claim.get("metric", ""))
         verdict = str(claim["verdict"])
         colour = VERDICTS.get(verdict, "#fff")
         censored = claim.get("censored", 0)
+        seeds = number(claim.get("seeds"), "seeds") + (f" ({number(censored, 'seeds')} censored)" if censored else "")
+        robust = claim.get("robust")
+        mark = " (robust)" if robust is True or robust == "True" else ""
+        other = claim.get("other_readings")
+        other = html.escape(str(other)) if isinstance(other, str) and other else "—"
+        why = claim.get("why")
+        reading = html.escape(str(claim.get("reading") or claim.get("metric", "")))
+        if isinstance(why, str) and why:
+            reading = f"<span title='{html.escape(why)}'>{reading}</span>"
         rows.append(
-            f"<tr><td>{html.escape(str(claim['text']))}</td><td>{link}</td>"
-            f"<td class='n'>{paper}</td><td class='n'>{html.escape(_measured(claim))}</td>"
-            f"<td class='n'>{number(claim.get('seeds'), 'seeds')}</td>"
-            f"<td class='n'>{number(censored, 'seeds') if censored else ''}</td>"
-            f"<td><span class='badge' style='background:{colour}'>{html.escape(verdict)}</span></td>"
-            f"<td>{html.escape(_decided_by(claim))}</td></tr>")
+            f"<tr><td>{html.escape(str(claim['text']))}{_break_even(claim)}</td><td>{link}</td>"
+            f"<td class='n'>{paper}</td><td>{reading}</td><td class='n'>{html.escape(_measured(claim))}</td>"
+            f"<td class='n'>{_p(claim)}</td><td class='n'>{seeds}</td>"
+            f"<td><span class='badge' style='background:{colour}'>{html.escape(verdict)}</span>{mark}</td>"
+            f"<td>{other}</td><td>{html.escape(_decided_by(claim))}</td></tr>")
     return f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
 
-def summary_words(claims: pd.DataFrame) -> str:
-    """How many claims reproduced, did not, and could not be decided, in words (overall and per task)."""
+def _counts(part: pd.DataFrame) -> tuple[int, int, int]:
+    got = part["verdict"].value_counts()
+    return int(got.get("reproduced", 0)), int(got.get("not reproduced", 0)), int(got.get(LACK, 0))
+
+
+def _robust(part: pd.DataFrame) -> int:
+    decided = part[part["verdict"].isin(["reproduced", "not reproduced"])]
+    return int(decided["robust"].astype(str).eq("True").sum()) if "robust" in decided else 0
+
+
+def _listing(part: pd.DataFrame) -> str:
+    return "; ".join(html.escape(str(t)) for t in part["text"])
+
+
+def budget_words(task: str, per_seed: pd.DataFrame | None) -> str:
+    """Episodes and env steps per seed of a task's runs, and as a fraction of the paper's episodes where known."""
+    if per_seed is None or "episodes" not in per_seed:
+        return ""
+    part = per_seed[per_seed["task"] == task]
+    if part.empty:
+        return ""
+    low, high = int(part["episodes"].min()), int(part["episodes"].max())
+    steps = int(part["steps"].max()) if "steps" in part else None
+    words = f"{low:,}–{high:,} episodes per seed" + (f" ({steps:,} env steps)" if steps else "")
+    try:
+        paper = get_card(task).paper_episodes
+    except ValueError:
+        paper = None
+    if paper:
+        words += f", {100 * low / paper:.0f}–{100 * high / paper:.0f}% of the paper's {paper:,} episodes"
+    else:
+        words += "; the paper does not say how many episodes it ran"
+    return words
+
+
+def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) -> str:
+    """The answer in words: counts overall (robust ones apart), then per task what replicated, what did not, what
+    stays open, and the budget against the paper's."""
     ran = claims[claims["verdict"] != "not run in this profile"]
-    def counts(part):
-        got = part["verdict"].value_counts()
-        return (int(got.get("reproduced", 0)), int(got.get("not reproduced", 0)),
-                int(got.get(LACK, 0)))
-    yes, no, open_ = counts(ran)
     paper = ran[ran["source"] != "extension"]
-    p_yes, p_no, p_open = counts(paper)
+    p_yes, p_no, p_open = _counts(paper)
     lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claims of the paper checked here, <b>{p_yes}</b> "
              f"reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with this study's "
-             f"budget and seeds.</p>"]
+             f"budget and seeds. <b>{_robust(paper)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every "
+             f"reading of the claim (other final-score, convergence or success-rate measures) gives the same "
+             f"verdict.</p>"]
     if p_open:
-        wants = [_decided_by(claim) for _, claim in paper[paper["verdict"] == LACK].iterrows()]
-        budget = sum(w == "a longer budget" for w in wants)
+        wants = paper.loc[paper["verdict"] == LACK, "decided_by"].astype(str)
+        budget = int(wants.eq("a longer budget").sum())
+        never = int(wants.eq("undecidable at the paper's budget").sum())
+        none = int(wants.str.startswith(">").sum())
         lines.append(f"<p>Of the undecided, {budget} wait on a longer budget (seeds still unconverged or still "
-                     f"advised when it ended) and {len(wants) - budget} on more seeds or show no difference "
-                     f"(the claims table's last column says which).</p>")
+                     f"advised, or no success yet, when it ended), {never} are undecidable at the paper's own budget, "
+                     f"{none} show no difference that any affordable number of seeds could find, and "
+                     f"{p_open - budget - never - none} wait on more seeds (the claims table's last column says "
+                     f"how many, and which way each leans).</p>")
     if len(ran) > len(paper):
-        e_yes, e_no, e_open = yes - p_yes, no - p_no, open_ - p_open
+        e_yes, e_no, e_open = _counts(ran[ran["source"] == "extension"])
         lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: random asking "
                      f"with QDP-HRL's advice budget): {e_yes} hold, {e_no} do not, {e_open} undecided.</p>")
     items = []
     for task in dict.fromkeys(ran["task"]):
-        t_yes, t_no, t_open = counts(paper[paper["task"] == task])
-        items.append(f"<li>{html.escape(TASKS.get(task, task))}: {t_yes} reproduced, {t_no} not, "
-                     f"{t_open} undecided</li>")
+        part = paper[paper["task"] == task]
+        t_yes, t_no, t_open = _counts(part)
+        said = [f"<b>{html.escape(TASKS.get(task, task))}</b> ({budget_words(task, per_seed) or 'budget unknown'}): "
+                f"{t_yes} reproduced, {t_no} not, {t_open} undecided."]
+        if t_yes:
+            said.append(f"Reproduced: {_listing(part[part['verdict'] == 'reproduced'])}.")
+        if t_no:
+            said.append(f"Not reproduced: {_listing(part[part['verdict'] == 'not reproduced'])}.")
+        items.append(f"<li>{' '.join(said)}</li>")
     not_run = len(claims) - len(ran)
     tail = f"<p>{not_run} claims concern tasks or methods this profile did not run.</p>" if not_run else ""
     return "".join(lines) + f"<ul>{''.join(items)}</ul>" + tail
+
+
+def caveats(claims: pd.DataFrame) -> str:
+    """The caveats a reader needs before trusting a verdict, as one short list."""
+    items = ["<b>Seeds.</b> Verdicts come from exact permutation tests over seeds (equivalence tests for 'about' "
+             "and 'close' claims), each at the 5% level; with 3 seeds per method a comparison is 'reproduced' only "
+             "if every seed of one method lies beyond every seed of the other, and a median needs 4 seeds at all."]
+    breaks = claims.dropna(subset=["break_even_p"]) if "break_even_p" in claims else claims.iloc[:0]
+    if len(breaks):
+        values = ", ".join(f"{TASKS.get(t, t)} {p:.3f}" for t, p in zip(breaks["task"], breaks["break_even_p"]))
+        items.append("<b>PHRL's probability.</b> The paper does not give it; we ran p = 0.2 (docs/deviations.md). "
+                     "'Fewer suggestions than PHRL' holds for any p above the break-even value at which PHRL would "
+                     f"spend what QDP-HRL spent: {values}.")
+    items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
+                 "curve, last evaluation, mean of the last 3; convergence: first crossing, or staying above; success: "
+                 "median, mean). The table's verdict is the primary reading's (hover for why); a verdict is robust "
+                 "only where all agree.")
+    items.append("<b>Budgets.</b> The runs are shorter than the paper's on every task but Pendulum (see each task's "
+                 "episodes below); claims about late episodes wait on longer runs.")
+    items.append("<b>—</b> in a table: the value does not apply (TD3 asks for nothing) or could not be measured.")
+    return "<ul id='caveats'>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
+
+
+def task_caption(caption: str, task: str, kind: str) -> str:
+    """A caption citing this task's figure of the paper instead of all four tasks' ('paper Fig. 4, 8, 12, 16')."""
+    caption = re.sub(r"\s*\(paper Fig\.[^)]*\)", "", caption)
+    numbers = PAPER_FIGURES.get(task)
+    if numbers and kind in ("reward", "success", "suggestions"):
+        caption = caption.rstrip(".") + f" (paper Fig. {numbers[('reward', 'success', 'suggestions').index(kind)]})."
+    return caption
+
+
+HUMAN_COST = {"task": "Task", "method": "Method", "seeds": "Seeds", "prompts": "Prompts (mean per seed)",
+              "advice_total": "Advised steps", "last_advice": "Last advised episode",
+              "monitoring_steps": "Steps a person watched (gate open)",
+              "watch_min_at_render_rate": "Minutes watched at the render rate",
+              "final_return": "Final eval return", "return_gain_vs_td3": "Return gain over TD3",
+              "gain_per_advice": "Gain per advised step"}
+"""The human-cost table's headers in words."""
+
+
+def human_cost_table(frame: pd.DataFrame) -> str:
+    """The human-cost table with words for headers and '—' where a column does not apply (a method that asks for
+    nothing watches nothing); gains per advice with two significant digits (not '-0.00')."""
+    frame = frame.copy()
+    silent = frame["advice_total"].fillna(0).eq(0) if "advice_total" in frame else pd.Series(False, frame.index)
+    for column in ("prompts", "advice_total", "last_advice", "monitoring_steps", "watch_min_at_render_rate",
+                   "gain_per_advice"):
+        if column in frame:
+            frame[column] = frame[column].astype(object).where(~silent, "—")
+    if "gain_per_advice" in frame:
+        frame["gain_per_advice"] = [v if isinstance(v, str) else ("—" if pd.isna(v) else f"{v:.2g}")
+                                    for v in frame["gain_per_advice"]]
+    if "return_gain_vs_td3" in frame:
+        frame["return_gain_vs_td3"] = [("—" if m == "td3" else v) for m, v in zip(frame["method"],
+                                                                                 frame["return_gain_vs_td3"])]
+    columns = [c for c in HUMAN_COST if c in frame.columns]
+    renamed = frame[columns].rename(columns=HUMAN_COST)
+    saved = dict(COLUMNS)
+    try:  # the generic table with this table's own headers
+        COLUMNS.update({v: v for v in HUMAN_COST.values()})
+        return table(renamed.rename(columns={HUMAN_COST["task"]: "task", HUMAN_COST["method"]: "method"}))
+    finally:
+        COLUMNS.clear()
+        COLUMNS.update(saved)
+
+
+def _cell_record(record: dict) -> dict[str, str]:
+    """What a cell's config.json says of how it was trained (old records lack some fields: 'not recorded')."""
+    config, effective = record.get("config", {}), record.get("effective") or {}
+    git = str(record.get("git", "not recorded"))
+    return {"commit": git[:12] + ("-dirty" if git.endswith("-dirty") else ""),
+            "cpu": str(record.get("versions", {}).get("cpu_capability", "not recorded")),
+            "dtype": str(effective.get("hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
+            "compile": str(effective.get("compile", config.get("td3", {}).get("compile", False))),
+            "steps": f"{config.get('total_steps', 0):,}"}
+
+
+def provenance(cells: dict[str, dict[str, list[dict]]], meta: dict) -> str:
+    """Where the numbers come from, from each cell's own config.json: per task and method the commit(s) its
+    seeds were trained at, the CPU capability, the hidden dtype and whether the update was compiled."""
+    rows = []
+    for task, methods in cells.items():
+        for method, records in methods.items():
+            described = [_cell_record(r) for r in records]
+            cell = "".join(f"<td>{html.escape(', '.join(sorted({d[k] for d in described})))}</td>"
+                           for k in ("commit", "cpu", "dtype", "compile", "steps"))
+            name = html.escape(METHODS.get(method, method))
+            rows.append(f"<tr><td>{html.escape(TASKS.get(task, task))}</td><td>{name}</td>"
+                        f"<td class='n'>{len(records)}</td>{cell}</tr>")
+    head = ("<tr><th>Task</th><th>Method</th><th>Seeds</th><th>Trained at commit</th><th>CPU</th><th>Hidden dtype</th>"
+            "<th>Compiled update</th><th>Env steps per seed</th></tr>")
+    return (f"<p>Report built at <code>{html.escape(str(meta.get('git', 'unknown')))}</code>. Each row from the "
+            "cells' own <code>config.json</code>.</p>"
+            f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>")
+
+
+def modified_tree_warning(meta: dict, cells: dict) -> str:
+    """A first-lines warning where the report or any cell was built from a modified tree ('-dirty')."""
+    dirty = [f"{task}/{method}" for task, methods in cells.items() for method, records in methods.items()
+             if any(str(r.get("git", "")).endswith("-dirty") for r in records)]
+    said = []
+    if str(meta.get("git", "")).endswith("-dirty"):
+        said.append("this report was <b>built from a modified tree</b> (uncommitted changes: its tables may not "
+                    "match any commit)")
+    if dirty:
+        said.append(f"cells trained from a modified tree: {html.escape(', '.join(dirty))}")
+    return f"<p style='background:#f6d5d5;padding:6px'>Warning: {'; '.join(said)}.</p>" if said else ""
 
 
 def _figure(path: Path, caption: str, anchor: str = "") -> str:
@@ -236,44 +419,70 @@ def experts_table(experts: dict[str, dict], randoms: dict[str, dict]) -> str:
     return f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
 
+def config_table(config: dict) -> str:
+    """The study configuration as key / value rows (nested mappings flattened to dotted keys), not raw JSON."""
+    def flat(prefix, value):
+        if isinstance(value, dict) and value:
+            for key, inner in value.items():
+                yield from flat(f"{prefix}.{key}" if prefix else str(key), inner)
+        else:
+            yield prefix, value
+    rows = "".join(f"<tr><td><code>{html.escape(k)}</code></td><td>{html.escape(json.dumps(v, default=str))}</td></tr>"
+                   for k, v in flat("", config))
+    return f"<table><thead><tr><th>Key</th><th>Value</th></tr></thead><tbody>{rows}</tbody></table>"
+
+
 def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], captions: dict[str, str],
           tables: dict[str, pd.DataFrame], experts: dict[str, dict], meta: dict,
-          randoms: dict[str, dict] | None = None) -> None:
+          randoms: dict[str, dict] | None = None, cells: dict[str, dict[str, list[dict]]] | None = None) -> None:
     """Write the report to `out`.
 
     figures: figure stem ('pendulum_reward', 'performance_profile') -> png; captions: kind -> caption;
-    tables: stem of each tables/*.csv -> frame; experts, randoms: task -> expert.json / random-policy record.
+    tables: stem of each tables/*.csv -> frame; experts, randoms: task -> expert.json / random-policy record;
+    cells: task -> method -> the config.json record of each of its seeds (provenance).
     """
+    cells = cells or {}
     claims = tables.get("claims")
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>QDP-HRL replication — {html.escape(profile)}</title><style>{STYLE}</style></head><body>",
         f"<h1>Does QDP-HRL replicate? Profile <code>{html.escape(profile)}</code></h1>",
-        "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE TNNLS "
-        "2024, re-run with this harness. Intervals are 95% bootstrap intervals over seeds. A seed that had not "
-        "converged (or was still advised) when its budget ended is <i>censored</i>: its value is known only to "
-        "lie beyond its episode count, and it counts only where that is conservative. Scores are "
-        "expert-normalised: (return − random policy) / (expert − random policy), both measured.</p>",
+        modified_tree_warning(meta, cells),
     ]
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
-        parts += ["<h2>Summary</h2>", summary_words(claims), "<h2 id='claims'>The claims, measured</h2>",
+        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed")), caveats(claims[ran]),
+                  "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
+                  "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
+                  "its budget ended is <i>censored</i>: its value is known only to lie beyond its episode count. "
+                  "Scores are expert-normalised: (return − random policy) / (expert − random policy), both "
+                  "measured.</p>",
+                  "<h2 id='claims'>The claims, measured</h2>",
                   "<p>Each row links to the figure it is read from. Δ is the difference the claim is about "
-                  "(for “A below B”: B − A).</p>", claims_table(claims[ran], anchors)]
+                  "(for “A below B”: B − A), with its interval (95%, or 90% for the equivalence tests of 'about' "
+                  "and 'close' claims); p is the one-sided permutation test's. Hover a reading for why it is the "
+                  "primary one.</p>", claims_table(claims[ran], anchors)]
         if not ran.all():
             parts += ["<details><summary>Claims on tasks or methods this profile did not run</summary>",
                       claims_table(claims[~ran], anchors), "</details>"]
     summary = tables.get("summary")
     for task in tasks:
         parts.append(f"<h2 id='task-{task}'>{html.escape(TASKS.get(task, task))}</h2>")
+        if claims is not None:
+            part = claims[(claims["task"] == task) & (claims["source"] != "extension")]
+            if len(part):
+                yes, no, undecided = _counts(part)
+                parts.append(f"<p>{budget_words(task, tables.get('per_seed'))}. The paper's claims here: {yes} "
+                             f"reproduced, {no} not, {undecided} undecided.</p>")
         if summary is not None:
             parts.append(table(summary[summary["task"] == task], [
                 "method", "seeds", "final_return_mean", "final_return_std", "success_rate_mean", "advice_total_mean",
                 "last_advice_episode_mean", "episodes_mean"]))
         shown = [(kind, figures[f"{task}_{kind}"]) for kind in FIGURE_KINDS if f"{task}_{kind}" in figures]
         parts.append("<div class='grid'>" + "".join(
-            _figure(path, captions.get(kind, CAPTIONS.get(kind, kind.replace("_", " "))), figure_anchor(task, kind))
+            _figure(path, task_caption(captions.get(kind, CAPTIONS.get(kind, kind.replace("_", " "))), task, kind),
+                    figure_anchor(task, kind))
             for kind, path in shown) + "</div>")
     parts.append("<h2>Across tasks</h2>")
     if "aggregates" in tables:
@@ -286,15 +495,18 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         for name in ("performance_profile", "sample_efficiency") if name in figures) + "</div>")
     if "human_cost" in tables:
         parts += ["<h2>Human cost</h2>", "<p>Advice given, steps during which the return gate was open (a "
-                  "person had to watch), and the final return gained over TD3 per piece of advice.</p>",
-                  table(tables["human_cost"])]
+                  "person had to watch), and the final return gained over TD3 per advised step; — where it does "
+                  "not apply.</p>", human_cost_table(tables["human_cost"])]
     parts += ["<h2>Experts</h2>", experts_table(experts, randoms or {})]
+    parts += ["<h2 id='provenance'>Provenance</h2>", provenance(cells, meta)]
     if "per_seed" in tables:
         parts += ["<details><summary>Per seed (every run)</summary>", table(tables["per_seed"]), "</details>"]
     if "sample_efficiency" in tables:
         parts += ["<details><summary>Sample-efficiency curve (numbers)</summary>", table(tables["sample_efficiency"]),
                   "</details>"]
     parts += ["<details><summary>Configuration, versions, revision</summary>",
-              f"<pre>{html.escape(json.dumps(meta, indent=1, sort_keys=True, default=str))}</pre></details>",
+              config_table(meta.get("config", {})),
+              f"<p>Versions: {html.escape(json.dumps(meta.get('versions', {}), sort_keys=True))}; revision "
+              f"<code>{html.escape(str(meta.get('git', 'unknown')))}</code>.</p></details>",
               "</body></html>"]
     files.write_text(Path(out), "\n".join(parts))
