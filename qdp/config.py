@@ -67,7 +67,10 @@ class AdviceConfig:
     """When to ask for advice, who answers, and how advice enters the critic (SPEC §4)."""
 
     gate: str = "never"
-    """Query rule: `never` (TD3), `bernoulli` (PHRL) or `qdp` (paper eq. 6-8)."""
+    """Query rule (the `QUERY_RULES` table, qdp/engine/advice.py): `never` (TD3), `bernoulli` (PHRL), `qdp` (paper
+    eq. 6-8); `always` (every step the return gate is open), `novelty` (|Q1 - Q2| in the top `target_rate` of the
+    last `rule_window` steps), `risk` (min(Q1, Q2) of the agent's action in the bottom `target_rate`),
+    `hysteresis` (start on novelty's threshold, stop below the top-`stop_rate` threshold)."""
     advisor: str = "expert"
     """Who answers: `expert` or `subexpert` (a pretrained policy), `human` (a person at a window, one seed),
     `replay` (a recorded person's answers, `advice_log`), `clone` (a policy fitted to them)."""
@@ -84,6 +87,13 @@ class AdviceConfig:
     """Probability of asking each step under the `bernoulli` gate."""
     advice_budget: int | None = None
     """Most advice one seed takes over the run (None: no limit); phrl-matched's cap (docs/deviations.md)."""
+    target_rate: float = 0.07
+    """`novelty`, `risk`, `hysteresis`: the share of steps whose score passes the online threshold (0.07: about
+    QDP's own ask rate in the replication)."""
+    stop_rate: float = 0.3
+    """`hysteresis`: a seed asking goes on while its score stays in the top `stop_rate` of the window (>= target_rate)."""
+    rule_window: int = 1000
+    """`novelty`, `risk`, `hysteresis`: how many recent steps' scores set the threshold."""
     queue_len: int = 15
     """Length n of the sliding window Que of recent disagreements (Table I)."""
     queue_prefill: int = 0
@@ -156,7 +166,7 @@ METHODS: dict[str, dict[str, object]] = {
 """Each method as a delta over the defaults (SPEC §4)."""
 
 _CHOICES = {
-    "advice.gate": ("never", "bernoulli", "qdp"),
+    "advice.gate": ("never", "bernoulli", "qdp", "always", "novelty", "risk", "hysteresis"),
     "advice.advisor": ("expert", "subexpert", "human", "replay", "clone"),
     "advice.human_pace": ("pause", "realtime"),
     "advice.return_average": ("ema", "last"),
@@ -311,6 +321,10 @@ def validate(config: RunConfig) -> None:
         ("advice.queue_prefill", 0 <= config.advice.queue_prefill <= config.advice.queue_len,
          "must be in [0, queue_len]"),
         ("advice.bernoulli_p", 0.0 <= config.advice.bernoulli_p <= 1.0, "must be in [0, 1]"),
+        ("advice.target_rate", 0.0 < config.advice.target_rate <= 1.0, "must be in (0, 1]"),
+        ("advice.stop_rate", config.advice.target_rate <= config.advice.stop_rate <= 1.0,
+         "must be in [target_rate, 1]"),
+        ("advice.rule_window", config.advice.rule_window > 0, "must be > 0"),
         ("advice.advisor_epsilon", 0.0 <= config.advice.advisor_epsilon <= 1.0, "must be in [0, 1]"),
         ("advice.advisor_abstain", 0.0 <= config.advice.advisor_abstain <= 1.0, "must be in [0, 1]"),
         ("advice.return_ema", 0.0 <= config.advice.return_ema < 1.0, "must be in [0, 1)"),

@@ -34,7 +34,56 @@ def _ask_bernoulli(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, criti
                                  advice.threshold)
 
 
-QUERY_RULES = {"qdp": _ask_qdp, "bernoulli": _ask_bernoulli}
+def _ask_always(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """The upper bound of advice: ask every step the return gate is open."""
+    return gates.return_gate(advice.r_episode_t, advice.threshold)
+
+
+def _twin_q(critic, obs: torch.Tensor, agent: torch.Tensor) -> torch.Tensor:
+    """(E, 2): both critics' values of the agent's action."""
+    return critic.q(obs.unsqueeze(1), agent.unsqueeze(1)).squeeze(2)
+
+
+def _above_window(advice: Advice, score: torch.Tensor, rate: float) -> torch.Tensor:
+    """Is `score` (E,) above the window's online top-`rate` threshold; the score then joins the window."""
+    passed = score > gates.window_threshold(advice.window, rate)
+    advice.window = gates.push(advice.window, score)
+    return passed
+
+
+def _ask_novelty(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """ThriftyDAgger's novelty with the twin critics as the ensemble: |Q1 - Q2| in the top `target_rate` of the last
+    `rule_window` steps, under the return gate."""
+    i_s = gates.disagreement(_twin_q(critic, obs, agent), absolute=True)
+    advice.counters["dis_sum"] += i_s
+    return _above_window(advice, i_s, advice.config.target_rate) & gates.return_gate(advice.r_episode_t,
+                                                                                      advice.threshold)
+
+
+def _ask_risk(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """ThriftyDAgger's risk: the critics' (pessimistic) value of the agent's action in the bottom `target_rate` of
+    the last `rule_window` steps, under the return gate."""
+    q = _twin_q(critic, obs, agent)
+    advice.counters["dis_sum"] += gates.disagreement(q)
+    risky = _above_window(advice, -q.min(dim=1).values, advice.config.target_rate)
+    return risky & gates.return_gate(advice.r_episode_t, advice.threshold)
+
+
+def _ask_hysteresis(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """LazyDAgger's switch on novelty: start asking above the top-`target_rate` threshold, stop below the
+    top-`stop_rate` one (fewer context switches for a person)."""
+    i_s = gates.disagreement(_twin_q(critic, obs, agent), absolute=True)
+    advice.counters["dis_sum"] += i_s
+    config = advice.config
+    start = gates.window_threshold(advice.window, config.target_rate)
+    stop = gates.window_threshold(advice.window, config.stop_rate)
+    advice.window = gates.push(advice.window, i_s)
+    advice.asking = gates.hysteresis_query(i_s, advice.asking, start, stop, advice.r_episode_t, advice.threshold)
+    return advice.asking
+
+
+QUERY_RULES = {"qdp": _ask_qdp, "bernoulli": _ask_bernoulli, "always": _ask_always, "novelty": _ask_novelty,
+               "risk": _ask_risk, "hysteresis": _ask_hysteresis}
 """advice.gate -> rule(advice, obs (E, obs_dim), agent action (E, act_dim), critic) -> ask (E,) bool.
 `never` (TD3) has no rule: such a run has no Advice object's advisor and never asks."""
 
@@ -54,6 +103,8 @@ class Advice:
         """The policy file the advisor came from (set by `for_run`)."""
         self.rule = QUERY_RULES.get(config.gate)
         self.queue = queue
+        self.window = gates.empty_window(seeds, config.rule_window, device)  # novelty/risk/hysteresis scores
+        self.asking = torch.zeros(seeds, dtype=torch.bool, device=device)   # hysteresis: whether each seed asks
         self.r_episode = np.full(seeds, np.nan)        # host, float64: the gate's R_episode
         self.advice_total = np.zeros(seeds, dtype=np.int64)
         self.queries_total = np.zeros(seeds, dtype=np.int64)
@@ -148,7 +199,8 @@ class Advice:
         return float(known.mean()) if known.size else float("nan")
 
     def state_dict(self) -> dict:
-        return {"queue": self.queue.clone(), "r_episode": self.r_episode.copy(),
+        return {"queue": self.queue.clone(), "window": self.window.clone(), "asking": self.asking.clone(),
+                "r_episode": self.r_episode.copy(),
                 "advice_total": self.advice_total.copy(), "queries_total": self.queries_total.copy(),
                 "counters": {n: c.clone() for n, c in self.counters.items()},
                 "human": None if self.human is None else self.human.state_dict(),
@@ -156,6 +208,8 @@ class Advice:
 
     def load_state_dict(self, state: dict) -> None:
         self.queue = state["queue"]
+        if "window" in state:  # checkpoints before the rule zoo (2026-12-17) hold neither: qdp/bernoulli runs
+            self.window, self.asking = state["window"].clone(), state["asking"].clone()
         self.r_episode, self.advice_total = state["r_episode"].copy(), state["advice_total"].copy()
         self.queries_total = state["queries_total"].copy()
         self.counters = {n: state["counters"][n].clone() for n in COUNTERS}

@@ -50,6 +50,32 @@ def bernoulli_query(uniform: torch.Tensor, p: float, r_episode: torch.Tensor, th
     return (uniform < p) & return_gate(r_episode, threshold)
 
 
+def empty_window(seeds: int, length: int, device=None) -> torch.Tensor:
+    """A rule's window of recent scores: (E, length) of -inf (empty slots), newest last (`push`)."""
+    return torch.full((seeds, length), float("-inf"), device=device)
+
+
+def window_threshold(window: torch.Tensor, rate: float) -> torch.Tensor:
+    """Per seed, the score that a new score must exceed to be among the top `rate` of the window's filled values:
+    the k-th largest filled value with k = max(1, round(rate x (filled + 1))), so an i.i.d. score exceeds it with
+    probability k / (filled + 1) ~ rate (ThriftyDAgger's threshold from a target query rate, set online). An empty
+    window gives -inf (ask). window (E, n), -inf where empty -> (E,)."""
+    filled = (window > float("-inf")).sum(dim=1)
+    k = torch.clamp(torch.round(rate * (filled + 1).float()).long(), min=1)
+    k = torch.minimum(k, torch.clamp(filled, min=1))
+    ordered = window.sort(dim=1, descending=True).values
+    return ordered.gather(1, (k - 1).unsqueeze(1)).squeeze(1)
+
+
+def hysteresis_query(score: torch.Tensor, asking: torch.Tensor, start: torch.Tensor, stop: torch.Tensor,
+                     r_episode: torch.Tensor, threshold: float) -> torch.Tensor:
+    """LazyDAgger's switch: a seed not asking starts when its score exceeds `start`; one asking goes on while its
+    score stays at or above `stop` (<= start), so the person is switched in and out less often. The return gate
+    closes it either way. score, asking, start, stop, r_episode (E,) -> the new asking (E,) bool."""
+    keep = torch.where(asking, score >= stop, score > start)
+    return keep & return_gate(r_episode, threshold)
+
+
 def update_return_average(r_episode: float, episode_return: float, mode: str, weight: float) -> float:
     """R_episode after a completed episode: `ema` R <- w R + (1 - w) G (first episode: G), or `last`."""
     if mode == "last" or r_episode != r_episode:  # NaN: no episode completed yet

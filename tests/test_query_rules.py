@@ -1,0 +1,150 @@
+"""The query-rule zoo (issue 30): each rule's ask mask by hand, under the return gate and the advice cap."""
+
+import dataclasses
+
+import pytest
+import torch
+from test_advisors import Fixed
+
+from qdp.config import AdviceConfig, make_config
+from qdp.engine import gates
+from qdp.engine.advice import QUERY_RULES, Advice
+from qdp.errors import ConfigError
+
+CPU = torch.device("cpu")
+INF = float("-inf")
+
+
+class Critic:
+    """Twin critics whose values are set by the test: q (E, 2) returned for every state."""
+
+    def __init__(self):
+        self.values = torch.zeros(2, 2)
+
+    def q(self, obs, action):
+        return self.values.unsqueeze(2).clone()
+
+
+def advice_for(rule, seeds=2, **extra):
+    config = dataclasses.replace(AdviceConfig(), gate=rule, **extra)
+    return Advice(config, 0.0, seeds, gates.empty_queue(seeds, 2), Fixed([[0.5]] * seeds, (True,) * seeds), None,
+                  None, CPU)
+
+
+def step(advice, critic, q):
+    critic.values = torch.tensor(q, dtype=torch.float32)
+    obs, agent = torch.zeros(len(q), 3), torch.zeros(len(q), 1)
+    return QUERY_RULES[advice.config.gate](advice, obs, agent, critic).tolist()
+
+
+def test_the_window_threshold_by_hand():
+    window = torch.tensor([[INF, INF, INF, INF], [1.0, 5.0, 3.0, 2.0], [INF, INF, 4.0, 7.0]])
+    # filled 0: -inf (ask); filled 4, rate 0.25: k = round(0.25 x 5) = 1, the largest (5); filled 2: k = 1 -> 7
+    assert gates.window_threshold(window, 0.25).tolist() == [INF, 5.0, 7.0]
+    # rate 0.5: k = round(2.5) = 2 (round half to even) -> 3 (second largest); filled 2: k = round(1.5) = 2 -> 4
+    assert gates.window_threshold(window, 0.5).tolist() == [INF, 3.0, 4.0]
+    # rate 1: k = filled -> the smallest filled value
+    assert gates.window_threshold(window, 1.0).tolist() == [INF, 1.0, 4.0]
+
+
+def test_the_threshold_keeps_the_target_rate_on_a_stream():
+    torch.manual_seed(0)
+    window, asked = gates.empty_window(1, 500), 0
+    scores = torch.rand(5000)
+    for score in scores:
+        asked += int(score > gates.window_threshold(window, 0.07))
+        window = gates.push(window, score.view(1))
+    assert asked / 5000 == pytest.approx(0.07, abs=0.012)
+
+
+def test_hysteresis_starts_high_and_stops_low():
+    start, stop = torch.tensor([5.0, 5.0, 5.0, 5.0]), torch.tensor([2.0, 2.0, 2.0, 2.0])
+    asking = torch.tensor([False, False, True, True])
+    score = torch.tensor([5.0, 5.5, 2.0, 1.9])  # not asking: 5 is not above 5; asking: 2 keeps it, 1.9 stops it
+    r = torch.full((4,), float("nan"))
+    assert gates.hysteresis_query(score, asking, start, stop, r, 0.0).tolist() == [False, True, True, False]
+    closed = torch.tensor([1.0, 1.0, 1.0, 1.0])  # R_episode above I_R = 0: no asking at all
+    assert gates.hysteresis_query(score, asking, start, stop, closed, 0.0).tolist() == [False] * 4
+
+
+def test_always_asks_while_the_gate_is_open():
+    advice, critic = advice_for("always"), Critic()
+    assert step(advice, critic, [[0, 0], [0, 0]]) == [True, True]
+    advice.r_episode[:] = [-1.0, 1.0]  # seed 1's R_episode reached I_R = 0
+    advice.sync()
+    assert step(advice, critic, [[0, 0], [0, 0]]) == [True, False]
+
+
+def test_novelty_asks_in_the_top_rate_of_recent_disagreement():
+    advice, critic = advice_for("novelty", target_rate=0.25, rule_window=4), Critic()
+    # |Q1 - Q2| of seed 0: 1, 3, 2, 4, 2.5; seed 1: constant 1
+    asks = [step(advice, critic, [[d, 0.0], [1.0, 0.0]]) for d in (1.0, 3.0, 2.0, 4.0, 2.5)]
+    # seed 0: empty window asks; 3 > max{1}; 2 < 3; 4 > 3 (top 1 of 3: k = round(0.25 x 4) = 1); 2.5 < 4
+    assert [a[0] for a in asks] == [True, True, False, True, False]
+    assert [a[1] for a in asks] == [True, False, False, False, False]  # a tie never exceeds the threshold
+    assert advice.window[0].tolist() == [3.0, 2.0, 4.0, 2.5]  # the last rule_window scores, newest last
+    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([12.5, 5.0]))
+
+
+def test_risk_asks_where_the_pessimistic_value_is_low():
+    advice, critic = advice_for("risk", target_rate=0.25, rule_window=4), Critic()
+    # min(Q1, Q2) of seed 0: 5, 1, 3, 0.5 -> risk scores -5, -1, -3, -0.5: asks where it is lowest so far
+    asks = [step(advice, critic, [[q, q + 1.0], [0.0, 0.0]]) for q in (5.0, 1.0, 3.0, 0.5)]
+    assert [a[0] for a in asks] == [True, True, False, True]
+    assert torch.equal(advice.window[0, -4:], torch.tensor([-5.0, -1.0, -3.0, -0.5]))
+
+
+def test_hysteresis_rule_switches_less_often_than_novelty():
+    sequence = [1.0, 9.0, 6.0, 6.5, 6.0, 1.0, 1.2]  # a burst of high disagreement, then quiet
+    asks = {}
+    for rule in ("novelty", "hysteresis"):
+        advice, critic = advice_for(rule, seeds=1, target_rate=0.2, stop_rate=0.6, rule_window=5), Critic()
+        asks[rule] = [step(advice, critic, [[d, 0.0]])[0] for d in sequence]
+    # novelty: top 20% of what came before: 1 (empty), 9 > 1, 6 < 9, 6.5 < 9, 6 < 9, 1, 1.2 no
+    assert asks["novelty"] == [True, True, False, False, False, False, False]
+    # hysteresis keeps asking while the score stays in the top 60% of the window: 6 >= 1 (stop k = round(0.6 x 3) = 2
+    # of {1, 9}: 1), 6.5 >= 6 (k = 2 of {1, 9, 6}: 6), 6 >= 6 (k = round(3) = 3 of {1, 9, 6, 6.5}: 6), then 1 < 6 stops
+    assert asks["hysteresis"] == [True, True, True, True, True, False, False]
+
+
+def test_every_rule_respects_the_advice_cap_and_the_gate():
+    for rule in ("always", "novelty", "risk", "hysteresis", "qdp"):
+        advice, critic = advice_for(rule, seeds=1, advice_budget=2), Critic()
+        critic.values = torch.tensor([[3.0, 0.0]])
+        executed = []
+        for t in range(5):
+            critic.values = torch.tensor([[3.0 + t, 0.0 - t]])  # growing disagreement, falling value: every rule asks
+            executed.append(advice.act(torch.zeros(1, 3), torch.zeros(1, 1), critic, t + 1).item())
+        assert executed[:2] == [0.5, 0.5] and executed[2:] == [0.0, 0.0, 0.0], rule  # two advised steps, then none
+        advice.r_episode[:] = 1.0  # the return gate closes
+        advice.sync()
+        fresh, critic2 = advice_for(rule, seeds=1), Critic()
+        fresh.r_episode[:] = 1.0
+        fresh.sync()
+        critic2.values = torch.tensor([[9.0, -9.0]])
+        assert fresh.act(torch.zeros(1, 3), torch.zeros(1, 1), critic2, 1).item() == 0.0, rule
+
+
+def test_a_rules_window_and_switch_survive_a_checkpoint():
+    advice, critic = advice_for("hysteresis", seeds=2, rule_window=3), Critic()
+    for d in (1.0, 5.0):
+        step(advice, critic, [[d, 0.0], [0.0, d]])
+    again = advice_for("hysteresis", seeds=2, rule_window=3)
+    again.load_state_dict(advice.state_dict())
+    assert torch.equal(again.window, advice.window) and torch.equal(again.asking, advice.asking)
+    old = advice.state_dict()
+    del old["window"], old["asking"]  # a checkpoint from before the zoo (qdp/bernoulli runs): the fresh state stays
+    advice_for("qdp").load_state_dict(old)
+
+
+def test_each_rule_is_a_set_away_and_its_keys_are_checked():
+    for rule in QUERY_RULES:
+        assert make_config({"method": "qdp-hrl", "advice.gate": rule}).advice.gate == rule
+    with pytest.raises(ConfigError, match="advice.gate"):
+        make_config({"method": "qdp-hrl", "advice.gate": "noveltyy"})
+    for key, value in (("advice.target_rate", 0.0), ("advice.target_rate", 1.5), ("advice.rule_window", 0)):
+        with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+            make_config({"method": "qdp-hrl", "advice.gate": "novelty", key: value})
+    with pytest.raises(ConfigError, match="advice.stop_rate"):
+        make_config({"method": "qdp-hrl", "advice.gate": "hysteresis", "advice.target_rate": 0.5,
+                     "advice.stop_rate": 0.3})
