@@ -91,7 +91,8 @@ class AdviceConfig:
     """`novelty`, `risk`, `hysteresis`: the share of steps whose score passes the online threshold (0.07: about
     QDP's own ask rate in the replication)."""
     stop_rate: float = 0.3
-    """`hysteresis`: a seed asking goes on while its score stays in the top `stop_rate` of the window (>= target_rate)."""
+    """`hysteresis`: a seed asking goes on while its score stays in the top `stop_rate` of the window
+    (>= target_rate)."""
     rule_window: int = 1000
     """`novelty`, `risk`, `hysteresis`: how many recent steps' scores set the threshold."""
     queue_len: int = 15
