@@ -1,5 +1,6 @@
 """The false-"reproduced" rate of phase one's verdict rule (percentile-bootstrap 95% interval of a mean difference
-above 0) on null data shaped like the study's, for docs/replication.md "Verdict rules" (the new rule: tests/test_verdicts.py).
+above 0) on null data shaped like the study's, for docs/replication.md "Verdict rules" (the new rule:
+tests/test_verdicts.py).
 
     python scripts/lab/verdict_rule_phase_one.py        # ~1 min
 """
