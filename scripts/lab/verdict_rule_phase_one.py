@@ -5,6 +5,7 @@ tests/test_verdicts.py).
     python scripts/lab/verdict_rule_phase_one.py        # ~1 min
 """
 import numpy as np
+
 # the phase-one rule: "reproduced" if the percentile-bootstrap 95% interval of mean(b) - mean(a) lies above 0
 rng = np.random.default_rng(0)
 shapes = {"normal": lambda r, s: r.normal(0.5, 0.2, s), "skewed": lambda r, s: r.lognormal(0, 1, s),
