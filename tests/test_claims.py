@@ -125,7 +125,8 @@ def test_per_seed_metrics_by_hand():
                                           ("phrl", 0, [-5.0, 20.0, 51.0, 90.0], [2, 1, 0, 0])):
         for i, (ret, adv) in enumerate(zip(returns, advice)):
             runs.append({"method": method, "seed": seed, "episode": i + 1, "step": 10 * (i + 1), "length": 10,
-                         "return_raw": ret, "advice": adv, "queries": adv + 1, "r_episode": [-1.0, 1.0, -1.0, 1.0][i]})
+                         "return_raw": ret, "advice": adv, "queries": adv + 1, "r_episode": [-1.0, 1.0, -1.0, 1.0][i],
+                         "switches": int(adv > 0)})
     episodes = pd.concat([pd.DataFrame(runs[3::-1]), pd.DataFrame(runs[:3:-1])])  # td3 first, episodes reversed
     evals = pd.DataFrame({"method": ["td3", "td3", "phrl", "phrl", "td3"], "seed": [1, 1, 0, 0, 0],
                           "step": [40, 20, 20, 40, 40], "return_raw_mean": [65.0, 30.0, 10.0, 80.0, -999.0]})
@@ -134,12 +135,14 @@ def test_per_seed_metrics_by_hand():
         # td3: moving averages (window 2) 10, 30, 55, 65: above 50 first at episode 3, and stays; the last 10% of its
         # 4 episodes is the last one (70); its evals 30 (step 20) and 65 (step 40): the last 3 are those two (47.5)
         {"task": "lunarlander", "method": "td3", "seed": 1, "episodes": 4, "steps": 40, "convergence": 3.0,
-         "convergence_first": 3.0, "last_advice": 0.0, "advice_total": 0, "queries_total": 4, "success_rate": 0.5,
+         "convergence_first": 3.0, "last_advice": 0.0, "advice_total": 0, "queries_total": 4, "switches_total": 0.0,
+         "success_rate": 0.5,
          "monitoring_steps": 30, "final_return": 65.0, "final_score": 0.825, "final_score_last3": 0.7375,
          "final_return_train": 70.0, "final_score_train": 0.85},  # 50 is no success: above 50 counts
         # phrl: moving averages -5, 7.5, 35.5, 70.5: above 50 first at episode 4; evals 10 and 80 (45)
         {"task": "lunarlander", "method": "phrl", "seed": 0, "episodes": 4, "steps": 40, "convergence": 4.0,
-         "convergence_first": 4.0, "last_advice": 2.0, "advice_total": 3, "queries_total": 7, "success_rate": 0.5,
+         "convergence_first": 4.0, "last_advice": 2.0, "advice_total": 3, "queries_total": 7, "switches_total": 2.0,
+         "success_rate": 0.5,
          "monitoring_steps": 30, "final_return": 80.0, "final_score": 0.9, "final_score_last3": 0.725,
          "final_return_train": 90.0, "final_score_train": 0.95}]
     alone = per_seed_metrics(episodes, evals[evals["method"] == "phrl"], "lunarlander", 50.0, 0.0, -100.0, 100.0, 2)
@@ -154,18 +157,21 @@ def test_human_cost_table_by_hand():
                 ("walker2d", "qdp-hrl", 0, 9, 1, 4.0, 250, 21.0), ("walker2d", "qdp-hrl", 1, 11, 1, 6.0, 250, 21.0),
                 ("pendulum", "td3", 0, 0, 0, 0.0, 100, -200.0), ("pendulum", "phrl", 0, 40, 30, np.nan, 90, -140.0)]]
     table = human_cost(pd.DataFrame(rows), fps={"walker2d": 125.0, "pendulum": 30.0})
-    assert list(table.columns) == ["task", "method", "seeds", "prompts", "advice_total", "last_advice",
+    assert list(table.columns) == ["task", "method", "seeds", "prompts", "switches", "advice_total", "last_advice",
                                    "monitoring_steps", "watch_min_at_render_rate", "final_return",
                                    "return_gain_vs_td3", "gain_per_advice"]
     assert table[["task", "method"]].values.tolist() == [["walker2d", "td3"], ["walker2d", "qdp-hrl"],
                                                          ["pendulum", "td3"], ["pendulum", "phrl"]]  # as they came
-    expected = [[2, 0.0, 0.0, 0.0, 600.0, 600 / 125 / 60, 20.0, 0.0],
-                [2, 10.0, 1.0, 5.0, 250.0, 250 / 125 / 60, 21.0, 1.0],
-                [1, 0.0, 0.0, 0.0, 100.0, 100 / 30 / 60, -200.0, 0.0],
-                [1, 40.0, 30.0, np.nan, 90.0, 90 / 30 / 60, -140.0, 60.0]]
+    nan = np.nan  # these rows have no switches_total (runs recorded before it): unknown
+    expected = [[2, 0.0, nan, 0.0, 0.0, 600.0, 600 / 125 / 60, 20.0, 0.0],
+                [2, 10.0, nan, 1.0, 5.0, 250.0, 250 / 125 / 60, 21.0, 1.0],
+                [1, 0.0, nan, 0.0, 0.0, 100.0, 100 / 30 / 60, -200.0, 0.0],
+                [1, 40.0, nan, 30.0, nan, 90.0, 90 / 30 / 60, -140.0, 60.0]]
     np.testing.assert_allclose(table.iloc[:, 2:-1].to_numpy(float), expected)
     np.testing.assert_allclose(table["gain_per_advice"], [np.nan, 1.0, np.nan, 2.0])  # one advice: gain / 1
     assert "watch_min_at_render_rate" not in human_cost(pd.DataFrame(rows)).columns  # no fps: no minutes
+    switched = human_cost(pd.DataFrame(rows).assign(switches_total=[0, 0, 3, 5, 0, 7]))
+    assert switched["switches"].tolist() == [0, 4, 0, 7]  # the mean per seed
     # asked but never advised (an advisor that always abstained) and still ahead of TD3: no gain per advice
     rows.append({**rows[2], "method": "qdp-subhrl", "advice_total": 0, "final_return": 25.0})
     table = human_cost(pd.DataFrame(rows)).set_index(["task", "method"])

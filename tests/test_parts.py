@@ -106,4 +106,6 @@ def test_a_checkpoint_of_the_code_before_the_parts_resumes_to_the_same_logs(tmp_
         for name in ("episodes.csv", "evals.csv"):
             a = pd.read_csv(tmp_path / "whole" / f"seed{seed}" / name).drop(columns="wall_time")
             b = pd.read_csv(out / f"seed{seed}" / name).drop(columns="wall_time")
-            pd.testing.assert_frame_equal(a, b)
+            # the old log goes on without the columns added since (runlog.ADDED_COLUMNS), every other one equal
+            assert set(a.columns) - set(b.columns) == ({"switches"} if name == "episodes.csv" else set())
+            pd.testing.assert_frame_equal(a[b.columns], b)

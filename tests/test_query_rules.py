@@ -148,3 +148,32 @@ def test_each_rule_is_a_set_away_and_its_keys_are_checked():
     with pytest.raises(ConfigError, match="advice.stop_rate"):
         make_config({"method": "qdp-hrl", "advice.gate": "hysteresis", "advice.target_rate": 0.5,
                      "advice.stop_rate": 0.3})
+
+
+def test_context_switches_count_prompts_after_a_step_without_one():
+    advice, critic = advice_for("novelty", seeds=1, target_rate=0.25, rule_window=4), Critic()
+    for d in (1.0, 3.0, 2.0, 4.0, 5.0, 0.5):  # asks: yes (empty window), yes, no, yes, yes, no
+        critic.values = torch.tensor([[d, 0.0]])
+        advice.act(torch.zeros(1, 3), torch.zeros(1, 1), critic, 1)
+    assert advice.counters["asked"].item() == 4 and advice.counters["switches"].item() == 2  # runs T T . T T .
+    counts = advice.episode_counts()
+    advice.end_episodes([0], counts, torch.zeros(1).numpy())
+    assert advice.counters["switches"].item() == 0 and not advice.prompted.item()  # a new episode starts afresh
+
+
+def test_a_log_recorded_before_a_column_was_added_goes_on_without_it(tmp_path):
+    from qdp.engine.runlog import EPISODE_COLUMNS, CsvLog
+    from qdp.study.analysis import read_episodes
+
+    old = [c for c in EPISODE_COLUMNS if c != "switches"]
+    path = tmp_path / "episodes.csv"
+    path.write_text(",".join(old) + "\n" + ",".join("1" for _ in old) + "\n")
+    log = CsvLog(path, EPISODE_COLUMNS)  # a resumed run of before 2026-12-17
+    log.write({c: 2 for c in EPISODE_COLUMNS})
+    lines = path.read_text().splitlines()
+    assert lines[0] == ",".join(old) and lines[2] == ",".join("2" for _ in old)  # same columns as its header
+    table = read_episodes(path, "qdp-hrl", 0)
+    assert table["switches"].isna().all() and len(table) == 2
+    path.write_text("episode,step\n1,1\n")
+    with pytest.raises(ValueError, match="not a log of this run"):
+        CsvLog(path, EPISODE_COLUMNS)

@@ -119,7 +119,7 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
 
 
 def test_number_formats():
-    assert number(float("nan")) == "–" and number(None) == "–"
+    assert number(float("nan")) == "—" and number(None) == "—"
     assert number(0.391, "success_rate") == "39%" and number(12345.0) == "12,345"
     assert number(-176.23) == "-176" and number(12.345) == "12.3" and number(0.1234) == "0.12"
     assert number(35.333, "last_advice") == "35"

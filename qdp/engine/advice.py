@@ -15,7 +15,7 @@ from qdp.engine import gates
 from qdp.engine.backends import load_advisor
 from qdp.engine.buffers import AdviceBuffer
 
-COUNTERS = ("asked", "advised", "rejected", "abstained", "dis_sum")
+COUNTERS = ("asked", "advised", "rejected", "abstained", "switches", "dis_sum")
 """Per-episode device counters (E,), zeroed when a seed's episode ends."""
 
 
@@ -105,6 +105,7 @@ class Advice:
         self.queue = queue
         self.window = gates.empty_window(seeds, config.rule_window, device)  # novelty/risk/hysteresis scores
         self.asking = torch.zeros(seeds, dtype=torch.bool, device=device)   # hysteresis: whether each seed asks
+        self.prompted = torch.zeros(seeds, dtype=torch.bool, device=device)  # last step prompted (context switches)
         self.r_episode = np.full(seeds, np.nan)        # host, float64: the gate's R_episode
         self.advice_total = np.zeros(seeds, dtype=np.int64)
         self.queries_total = np.zeros(seeds, dtype=np.int64)
@@ -156,6 +157,8 @@ class Advice:
         counters["abstained"] += ask & ~given
         counters["rejected"] += ask & given & ~far_enough
         counters["advised"] += use
+        counters["switches"] += prompt & ~self.prompted  # a person called in from something else
+        self.prompted = prompt
         if self.human is not None:
             self.human.add(obs, advised_action, use)
         return torch.where(use.unsqueeze(1), advised_action, agent)
@@ -179,6 +182,7 @@ class Advice:
         m = torch.as_tensor(mask, device=self.device)
         for counter in self.counters.values():
             counter.masked_fill_(m, 0.0)
+        self.prompted = self.prompted & ~m  # a new episode's first prompt is a switch
         self.sync()
 
     def start(self) -> None:
@@ -200,6 +204,7 @@ class Advice:
 
     def state_dict(self) -> dict:
         return {"queue": self.queue.clone(), "window": self.window.clone(), "asking": self.asking.clone(),
+                "prompted": self.prompted.clone(),
                 "r_episode": self.r_episode.copy(),
                 "advice_total": self.advice_total.copy(), "queries_total": self.queries_total.copy(),
                 "counters": {n: c.clone() for n, c in self.counters.items()},
@@ -212,7 +217,9 @@ class Advice:
             self.window, self.asking = state["window"].clone(), state["asking"].clone()
         self.r_episode, self.advice_total = state["r_episode"].copy(), state["advice_total"].copy()
         self.queries_total = state["queries_total"].copy()
-        self.counters = {n: state["counters"][n].clone() for n in COUNTERS}
+        zeros = torch.zeros(self.E, device=self.device)  # a counter added since the checkpoint starts at 0
+        self.counters = {n: state["counters"].get(n, zeros).clone() for n in COUNTERS}
+        self.prompted = state.get("prompted", self.prompted).clone()
         if self.human is not None:
             self.human.load_state_dict(state["human"])
         if self.advisor is not None:  # checkpoints before the advisor protocol (2026-12-16) hold no advisor state

@@ -6,6 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 FIELDS = ("episode", "episode_start", "ep_return", "ep_raw")
+CRITIC_RULES = ("qdp", "novelty", "risk", "hysteresis")
+"""Query rules that read the twin critics: their episodes log the mean Q1 - Q2 (|Q1 - Q2| for novelty and
+hysteresis) as `disagreement_mean`."""
 
 
 class EpisodeBook:
@@ -31,8 +34,9 @@ class EpisodeBook:
             "advice": int(counts["advised"][k]), "advice_cumulative": int(advice.advice_total[k]),
             "queries": int(counts["asked"][k]), "queries_cumulative": int(advice.queries_total[k]),
             "rejected_gap": int(counts["rejected"][k]), "abstained": int(counts["abstained"][k]),
-            "sigma": sigma,
-            "disagreement_mean": float(counts["dis_sum"][k] / length) if advice.config.gate == "qdp" else float("nan"),
+            "switches": int(counts["switches"][k]), "sigma": sigma,
+            "disagreement_mean": float(counts["dis_sum"][k] / length) if advice.config.gate in CRITIC_RULES
+            else float("nan"),
             "r_episode": float(advice.r_episode[k]), "wall_time": round(wall, 3),
         }
 

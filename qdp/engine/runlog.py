@@ -17,10 +17,14 @@ from qdp.files import ROOT, file_sha256
 
 EPISODE_COLUMNS = [
     "episode", "step", "length", "return", "return_raw", "success", "advice", "advice_cumulative",
-    "queries", "queries_cumulative", "rejected_gap", "abstained", "sigma", "disagreement_mean",
+    "queries", "queries_cumulative", "rejected_gap", "abstained", "switches", "sigma", "disagreement_mean",
     "r_episode", "wall_time",
 ]
-"""Columns of episodes.csv (SPEC §5): `return` is the training (shaped) return, `return_raw` the env's."""
+"""Columns of episodes.csv (SPEC §5): `return` is the training (shaped) return, `return_raw` the env's; `switches`
+the context switches of the episode (steps prompted right after a step that was not)."""
+ADDED_COLUMNS = ("switches",)
+"""Columns added after runs were recorded (2026-12-17): a log written without them goes on without them when its
+run resumes, and the study reads them as NaN there."""
 
 EVAL_COLUMNS = ["step", "episodes", "return_mean", "return_std", "return_raw_mean", "return_raw_std",
                 "success_rate", "wall_time"]
@@ -36,6 +40,13 @@ class CsvLog:
         if not self.path.exists() or self.path.stat().st_size == 0:
             with self.path.open("w", newline="") as f:
                 csv.writer(f).writerow(columns)
+        else:  # a resumed run's log: keep writing the columns its header has
+            with self.path.open(newline="") as f:
+                header = next(csv.reader(f), [])
+            if header != columns:
+                if header != [c for c in columns if c in header] or set(columns) - set(header) - set(ADDED_COLUMNS):
+                    raise ValueError(f"{self.path} has the columns {header}, not {columns}: not a log of this run")
+                self.columns = header
 
     def reset(self) -> None:
         """Back to the header alone (a run that starts over must not keep a killed attempt's rows)."""

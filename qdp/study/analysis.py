@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS
+from qdp.engine.runlog import ADDED_COLUMNS, EPISODE_COLUMNS, EVAL_COLUMNS
 
 STILL_ADVISING = 0.9
 """Advice in the last 10% of a run's episodes means it had not stopped: its last episode is unknown (NaN)."""
@@ -32,11 +32,14 @@ def read_episodes(path: Path, method: str, seed: int, columns: list[str] = EPISO
     if not path.is_file():
         raise LogError(f"missing log {path} (method {method}, seed {seed})")
     table = pd.read_csv(path)
-    missing = [c for c in columns if c not in table.columns]
+    missing = [c for c in columns if c not in table.columns and c not in ADDED_COLUMNS]
     if missing:
         raise LogError(f"log {path} lacks columns: {', '.join(missing)}")
     if table.empty:
         raise LogError(f"log {path} has no episodes")
+    for column in ADDED_COLUMNS:  # logs recorded before a column existed: unknown there
+        if column in columns and column not in table.columns:
+            table[column] = float("nan")
     return table.assign(method=method, seed=seed)
 
 

@@ -65,6 +65,7 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
             "convergence_first": first_crossing(run["return_raw"].to_numpy(), success_threshold, window),
             "last_advice": last_advice_episode(run["episode"], run["advice"]),
             "advice_total": int(run["advice"].sum()), "queries_total": int(run["queries"].sum()),
+            "switches_total": float(run["switches"].sum(min_count=1)) if "switches" in run else float("nan"),
             "success_rate": float((run["return_raw"] > success_threshold).mean()),
             "monitoring_steps": monitoring_steps(run, gate),
             "final_return": final_return,
@@ -81,7 +82,11 @@ def human_cost(metrics: pd.DataFrame, fps: dict[str, float] | None = None) -> pd
     rate `fps`, the minutes a person watching in real time would spend on them), and return gained per advice vs
     TD3."""
     grouped = metrics.groupby(["task", "method"], sort=False)
+    if "switches_total" not in metrics:
+        metrics = metrics.assign(switches_total=float("nan"))
+        grouped = metrics.groupby(["task", "method"], sort=False)
     table = grouped.agg(seeds=("seed", "size"), prompts=("queries_total", "mean"),
+                        switches=("switches_total", "mean"),
                         advice_total=("advice_total", "mean"), last_advice=("last_advice", "mean"),
                         monitoring_steps=("monitoring_steps", "mean"), final_return=("final_return", "mean"))
     table = table.reset_index()

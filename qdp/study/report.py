@@ -65,9 +65,9 @@ STYLE = (
 
 
 def number(value, column: str = "") -> str:
-    """A cell as a reader wants it: thousands separated, percentages, 2-3 significant decimals, '–' for none."""
+    """A cell as a reader wants it: thousands separated, percentages, 2-3 significant decimals, '—' for none."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "–"
+        return "—"
     if isinstance(value, str):
         return value
     value = float(value)
@@ -298,6 +298,7 @@ def task_caption(caption: str, task: str, kind: str) -> str:
 
 
 HUMAN_COST = {"task": "Task", "method": "Method", "seeds": "Seeds", "prompts": "Prompts (mean per seed)",
+              "switches": "Context switches (not prompted, then prompted)",
               "advice_total": "Advised steps", "last_advice": "Last advised episode",
               "monitoring_steps": "Steps a person watched (gate open)",
               "watch_min_at_render_rate": "Minutes watched at the render rate",
@@ -311,8 +312,8 @@ def human_cost_table(frame: pd.DataFrame) -> str:
     nothing watches nothing); gains per advice with two significant digits (not '-0.00')."""
     frame = frame.copy()
     silent = frame["advice_total"].fillna(0).eq(0) if "advice_total" in frame else pd.Series(False, frame.index)
-    for column in ("prompts", "advice_total", "last_advice", "monitoring_steps", "watch_min_at_render_rate",
-                   "gain_per_advice"):
+    for column in ("prompts", "switches", "advice_total", "last_advice", "monitoring_steps",
+                   "watch_min_at_render_rate", "gain_per_advice"):
         if column in frame:
             frame[column] = frame[column].astype(object).where(~silent, "—")
     if "gain_per_advice" in frame:
