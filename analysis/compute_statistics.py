@@ -7,7 +7,7 @@ import pandas as pd
 
 from qdp.study.analysis import read_runs, split_by_task
 from qdp.study.claims import READINGS, load_claims
-from qdp.study.figures import plot_final_scores, plot_performance_profile, plot_sample_efficiency
+from qdp.study.figures import plot_final_scores, plot_frontier, plot_performance_profile, plot_sample_efficiency
 from qdp.study.tables import compute
 from qdp.tasks import get_card
 
@@ -37,3 +37,5 @@ plot_sample_efficiency(result["efficiency"], sm.output.efficiency_plot)
 readings = [(name, column) for name, column, _ in READINGS["final_score"]]
 for task, path in zip(tasks, sm.output.final_scores):
     plot_final_scores(result["per_seed"][result["per_seed"]["task"] == task], task, path, readings)
+for task, path in zip(tasks, sm.output.frontiers):
+    plot_frontier(result["per_seed"][result["per_seed"]["task"] == task], task, path, dict(sm.params.gates))

@@ -1,7 +1,7 @@
 # CI mini-replication: every method on every task, 2 seeds, tiny networks and budgets, own tiny experts.
 profile: ci
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
-methods: [td3, phrl, qdp-hrl, qdp-subhrl]
+methods: [td3, phrl, qdp-hrl, qdp-subhrl, novelty]   # novelty: one cell of the query-rule zoo (config/zoo.yaml)
 seeds: [0, 1]
 seed_group: 2
 budget: ci
@@ -13,3 +13,5 @@ pretrain_steps: {pendulum: 1000, lunarlander: 1000, bipedal_hardcore: 1000, walk
 pretrain_seeds: [0]
 set: {td3.hidden: 64, td3.batch_size: 64, td3.learning_starts_episodes: 0.25}
 smoothing_window: 3
+variants:
+  novelty: {method: qdp-hrl, set: {advice.gate: novelty}}

@@ -106,6 +106,10 @@ properties:
           description: A study method whose finished runs of the task fix this variant's advice.bernoulli_p and advice.advice_budget (the same mean advice total; rule match_advice).
     description: Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train.
     default: {}
+  claims:
+    type: string
+    description: The claims file the report judges (the paper's; the query-rule zoo's is zoo_claims.yaml beside it).
+    default: analysis/reference/paper_claims.yaml
   smoothing_window:
     type: integer
     minimum: 1

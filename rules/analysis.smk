@@ -116,7 +116,7 @@ rule compute_statistics:
         evals=[log for t in STUDY.tasks for log in get_run_logs(t, name="evals.csv")],
         experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
         randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in STUDY.tasks],
-        claims="analysis/reference/paper_claims.yaml",
+        claims=STUDY.claims,
     output:
         per_seed=f"{REPORTS}/tables/per_seed.csv",
         aggregates=f"{REPORTS}/tables/aggregates.csv",
@@ -135,7 +135,9 @@ rule compute_statistics:
             category="Across tasks",
         ),
         final_scores=[f"{REPORTS}/figures/{t}_final_score.png" for t in STUDY.tasks],
+        frontiers=[f"{REPORTS}/figures/{t}_frontier.png" for t in STUDY.tasks],
     params:
+        gates={m: get_method_config(m).advice.gate for m in STUDY.methods},
         tasks=STUDY.tasks,
         methods=STUDY.methods,
         seeds={t: list(STUDY.seeds_of(t)) for t in STUDY.tasks},

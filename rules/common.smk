@@ -16,7 +16,7 @@ for _task in STUDY.tasks:
     for _group in STUDY.seed_groups(_task):
         SEED_GROUPS.setdefault(_group, []).append(_task)
 MATCHED = [m for m in STUDY.methods if "match_advice" in STUDY.variants.get(m, {})]  # budget-matched variants
-FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions", "return_vs_advice", "final_score"]
+FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions", "return_vs_advice", "final_score", "frontier"]
 STUDY_TABLES = ["summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
                 "sample_efficiency"]
 

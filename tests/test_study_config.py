@@ -29,7 +29,7 @@ def test_schema_and_dataclass_have_the_same_keys_and_defaults():
     assert SCHEMA["additionalProperties"] is False
 
 
-@pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage"])
+@pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage", "zoo"])
 def test_every_profile_loads(profile):
     data = yaml.safe_load((ROOT / "config" / f"{profile}.yaml").read_text())
     study = StudyConfig.from_dict(data)

@@ -50,6 +50,8 @@ class StudyConfig:
     """Per-task `--set` overrides (task id -> {key - value}), applied after `set` and before a variant's own."""
     variants: dict = field(default_factory=dict)
     """Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train."""
+    claims: str = "analysis/reference/paper_claims.yaml"
+    """The claims file the report judges (the paper's; the query-rule zoo's is zoo_claims.yaml beside it)."""
     smoothing_window: int = 10
     """Episodes in the moving average of the reward curves."""
     random_episodes: int = 20

@@ -198,3 +198,27 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
     ax.set_title(f"{task}: final score per seed, each reading (bar: mean)", fontsize=10)
     ax.legend(fontsize=LEGEND)
     _save(fig, path)
+
+
+def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
+    """The advice-efficiency frontier: final score (the training-curve reading) against advice spent, one small
+    point per seed and a large one per method (its means), the methods of one query rule (`gates`: method ->
+    advice.gate) joined in order of advice spent, so each rule is a curve across its budgets."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    column = "final_score_train" if "final_score_train" in per_seed else "final_score"
+    means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
+    families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
+    for j, family in enumerate(families):
+        members = [m for m in means.index if gates.get(m, m) == family]
+        colour = f"C{j}"
+        for method in members:
+            part = per_seed[per_seed["method"] == method]
+            ax.scatter(part["advice_total"], part[column], s=10, color=colour, alpha=0.5)
+        curve = means.loc[members].sort_values("advice_total")
+        ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour,
+                label=f"{family} ({', '.join(METHOD_LABELS.get(m, m) for m in curve.index)})")
+    ax.set_xlabel("advice spent per seed (advised steps)")
+    ax.set_ylabel("final score (last 10% of training, expert-normalised)")
+    ax.set_title(f"{task}: score against advice, by query rule", fontsize=10)
+    ax.legend(fontsize=7)
+    _save(fig, path)

@@ -26,10 +26,13 @@ TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
 PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hardcore": (12, 13, 14),
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
-FIGURE_KINDS = ("reward", "final_score", "success", "suggestions", "reward_steps", "return_vs_advice")
+FIGURE_KINDS = ("reward", "final_score", "success", "suggestions", "reward_steps", "return_vs_advice", "frontier")
 CAPTIONS = {"final_score": "Final expert-normalised score of every seed under each reading: the mean raw return of "
                            "the last 10% of training episodes (primary, dots), the last evaluation and the mean of "
                            "the last 3 evaluations (crosses); bars are means. The final-score claims are read here.",
+            "frontier": "Final score (training-curve reading) against advice spent: small points are seeds, large "
+                        "ones a method's means; the methods of one query rule are joined in order of advice, so "
+                        "a rule is a curve across its budgets (the advice-efficiency frontier).",
             "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
