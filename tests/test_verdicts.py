@@ -98,12 +98,23 @@ def _studies(shape, n, shift=0.0, trials=None):
 
 
 def _less_rates(shape, n, shift=0.0, statistic="mean"):
-    """Fraction of studies in which the rule (judge_reading's: the one-sided permutation p at most ALPHA) calls
-    "a less than b" reproduced, and not reproduced."""
+    """Fraction of studies in which the rule (judge_reading's: the one-sided permutation p at most ALPHA and the
+    95% interval of the difference above 0) calls "a less than b" reproduced, and not reproduced."""
+    from qdp.study.claims import _difference_ci
+
     a, b, _ = _studies(shape, n, shift)
-    p_yes = verdicts.permutation_p(b, a, statistic)
-    p_no = verdicts.permutation_p(a, b, statistic)
-    return float(np.mean(p_yes <= verdicts.ALPHA)), float(np.mean((p_no <= verdicts.ALPHA) & (p_yes > verdicts.ALPHA)))
+    p_yes, p_no = verdicts.permutation_p(b, a, statistic), verdicts.permutation_p(a, b, statistic)
+
+    def agrees(rows, side):  # the interval's side, checked only where the test rejected (few studies)
+        out = np.zeros(len(a), bool)
+        for i in np.flatnonzero(rows):
+            _, low, high = _difference_ci(b[i], a[i], statistic, 200, i)
+            out[i] = low > 0 if side > 0 else high < 0
+        return out
+
+    yes = agrees(p_yes <= verdicts.ALPHA, +1)
+    no = agrees(p_no <= verdicts.ALPHA, -1) & ~yes
+    return float(np.mean(yes)), float(np.mean(no))
 
 
 def _allowance(n):
@@ -115,9 +126,10 @@ def test_the_simulation_applies_the_rule_judge_applies():
     a, b, _ = _studies("skewed", 5, shift=1.0, trials=40)
     for trial, (x, y) in enumerate(zip(a, b)):
         row = judge(_claim("less"), _table(x, y), reps=200, seed=0)
-        p_yes = verdicts.permutation_p(y, x)
-        expected = "reproduced" if p_yes <= 0.05 else ("not reproduced" if verdicts.permutation_p(x, y) <= 0.05
-                                                        else row["verdict"])
+        p_yes, p_no = verdicts.permutation_p(y, x), verdicts.permutation_p(x, y)
+        _, low, high = verdicts.welch_interval(y, x, 0.95)
+        expected = ("reproduced" if p_yes <= 0.05 and low > 0 else
+                    "not reproduced" if p_no <= 0.05 and high < 0 else "not enough budget/seeds to say")
         assert row["verdict"] == expected and row["p_value"] == pytest.approx(p_yes), trial
 
 

@@ -19,12 +19,13 @@
 # most 5% of the time whatever the seeds' distribution; tests/test_verdicts.py measures it on simulated null data):
 #   less / more   an exact permutation test over seeds (every relabelling of the pooled seeds; Monte Carlo with
 #           20000 when there are more than 50000) of the difference in the reading's statistic (mean or
-#           median): reproduced if p <= 0.05 in the claimed direction, not reproduced if p <= 0.05 in the
-#           other, otherwise not enough to say. On a censored metric, Gehan's test: the same permutation of a
+#           median): reproduced if p <= 0.05 in the claimed direction and the 95% interval shown (below) excludes
+#           0 on that side, not reproduced if both say the other direction, otherwise not enough to say (the
+#           interval only makes the test stricter: a rejection of the exact test alone is at most 5% likely
+#           under the null, and a verdict never contradicts the interval next to it). On a censored metric, Gehan's test: the same permutation of a
 #           score that counts, for each pair of seeds, only an order that is certain (a censored seed is later
 #           than an observed one below its bound). `factor` (fewer than half: 0.5) scales `versus`'s values.
-#           The 95% interval shown (Welch-t of the difference of means; a bootstrap for medians) is for reading,
-#           the test decides.
+#           The 95% interval: Welch-t of the difference of means; a percentile bootstrap for medians.
 #   value   an equivalence test: the 90% Student-t interval of the mean (two one-sided 5% tests) inside the
 #           paper's value +- tolerance x value is reproduced, wholly outside it not reproduced, otherwise not
 #           enough to say. With censored seeds the interval (of the bounds) is a lower bound: only "not

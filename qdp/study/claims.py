@@ -221,7 +221,10 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
         p_yes = verdicts.permutation_p(big, small, statistic, seed)
         p_no = verdicts.permutation_p(small, big, statistic, seed)
     diff, low, high = _difference_ci(big, small, statistic, reps, seed)
-    verdict = "reproduced" if p_yes <= verdicts.ALPHA else ("not reproduced" if p_no <= verdicts.ALPHA else LACK)
+    # decided where the exact test and the interval shown agree (neither says more than the other; a rejection of
+    # the test alone is already at most ALPHA likely under the null)
+    verdict = ("reproduced" if p_yes <= verdicts.ALPHA and low > 0 else
+               "not reproduced" if p_no <= verdicts.ALPHA and high < 0 else LACK)
     out |= {"ours": diff, "ci_low": low, "ci_high": high, "level": 0.95, "p_value": min(p_yes, 1.0),
             "verdict": verdict, "leans": "reproduced" if diff > 0 else ("not" if diff < 0 else "")}
     if verdict == LACK and not out["censored"]:
