@@ -90,13 +90,15 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def git_revision() -> str:
-    """The project's git revision (with '-dirty' when the tree has changes), or 'unknown'."""
+def git_revision(ignore: tuple[str, ...] = ()) -> str:
+    """The project's git revision (with '-dirty' when the tree has changes outside the `ignore` paths), or
+    'unknown'."""
     root = ROOT
     try:
         rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
                              timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                *(f":(exclude){path}" for path in ignore)],
                                capture_output=True, text=True, timeout=10).stdout.strip()
         return rev + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):

@@ -130,7 +130,8 @@ def readings(claim: dict) -> tuple[tuple[str, str, str], ...]:
     """The readings a claim is judged under, (name, per-seed column, statistic), the primary one first. `close`
     and `value` claims are judged by t-based equivalence tests, which compare means: their median readings are
     left out."""
-    listed = READINGS.get(claim["metric"], ((claim["metric"], claim["metric"], "mean"),))
+    single = {"advice_total": "advice over the run, mean over seeds", "last_advice": "last advised episode, mean"}
+    listed = READINGS.get(claim["metric"], ((single.get(claim["metric"], claim["metric"]), claim["metric"], "mean"),))
     if claim["kind"] in ("close", "value"):
         listed = tuple(r for r in listed if r[2] == "mean")
     return listed

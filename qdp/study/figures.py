@@ -192,8 +192,11 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
     ax.set_xticks(range(len(methods)), [METHOD_LABELS.get(m, m) for m in methods])
     if len(methods) > 4:
         ax.tick_params(axis="x", labelrotation=25)
-    ax.axhline(0, color="grey", lw=0.8, ls=":")
-    ax.axhline(1, color="grey", lw=0.8)
+    low, high = ax.get_ylim()
+    for level, style in ((0.0, ":"), (1.0, "-")):  # the random policy and the expert, where the data reach them
+        if low <= level <= high:
+            ax.axhline(level, color="grey", lw=0.8, ls=style)
+    ax.set_ylim(low, high)
     ax.set_ylabel("expert-normalised score (0 random, 1 expert)")
     ax.set_title(f"{task}: final score per seed, each reading (bar: mean)", fontsize=10)
     ax.legend(fontsize=LEGEND)

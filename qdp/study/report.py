@@ -176,9 +176,14 @@ def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
         verdict = str(claim["verdict"])
         colour = VERDICTS.get(verdict, "#fff")
         censored = claim.get("censored", 0)
-        seeds = number(claim.get("seeds"), "seeds") + (f" ({number(censored, 'seeds')} censored)" if censored else "")
+        seeds = number(claim.get("seeds"), "seeds")
+        if censored and claim.get("kind") == "value":
+            seeds += f" ({number(censored, 'seeds')} censored)"
+        elif censored:  # a comparison counts the censored seeds of both methods
+            seeds += f" each ({number(censored, 'seeds')} of {2 * int(claim.get('seeds') or 0)} censored)"
         robust = claim.get("robust")
-        mark = " (robust)" if robust is True or robust == "True" else ""
+        decided = verdict in ("reproduced", "not reproduced")
+        mark = " (robust)" if decided and (robust is True or robust == "True") else ""
         other = claim.get("other_readings")
         other = html.escape(str(other)) if isinstance(other, str) and other else "—"
         why = claim.get("why")
@@ -217,13 +222,16 @@ def budget_words(task: str, per_seed: pd.DataFrame | None) -> str:
         return ""
     low, high = int(part["episodes"].min()), int(part["episodes"].max())
     steps = int(part["steps"].max()) if "steps" in part else None
-    words = f"{low:,}–{high:,} episodes per seed" + (f" ({steps:,} env steps)" if steps else "")
+    span = f"{low:,}" if low == high else f"{low:,}–{high:,}"
+    words = f"{span} episodes per seed" + (f" ({steps:,} env steps)" if steps else "")
     try:
         paper = get_card(task).paper_episodes
     except ValueError:
         paper = None
     if paper:
-        words += f", {100 * low / paper:.0f}–{100 * high / paper:.0f}% of the paper's {paper:,} episodes"
+        share = (f"{100 * low / paper:.0f}%" if low == high else
+                 f"{100 * low / paper:.0f}–{100 * high / paper:.0f}%")
+        words += f", {share} of the paper's {paper:,} episodes"
     else:
         words += "; the paper does not say how many episodes it ran"
     return words
