@@ -1,5 +1,6 @@
 # Helpers shared by the rules: paths, budgets and seed groups, all derived from the config.
 import re
+from pathlib import Path
 
 from qdp.config import METHODS, make_config
 from qdp.errors import ConfigError

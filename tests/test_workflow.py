@@ -162,3 +162,23 @@ def test_shipped_replication_cells_are_not_trained_again_unless_forced():
     forced = dry_run("--configfile=config/replication.yaml", "--forcerun", f"train_method_s{group}", "--", first)
     assert forced.returncode == 0, forced.text
     assert scheduled_jobs(forced.text) == {f"train_method_s{group}": 1}, forced.text
+
+
+def test_a_missing_subexpert_never_costs_the_expert(tmp_path):
+    # issue 33 item 2: with subexpert.pt gone, the DAG used to plan pretrain_expert, and Snakemake deleted the
+    # task's expert.pt and expert.json before the job ran. Now the plan is refused, naming the file to restore.
+    experts = tmp_path / "experts"
+    shutil.copytree(ROOT / "experts" / "pendulum", experts / "pendulum", ignore=shutil.ignore_patterns("run"))
+    (experts / "pendulum" / "subexpert.pt").unlink()
+    config = tmp_path / "study.yaml"
+    config.write_text(f"profile: dry_run_test\ntasks: [pendulum]\nmethods: [qdp-subhrl]\nseeds: [0]\n"
+                      f"seed_group: 1\nexperts_dir: {experts}\n")
+    args = (f"--configfile={config}", "--", "results/dry_run_test/pendulum/qdp-subhrl/seed0/episodes.csv")
+    result = dry_run(*args)
+    assert result.returncode != 0
+    assert "subexpert.pt missing while expert.pt, expert.json exist" in result.text, result.text
+    assert "git checkout --" in result.text and (experts / "pendulum" / "expert.pt").exists()
+    # all three gone: the task is pretrained as before; all three there: nothing is
+    for name in ("expert.pt", "expert.json"):
+        (experts / "pendulum" / name).unlink()
+    assert scheduled_jobs(dry_run(*args).text).get("pretrain_expert") == 1
