@@ -112,6 +112,24 @@ def get_all_outputs():
     return get_report_figures() + get_report_tables() + [f"{REPORTS}/index.html"]
 
 
+EXPERT_FILES = ("expert.pt", "subexpert.pt", "expert.json")
+
+
+def refuse_partial_experts(wildcards):
+    """No input; refuses to plan a pretraining that would delete a task's existing expert files because another of
+    them is missing (Snakemake removes a job's old outputs before it runs: a lost subexpert.pt would cost the expert,
+    5.4 h of training on Walker2d). Only a task with none of the files, or all of them (--forcerun), is pretrained."""
+    folder = Path(EXPERTS) / wildcards.task
+    present = [name for name in EXPERT_FILES if (folder / name).exists()]
+    missing = [name for name in EXPERT_FILES if name not in present]
+    if present and missing:
+        raise ValueError(
+            f"{folder}: {', '.join(missing)} missing while {', '.join(present)} exist; pretraining would delete and "
+            f"retrain them all. Restore the missing file (git checkout -- {' '.join(str(folder / m) for m in missing)}),"
+            f" or remove {', '.join(present)} yourself to retrain the task's experts on purpose")
+    return []
+
+
 # check the config's tasks and methods before any job is scheduled
 for _task in STUDY.tasks:
     get_card(_task)

@@ -1,21 +1,6 @@
 # Experts are inputs, not work: shipped files are never rebuilt (no file inputs, so no mtime trigger).
-# A missing expert is pretrained; retrain on purpose with --forcerun pretrain_expert.
-EXPERT_FILES = ("expert.pt", "subexpert.pt", "expert.json")
-
-
-def refuse_partial_experts(wildcards):
-    """No input; refuses to plan a pretraining that would delete a task's existing expert files because another of
-    them is missing (Snakemake removes a job's old outputs before it runs: a lost subexpert.pt would cost the expert,
-    5.4 h of training on Walker2d). Only a task with none of the files, or all of them (--forcerun), is pretrained."""
-    folder = Path(EXPERTS) / wildcards.task
-    present = [name for name in EXPERT_FILES if (folder / name).exists()]
-    missing = [name for name in EXPERT_FILES if name not in present]
-    if present and missing:
-        raise ValueError(
-            f"{folder}: {', '.join(missing)} missing while {', '.join(present)} exist; pretraining would delete and "
-            f"retrain them all. Restore the missing file (git checkout -- {' '.join(str(folder / m) for m in missing)}),"
-            f" or remove {', '.join(present)} yourself to retrain the task's experts on purpose")
-    return []
+# A missing expert is pretrained; retrain on purpose with --forcerun pretrain_expert. A task with some of its
+# expert files but not all is refused (common.smk: refuse_partial_experts), so no expert is deleted as collateral.
 
 
 rule pretrain_expert:
