@@ -73,6 +73,7 @@ def test_a_prefix_of_a_shipped_cell_is_reproduced_bit_for_bit(tmp_path, task):
         ours = pd.read_csv(tmp_path / "prefix" / f"seed{seed}" / "episodes.csv").drop(columns="wall_time")
         assert len(ours) >= 3 and ours["step"].iloc[-1] <= PREFIX[task] + get_card(task).max_episode_steps
         assert ours["advice"].sum() > 0
+        ours = ours[shipped.columns]  # columns added since the cell ran (runlog.ADDED_COLUMNS) are not compared
         pd.testing.assert_frame_equal(ours, shipped.iloc[:len(ours)], check_exact=True)
         shipped_evals = pd.read_csv(cell / f"seed{seed}" / "evals.csv").drop(columns="wall_time")
         ours_evals = pd.read_csv(tmp_path / "prefix" / f"seed{seed}" / "evals.csv").drop(columns="wall_time")
