@@ -55,7 +55,10 @@ def test_report_order_links_and_numbers(tmp_path):
            "<b>1</b> could not be decided" in text
     assert "<b>2</b> of the 2 verdicts are <i>robust</i>" in text
     assert "Reproduced: pendulum_faster." in text and "Not reproduced: fewer_pendulum." in text  # the answer in words
-    assert "Holds for PHRL's p above 0.071" in text and "< 0.001" in text  # break-even p; a tiny p in words
+    assert "Holds for PHRL's p above" not in text and "< 0.001" in text  # fewer_pendulum did not hold; a tiny p
+    from qdp.study.report import _break_even
+    assert "Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
+    assert _break_even({"verdict": "not enough budget/seeds to say", "break_even_p": 0.0712}) == ""
     assert "stays above to the end: reproduced" in text and "(robust)" in text
     for anchor in re.findall(r"<a href='#([^']+)'>", text):  # every claim's figure link lands on a figure
         assert f"id='{anchor}'" in text, anchor

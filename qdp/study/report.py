@@ -156,7 +156,7 @@ def _p(claim) -> str:
 
 def _break_even(claim) -> str:
     p = claim.get("break_even_p")
-    if p is None or pd.isna(p):
+    if p is None or pd.isna(p) or claim.get("verdict") != "reproduced":
         return ""
     return f" Holds for PHRL's p above {p:.3f} (we ran 0.2; <a href='#caveats'>caveats</a>)."
 
