@@ -83,10 +83,11 @@ def number(value, column: str = "") -> str:
     return f"{value:.2f}"
 
 
-def table(frame: pd.DataFrame, columns: list[str] | None = None) -> str:
-    """An HTML table with readable headers, method and task names, and formatted numbers."""
+def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[str, str] | None = None) -> str:
+    """An HTML table with readable headers (`headers`, else COLUMNS), method and task names, formatted numbers."""
     columns = [c for c in (columns or list(frame.columns)) if c in frame.columns]
-    head = "".join(f"<th>{html.escape(COLUMNS.get(c, c))}</th>" for c in columns)
+    headers = headers or COLUMNS
+    head = "".join(f"<th>{html.escape(headers.get(c, c))}</th>" for c in columns)
     rows = []
     for _, row in frame.iterrows():
         cells = []
@@ -333,15 +334,7 @@ def human_cost_table(frame: pd.DataFrame) -> str:
     if "return_gain_vs_td3" in frame:
         frame["return_gain_vs_td3"] = [("—" if m == "td3" else v) for m, v in zip(frame["method"],
                                                                                  frame["return_gain_vs_td3"])]
-    columns = [c for c in HUMAN_COST if c in frame.columns]
-    renamed = frame[columns].rename(columns=HUMAN_COST)
-    saved = dict(COLUMNS)
-    try:  # the generic table with this table's own headers
-        COLUMNS.update({v: v for v in HUMAN_COST.values()})
-        return table(renamed.rename(columns={HUMAN_COST["task"]: "task", HUMAN_COST["method"]: "method"}))
-    finally:
-        COLUMNS.clear()
-        COLUMNS.update(saved)
+    return table(frame, [c for c in HUMAN_COST if c in frame.columns], HUMAN_COST)
 
 
 def _cell_record(record: dict) -> dict[str, str]:
