@@ -21,8 +21,7 @@ COUNTERS = ("asked", "advised", "rejected", "abstained", "switches", "dis_sum")
 
 def _ask_qdp(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
     """QDP (paper eq. 6-8): ask where the twin critics disagree more than anywhere in the window."""
-    q = critic.q(obs.unsqueeze(1), agent.unsqueeze(1)).squeeze(2)
-    i_s = gates.disagreement(q, advice.config.disagreement_abs)
+    i_s = gates.disagreement(_twin_q(critic, obs, agent), advice.config.disagreement_abs)
     ask, advice.queue = gates.qdp_query(i_s, advice.queue, advice.r_episode_t, advice.threshold)
     advice.counters["dis_sum"] += i_s
     return ask

@@ -245,7 +245,7 @@ def decided_by(row: dict, episodes: np.ndarray, paper_episodes: float | None) ->
             return "undecidable at the paper's budget"
         return "a longer budget"
     n = row.get("seeds_to_decide", float("nan"))
-    if not np.isfinite(n) and not (isinstance(n, float) and np.isinf(n)):
+    if np.isnan(n):
         return f"≥ {MIN_SEEDS} seeds"
     if n > SEED_CAP:
         return f"> {SEED_CAP} seeds: no difference to find"

@@ -33,6 +33,7 @@ def _expert_lines(ax, experts: dict | None) -> None:
     if not experts:
         return
     low, high = ax.get_ylim()
+    notes = 0  # edge notes drawn so far: each further one goes one line inward, not on top of the last
     for name, style in (("expert", "-"), ("subexpert", "--")):
         if name in experts:
             label = "expert" if name == "expert" else "sub-optimal expert"
@@ -41,7 +42,10 @@ def _expert_lines(ax, experts: dict | None) -> None:
                 ax.axhline(level, color="grey", ls=style, lw=1, label=label)
             else:
                 where = "above" if level > high else "below"
-                ax.annotate(f"{label}: {level:,.0f} ({where} the axis)", xy=(0.99, 0.98 if level > high else 0.02),
+                inward = 0.06 * notes
+                notes += 1
+                ax.annotate(f"{label}: {level:,.0f} ({where} the axis)",
+                            xy=(0.99, 0.98 - inward if level > high else 0.02 + inward),
                             xycoords="axes fraction", ha="right", va="top" if level > high else "bottom",
                             fontsize=LEGEND, color="grey")
     ax.set_ylim(low, high)
