@@ -103,15 +103,18 @@ def sb3_td3(task: str, buffer_size: int, learning_starts: int):
     from stable_baselines3 import TD3
     from stable_baselines3.common.noise import NormalActionNoise
 
+    from qdp.config import TD3Config
     from qdp.tasks import get_card, make_env
 
-    env = make_env(get_card(task))
+    env, td3 = make_env(get_card(task)), TD3Config()  # the engine's defaults, read from the one place they live
     act_dim = env.action_space.shape[0]
-    return TD3("MlpPolicy", env, learning_rate=1e-4, buffer_size=buffer_size, learning_starts=learning_starts,
-               batch_size=256, tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, policy_delay=2,
-               target_policy_noise=0.2, target_noise_clip=0.5,
-               action_noise=NormalActionNoise(np.zeros(act_dim), 0.4 * np.ones(act_dim)),
-               policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
+    assert td3.actor_lr == td3.critic_lr, "SB3's TD3 takes one learning rate"
+    return TD3("MlpPolicy", env, learning_rate=td3.actor_lr, buffer_size=buffer_size, learning_starts=learning_starts,
+               batch_size=td3.batch_size, tau=td3.tau, gamma=td3.gamma, train_freq=1, gradient_steps=1,
+               policy_delay=td3.policy_delay, target_policy_noise=td3.target_noise,
+               target_noise_clip=td3.target_noise_clip,
+               action_noise=NormalActionNoise(np.zeros(act_dim), td3.exploration_sigma * np.ones(act_dim)),
+               policy_kwargs={"net_arch": [td3.hidden, td3.hidden]}, device="cpu", seed=0, verbose=0)
 
 
 def _worker_sb3(task: str, warm: int, measure: int, repeats: int, threads: int) -> dict:

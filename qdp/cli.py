@@ -10,8 +10,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from qdp.config import flat_keys, make_config, parse_sets
+from qdp.config import flat_keys, make_config
 from qdp.errors import ConfigError
+from qdp.overrides import parse_sets
 
 EPILOG = "Config keys for --set: run `qdp keys`. Task cards: `qdp tasks`."
 
@@ -43,7 +44,8 @@ def _check_out(out: Path) -> None:
 
 
 def cmd_train(args) -> int:
-    from qdp.engine.train import AlreadyComplete, Trainer
+    from qdp.engine.rundir import AlreadyComplete, RunDir
+    from qdp.engine.train import Trainer
     from qdp.tasks import get_card
 
     card = get_card(args.task)
@@ -51,7 +53,7 @@ def cmd_train(args) -> int:
     if args.expert and config.advice.gate == "never":
         print(f"qdp: note: --expert is not used: method '{config.method}' asks no advice", file=sys.stderr)
     out = Path(args.out)
-    if (out / f"seed{config.seeds[-1]}" / "episodes.csv").exists() and not args.force:
+    if RunDir.completion_marker(out, config.seeds).exists() and not args.force:
         _same_completed_config(out, config)
         print(f"{out} already holds a completed run; use --force to train it again", file=sys.stderr)
         return 0
@@ -86,7 +88,8 @@ def _same_completed_config(out: Path, config) -> None:
     """A completed run in `out` must be of this config (else ConfigError naming the keys that differ)."""
     import json
 
-    from qdp.config import config_differences, to_dict
+    from qdp.config import to_dict
+    from qdp.engine.checkpoint import config_differences
 
     record = out / f"seed{config.seeds[-1]}" / "config.json"  # out/config.json is the last seed group's
     try:
@@ -261,7 +264,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from qdp.engine.train import Interrupted, NonFinite
+    from qdp.engine.health import NonFinite
+    from qdp.engine.train import Interrupted
 
     try:
         return args.func(args)

@@ -1,4 +1,7 @@
-"""Run configuration: frozen dataclasses, one docstring per field, and the method deltas.
+"""Run configuration: frozen dataclasses, one docstring per field, the method deltas and `make_config`.
+
+The values' conversion and `--set` parsing are in qdp.overrides, the range checks in qdp.validation, the
+comparison of a saved config with ours (resume, completed runs) next to the checkpoint (qdp.engine.checkpoint).
 
 Every reading of the paper that SPEC.md fixes is a field here. A method (``td3``, ``phrl``,
 ``qdp-hrl``, ``qdp-subhrl``) is a small dict of overrides on top of the defaults, never a subclass,
@@ -8,14 +11,15 @@ so an ablation can not drift from the method it ablates.
 from __future__ import annotations
 
 import dataclasses
-import typing
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 from qdp.errors import ConfigError
+from qdp.overrides import build, coerce, field_types, nest
+from qdp.validation import validate
 
 EXECUTION = {"execution": True}
 """Field metadata of the keys that change how fast a run goes, not what it computes: a checkpoint resumes
-under other values of them (`execution_keys`, `config_differences`)."""
+under other values of them (qdp.engine.checkpoint `config_differences`)."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,7 @@ class AdviceConfig:
     """When to ask for advice, who answers, and how advice enters the critic (SPEC §4)."""
 
     gate: str = "never"
-    """Query rule (the `QUERY_RULES` table, qdp/engine/advice.py): `never` (TD3), `bernoulli` (PHRL), `qdp` (paper
+    """Query rule (the `QUERY_RULES` table, qdp/engine/advice/rules.py): `never` (TD3), `bernoulli` (PHRL), `qdp` (paper
     eq. 6-8); `always` (every step the return gate is open), `novelty` (|Q1 - Q2| in the top `target_rate` of the
     last `rule_window` steps), `risk` (min(Q1, Q2) of the agent's action in the bottom `target_rate`),
     `hysteresis` (start on novelty's threshold, stop below the top-`stop_rate` threshold)."""
@@ -186,82 +190,21 @@ def field_docs(cls, prefix: str = "") -> dict[str, str]:
     for node, doc in zip(body, body[1:]):
         if isinstance(node, ast.AnnAssign) and isinstance(doc, ast.Expr) and isinstance(doc.value, ast.Constant):
             out[prefix + node.target.id] = doc.value.value
-    for name, tp in _field_types(cls).items():
+    for name, tp in field_types(cls).items():
         if dataclasses.is_dataclass(tp):
             out |= field_docs(tp, f"{prefix}{name}.")
     return out
 
 
-def _field_types(cls) -> dict[str, object]:
-    hints = typing.get_type_hints(cls)
-    return {f.name: hints[f.name] for f in fields(cls)}
-
-
 def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
     """All settable dotted keys of a config class, mapped to their type."""
     out: dict[str, object] = {}
-    for name, tp in _field_types(cls).items():
+    for name, tp in field_types(cls).items():
         if dataclasses.is_dataclass(tp):
             out.update(flat_keys(tp, f"{prefix}{name}."))
         else:
             out[f"{prefix}{name}"] = tp
     return out
-
-
-def _coerce(key: str, value, tp):
-    """Convert `value` (a string from the command line or a YAML scalar) to type `tp`."""
-    origin = typing.get_origin(tp)
-    args = typing.get_args(tp)
-    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)) and type(None) in args:
-        if value is None or (isinstance(value, str) and value.lower() in ("none", "null")):
-            return None
-        (tp,) = [a for a in args if a is not type(None)]
-    if origin is tuple:
-        items = value.split(",") if isinstance(value, str) else list(value)
-        return tuple(_coerce(key, v, args[0]) for v in items)
-    try:
-        if tp is bool:
-            if isinstance(value, bool):
-                return value
-            if str(value).lower() in ("true", "1", "yes"):
-                return True
-            if str(value).lower() in ("false", "0", "no"):
-                return False
-            raise ValueError
-        if tp is int:
-            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
-                raise ValueError
-            return int(float(value)) if isinstance(value, str) and "e" in value.lower() else int(value)
-        if tp is float:
-            if isinstance(value, bool):
-                raise ValueError
-            return float(value)
-        if tp is str:
-            if not isinstance(value, str):
-                raise ValueError
-            return value
-    except (TypeError, ValueError):
-        raise ConfigError(f"config key '{key}' expects {tp.__name__}, got {value!r}") from None
-    raise ConfigError(f"config key '{key}' has an unsupported type {tp}")
-
-
-def _nest(flat: dict[str, object]) -> dict[str, object]:
-    nested: dict[str, dict] = {}
-    for key, value in flat.items():
-        head, _, rest = key.partition(".")
-        if rest:
-            nested.setdefault(head, {})[rest] = value
-        else:
-            nested[head] = value
-    return nested
-
-
-def _build(cls, values: dict[str, object]):
-    kwargs = {}
-    for name, tp in _field_types(cls).items():
-        if name in values:
-            kwargs[name] = _build(tp, values[name]) if dataclasses.is_dataclass(tp) else values[name]
-    return cls(**kwargs)
 
 
 def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
@@ -281,88 +224,13 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
     if method not in METHODS:
         raise ConfigError(f"unknown method '{method}'; known methods: {', '.join(METHODS)}")
     merged = {**METHODS[method], **overrides}
-    typed = {key: _coerce(key, value, known[key]) for key, value in merged.items()}
+    typed = {key: coerce(key, value, known[key]) for key, value in merged.items()}
     for key, choices in _CHOICES.items():
         if key in typed and typed[key] not in choices:
             raise ConfigError(f"config key '{key}' must be one of {', '.join(choices)}, got {typed[key]!r}")
-    config = _build(RunConfig, _nest(typed))
+    config = build(RunConfig, nest(typed))
     validate(config)
     return config
-
-
-def validate(config: RunConfig) -> None:
-    """Range checks that types alone do not catch."""
-    checks = [
-        ("total_steps", config.total_steps > 0, "must be > 0"),
-        ("seeds", len(config.seeds) > 0, "needs at least one seed"),
-        ("seeds", len(set(config.seeds)) == len(config.seeds), "must not repeat a seed"),
-        ("eval_episodes", config.eval_episodes > 0, "must be > 0"),
-        ("eval_every", config.eval_every >= 0, "must be >= 0"),
-        ("rng_chunk", config.rng_chunk > 0, "must be > 0"),
-        ("threads", config.threads >= 0, "must be >= 0 (0: torch's default)"),
-        ("td3.hidden", config.td3.hidden > 0, "must be > 0"),
-        ("td3.actor_lr", config.td3.actor_lr > 0, "must be > 0"),
-        ("td3.critic_lr", config.td3.critic_lr > 0, "must be > 0"),
-        ("td3.buffer_size", config.td3.buffer_size > 0, "must be > 0"),
-        ("td3.target_noise", config.td3.target_noise >= 0, "must be >= 0"),
-        ("td3.target_noise_clip", config.td3.target_noise_clip >= 0, "must be >= 0"),
-        ("td3.learning_starts_episodes", config.td3.learning_starts_episodes >= 0, "must be >= 0"),
-        ("td3.exploration_sigma", config.td3.exploration_sigma >= 0, "must be >= 0"),
-        ("td3.exploration_decay", 0.0 < config.td3.exploration_decay <= 1.0, "must be in (0, 1]"),
-        ("td3.exploration_decay_every", config.td3.exploration_decay_every > 0, "must be > 0"),
-        ("advice.advantage_weight", config.advice.advantage_weight >= 0, "must be >= 0"),
-        ("advice.advice_min_gap", config.advice.advice_min_gap >= 0, "must be >= 0"),
-        ("advice.advisor_noise", config.advice.advisor_noise >= 0, "must be >= 0"),
-        ("td3.batch_size", config.td3.batch_size > 0, "must be > 0"),
-        ("td3.policy_delay", config.td3.policy_delay > 0, "must be > 0"),
-        ("td3.gamma", 0.0 <= config.td3.gamma <= 1.0, "must be in [0, 1]"),
-        ("td3.tau", 0.0 < config.td3.tau <= 1.0, "must be in (0, 1]"),
-        ("td3.compile_chunk", config.td3.compile_chunk >= 0, "must be >= 0 (0: chosen by device)"),
-        ("advice.queue_len", config.advice.queue_len > 0, "must be > 0"),
-        ("advice.queue_prefill", 0 <= config.advice.queue_prefill <= config.advice.queue_len,
-         "must be in [0, queue_len]"),
-        ("advice.bernoulli_p", 0.0 <= config.advice.bernoulli_p <= 1.0, "must be in [0, 1]"),
-        ("advice.target_rate", 0.0 < config.advice.target_rate <= 1.0, "must be in (0, 1]"),
-        ("advice.stop_rate", config.advice.target_rate <= config.advice.stop_rate <= 1.0,
-         "must be in [target_rate, 1]"),
-        ("advice.rule_window", config.advice.rule_window > 0, "must be > 0"),
-        ("advice.advisor_epsilon", 0.0 <= config.advice.advisor_epsilon <= 1.0, "must be in [0, 1]"),
-        ("advice.advisor_abstain", 0.0 <= config.advice.advisor_abstain <= 1.0, "must be in [0, 1]"),
-        ("advice.return_ema", 0.0 <= config.advice.return_ema < 1.0, "must be in [0, 1)"),
-    ]
-    clamp = config.advice.advantage_clamp
-    budget = config.advice.advice_budget
-    checks.append(("advice.advice_budget", budget is None or budget >= 0, "must be >= 0 or none"))
-    checks.append(("advice.advantage_clamp", clamp is None or clamp > 0, "must be > 0 or none"))
-    advice = config.advice
-    checks += [
-        ("advice.advisor_delay", advice.advisor_delay >= 0, "must be >= 0"),
-        ("advice.human_timeout", advice.human_timeout > 0, "must be > 0 (seconds)"),
-        ("advice.human_fps", advice.human_fps > 0, "must be > 0"),
-        ("advice.advisor", advice.advisor not in ("human", "replay") or len(config.seeds) == 1,
-         f"= {advice.advisor} advises one seed; got seeds {config.seeds} (give one seed)"),
-        ("advice.advice_log", advice.advisor not in ("replay", "clone") or advice.advice_log is not None,
-         f"is needed with advice.advisor={advice.advisor}: the advice_log.csv a human run wrote"),
-    ]
-    for key, ok, message in checks:
-        if not ok:
-            raise ConfigError(f"config key '{key}' {message}")
-    if config.device != "cpu":
-        _check_device(config.device)
-
-
-def _check_device(name: str) -> None:
-    """A device torch knows and this machine has (torch is imported only for a device other than cpu)."""
-    import torch
-
-    try:
-        device = torch.device(name)
-    except RuntimeError:
-        raise ConfigError(f"device '{name}' is not a torch device (e.g. cpu, cuda, cuda:1)") from None
-    if device.type == "cuda" and not torch.cuda.is_available():
-        raise ConfigError(f"device '{name}': this machine has no CUDA device (torch {torch.__version__})")
-    if device.type == "cuda" and device.index is not None and device.index >= torch.cuda.device_count():
-        raise ConfigError(f"device '{name}': this machine has {torch.cuda.device_count()} CUDA device(s)")
 
 
 def to_dict(config: RunConfig) -> dict:
@@ -376,46 +244,3 @@ def config_hash(config: dict) -> str:
     import json
 
     return hashlib.sha256(json.dumps(config, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
-
-
-def execution_keys(cls=RunConfig, prefix: str = "") -> frozenset[str]:
-    """The dotted keys whose fields carry the EXECUTION metadata."""
-    out = set()
-    for f in fields(cls):
-        tp = _field_types(cls)[f.name]
-        if dataclasses.is_dataclass(tp):
-            out |= execution_keys(tp, f"{prefix}{f.name}.")
-        elif f.metadata.get("execution"):
-            out.add(prefix + f.name)
-    return frozenset(out)
-
-
-def config_differences(saved: dict, ours: dict) -> list[str]:
-    """Dotted keys whose values differ between two `to_dict` configs, leaving out the execution keys.
-
-    A key missing from `saved` (a field added since it was written) counts as different unless ours holds its
-    default (the code before the field computed what the default computes) or it is an execution key.
-    """
-    def flat(d: dict, prefix: str = "") -> dict:
-        out = {}
-        for k, v in d.items():
-            out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
-        return out
-
-    a, b, skip = flat(saved), flat(ours), execution_keys()
-    defaults = flat(to_dict(RunConfig()))
-    missing = object()
-    return sorted(k for k in a.keys() | b.keys()
-                  if k not in skip and a.get(k, missing) != b.get(k, missing)
-                  and not (k not in a and k in defaults and b.get(k, missing) == defaults[k]))
-
-
-def parse_sets(pairs: list[str]) -> dict[str, str]:
-    """Turn ``["advice.queue_prefill=10", ...]`` into a dict, naming a malformed item."""
-    out = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"--set expects key=value, got '{pair}'")
-        out[key.strip()] = value.strip()
-    return out

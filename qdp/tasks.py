@@ -14,9 +14,9 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from qdp.engine.wrappers import WRAPPERS, FreshWorld, RawReward, needs_fresh_world
 from qdp.errors import ConfigError
 from qdp.files import ROOT
+from qdp.wrappers import WRAPPERS, FreshWorld, RawReward, needs_fresh_world
 
 _CARD_KEYS = {
     "id": str, "make": str, "kwargs": dict, "max_episode_steps": int, "success_threshold": (int, float),

@@ -6,6 +6,7 @@ from qdp.config import METHODS, make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
 from qdp.study.config import StudyConfig
+from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS, STUDY_TABLES, seed_tag, train_rule
 
 STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
 PROFILE = STUDY.profile
@@ -17,9 +18,6 @@ for _task in STUDY.tasks:
     for _group in STUDY.seed_groups(_task):
         SEED_GROUPS.setdefault(_group, []).append(_task)
 MATCHED = [m for m in STUDY.methods if "match_advice" in STUDY.variants.get(m, {})]  # budget-matched variants
-FIGURE_KINDS = ["reward", "reward_steps", "success", "suggestions", "return_vs_advice", "final_score", "frontier"]
-STUDY_TABLES = ["summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
-                "sample_efficiency"]
 
 
 def get_card(task):
@@ -31,13 +29,8 @@ def get_card(task):
 
 
 def get_steps(task):
-    """Env steps per seed for a task: config `steps`, else the card's budget for this profile."""
-    if task in STUDY.steps:
-        return STUDY.steps[task]
-    budgets = get_card(task).budgets
-    if STUDY.budget not in budgets:
-        raise ValueError(f"task card envs/{task}.yaml has no budget '{STUDY.budget}'")
-    return budgets[STUDY.budget]
+    """Env steps per seed for a task (StudyConfig.steps_of: config `steps`, else the card's budget)."""
+    return STUDY.steps_of(task)
 
 
 def get_base_method(method):
@@ -99,7 +92,7 @@ def get_matched_input(wildcards):
 def get_report_figures():
     """Every figure the report shows: per task and kind, then the cross-task ones."""
     figures = [f"{REPORTS}/figures/{t}_{k}.png" for t in STUDY.tasks for k in FIGURE_KINDS]
-    return figures + [f"{REPORTS}/figures/{name}.png" for name in ("performance_profile", "sample_efficiency")]
+    return figures + [f"{REPORTS}/figures/{name}.png" for name in CROSS_TASK_FIGURES]
 
 
 def get_report_tables():

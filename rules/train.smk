@@ -2,11 +2,11 @@
 
 
 def _train_rule(group, tasks):
-    tag = "_".join(map(str, group))
+    tag = seed_tag(group)
 
     rule:
         name:
-            f"train_method_s{tag}"
+            train_rule(group)
         wildcard_constraints:
             task="|".join(map(re.escape, tasks)),
         input:  # ancient: shipped runs are not retrained because a checkout touched an expert (--forcerun does)

@@ -1,5 +1,5 @@
 """The demo recording of a person advising (issue 17): a scripted person (the shipped expert behind a virtual
-gamepad, qdp.engine.human.ScriptedPerson) answers QDP-HRL's prompts on LunarLander in pygame's window (the dummy
+gamepad, qdp.engine.advice.person.ScriptedPerson) answers QDP-HRL's prompts on LunarLander in pygame's window (the dummy
 video driver: no display needed); the window at each prompt is saved and a sample of them becomes a GIF.
 
 Usage: python scripts/human_demo.py [--task lunarlander] [--steps 1500] [--frames 16] [--out docs/human_demo.gif]
@@ -15,7 +15,7 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 from PIL import Image  # noqa: E402
 
 from qdp.config import make_config  # noqa: E402
-from qdp.engine.human import ScriptedPerson  # noqa: E402
+from qdp.engine.advice.person import ScriptedPerson  # noqa: E402
 from qdp.engine.policy_io import load_policy  # noqa: E402
 from qdp.engine.train import Trainer  # noqa: E402
 from qdp.files import ROOT  # noqa: E402

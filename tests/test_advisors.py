@@ -1,4 +1,4 @@
-"""The advisors' noise models and chain on hand-written draws (qdp.engine.advisors)."""
+"""The advisors' noise models and chain on hand-written draws (qdp.engine.advice.advisors)."""
 
 import dataclasses
 import warnings
@@ -9,9 +9,8 @@ import torch
 
 from conftest import TINY
 from qdp.config import AdviceConfig, make_config
-from qdp.engine import gates
-from qdp.engine.advice import Advice
-from qdp.engine.advisors import (
+from qdp.engine.advice import gates
+from qdp.engine.advice.advisors import (
     Abstain,
     Advisor,
     Delay,
@@ -22,6 +21,7 @@ from qdp.engine.advisors import (
     build_advisor,
     legacy_stream_names,
 )
+from qdp.engine.advice.pipeline import Advice
 from qdp.engine.networks import Actor
 from qdp.engine.rng import training_streams
 from qdp.engine.train import Trainer
@@ -274,7 +274,7 @@ def test_the_advice_path_checkpoints_its_advisors_state():
 
 
 def test_the_qdp_rule_reads_the_critics_at_the_agents_action_of_several_dimensions():
-    from qdp.engine.advice import _ask_qdp
+    from qdp.engine.advice.rules import _ask_qdp
     from qdp.engine.networks import TwinCritic
 
     critic = TwinCritic(3, 2, 8, [torch.Generator().manual_seed(s) for s in (0, 1)])

@@ -2,8 +2,9 @@
 
 import pytest
 
-from qdp.config import make_config, parse_sets
+from qdp.config import make_config
 from qdp.errors import ConfigError
+from qdp.overrides import parse_sets
 
 
 def test_methods_are_deltas_over_one_default():
@@ -61,7 +62,8 @@ def test_every_run_config_key_is_documented():
 
 
 def test_config_differences_leave_out_execution_keys():
-    from qdp.config import config_differences, to_dict
+    from qdp.config import to_dict
+    from qdp.engine.checkpoint import config_differences
 
     ours = to_dict(make_config({"td3.compile": True, "threads": 2, "td3.gamma": 0.9}))
     saved = to_dict(make_config({}))

@@ -204,7 +204,7 @@ def test_resume_refuses_logs_shorter_than_the_checkpoint_and_never_pads(tmp_path
 def test_non_finite_observation_stops_the_run_naming_seed_and_step(tmp_path, policy_file):
     import gymnasium as gym
 
-    from qdp.engine.train import NonFinite
+    from qdp.engine.health import NonFinite
 
     class Poison(gym.Wrapper):
         def step(self, action):
@@ -235,7 +235,7 @@ def test_two_processes_cannot_train_into_one_folder(tmp_path):
 
 
 def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
-    from qdp.engine.train import NonFinite
+    from qdp.engine.health import NonFinite
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "nan")
@@ -248,7 +248,7 @@ def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
 
 
 def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
-    from qdp.engine.train import NonFinite
+    from qdp.engine.health import NonFinite
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 2000, **TINY,
                           "td3.actor_lr": 1e30, "td3.critic_lr": 1e30})
@@ -261,7 +261,7 @@ def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
 
 
 def test_a_run_completed_meanwhile_is_not_trained_again(tmp_path):
-    from qdp.engine.train import AlreadyComplete
+    from qdp.engine.rundir import AlreadyComplete
 
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY})
     out = tmp_path / "run"
@@ -335,7 +335,7 @@ def test_phrl_asks_at_rate_p(tmp_path, policy_file):
 @pytest.mark.parametrize("method, name", [("phrl", "expert.pt"), ("qdp-hrl", "expert.pt"),
                                           ("qdp-subhrl", "subexpert.pt")])
 def test_each_method_reads_its_named_advisor_file(tmp_path, method, name):
-    from qdp.engine.policy_io import file_sha256
+    from qdp.files import file_sha256
 
     config = make_config({"task": "pendulum", "method": method, "seeds": (0,), "total_steps": 5, **TINY})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / method)
@@ -347,7 +347,7 @@ def test_each_method_reads_its_named_advisor_file(tmp_path, method, name):
 
 
 def test_queue_prefill_and_absolute_disagreement_reach_the_gate(tmp_path, policy_file, monkeypatch):
-    from qdp.engine import gates
+    from qdp.engine.advice import gates
 
     flags = []
     real = gates.disagreement

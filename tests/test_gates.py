@@ -4,7 +4,7 @@ import math
 
 import torch
 
-from qdp.engine import gates
+from qdp.engine.advice import gates
 
 INF = float("inf")
 

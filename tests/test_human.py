@@ -12,8 +12,8 @@ import torch
 
 from conftest import TINY
 from qdp.config import make_config
-from qdp.engine.advice_log import LOG_NAME, ReplayDiverged, fit_clone, read_advice_log
-from qdp.engine.human import ScriptedPerson
+from qdp.engine.advice.log import LOG_NAME, ReplayDiverged, fit_clone, read_advice_log
+from qdp.engine.advice.person import ScriptedPerson
 from qdp.engine.policy_io import load_policy
 from qdp.engine.train import Trainer
 from qdp.errors import ConfigError
@@ -63,7 +63,7 @@ def test_a_scripted_person_advises_and_every_prompt_is_logged(human_run):
     with torch.no_grad():
         wanted = expert(torch.from_numpy(log["obs"]).unsqueeze(0)).squeeze(0).numpy()
     # the stick carried the expert's action; within the stick's dead zone it reads as the rest value (0)
-    from qdp.engine.human import DEADZONE
+    from qdp.engine.advice.person import DEADZONE
 
     wanted = np.where(np.abs(wanted) > DEADZONE, np.clip(wanted, -1, 1), 0.0)
     np.testing.assert_allclose(log["advice"], wanted, atol=1e-6)
@@ -128,7 +128,7 @@ def test_no_answer_in_time_abstains(display, tmp_path):
 
 
 def test_the_prompt_window_shows_the_banner(display, tmp_path):
-    from qdp.engine.human import HumanAdvisor
+    from qdp.engine.advice.person import HumanAdvisor
 
     card = get_card("pendulum")
     from qdp.tasks import make_env
@@ -184,7 +184,7 @@ def test_the_cost_of_a_persons_run(human_run, tmp_path):
 
 
 def _advisor(tmp_path, **sets):
-    from qdp.engine.human import HumanAdvisor
+    from qdp.engine.advice.person import HumanAdvisor
     from qdp.tasks import make_env
 
     card = get_card("pendulum")

@@ -10,10 +10,10 @@ import torch
 
 from conftest import TINY, make_policy_file
 from qdp.config import make_config
-from qdp.engine.advice import Advice
+from qdp.engine.advice.gates import empty_queue
+from qdp.engine.advice.pipeline import Advice
 from qdp.engine.buffers import AdviceBuffer, ReplayBuffer
 from qdp.engine.episodes import EpisodeBook
-from qdp.engine.gates import empty_queue
 from qdp.engine.rng import Stream, Streams
 from qdp.engine.rundir import RunDir
 from qdp.engine.train import Trainer

@@ -13,8 +13,8 @@ import pytest
 
 import qdp.engine.pretrain as pretrain_module
 from qdp.config import config_hash, make_config, to_dict
-from qdp.engine.policy_io import file_sha256
 from qdp.engine.pretrain import TargetWatcher, pretrain
+from qdp.files import file_sha256
 from qdp.tasks import get_card
 
 TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 0.5, "eval_every": 0,

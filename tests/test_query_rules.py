@@ -7,8 +7,9 @@ import torch
 from test_advisors import Fixed
 
 from qdp.config import AdviceConfig, make_config
-from qdp.engine import gates
-from qdp.engine.advice import QUERY_RULES, Advice
+from qdp.engine.advice import gates
+from qdp.engine.advice.pipeline import Advice
+from qdp.engine.advice.rules import QUERY_RULES
 from qdp.errors import ConfigError
 
 CPU = torch.device("cpu")

@@ -14,9 +14,9 @@ import pytest
 import torch
 
 from qdp.config import make_config
-from qdp.engine.policy_io import file_sha256
 from qdp.engine.train import Trainer
 from qdp.engine.update import native_bf16
+from qdp.files import file_sha256
 from qdp.tasks import get_card
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -5,7 +5,8 @@ import torch
 
 from conftest import EAGER
 from qdp.config import make_config
-from qdp.engine.update import TD3Learner, advantage_loss, polyak, td_loss
+from qdp.engine.objectives import actor_objective, advantage_loss, polyak, td_loss
+from qdp.engine.update import TD3Learner
 
 
 def test_polyak_by_hand():
@@ -72,8 +73,20 @@ def test_q1_mode_does_not_move_q2_through_the_advantage():
 
 def test_actor_step_gives_no_critic_gradients():
     learner = _learner()
-    learner._actor_step(torch.randn(1, 8, 3))
+    learner._descend("actor", actor_objective, learner.nets(), torch.randn(1, 8, 3))
     assert all(p.grad is None for p in learner.critic.parameters())
+
+
+def test_target_updates_record_no_autograd_history():
+    """Polyak averaging runs outside autograd: the targets stay plain leaves (before 2026-12-17 the eager path
+    recorded a LerpBackward node on every target parameter per actor update, a graph that grew with the run)."""
+    learner = _learner(**{"td3.policy_delay": 1})
+    batch = (torch.randn(1, 8, 3), torch.rand(1, 8, 1) * 2 - 1, torch.randn(1, 8), torch.randn(1, 8, 3),
+             torch.zeros(1, 8))
+    for _ in range(3):
+        learner.update(batch, torch.zeros(1, 8, 1))
+    targets = [*learner.actor_target.parameters(), *learner.critic_target.parameters()]
+    assert all(p.grad_fn is None and not p.requires_grad for p in targets)
 
 
 @pytest.mark.parametrize("path", ["eager", "functional"])
@@ -116,7 +129,7 @@ def test_an_inactive_advice_batch_leaves_the_update_a_td3_update():
 
 def test_td_targets_by_hand():
     """y = r + gamma (1 - terminated) min_i Q'_i(s', clip(pi'(s') + clip(eps, -c, c), -1, 1))."""
-    from qdp.engine.update import td_targets
+    from qdp.engine.objectives import td_targets
 
     class Actor:  # pi'(s') = 0.7 for every state
         def forward_with(self, params, obs):

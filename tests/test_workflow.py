@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from qdp.study.layout import train_rule
 from qdp.study.manifest import check
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,7 +38,7 @@ def test_default_profile_never_schedules_shipped_experts():
     assert result.returncode == 0, result.text
     jobs = scheduled_jobs(result.text)
     assert "pretrain_expert" not in jobs
-    assert jobs["train_method_s0_1_2"] == 4
+    assert jobs[train_rule((0, 1, 2))] == 4
 
 
 def test_config_typo_fails_before_any_job_naming_the_key(tmp_path):
@@ -139,8 +140,8 @@ def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl
                      "results/replication/pendulum/td3/seed9/episodes.csv")
     assert result.returncode == 0, result.text
     jobs = scheduled_jobs(result.text)
-    assert jobs.get("train_method_s0_1_2") == 2  # walker2d: qdp-hrl (matched) and phrl-matched, 3 seeds
-    assert jobs.get("train_method_s5_6_7_8_9") == 1 and jobs.get("match_advice") == 1
+    assert jobs.get(train_rule((0, 1, 2))) == 2  # walker2d: qdp-hrl (matched) and phrl-matched, 3 seeds
+    assert jobs.get(train_rule(range(5, 10))) == 1 and jobs.get("match_advice") == 1
     assert "--seeds 0 1 2 " in result.text and "--seeds 5 6 7 8 9 " in result.text
     assert "--set $(cat results/replication/walker2d/phrl-matched/matched_advice.sets)" in result.text
 
@@ -157,11 +158,11 @@ def test_shipped_replication_cells_are_not_trained_again_unless_forced():
     result = dry_run("--configfile=config/replication.yaml", "--", *cells)
     assert result.returncode == 0, result.text
     assert "Nothing to be done" in result.text, result.text  # no train job, no match_advice job
-    group = "_".join(map(str, range(5)))  # the first seed group of a 5-seed task
+    rule = train_rule(range(5))  # the first seed group of a 5-seed task
     first = next(c for c in cells if "/seed0/" in c and "/walker2d/" not in c)
-    forced = dry_run("--configfile=config/replication.yaml", "--forcerun", f"train_method_s{group}", "--", first)
+    forced = dry_run("--configfile=config/replication.yaml", "--forcerun", rule, "--", first)
     assert forced.returncode == 0, forced.text
-    assert scheduled_jobs(forced.text) == {f"train_method_s{group}": 1}, forced.text
+    assert scheduled_jobs(forced.text) == {rule: 1}, forced.text
 
 
 def test_a_missing_subexpert_never_costs_the_expert(tmp_path):

@@ -89,7 +89,7 @@ def test_card_needs_one_valid_subexpert_rule(tmp_path, lines, error):
 def test_fall_reward_by_hand_on_a_scripted_env():
     import gymnasium as gym
 
-    from qdp.engine.wrappers import FallReward, RawReward
+    from qdp.wrappers import FallReward, RawReward
 
     class Scripted(gym.Env):
         """Returns the (reward, terminated, truncated) of `steps` in turn."""
@@ -146,7 +146,7 @@ def test_a_walker_episode_depends_only_on_its_seed_and_actions():
 def test_fresh_world_refuses_an_env_without_a_box2d_world(attributes):
     import gymnasium as gym
 
-    from qdp.engine.wrappers import FreshWorld
+    from qdp.wrappers import FreshWorld
 
     class NotBox2D(gym.Env):
         observation_space = gym.spaces.Box(-1, 1, (1,))
@@ -164,7 +164,7 @@ def test_only_an_env_holding_a_box2d_world_gets_a_fresh_one():
     package (the class's module names it), not just any attribute called `world`, nor None."""
     import gymnasium as gym
 
-    from qdp.engine.wrappers import needs_fresh_world
+    from qdp.wrappers import needs_fresh_world
 
     class Env(gym.Env):
         observation_space = gym.spaces.Box(-1, 1, (1,))

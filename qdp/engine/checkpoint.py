@@ -11,16 +11,19 @@ uninterrupted one.
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from qdp.config import RunConfig, config_differences, to_dict
-from qdp.engine.advisors import legacy_stream_names
+from qdp.config import RunConfig, to_dict
+from qdp.engine.advice.advisors import legacy_stream_names
 from qdp.engine.episodes import FIELDS as EPISODE_FIELDS
 from qdp.engine.policy_io import atomic_torch_save
 from qdp.errors import ConfigError
+from qdp.overrides import field_types
 
 FORMAT = 2
 """1: the Trainer's attributes by name (before 2026-12-14; converted on load); 2: parts by name."""
@@ -65,3 +68,34 @@ def from_format_1(state: dict, config: RunConfig) -> dict:
     return {"format": FORMAT, "config": state["config"], "step": state["step"], "wall_offset": state["wall_offset"],
             "obs": state["obs"], "parts": parts}
 
+
+def execution_keys(cls=RunConfig, prefix: str = "") -> frozenset[str]:
+    """The dotted keys whose fields carry the EXECUTION metadata."""
+    out = set()
+    for f in fields(cls):
+        tp = field_types(cls)[f.name]
+        if dataclasses.is_dataclass(tp):
+            out |= execution_keys(tp, f"{prefix}{f.name}.")
+        elif f.metadata.get("execution"):
+            out.add(prefix + f.name)
+    return frozenset(out)
+
+
+def config_differences(saved: dict, ours: dict) -> list[str]:
+    """Dotted keys whose values differ between two `to_dict` configs, leaving out the execution keys.
+
+    A key missing from `saved` (a field added since it was written) counts as different unless ours holds its
+    default (the code before the field computed what the default computes) or it is an execution key.
+    """
+    def flat(d: dict, prefix: str = "") -> dict:
+        out = {}
+        for k, v in d.items():
+            out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
+        return out
+
+    a, b, skip = flat(saved), flat(ours), execution_keys()
+    defaults = flat(to_dict(RunConfig()))
+    missing = object()
+    return sorted(k for k in a.keys() | b.keys()
+                  if k not in skip and a.get(k, missing) != b.get(k, missing)
+                  and not (k not in a and k in defaults and b.get(k, missing) == defaults[k]))

@@ -4,8 +4,8 @@ Eager PyTorch spends about as long dispatching the update's ~150 small operators
 elementwise passes as it spends in the matrix products (docs/performance.md). Here one function does
 the whole step with `torch.func.grad` instead of `backward()`, so `torch.compile` sees one graph and
 fuses the elementwise work around the products. It computes what `TD3Learner.update` computes: the
-same objectives (`critic_objective`, `actor_objective`) and torch.optim.Adam's arithmetic on the
-optimisers' own state tensors, so checkpoints are the same and a run can switch paths on resume.
+same `qdp.engine.objectives.step` (critic, actor, targets; the same objectives) with torch.optim.Adam's
+arithmetic on the optimisers' own state tensors, so checkpoints are the same and a run can switch paths on resume.
 Two graphs are compiled per process (critic-only steps and critic + actor + target steps). Adam's
 bias corrections are computed once per update outside them (inside, inductor recomputed the float64
 power in every vectorised iteration of the Adam kernels).
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import torch
 
-from qdp.engine.objectives import actor_objective, critic_objective, polyak
+from qdp.engine.objectives import step
 
 
 def adam_(params, grads, exp_avg, exp_avg_sq, bias1, bias2, lr: float, beta1: float, beta2: float,
@@ -166,16 +166,16 @@ class CompiledUpdate:
 
     def _step(self, nets, actor_adam, critic_adam, corrections, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
-        """One chunk of seeds; corrections (2, 2) float32: 1 - beta1^t, 1 - beta2^t (rows: critic, actor)."""
-        config = self.learner.config
-        grads, per_seed = torch.func.grad(critic_objective, has_aux=True)(
-            nets.critic_params, nets, batch, smoothing_noise, advised, config)
-        with torch.no_grad():
-            adam_(nets.critic_params, grads, *critic_adam, corrections[0, 0], corrections[0, 1], *self._critic_hyper)
-        if with_actor:
-            grads = torch.func.grad(actor_objective)(nets.actor_params, nets, batch[0])
+        """One chunk of seeds through `objectives.step`; corrections (2, 2) float32: 1 - beta1^t, 1 - beta2^t (rows:
+        critic, actor)."""
+        adam = {"critic": (critic_adam, corrections[0], self._critic_hyper),
+                "actor": (actor_adam, corrections[1], self._actor_hyper)}
+
+        def descend(name, objective, *args):  # torch.func.grad + Adam's arithmetic on the optimiser's state
+            params, (moments, bias, hyper) = getattr(nets, f"{name}_params"), adam[name]
+            grads, aux = torch.func.grad(objective, has_aux=True)(params, *args)
             with torch.no_grad():
-                adam_(nets.actor_params, grads, *actor_adam, corrections[1, 0], corrections[1, 1], *self._actor_hyper)
-                polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
-                polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
-        return per_seed
+                adam_(params, grads, *moments, bias[0], bias[1], *hyper)
+            return aux
+
+        return step(nets, batch, smoothing_noise, advised, with_actor, self.learner.config, descend)

@@ -1,6 +1,7 @@
-"""The losses and target updates of TD3 with the advantage loss (paper eq. 9), as pure functions of the
-networks' parameters: the eager update (qdp.engine.update) and the compiled one (qdp.engine.compiled_update) both call
-these, so the two paths compute the same objectives.
+"""One TD3 update with the advantage loss (paper eq. 9): `step` fixes its order (critic, then every
+policy_delay updates the actor and both targets), the losses are pure functions of the networks' parameters.
+The eager update (qdp.engine.update) and the compiled one (qdp.engine.compiled_update) both call `step`, each
+with its own way to take a gradient step, so the two paths compute the same update.
 """
 
 from __future__ import annotations
@@ -89,7 +90,30 @@ def critic_objective(critic_params: list[torch.Tensor], nets: Nets, batch, smoot
     return loss, per_seed.detach()
 
 
-def actor_objective(actor_params: list[torch.Tensor], nets: Nets, obs: torch.Tensor) -> torch.Tensor:
-    """-Q1(s, pi(s)) averaged over the batch, summed over seeds; the critic's parameters are taken detached."""
+def actor_objective(actor_params: list[torch.Tensor], nets: Nets,
+                    obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """-Q1(s, pi(s)) averaged over the batch, summed over seeds, and the same value detached (the auxiliary output
+    `torch.func.grad` needs); the critic's parameters are taken detached."""
     frozen = [p.detach() for p in nets.critic_params]  # no critic weight gradients
-    return -nets.critic.q1(obs, nets.actor.forward_with(actor_params, obs), frozen).mean(dim=1).sum()
+    loss = -nets.critic.q1(obs, nets.actor.forward_with(actor_params, obs), frozen).mean(dim=1).sum()
+    return loss, loss.detach()
+
+
+def step(nets: Nets, batch, smoothing_noise, advised, with_actor: bool, config: RunConfig, descend) -> torch.Tensor:
+    """One TD3 update of E seeds; returns the per-seed TD loss (E,).
+
+    1. critic: one gradient step on `critic_objective` (TD loss of both critics + eq. 9 on the B_h batch);
+    2. with_actor (every `td3.policy_delay`-th update): one step on `actor_objective` (-Q1(s, pi(s))),
+       then Polyak averaging of the critic's and the actor's targets (tau).
+    descend(name, objective, *args) takes one optimiser step on the parameters of `name` ("critic" or "actor")
+    down the gradient of the loss of objective(params, *args) -> (loss, aux) and returns aux (the critic's
+    per-seed TD loss; the actor's loss): `loss.backward()` + torch.optim.Adam eagerly, `torch.func.grad` +
+    the same Adam arithmetic when compiled.
+    """
+    td_per_seed = descend("critic", critic_objective, nets, batch, smoothing_noise, advised, config)
+    if with_actor:
+        descend("actor", actor_objective, nets, batch[0])
+        with torch.no_grad():
+            polyak(nets.critic_target_params, nets.critic_params, config.td3.tau)
+            polyak(nets.actor_target_params, nets.actor_params, config.td3.tau)
+    return td_per_seed

@@ -10,7 +10,7 @@ import torch
 from qdp import files
 from qdp.engine.networks import Actor
 from qdp.errors import ConfigError
-from qdp.files import file_sha256  # noqa: F401  (re-exported: the policy files' identity)
+from qdp.files import file_sha256
 
 FORMAT = "qdp-policy/1"
 

@@ -19,11 +19,13 @@ import numpy as np
 import pandas as pd
 
 from qdp.config import RunConfig, config_hash, to_dict
+from qdp.engine import checkpoint
 from qdp.engine.evaluate import Evaluator, eval_reset_seeds
-from qdp.engine.policy_io import actor_state, file_sha256, load_policy, save_policy
+from qdp.engine.policy_io import actor_state, load_policy, save_policy
+from qdp.engine.rundir import RunDir
 from qdp.engine.train import Trainer
 from qdp.errors import ConfigError
-from qdp.files import write_json
+from qdp.files import file_sha256, write_json
 from qdp.tasks import TaskCard
 
 RECORD_EVAL_SEED = 100_000
@@ -97,7 +99,7 @@ def pretrain(config: RunConfig, card: TaskCard, out: Path, eval_episodes: int = 
     candidates.mkdir(parents=True, exist_ok=True)
     watcher = TargetWatcher(card, candidates)
     trainer = Trainer(config, card, out / "run", on_episode=watcher, checkpoint_every=checkpoint_every)
-    done_log = out / "run" / f"seed{config.seeds[-1]}" / "episodes.csv"
+    done_log = RunDir.completion_marker(out / "run", config.seeds)
     try:
         if finalize:
             steps = _snapshot_unfinished(trainer, out)
@@ -118,12 +120,10 @@ def _snapshot_unfinished(trainer: Trainer, out: Path) -> int:
     """Copy an unfinished run's logs beside the experts; returns its checkpointed step."""
     import shutil
 
-    import torch
-
-    state_path = trainer.partial / "state.pt"
+    state_path = trainer.dir.checkpoint
     if not state_path.exists():
         raise ConfigError(f"--finalize needs an unfinished run's checkpoint, and {state_path} does not exist")
-    step = int(torch.load(state_path, map_location="cpu", weights_only=False)["step"])
+    step = int(checkpoint.read(state_path, trainer.config, trainer.device)["step"])  # refuses another config
     for seed in trainer.config.seeds:
         source = trainer.partial / f"seed{seed}" / "episodes.csv"
         dest = out / "run" / f"seed{seed}" / "episodes.partial.csv"

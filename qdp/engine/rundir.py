@@ -31,9 +31,15 @@ class RunDir:
     def checkpoint(self) -> Path:
         return self.partial / "state.pt"
 
+    @staticmethod
+    def completion_marker(out: Path, seeds) -> Path:
+        """The file whose presence says `out` holds the published run of `seeds`: the last seed's episodes.csv
+        (published last). The one spelling of it: the CLI, pretraining and `qdp status` ask here."""
+        return Path(out) / f"seed{seeds[-1]}" / "episodes.csv"
+
     def completed(self) -> bool:
-        """`out` holds this group's published run (episodes.csv is published last)."""
-        return (self.out / f"seed{self.seeds[-1]}" / "episodes.csv").exists()
+        """`out` holds this group's published run."""
+        return self.completion_marker(self.out, self.seeds).exists()
 
     def lock(self, skip_if_complete: bool) -> None:
         """Hold the folder until the process ends; with `skip_if_complete`, a run completed meanwhile (it

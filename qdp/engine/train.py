@@ -2,40 +2,37 @@
 
 Only env I/O loops over seeds (qdp.engine.envs); acting, the query rule, advice, buffers and the update are
 batched. The run's state has owners that save and load themselves (docs/architecture.md); this module
-composes them and keeps the step, the update and the loop.
+composes them and keeps the step and the loop. One TD3 step reads top to bottom in three files: here (act,
+store, when to learn) -> qdp.engine.update `TD3Learner.learn` (sample, target noise, one update) ->
+qdp.engine.objectives `step` (critic, actor, targets; the losses). Start, resume and publish: qdp.engine.lifecycle.
 """
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
 import torch
 
-from qdp.config import RunConfig, to_dict
-from qdp.engine import checkpoint, health
-from qdp.engine.advice import Advice
-from qdp.engine.backends import default_expert_path
+from qdp.config import RunConfig
+from qdp.engine import health
+from qdp.engine.advice.pipeline import Advice
 from qdp.engine.buffers import ReplayBuffer
 from qdp.engine.envs import EnvGroup
 from qdp.engine.episodes import EpisodeBook
 from qdp.engine.evaluate import Evaluator, eval_rows, periodic_eval_seeds
-from qdp.engine.health import NonFinite
-from qdp.engine.policy_io import save_actors
+from qdp.engine.lifecycle import RunLifecycle
 from qdp.engine.rng import training_streams
-from qdp.engine.rundir import AlreadyComplete, RunDir
-from qdp.engine.runlog import Progress, run_record, stop_requests
+from qdp.engine.rundir import RunDir
+from qdp.engine.runlog import Progress, stop_requests
 from qdp.tasks import TaskCard
-
-__all__ = ["AlreadyComplete", "Interrupted", "NonFinite", "Trainer", "default_expert_path"]
 
 
 class Interrupted(Exception):
     """SIGTERM/SIGINT arrived; a checkpoint was written and the run can be resumed."""
 
 
-class Trainer:
+class Trainer(RunLifecycle):
     """One run of `config` on `card`, writing under `out`. Call `run()`; it resumes a checkpoint if one exists.
 
     skip_if_complete: raise AlreadyComplete if, once the lock is held, the run is found completed (no --force).
@@ -62,7 +59,6 @@ class Trainer:
                                      folder=self.dir.partial / f"seed{seeds[0]}", frame=self.env_group.envs[0].render)
         self.expert_path = self.advice.expert_path
         from qdp.engine.update import TD3Learner  # local: keeps import of this module light for the CLI
-
         self.learner = TD3Learner(config, self.obs_dim, self.act_dim, dev)
         self.learning_starts = int(td3.learning_starts_episodes * card.max_episode_steps)
         self.evaluator, self.eval_reset = Evaluator(card, self.E, dev), periodic_eval_seeds(seeds, config.eval_episodes)
@@ -73,7 +69,7 @@ class Trainer:
     envs = property(lambda self: self.env_group.envs, doc="The per-seed env copies (a list).")
     obs = property(lambda self: self.env_group.obs, doc="Current observations (E, obs_dim), host float32.")
 
-    def sigma(self, step: int) -> float:
+    def sigma(self, step: int) -> float:  # the exploration noise's scale: sigma * decay^(step // decay_every)
         td3 = self.config.td3
         return td3.exploration_sigma * td3.exploration_decay ** (step // td3.exploration_decay_every)
 
@@ -84,16 +80,6 @@ class Trainer:
         agent = self.learner.actor(obs.unsqueeze(1)).squeeze(1)
         agent = (agent + sigma * self.streams["explore"].next()).clamp(-1.0, 1.0)
         return self.advice.act(obs, agent, self.learner.critic, self.step + 1)
-
-    def learn(self) -> None:
-        td3, human = self.config.td3, self.advice.human
-        batch = self.buffer.sample(self.streams["batch"].next())
-        noise = self.streams["smoothing"].next() * td3.target_noise
-        advised = None
-        if human is not None:
-            obs_h, act_h = human.sample(self.streams["human_batch"].next())
-            advised = (obs_h, act_h, human.size >= td3.batch_size)
-        self.learner.update(batch, noise, advised)
 
     def step_once(self) -> None:
         """One env step for every seed, then (once learning has started) one update per seed."""
@@ -109,8 +95,8 @@ class Trainer:
         self.step += 1
         if done:
             self.end_episodes(done, sigma, self._wall())
-        if self.step >= self.learning_starts:
-            self.learn()
+        if self.step >= self.learning_starts:  # one TD3 update per seed (qdp.engine.update)
+            self.learner.learn(self.buffer, self.advice.human, self.streams)
 
     def end_episodes(self, done: list[int], sigma: float, wall: float) -> None:
         """Log the episodes that ended (seeds `done`), fold them into the advice totals, reset those envs."""
@@ -147,7 +133,7 @@ class Trainer:
                 progress.update(self.step, lambda: f"R_ep {self.advice.mean_r_episode():.1f}")
             health.check_parameters(self.learner, config.seeds, self.step, self.partial)
             self._evaluate()
-            self._publish()
+            self.publish()
 
     def _wall(self) -> float:
         return time.monotonic() - self._t0
@@ -161,48 +147,3 @@ class Trainer:
         for log, row in zip(self.dir.eval_logs, eval_rows(result, self.step, self.card.success_threshold,
                                                           self._wall())):
             log.write(row)
-
-    # ---- start, resume, finish ---------------------------------------------------------------
-    def parts(self) -> dict:
-        """The state owners a checkpoint saves, by name (each has state_dict / load_state_dict)."""
-        return {"learner": self.learner, "buffer": self.buffer, "streams": self.streams, "advice": self.advice,
-                "episodes": self.book, "logs": self.dir}
-
-    def prepare(self) -> None:
-        """Lock the work folder, then resume its checkpoint or start fresh (run() calls it; so may a bench)."""
-        self._t0 = time.monotonic()
-        self.dir.lock(self.skip_if_complete)
-        if self.dir.checkpoint.exists():
-            self.load_checkpoint(self.dir.checkpoint)
-            print(f"resumed {self.partial} at step {self.step}", file=sys.stderr, flush=True)
-        else:
-            self.dir.start(run_record(to_dict(self.config), self.card, self.expert_path, self.learner.effective()))
-            self.advice.start()
-            for k in range(self.E):
-                self.env_group.reset(k, 0)
-
-    def save_checkpoint(self) -> None:
-        self.wall_offset = self._wall()
-        checkpoint.save(self.dir.checkpoint, self.config, self.step, self.wall_offset, self.obs, self.parts())
-
-    def load_checkpoint(self, path: Path) -> None:
-        state = checkpoint.read(path, self.config, self.device)
-        self.step, self.wall_offset = state["step"], state["wall_offset"]
-        for name, part in self.parts().items():
-            part.load_state_dict(state["parts"][name])
-        self.env_group.restore(self.book.episode, self.book.episode_start, self.step, self.buffer.act, state["obs"],
-                               self.partial)
-
-    def _publish(self) -> None:
-        """Final actors next to the logs, then everything to its declared place (qdp.engine.rundir)."""
-        seeds = self.config.seeds
-        save_actors(self.learner.actor, [self.partial / f"seed{s}" / "final.pt" for s in seeds], self.card.id,
-                    self.obs_dim, self.act_dim, self.config.td3.hidden,
-                    [{"seed": s, "steps": self.step, "method": self.config.method} for s in seeds])
-        self.dir.publish()
-
-    def close(self) -> None:
-        self.advice.close()
-        self.env_group.close()
-        self.evaluator.close()
-        self.dir.close()

@@ -13,12 +13,8 @@ import torch
 
 from qdp.config import RunConfig
 from qdp.engine.networks import Actor, TwinCritic
-from qdp.engine.objectives import Nets, actor_objective, advantage_loss, critic_objective, polyak, td_loss, td_targets
+from qdp.engine.objectives import Nets, step
 from qdp.engine.rng import generator
-
-__all__ = ["TD3Learner", "Nets", "actor_objective", "advantage_loss", "critic_objective", "polyak", "td_loss",
-           "td_targets"]
-
 
 NO_BF16 = ("td3.hidden_dtype: this CPU ({capability}) has no native bfloat16 matmul (it would be emulated, ~30x "
            "slower); running float32 instead. Set td3.hidden_dtype=float32 to silence this.")
@@ -83,35 +79,43 @@ class TD3Learner:
             lists = [[p.detach() for p in ps] for ps in lists]
         return Nets(self.actor, self.critic, *lists)
 
+    def learn(self, buffer, human, streams) -> None:
+        """One update from the run's buffers: sample B (and B_h), draw the target-smoothing noise, `update`.
+
+        buffer: B (qdp.engine.buffers.ReplayBuffer); human: B_h or None (no advantage loss); streams: the run's
+        random streams (`batch`, `smoothing`, `human_batch`).
+        """
+        td3 = self.config.td3
+        batch = buffer.sample(streams["batch"].next())
+        noise = streams["smoothing"].next() * td3.target_noise  # N(0, 1) draws scaled to sigma_target
+        advised = None
+        if human is not None:
+            obs_h, act_h = human.sample(streams["human_batch"].next())
+            advised = (obs_h, act_h, human.size >= td3.batch_size)  # eq. 9 only once |B_h| >= batch
+        self.update(batch, noise, advised)
+
     def update(self, batch, smoothing_noise, advised=None) -> None:
-        """One critic step and, every policy_delay steps, an actor step and target updates.
+        """One TD3 update (qdp.engine.objectives.step): a critic step and, every policy_delay updates, an actor
+        step and the target updates.
 
         batch: (obs, act, rew, next_obs, term) from B, each (E, B, ...); smoothing_noise (E, B, act_dim);
         advised: None or (obs_h, act_h, active) from B_h with active (E,) bool.
         """
-        td3 = self.config.td3
         self.updates += 1
-        with_actor = self.updates % td3.policy_delay == 0
-        if self.compiled is not None:
-            # read by the trainer's non-finite guard at episode ends
+        with_actor = self.updates % self.config.td3.policy_delay == 0
+        if self.compiled is not None:  # the default path: the same `step` as one compiled call
             self.td_loss = self.compiled(batch, smoothing_noise, advised, with_actor)
-            return
-        nets = self.nets()
-        loss, self.td_loss = critic_objective(nets.critic_params, nets, batch, smoothing_noise, advised, self.config)
-        self.critic_opt.zero_grad(set_to_none=True)
-        loss.backward()
-        self.critic_opt.step()
-        if with_actor:
-            self._actor_step(batch[0])
-            polyak(nets.critic_target_params, nets.critic_params, td3.tau)
-            polyak(nets.actor_target_params, nets.actor_params, td3.tau)
+            return  # (td_loss is read by the trainer's non-finite guard at episode ends)
+        self.td_loss = step(self.nets(), batch, smoothing_noise, advised, with_actor, self.config, self._descend)
 
-    def _actor_step(self, obs: torch.Tensor) -> None:
-        nets = self.nets()
-        loss = actor_objective(nets.actor_params, nets, obs)
-        self.actor_opt.zero_grad(set_to_none=True)
+    def _descend(self, name: str, objective, nets: Nets, *args):
+        """One torch.optim.Adam step on the `name` network ("critic" or "actor") down `objective`'s gradient."""
+        loss, aux = objective(getattr(nets, f"{name}_params"), nets, *args)
+        opt = getattr(self, f"{name}_opt")
+        opt.zero_grad(set_to_none=True)
         loss.backward()
-        self.actor_opt.step()
+        opt.step()
+        return aux
 
     def state_dict(self) -> dict:
         return {name: getattr(self, name).state_dict() for name in self._PARTS} | {"updates": self.updates}

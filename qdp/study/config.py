@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 from qdp.errors import ConfigError
+from qdp.tasks import get_card
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,15 @@ class StudyConfig:
             if stray:
                 raise ConfigError(f"{key} names task(s) not in `tasks`: {', '.join(stray)}")
         return study
+
+    def steps_of(self, task: str) -> int:
+        """Env steps per seed of a task: its `steps` entry, else its card's budget `budget`."""
+        if task in self.steps:
+            return int(self.steps[task])
+        budgets = get_card(task).budgets
+        if self.budget not in budgets:
+            raise ConfigError(f"task card envs/{task}.yaml has no budget '{self.budget}'")
+        return int(budgets[self.budget])
 
     def seeds_of(self, task: str) -> tuple[int, ...]:
         """The seeds a task runs: its `task_seeds` entry, else `seeds`."""

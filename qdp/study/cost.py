@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qdp.engine.advice_log import LOG_NAME
+from qdp.engine.advice.log import LOG_NAME
 from qdp.errors import ConfigError
 from qdp.study.stats import monitoring_steps
 

@@ -19,6 +19,7 @@ import pandas as pd
 from qdp import files
 from qdp.study.analysis import METHOD_LABELS as METHODS
 from qdp.study.claims import LACK
+from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.tasks import get_card
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
@@ -26,7 +27,6 @@ TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
 PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hardcore": (12, 13, 14),
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
-FIGURE_KINDS = ("reward", "final_score", "success", "suggestions", "reward_steps", "return_vs_advice", "frontier")
 CAPTIONS = {"final_score": "Final expert-normalised score of every seed under each reading: the mean raw return of "
                            "the last 10% of training episodes (primary, dots), the last evaluation and the mean of "
                            "the last 3 evaluations (crosses); bars are means. The final-score claims are read here.",
@@ -497,7 +497,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         parts += ["<h3>Probability of improvement</h3>", table(tables["probability_of_improvement"])]
     parts.append("<div class='grid'>" + "".join(
         _figure(figures[name], captions.get(name, name.replace("_", " ")), f"fig-{name}")
-        for name in ("performance_profile", "sample_efficiency") if name in figures) + "</div>")
+        for name in CROSS_TASK_FIGURES if name in figures) + "</div>")
     if "human_cost" in tables:
         parts += ["<h2>Human cost</h2>", "<p>Advice given, steps during which the return gate was open (a "
                   "person had to watch), and the final return gained over TD3 per advised step; — where it does "

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import yaml
 
+from qdp.engine.rundir import RunDir
 from qdp.errors import ConfigError
 from qdp.study.config import StudyConfig
-from qdp.tasks import get_card
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \((\d+(?:\.\d+)?) steps/s\)")
 STALE_S = 180.0
@@ -57,16 +57,6 @@ class Job:
         return f"{self.task}/{self.method} seeds {','.join(map(str, self.seeds))}"
 
 
-def steps_of(study: StudyConfig, task: str) -> int:
-    """Env steps per seed of a task in this study (as rules/common.smk's get_steps)."""
-    if task in study.steps:
-        return int(study.steps[task])
-    budgets = get_card(task).budgets
-    if study.budget not in budgets:
-        raise ConfigError(f"task card envs/{task}.yaml has no budget '{study.budget}'")
-    return int(budgets[study.budget])
-
-
 def load_study(configfile: Path) -> StudyConfig:
     """The study config of a YAML file, with the schema's defaults for keys it leaves out."""
     if not configfile.is_file():
@@ -88,7 +78,7 @@ def _last_progress(log: Path) -> tuple[int, int, float] | None:
 
 def _finished(run: Path, seeds: list[int]) -> tuple[int, float] | None:
     """(steps, wall seconds) of a completed run, from the last seed's episodes.csv; None if not complete."""
-    episodes = run / f"seed{seeds[-1]}" / "episodes.csv"
+    episodes = RunDir.completion_marker(run, seeds)
     if not episodes.is_file():
         return None
     rows = [line.split(",") for line in episodes.read_text().splitlines()]
@@ -106,7 +96,7 @@ def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None
     now = time.time() if now is None else now
     jobs = []
     for task in study.tasks:
-        total = steps_of(study, task)
+        total = study.steps_of(task)
         for method in study.methods:
             for group in study.seed_groups(task):
                 job = Job(task, method, group, total, after=study.variants.get(method, {}).get("match_advice"))

@@ -1,6 +1,6 @@
 """A person's answers, recorded: the advice log, its replay, and a policy cloned from it.
 
-The human backend (qdp.engine.human) writes `advice_log.csv` beside the seed's episodes.csv: one row per
+The human backend (qdp.engine.advice.person) writes `advice_log.csv` beside the seed's episodes.csv: one row per
 prompt (a step where the gate asked), with the observation, the agent's proposed action, the person's
 action, whether they answered, how, when and how fast. Floats are written exactly (float32 values as
 shortest round-trip reprs), so `advice.advisor=replay` with the same config and seed re-creates the run bit
@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from qdp.engine.advisors import Advisor
+from qdp.engine.advice.advisors import Advisor
 from qdp.engine.networks import Actor
 from qdp.engine.rng import generator
 from qdp.engine.runlog import CsvLog

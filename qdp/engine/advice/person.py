@@ -4,7 +4,7 @@ keyboard or gamepad (the task card's `human_controls` map keys and sticks to the
 Pace `pause`: the env waits at each prompt until the person sends an action (Space / Enter / gamepad button
 0), declines (N / Backspace / button 1), or `advice.human_timeout` seconds pass (abstain). Pace `realtime`: the
 env runs at `advice.human_fps` while the person watches, and a prompt takes whatever the person holds at that
-moment (nothing held: abstain). Every prompt goes to the advice log (qdp.engine.advice_log). Closing the window
+moment (nothing held: abstain). Every prompt goes to the advice log (qdp.engine.advice.log). Closing the window
 stops the run as SIGINT does (checkpoint, resumable). One seed only: a person advises one agent.
 
 The window reads input from pygame's event queue only (key and stick events), so a scripted person that posts
@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from qdp.engine.advice_log import LOG_NAME, AdviceLog
-from qdp.engine.advisors import Advisor
+from qdp.engine.advice.advisors import Advisor
+from qdp.engine.advice.log import LOG_NAME, AdviceLog
 from qdp.errors import ConfigError
 
 DEADZONE = 0.15

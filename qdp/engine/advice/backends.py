@@ -1,8 +1,8 @@
 """Advisor backends by name (`advice.advisor`): which object answers, built with its noise models.
 
-expert/subexpert: a pretrained policy file; human: a person at a window (qdp.engine.human); replay and clone:
-a person's recorded answers (qdp.engine.advice_log). The protocol and the noise models are in
-qdp.engine.advisors; this module only chooses and builds.
+expert/subexpert: a pretrained policy file; human: a person at a window (qdp.engine.advice.person); replay and clone:
+a person's recorded answers (qdp.engine.advice.log). The protocol and the noise models are in
+qdp.engine.advice.advisors; this module only chooses and builds.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from qdp.engine.advisors import Advisor, build_advisor
+from qdp.engine.advice.advisors import Advisor, build_advisor
 from qdp.engine.policy_io import load_policy
 from qdp.engine.rng import Stream
 from qdp.files import ROOT
@@ -35,15 +35,15 @@ def load_advisor(advice_cfg, card, expert: Path | None, obs_dim: int, act_dim: i
         how = f"make one with `qdp pretrain --task {card.id} --out {path.parent}`"
         base = load_policy(path, card.id, obs_dim, act_dim, how_to_make=how)
     elif backend == "human":
-        from qdp.engine.human import HumanAdvisor  # pygame only for a person
+        from qdp.engine.advice.person import HumanAdvisor  # pygame only for a person
 
         base = HumanAdvisor(card, advice_cfg, obs_dim, act_dim, frame, folder, device)
     elif backend == "replay":
-        from qdp.engine.advice_log import ReplayAdvisor
+        from qdp.engine.advice.log import ReplayAdvisor
 
         base = ReplayAdvisor(advice_cfg.advice_log, obs_dim, act_dim, device)
     else:  # clone
-        from qdp.engine.advice_log import fit_clone
+        from qdp.engine.advice.log import fit_clone
 
         base, info = fit_clone(advice_cfg.advice_log, obs_dim, act_dim)
         print(f"clone advisor: fitted to {info['pairs']} answered prompts of {advice_cfg.advice_log} (MSE "

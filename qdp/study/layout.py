@@ -1,0 +1,25 @@
+"""The study's names that the Snakemake rules, `qdp status` and the report all use, each spelt here once: the
+figure kinds, the tables, the per-seed-group rule names and the run files.
+"""
+
+from __future__ import annotations
+
+FIGURE_KINDS = ("reward", "final_score", "success", "suggestions", "reward_steps", "return_vs_advice", "frontier")
+"""The per-task figures (`<task>_<kind>.png`), in the order the report shows them."""
+
+CROSS_TASK_FIGURES = ("performance_profile", "sample_efficiency")
+"""The figures over all tasks, shown after the per-task sections."""
+
+STUDY_TABLES = ("summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
+                "sample_efficiency")
+"""The tables under reports/<profile>/tables/ (`<name>.csv`)."""
+
+
+def seed_tag(seeds) -> str:
+    """A seed group's tag in rule, log and work-folder names: (0, 1, 2) -> "0_1_2"."""
+    return "_".join(map(str, seeds))
+
+
+def train_rule(seeds) -> str:
+    """The Snakemake rule that trains one seed group of any (task, method): `train_method_s0_1_2`."""
+    return f"train_method_s{seed_tag(seeds)}"
