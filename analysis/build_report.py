@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from qdp.engine.runlog import git_revision, package_versions
+from qdp.provenance import git_revision, package_versions
 from qdp.study.report import build
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

@@ -3,7 +3,7 @@
 import sys
 from pathlib import Path
 
-from qdp.engine.pretrain import RECORD_EVAL_SEED, random_policy_return
+from qdp.engine.evaluate import RECORD_EVAL_SEED, random_policy_return
 from qdp.files import write_json
 from qdp.tasks import get_card
 

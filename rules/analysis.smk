@@ -4,7 +4,7 @@
 rule plot_rewards:
     input:
         logs=lambda w: get_run_logs(w.task),
-        experts=f"{EXPERTS}/{{task}}/expert.json",
+        experts=rules.pretrain_expert.output.record,
     output:
         episodes=report(
             f"{REPORTS}/figures/{{task}}_reward.png", caption="captions/reward.rst", category="Per task"
@@ -114,8 +114,8 @@ rule compute_statistics:
     input:
         episodes=[log for t in STUDY.tasks for log in get_run_logs(t)],
         evals=[log for t in STUDY.tasks for log in get_run_logs(t, name="evals.csv")],
-        experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
-        randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in STUDY.tasks],
+        experts=expand(rules.pretrain_expert.output.record, task=STUDY.tasks),
+        randoms=expand(rules.measure_random_policy.output[0], task=STUDY.tasks),
         claims=STUDY.claims,
     output:
         per_seed=f"{REPORTS}/tables/per_seed.csv",

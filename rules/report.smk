@@ -5,8 +5,8 @@ rule build_report:
     input:
         figures=get_report_figures(),
         tables=get_report_tables(),
-        experts=[f"{EXPERTS}/{t}/expert.json" for t in STUDY.tasks],
-        randoms=[f"{RESULTS}/baselines/{t}_random.json" for t in STUDY.tasks],
+        experts=expand(rules.pretrain_expert.output.record, task=STUDY.tasks),
+        randoms=expand(rules.measure_random_policy.output[0], task=STUDY.tasks),
     output:
         f"{REPORTS}/index.html",
     params:

@@ -1,5 +1,5 @@
 """The demo recording of a person advising (issue 17): a scripted person (the shipped expert behind a virtual
-gamepad, qdp.engine.advice.person.ScriptedPerson) answers QDP-HRL's prompts on LunarLander in pygame's window (the dummy
+gamepad, tests/scripted_person.py) answers QDP-HRL's prompts on LunarLander in pygame's window (the dummy
 video driver: no display needed); the window at each prompt is saved and a sample of them becomes a GIF.
 
 Usage: python scripts/human_demo.py [--task lunarlander] [--steps 1500] [--frames 16] [--out docs/human_demo.gif]
@@ -7,19 +7,21 @@ Usage: python scripts/human_demo.py [--task lunarlander] [--steps 1500] [--frame
 
 import argparse
 import os
+import sys
 import tempfile
 from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))  # the scripted person: a test stand-in
 
 from PIL import Image  # noqa: E402
 
 from qdp.config import make_config  # noqa: E402
-from qdp.engine.advice.person import ScriptedPerson  # noqa: E402
 from qdp.engine.policy_io import load_policy  # noqa: E402
 from qdp.engine.train import Trainer  # noqa: E402
 from qdp.files import ROOT  # noqa: E402
 from qdp.tasks import env_dims, get_card  # noqa: E402
+from scripted_person import ScriptedPerson  # noqa: E402
 
 
 def main() -> None:

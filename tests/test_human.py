@@ -13,11 +13,11 @@ import torch
 from conftest import TINY
 from qdp.config import make_config
 from qdp.engine.advice.log import LOG_NAME, ReplayDiverged, fit_clone, read_advice_log
-from qdp.engine.advice.person import ScriptedPerson
 from qdp.engine.policy_io import load_policy
 from qdp.engine.train import Trainer
 from qdp.errors import ConfigError
 from qdp.tasks import get_card
+from scripted_person import ScriptedPerson
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPERT = ROOT / "experts" / "pendulum" / "expert.pt"

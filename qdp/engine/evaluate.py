@@ -1,4 +1,5 @@
-"""Deterministic evaluation of E policies (one per seed) on their own env copies, in lockstep."""
+"""Deterministic evaluation of E policies (one per seed) on their own env copies, in lockstep; the return of a
+uniformly random policy (score normalisation, the pretraining record)."""
 
 from __future__ import annotations
 
@@ -74,3 +75,28 @@ def periodic_eval_seeds(seeds: tuple[int, ...], episodes: int) -> np.ndarray:
 def eval_reset_seeds(base: int, episodes: int, rows: int = 1) -> np.ndarray:
     """Reset seeds base, base + 1, ... for `episodes` episodes, repeated for `rows` policies."""
     return np.tile(np.arange(base, base + episodes, dtype=np.int64), (rows, 1))
+
+
+RECORD_EVAL_SEED = 100_000
+"""First reset seed of the record's evaluation episodes (episode i uses RECORD_EVAL_SEED + i)."""
+
+
+def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED,
+                         reward: str = "raw") -> tuple[float, float]:
+    """Mean and std of the return of uniformly random actions (for score normalisation).
+
+    reward: "raw" (the environment's return) or "shaped" (the training reward after the card's wrappers).
+    """
+    env = make_env(card)
+    rng = np.random.default_rng(seed)
+    returns = []
+    for i in range(episodes):
+        env.reset(seed=seed + i)
+        total, done = 0.0, False
+        while not done:
+            _, r, term, trunc, info = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+            total += info["reward_raw"] if reward == "raw" else r
+            done = term or trunc
+        returns.append(total)
+    env.close()
+    return float(np.mean(returns)), float(np.std(returns))

@@ -11,7 +11,7 @@ from pathlib import Path
 from qdp.config import to_dict
 from qdp.engine import checkpoint
 from qdp.engine.policy_io import save_actors
-from qdp.engine.runlog import run_record
+from qdp.provenance import run_record
 
 
 class RunLifecycle:

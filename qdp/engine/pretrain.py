@@ -15,12 +15,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from qdp.config import RunConfig, config_hash, to_dict
 from qdp.engine import checkpoint
-from qdp.engine.evaluate import Evaluator, eval_reset_seeds
+from qdp.engine.evaluate import RECORD_EVAL_SEED, Evaluator, eval_reset_seeds, random_policy_return
 from qdp.engine.policy_io import actor_state, load_policy, save_policy
 from qdp.engine.rundir import RunDir
 from qdp.engine.train import Trainer
@@ -28,8 +27,6 @@ from qdp.errors import ConfigError
 from qdp.files import file_sha256, write_json
 from qdp.tasks import TaskCard
 
-RECORD_EVAL_SEED = 100_000
-"""First reset seed of the record's evaluation episodes (episode i uses RECORD_EVAL_SEED + i)."""
 LADDER_RUNGS = 50
 """Rungs are at least (expert_target - first R_episode) / LADDER_RUNGS apart."""
 
@@ -183,26 +180,3 @@ def _rung_at_level(card: TaskCard, found: dict, candidates: Path) -> tuple[tuple
     choice = {"level": card.subexpert_level, "random_shaped_return": random_mean, "goal": goal,
               "rungs": len(ladder)}
     return (info, candidates / "ladder" / rung["file"]), choice
-
-
-def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED,
-                         reward: str = "raw") -> tuple[float, float]:
-    """Mean and std of the return of uniformly random actions (for score normalisation).
-
-    reward: "raw" (the environment's return) or "shaped" (the training reward after the card's wrappers).
-    """
-    from qdp.tasks import make_env
-
-    env = make_env(card)
-    rng = np.random.default_rng(seed)
-    returns = []
-    for i in range(episodes):
-        env.reset(seed=seed + i)
-        total, done = 0.0, False
-        while not done:
-            _, r, term, trunc, info = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
-            total += info["reward_raw"] if reward == "raw" else r
-            done = term or trunc
-        returns.append(total)
-    env.close()
-    return float(np.mean(returns)), float(np.std(returns))

@@ -1,19 +1,10 @@
-"""Per-seed CSV logs (episodes.csv, evals.csv), the resolved-config record, and progress output."""
+"""Per-seed CSV logs (episodes.csv, evals.csv): their columns and the append-only writer."""
 
 from __future__ import annotations
 
 import csv
 import os
-import platform
-import signal
-import subprocess
-import sys
-import time
-from contextlib import contextmanager
-from importlib import metadata
 from pathlib import Path
-
-from qdp.files import ROOT, file_sha256
 
 EPISODE_COLUMNS = [
     "episode", "step", "length", "return", "return_raw", "success", "advice", "advice_cumulative",
@@ -77,90 +68,3 @@ def _fmt(value) -> str:
     if isinstance(value, float):
         return repr(round(value, 6)) if value == value else "nan"
     return str(value)
-
-
-def package_versions() -> dict[str, str]:
-    """Versions of the packages a run's numbers depend on."""
-    out = {"python": platform.python_version()}
-    for name in ("torch", "gymnasium", "numpy", "box2d", "mujoco"):
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "absent"
-    return out
-
-
-def git_revision(ignore: tuple[str, ...] = ()) -> str:
-    """The project's git revision (with '-dirty' when the tree has changes outside the `ignore` paths), or
-    'unknown'."""
-    root = ROOT
-    try:
-        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
-                             timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", ".",
-                                *(f":(exclude){path}" for path in ignore)],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return rev + ("-dirty" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def run_record(config: dict, card, expert: Path | None, effective: dict) -> dict:
-    """What a run's config.json records besides the logs: config, what it effectively ran with (fallbacks), the
-    task card, versions and CPU, revision, advisor file."""
-    import torch
-
-    versions = package_versions() | {"cpu_capability": torch.backends.cpu.get_cpu_capability()}
-    return {"config": config, "effective": effective, "task_card": card.__dict__, "versions": versions,
-            "git": git_revision(), "expert": str(expert) if expert else None,
-            "expert_sha256": file_sha256(expert) if expert else None}
-
-
-@contextmanager
-def stop_requests(request_stop):
-    """Within the block, SIGTERM and SIGINT call request_stop(signum, frame) instead of ending the process
-    (the loop checkpoints and stops at the next step); the previous handlers come back afterwards."""
-    handlers = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
-    try:
-        yield
-    finally:
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
-
-
-class Progress:
-    """A tqdm bar on a terminal, otherwise a plain line every `every_s` seconds."""
-
-    def __init__(self, total: int, start: int, label: str, every_s: float = 30.0):
-        self.total, self.label, self.every_s = total, label, every_s
-        self.bar = None
-        self.last = time.monotonic()
-        self.last_step = start
-        if sys.stderr.isatty():
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, initial=start, desc=label, unit="step", dynamic_ncols=True)
-
-    def update(self, step: int, info) -> None:
-        """`info` is a callable giving the status text; it is called only when something is shown."""
-        if self.bar is not None:
-            if step % 200 == 0:
-                self.bar.n = step
-                self.bar.set_postfix_str(info(), refresh=True)
-            return
-        now = time.monotonic()
-        if now - self.last >= self.every_s:
-            rate = (step - self.last_step) / max(now - self.last, 1e-9)  # since the previous line
-            print(f"[{self.label}] step {step}/{self.total} ({rate:.0f} steps/s) {info()}", file=sys.stderr,
-                  flush=True)
-            self.last, self.last_step = now, step
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-    def __enter__(self) -> Progress:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()

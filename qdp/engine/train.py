@@ -22,9 +22,9 @@ from qdp.engine.envs import EnvGroup
 from qdp.engine.episodes import EpisodeBook
 from qdp.engine.evaluate import Evaluator, eval_rows, periodic_eval_seeds
 from qdp.engine.lifecycle import RunLifecycle
+from qdp.engine.progress import Progress, stop_requests
 from qdp.engine.rng import training_streams
 from qdp.engine.rundir import RunDir
-from qdp.engine.runlog import Progress, stop_requests
 from qdp.tasks import TaskCard
 
 
