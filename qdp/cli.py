@@ -188,7 +188,7 @@ def cmd_status(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from qdp.bench import main as bench_main
+    from qdp.bench.command import main as bench_main
 
     return bench_main(args)
 

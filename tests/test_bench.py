@@ -2,7 +2,9 @@
 
 import pytest
 
-from qdp.bench import _worker_engine, bracket, schedule, update_flops
+from qdp.bench.command import bracket, schedule
+from qdp.bench.roofline import update_flops
+from qdp.bench.workers import engine_worker
 
 
 def test_update_flops_by_hand():
@@ -12,7 +14,7 @@ def test_update_flops_by_hand():
 
 
 def test_engine_worker_times_windows_of_steps_that_each_update():
-    out = _worker_engine("pendulum", seeds=2, warm=3, measure=4, repeats=2, threads=1, device="cpu",
+    out = engine_worker("pendulum", seeds=2, warm=3, measure=4, repeats=2, threads=1, device="cpu",
                          method="td3", dtype="float32", compile=False)
     # warm-up plus two windows of 4 steps, one update per step from the first step on
     assert out["steps"] == 3 + 2 * 4 and out["updates"] == out["steps"]
@@ -31,7 +33,7 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
     import json
     from types import SimpleNamespace
 
-    import qdp.bench as bench
+    import qdp.bench.command as bench
 
     sb3_rates = iter([100.0, 80.0, 60.0])
 
@@ -39,7 +41,7 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
         rate = next(sb3_rates) if spec["kind"] == "sb3" else 120.0
         return {"steps_per_s": [rate] * 3, "updates_per_s_per_seed": [rate] * 3, "peak_rss_mib": 1.0}
 
-    monkeypatch.setattr(bench, "_run_worker", fake_worker)
+    monkeypatch.setattr(bench, "run_worker", fake_worker)
     monkeypatch.setattr(bench, "matmul_gflops", lambda threads, dtype="float32": 100.0)
     monkeypatch.setattr(bench, "VARIANTS", (("float32", False, ""),))
     out = tmp_path / "bench.json"
@@ -55,7 +57,7 @@ def test_whole_process_rows_are_plain_train_commands_between_two_sb3_runs(tmp_pa
     import subprocess
     from types import SimpleNamespace
 
-    import qdp.bench as bench
+    import qdp.bench.command as bench
 
     rows = bench.whole_process_commands("walker2d", 20000, [1, 8], eager=True)
     assert [r[0] for r in rows] == ["SB3 TD3", "qdp E=1", "qdp E=8", "qdp E=1 eager", "qdp E=8 eager", "SB3 TD3"]

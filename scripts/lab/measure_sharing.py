@@ -3,7 +3,7 @@
 Usage: python scripts/lab/measure_sharing.py [--task walker2d] [--seeds 3] [--busy 0 1 3] [--threads 1 2]
                                           [--policies default passive]
 For each wait policy, thread count and number of busy processes (single-thread Python spin loops, the
-stand-in for other users' jobs), one fresh `qdp.bench` engine worker on the default path times
+stand-in for other users' jobs), one fresh `qdp.bench.workers` engine worker on the default path times
 `--repeats` windows after a warm-up (compiling included in the warm-up); the table gives the median env
 steps/s and its fraction of the same setting's rate alone. `passive` sets OMP_WAIT_POLICY=PASSIVE
 (OpenMP's idle threads sleep instead of spinning). Run it on an otherwise idle machine.
@@ -26,7 +26,7 @@ def engine_rate(task: str, seeds: int, threads: int, policy: str, warm: int, mea
     env.pop("OMP_WAIT_POLICY", None)
     if policy == "passive":
         env["OMP_WAIT_POLICY"] = "PASSIVE"
-    out = subprocess.run([sys.executable, "-m", "qdp.bench", json.dumps(spec)], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-m", "qdp.bench.workers", json.dumps(spec)], capture_output=True, text=True,
                          env=env, timeout=1800)
     if out.returncode != 0:
         raise RuntimeError(out.stderr[-2000:])

@@ -1,144 +1,20 @@
-"""`qdp bench`: env steps/s with one update per step, this engine at E seeds vs Stable-Baselines3 TD3.
-
-Each measurement runs in a fresh subprocess (its own peak memory, its own thread setting), after a
-warm-up, and is repeated; the table reports medians. SB3 runs again after every few engine rows,
-and each row's ratio is taken against the SB3 runs just before and after it, so a drift of the
-machine's speed during the command does not bias the rows measured late. It also measures this
-machine's float32 matrix-product rate and turns the FLOPs of one update (from the layer sizes) into a
-roofline.
-"""
+"""The `qdp bench` command: the engine rows and the SB3 runs between them, each row's ratio against the SB3 runs
+just before and after it, the roofline, the table and its JSON; `--whole-process` times whole processes."""
 
 from __future__ import annotations
 
-import json
 import os
-import resource
 import statistics
 import subprocess
 import sys
 import time
 
+from qdp.bench.roofline import matmul_gflops, update_flops
+from qdp.bench.workers import run_worker
+
 VARIANTS = (("float32", False, ""), ("float32", True, " comp"), ("bfloat16", False, " bf16"),
             ("bfloat16", True, " bf16 comp"))
 """(td3.hidden_dtype, td3.compile, label suffix) of the engine rows."""
-
-
-def update_flops(obs_dim: int, act_dim: int, hidden: int, batch: int, policy_delay: int) -> float:
-    """FLOPs of one TD3 update per seed (2 per multiply-add; backward = 2x forward).
-
-    Critic step: target actor + two target critics forward, two critics forward and backward.
-    Actor step (every `policy_delay`): actor forward and backward, Q1 forward and input-gradient backward.
-    """
-    def mlp(sizes):
-        return 2 * batch * sum(a * b for a, b in zip(sizes[:-1], sizes[1:]))
-
-    actor = mlp([obs_dim, hidden, hidden, act_dim])
-    critic = mlp([obs_dim + act_dim, hidden, hidden, 1])
-    critic_step = actor + 2 * critic + 2 * critic * 3
-    actor_step = actor * 3 + critic * 2
-    return critic_step + actor_step / policy_delay
-
-
-def matmul_gflops(threads: int, size: int = 1024, repeats: int = 20, dtype: str = "float32") -> float:
-    """Matrix-product rate (GFLOP/s) in `dtype`, median of `repeats` products of two size x size matrices.
-
-    bfloat16 measures the AMX tiles (float32 accumulation) that the fast path's hidden products use.
-    """
-    import torch
-
-    torch.set_num_threads(threads)
-    low = getattr(torch, dtype)
-    a, b = torch.randn(size, size).to(low), torch.randn(size, size).to(low)
-    for _ in range(3):
-        a @ b
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        a @ b
-        times.append(time.perf_counter() - t)
-    return 2 * size**3 / statistics.median(times) / 1e9
-
-
-def _worker_engine(task: str, seeds: int, warm: int, measure: int, repeats: int, threads: int, device: str,
-                   method: str, dtype: str, compile: bool) -> dict:
-    import torch
-
-    from qdp.config import make_config
-    from qdp.engine.train import Trainer
-    from qdp.tasks import get_card
-
-    torch.set_num_threads(threads)
-    card = get_card(task)
-    sets = {"task": task, "method": method, "seeds": tuple(range(seeds)), "total_steps": warm + repeats * measure,
-            "eval_every": 0, "device": device, "td3.learning_starts_episodes": 0.0,
-            "td3.hidden_dtype": dtype, "td3.compile": compile}
-    config = make_config(sets)
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as out:
-        trainer = Trainer(config, card, out, checkpoint_every=10**12)
-        trainer.prepare()
-        trainer.learning_starts = 1  # an update costs the same whatever the buffer holds
-        for _ in range(warm):  # includes torch.compile's compilation when td3.compile is on
-            trainer.step_once()
-        rates = []
-        for _ in range(repeats):
-            if device.startswith("cuda"):
-                torch.cuda.synchronize()
-            t = time.perf_counter()
-            for _ in range(measure):
-                trainer.step_once()
-            if device.startswith("cuda"):
-                torch.cuda.synchronize()
-            rates.append(measure / (time.perf_counter() - t))
-        steps, updates = trainer.step, trainer.learner.updates
-        trainer.close()
-    return {"steps_per_s": [seeds * r for r in rates], "updates_per_s_per_seed": rates, "steps": steps,
-            "updates": updates}
-
-
-def sb3_td3(task: str, buffer_size: int, learning_starts: int):
-    """Stable-Baselines3's TD3 on `task` with this engine's hyper-parameters (paper Table I)."""
-    import numpy as np
-    from stable_baselines3 import TD3
-    from stable_baselines3.common.noise import NormalActionNoise
-
-    from qdp.config import TD3Config
-    from qdp.tasks import get_card, make_env
-
-    env, td3 = make_env(get_card(task)), TD3Config()  # the engine's defaults, read from the one place they live
-    act_dim = env.action_space.shape[0]
-    assert td3.actor_lr == td3.critic_lr, "SB3's TD3 takes one learning rate"
-    return TD3("MlpPolicy", env, learning_rate=td3.actor_lr, buffer_size=buffer_size, learning_starts=learning_starts,
-               batch_size=td3.batch_size, tau=td3.tau, gamma=td3.gamma, train_freq=1, gradient_steps=1,
-               policy_delay=td3.policy_delay, target_policy_noise=td3.target_noise,
-               target_noise_clip=td3.target_noise_clip,
-               action_noise=NormalActionNoise(np.zeros(act_dim), td3.exploration_sigma * np.ones(act_dim)),
-               policy_kwargs={"net_arch": [td3.hidden, td3.hidden]}, device="cpu", seed=0, verbose=0)
-
-
-def _worker_sb3(task: str, warm: int, measure: int, repeats: int, threads: int) -> dict:
-    import torch
-
-    torch.set_num_threads(threads)
-    model = sb3_td3(task, buffer_size=warm + repeats * measure + 10, learning_starts=100)
-    model.learn(total_timesteps=warm)
-    rates = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        model.learn(total_timesteps=measure, reset_num_timesteps=False)
-        rates.append(measure / (time.perf_counter() - t))
-    return {"steps_per_s": rates, "updates_per_s_per_seed": rates}
-
-
-def _run_worker(spec: dict) -> dict:
-    """Run one measurement in a subprocess; returns its result with the peak RSS in MiB."""
-    env = dict(os.environ, OMP_NUM_THREADS=str(spec["threads"]))
-    out = subprocess.run([sys.executable, "-m", "qdp.bench", json.dumps(spec)], capture_output=True, text=True,
-                         env=env, timeout=1800)
-    if out.returncode != 0:
-        raise RuntimeError(f"bench worker {spec} failed:\n{out.stderr[-2000:]}")
-    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 SB3_EVERY = 3
@@ -166,7 +42,7 @@ def bracket(order: list[int | None]) -> list[tuple[int, int]]:
     return [(before, before + 1) for _, before in sorted(pairs.items())]
 
 
-SB3_WHOLE = "import sys; from qdp.bench import sb3_td3; s, n = int(sys.argv[1]), int(sys.argv[2]); " \
+SB3_WHOLE = "import sys; from qdp.bench.workers import sb3_td3; s, n = int(sys.argv[1]), int(sys.argv[2]); " \
     "sb3_td3(sys.argv[3], buffer_size=s, learning_starts=n).learn(total_timesteps=s)"
 """Stable-Baselines3's TD3 with this engine's hyper-parameters, as one whole process (imports included)."""
 
@@ -249,7 +125,7 @@ def main(args) -> int:
 
     def measure_row(label, spec):
         spec = common | spec | {"measure": max(50, measure // spec.get("seeds", 1))}
-        result = _run_worker(spec)
+        result = run_worker(spec)
         print(f"  measured {label}: {statistics.median(result['steps_per_s']):.0f} steps/s", file=sys.stderr,
               flush=True)
         return result
@@ -296,14 +172,3 @@ def main(args) -> int:
                                      "flops_per_update": flops, "roofline_updates_per_s": roofline, "rows": rows,
                                      "sb3_runs": sb3_medians, "warm": warm, "measure": measure})
     return 0
-
-
-if __name__ == "__main__":
-    spec = json.loads(sys.argv[1])
-    if spec["kind"] == "sb3":
-        result = _worker_sb3(spec["task"], spec["warm"], spec["measure"], spec["repeats"], spec["threads"])
-    else:
-        result = _worker_engine(spec["task"], spec["seeds"], spec["warm"], spec["measure"], spec["repeats"],
-                                spec["threads"], spec["device"], spec["method"], spec["dtype"], spec["compile"])
-    result["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps(result))
