@@ -87,3 +87,13 @@ def test_figures_render(tmp_path):
                        "a.png": lambda p: plot_return_vs_advice(table, "t", p, window=2)}.items():
         draw(tmp_path / name)
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_summary_final_return_is_the_trailing_average_of_the_raw_return():
+    """final_return = the mean raw return of the last `window` episodes: not the last episode (40), not the mean of
+    all (17.5), not the shaped return (here the raw one negated)."""
+    table = episodes("td3", 0, [0.0, 10.0, 20.0, 40.0], [0, 0, 0, 0])
+    table["return"] = -table["return_raw"]
+    s = summary(table, window=3).set_index("method")
+    assert s.loc["td3", "final_return_mean"] == pytest.approx(70.0 / 3)
+    assert summary(table, window=1).set_index("method").loc["td3", "final_return_mean"] == 40.0

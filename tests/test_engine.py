@@ -360,3 +360,34 @@ def test_queue_prefill_and_absolute_disagreement_reach_the_gate(tmp_path, policy
     trainer.close()
     assert torch.equal(queue, gates.empty_queue(2, 15, 10))  # 5 slots of -inf, then 10 zeros
     assert flags == [True] * 5
+
+
+def test_evaluation_scores_the_raw_return_and_success_on_it():
+    """Evaluator.run sums the env's own reward (info["reward_raw"]) into return_raw and the shaped one into return, and
+    eval_rows reads both score and success from the raw one (on the hardcore walker they differ: a fall is -100 raw,
+    -1 shaped)."""
+    import gymnasium as gym
+
+    from qdp.engine.evaluate import Evaluator, eval_rows
+    from qdp.engine.networks import Actor
+
+    class Shaped(gym.Env):  # 3 steps; shaped reward 1, the env's own 10 (what RawReward records)
+        observation_space = gym.spaces.Box(-1, 1, (1,))
+        action_space = gym.spaces.Box(-1, 1, (1,))
+
+        def reset(self, seed=None, options=None):
+            self.t = 0
+            return np.zeros(1, dtype=np.float32), {}
+
+        def step(self, action):
+            self.t += 1
+            return np.zeros(1, dtype=np.float32), 1.0, self.t == 3, False, {"reward_raw": 10.0}
+
+    evaluator = Evaluator(get_card("pendulum"), 2, torch.device("cpu"))
+    evaluator.close()
+    evaluator.envs = [Shaped(), Shaped()]
+    actor = Actor(1, 1, 4, [torch.Generator().manual_seed(s) for s in (0, 1)])
+    result = evaluator.run(actor, np.zeros((2, 2), dtype=np.int64))
+    assert (result["return"] == 3.0).all() and (result["return_raw"] == 30.0).all() and (result["length"] == 3).all()
+    rows = eval_rows(result, step=7, success_threshold=20.0, wall=0.0)
+    assert [(r["return_mean"], r["return_raw_mean"], r["success_rate"]) for r in rows] == [(3.0, 30.0, 1.0)] * 2
