@@ -61,8 +61,8 @@ def cmd_train(args) -> int:
                       skip_if_complete=not args.force)
     try:
         trainer.run()
-    except AlreadyComplete:
-        print(f"{out} was completed by another process meanwhile; use --force to train it again", file=sys.stderr)
+    except AlreadyComplete as done:  # by another process meanwhile, or an interrupted publish finished here
+        print(f"{done}; use --force to train it again", file=sys.stderr)
         return 0
     finally:
         trainer.close()

@@ -177,4 +177,4 @@ def test_a_log_recorded_before_a_column_was_added_goes_on_without_it(tmp_path):
     assert table["switches"].isna().all() and len(table) == 2
     path.write_text("episode,step\n1,1\n")
     with pytest.raises(ValueError, match="not a log of this run"):
-        CsvLog(path, EPISODE_COLUMNS)
+        CsvLog(path, EPISODE_COLUMNS).write({c: 3 for c in EPISODE_COLUMNS})

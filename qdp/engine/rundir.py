@@ -4,17 +4,32 @@ trains, then ``<out>/seed<k>/`` once it publishes, so declared outputs appear wh
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import shutil
 from pathlib import Path
 
 from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, CsvLog
 from qdp.errors import ConfigError
-from qdp.files import write_json
+from qdp.files import write_bytes, write_json
 
 
 class AlreadyComplete(Exception):
-    """The run was completed (by another process) before this one took the folder's lock."""
+    """The run was completed before this one took the folder's lock (by another process, or here: an interrupted
+    publish was finished); its message says which."""
+
+
+def _move(src: Path, dst: Path) -> None:
+    """One publish step: rename `src` onto `dst`; done already (a rerun after a fault) when only `dst` exists."""
+    if src.exists():
+        os.replace(src, dst)
+    elif not dst.exists():
+        raise ConfigError(f"publishing {dst}: neither it nor {src} exists; the work folder was changed by hand")
+
+
+def _copy(src: Path, dst: Path) -> None:
+    """One publish step: an atomic copy (a full disk leaves the old `dst` or none, never half of one)."""
+    write_bytes(dst, src.read_bytes())
 
 
 class RunDir:
@@ -50,8 +65,11 @@ class RunDir:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise ConfigError(f"another process is training into {self.partial}; wait for it or stop it") from None
+        if self.journal.exists():  # trained, and its publish was interrupted: finish it, train nothing
+            self.finish_publish()
+            raise AlreadyComplete(f"{self.out}: finished publishing the trained run an interrupted publish left")
         if skip_if_complete and self.completed():
-            raise AlreadyComplete(f"{self.out} already holds a completed run")
+            raise AlreadyComplete(f"{self.out} was completed by another process meanwhile")
 
     def start(self, meta: dict) -> None:
         """A fresh run: its record, and logs back to their headers (a killed attempt's rows must not stay)."""
@@ -82,18 +100,36 @@ class RunDir:
             for log, size in zip(logs, group):
                 log.truncate_to(size)
 
+    @property
+    def journal(self) -> Path:
+        """Written when the run is trained and publishing starts: the files to publish, per seed."""
+        return self.partial / "publish.json"
+
     def publish(self) -> None:
-        """Move each seed's files (final.pt, the logs, a person's advice log; episodes.csv last: it marks
-        completion) and config.json to their places, then remove the work folder with its checkpoint."""
+        """Publish the trained run, as one step that a rerun finishes: first the journal (the files of each seed:
+        final.pt, the logs, a person's advice log), then each seed's files and config.json, then out/config.json,
+        then each seed's episodes.csv (the last seed's marks completion), then the work folder goes. Every step
+        is a rename or an atomic copy, so a fault (a kill, a full disk) at any point leaves a journal that the
+        same command finishes (`lock` calls `finish_publish`) without training again."""
+        if not self.journal.exists():
+            files = {str(s): sorted(p.name for p in (self.partial / f"seed{s}").iterdir() if p.is_file()
+                                    and p.name != "episodes.csv") for s in self.seeds}
+            write_json(self.journal, {"seeds": list(self.seeds), "files": files})
+        self.finish_publish()
+
+    def finish_publish(self) -> None:
+        """Carry out the journal's publish from wherever an interrupted one stopped (each step is idempotent)."""
+        files = json.loads(self.journal.read_text())["files"]
+        record = self.partial / "config.json"
         for seed in self.seeds:
             dest, work = self.out / f"seed{seed}", self.partial / f"seed{seed}"
             dest.mkdir(parents=True, exist_ok=True)
-            names = sorted(p.name for p in work.iterdir() if p.is_file() and p.name != "episodes.csv")
-            for name in names + ["episodes.csv"]:
-                os.replace(work / name, dest / name)
+            for name in files[str(seed)]:
+                _move(work / name, dest / name)
+            _copy(record, dest / "config.json")
+        _copy(record, self.out / "config.json")
         for seed in self.seeds:
-            shutil.copyfile(self.partial / "config.json", self.out / f"seed{seed}" / "config.json")
-        os.replace(self.partial / "config.json", self.out / "config.json")
+            _move(self.partial / f"seed{seed}" / "episodes.csv", self.out / f"seed{seed}" / "episodes.csv")
         shutil.rmtree(self.partial)
 
     def close(self) -> None:

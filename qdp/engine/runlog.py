@@ -23,36 +23,52 @@ EVAL_COLUMNS = ["step", "episodes", "return_mean", "return_std", "return_raw_mea
 
 
 class CsvLog:
-    """Appends rows to a CSV file with a fixed header; `truncate_to` rolls back to a checkpointed size."""
+    """Appends rows to a CSV file with a fixed header; `truncate_to` rolls back to a checkpointed size.
+
+    Constructing one touches no file (a run builds its logs before it holds its folder's lock, and a rerun that
+    finishes an interrupted publish must not recreate a log that was already moved); the file is created with its
+    header, or an existing (resumed) one's header is adopted, at the first call that needs the file.
+    """
 
     def __init__(self, path: Path, columns: list[str]):
-        self.path, self.columns = Path(path), columns
+        self.path, self.columns, self._ready = Path(path), columns, False
+
+    def _open(self) -> None:
+        if self._ready:
+            return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if not self.path.exists() or self.path.stat().st_size == 0:
             with self.path.open("w", newline="") as f:
-                csv.writer(f).writerow(columns)
+                csv.writer(f).writerow(self.columns)
         else:  # a resumed run's log: keep writing the columns its header has
             with self.path.open(newline="") as f:
                 header = next(csv.reader(f), [])
-            if header != columns:
-                if header != [c for c in columns if c in header] or set(columns) - set(header) - set(ADDED_COLUMNS):
-                    raise ValueError(f"{self.path} has the columns {header}, not {columns}: not a log of this run")
+            if header != self.columns:
+                if header != [c for c in self.columns if c in header] or \
+                        set(self.columns) - set(header) - set(ADDED_COLUMNS):
+                    raise ValueError(f"{self.path} has the columns {header}, not {self.columns}: not a log of this run")
                 self.columns = header
+        self._ready = True
 
     def reset(self) -> None:
         """Back to the header alone (a run that starts over must not keep a killed attempt's rows)."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
         with self.path.open("w", newline="") as f:
             csv.writer(f).writerow(self.columns)
+        self._ready = True
 
     def write(self, row: dict) -> None:
+        self._open()
         with self.path.open("a", newline="") as f:
             csv.writer(f).writerow([_fmt(row[c]) for c in self.columns])
 
     def size(self) -> int:
+        self._open()
         return self.path.stat().st_size
 
     def sync(self) -> None:
         """Force the rows written so far onto the disk (before a checkpoint records this file's size)."""
+        self._open()
         with self.path.open("rb") as f:
             os.fsync(f.fileno())
 
