@@ -12,6 +12,8 @@ uninterrupted one.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import io
 from dataclasses import fields
 from pathlib import Path
 
@@ -21,26 +23,51 @@ import torch
 from qdp.config import RunConfig, to_dict
 from qdp.engine.advice.advisors import legacy_stream_names
 from qdp.engine.episodes import FIELDS as EPISODE_FIELDS
-from qdp.engine.policy_io import atomic_torch_save
 from qdp.errors import ConfigError
+from qdp.files import write_bytes
 from qdp.overrides import field_types
 
 FORMAT = 2
 """1: the Trainer's attributes by name (before 2026-12-14; converted on load); 2: parts by name."""
 
 
+DIGEST = b"qdp-checkpoint sha256 "
+"""The file's first bytes since 2026-12-17: DIGEST, the SHA-256 (hex) of the torch.save payload, a newline, the
+payload. A file without them (older code) is read as a plain torch.save file."""
+
+
 def save(path: Path, config: RunConfig, step: int, wall_offset: float, obs: np.ndarray, parts: dict) -> None:
-    """Write a checkpoint atomically (temp file + rename); parts: name -> object with state_dict()."""
+    """Write a checkpoint atomically (temp file + rename) with the digest of its payload; parts: name -> object
+    with state_dict()."""
     state = {"format": FORMAT, "config": to_dict(config), "step": step, "wall_offset": wall_offset,
              "obs": obs.copy(), "parts": {name: part.state_dict() for name, part in parts.items()}}
-    atomic_torch_save(state, path)
+    buffer = io.BytesIO()
+    torch.save(state, buffer)
+    payload = buffer.getvalue()
+    write_bytes(path, DIGEST + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload)
+
+
+def _payload(path: Path) -> io.BytesIO | Path:
+    """The torch.save payload of a checkpoint file, its digest checked (a ConfigError names a damaged file)."""
+    with open(path, "rb") as f:
+        head = f.read(len(DIGEST))
+        if head != DIGEST:
+            return Path(path)  # written before checkpoints had a digest
+        recorded = f.read(65)[:64].decode("ascii", "replace")
+        payload = f.read()
+    if hashlib.sha256(payload).hexdigest() != recorded:
+        raise ConfigError(f"checkpoint {path} is damaged (its bytes no longer match the SHA-256 it was written with); "
+                          f"delete {Path(path).parent} to start over")
+    return io.BytesIO(payload)
 
 
 def read(path: Path, config: RunConfig, device: torch.device) -> dict:
     """The checkpoint at `path` in today's format; an unreadable file, another config or an unknown format is
     a ConfigError naming what to do."""
     try:
-        state = torch.load(path, map_location=device, weights_only=False)
+        state = torch.load(_payload(path), map_location=device, weights_only=False)
+    except ConfigError:
+        raise
     except Exception as err:
         raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it to start over") from None
     diff = config_differences(state["config"], to_dict(config))

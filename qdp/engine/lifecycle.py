@@ -41,6 +41,7 @@ class RunLifecycle:
 
     def load_checkpoint(self, path: Path) -> None:
         state = checkpoint.read(path, self.config, self.device)
+        self.dir.check_record(state["config"])
         self.step, self.wall_offset = state["step"], state["wall_offset"]
         for name, part in self.parts().items():
             part.load_state_dict(state["parts"][name])

@@ -9,6 +9,7 @@ import os
 import shutil
 from pathlib import Path
 
+from qdp.engine.checkpoint import config_differences
 from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, CsvLog
 from qdp.errors import ConfigError
 from qdp.files import write_bytes, write_json
@@ -81,24 +82,49 @@ class RunDir:
     def logs(self) -> list[CsvLog]:
         return self.episode_logs + self.eval_logs
 
-    def state_dict(self) -> list[list[int]]:
-        """The logs' byte lengths, forced to disk first (the checkpoint that records them must not outlive them)."""
+    def state_dict(self) -> dict:
+        """The logs' byte lengths and the SHA-256 of those bytes, forced to disk first (the checkpoint that records
+        them must not outlive them)."""
         for log in self.logs:
             log.sync()
-        return [[log.size() for log in self.episode_logs], [log.size() for log in self.eval_logs]]
+        sizes = [[log.size() for log in self.episode_logs], [log.size() for log in self.eval_logs]]
+        logs = zip(self.logs, sum(sizes, []))
+        return {"sizes": sizes, "sha256": [log.digest(size) for log, size in logs]}
 
-    def load_state_dict(self, sizes: list[list[int]]) -> None:
-        """Drop the rows written after the checkpoint; a log shorter than the checkpoint says it was (its rows
-        are gone: resuming would log episodes that are not there) is a ConfigError naming it."""
+    def load_state_dict(self, state: dict | list) -> None:
+        """Drop the rows written after the checkpoint. A log shorter than the checkpoint says it was (its rows are
+        gone: resuming would log episodes that are not there), or whose checkpointed rows changed (a damaged or
+        edited file), is a ConfigError naming it. (Checkpoints before 2026-12-17 hold the sizes alone.)"""
+        sizes, digests = (state, None) if isinstance(state, list) else (state["sizes"], state["sha256"])
         short = [f"{log.path} ({log.size()} < {size} bytes)" for log, size in zip(self.logs, sum(sizes, []))
                  if log.size() < size]
         if short:
             raise ConfigError(f"checkpoint {self.checkpoint} records more log rows than {', '.join(short)} holds; "
                               f"the logs were cut after the checkpoint was written: delete {self.partial} to start "
                               "over")
+        changed = [str(log.path) for log, size, digest in zip(self.logs, sum(sizes, []), digests or [])
+                   if log.digest(size) != digest]
+        if changed:
+            raise ConfigError(f"{', '.join(changed)}: the rows the checkpoint {self.checkpoint} covers have changed "
+                              f"since it was written (damaged or edited); restore the file or delete {self.partial} "
+                              "to start over")
         for logs, group in zip((self.episode_logs, self.eval_logs), sizes):
             for log, size in zip(logs, group):
                 log.truncate_to(size)
+
+    def check_record(self, config: dict) -> None:
+        """The work folder's config.json (what publish copies beside the logs) must record the checkpoint's run
+        `config` (a `to_dict` config; execution keys may differ), else a ConfigError naming the file."""
+        path = self.partial / "config.json"
+        try:
+            saved = json.loads(path.read_text())["config"]
+            diff = config_differences(saved, json.loads(json.dumps(config)))  # tuples as JSON lists
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            raise ConfigError(f"{path} is missing or unreadable; it is the run's record that publishing copies beside "
+                              f"the logs: restore it, or delete {self.partial} to start over") from None
+        if diff:
+            raise ConfigError(f"{path} records another config than the checkpoint beside it (differs in: "
+                              f"{', '.join(diff)}): restore it, or delete {self.partial} to start over")
 
     @property
     def journal(self) -> Path:

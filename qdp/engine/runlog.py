@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import os
 from pathlib import Path
 
@@ -71,6 +72,11 @@ class CsvLog:
         self._open()
         with self.path.open("rb") as f:
             os.fsync(f.fileno())
+
+    def digest(self, size: int) -> str:
+        """SHA-256 (hex) of the file's first `size` bytes: the rows a checkpoint covers."""
+        with self.path.open("rb") as f:
+            return hashlib.sha256(f.read(size)).hexdigest()
 
     def truncate_to(self, size: int) -> None:
         """Drop the rows written after a checkpoint; a file shorter than `size` is refused, never padded."""

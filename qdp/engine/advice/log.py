@@ -54,9 +54,14 @@ class AdviceLog:
 
     def state_dict(self) -> dict:
         self.log.sync()
-        return {"size": self.log.size()}
+        size = self.log.size()
+        return {"size": size, "sha256": self.log.digest(size)}
 
     def load_state_dict(self, state: dict) -> None:
+        """Back to the checkpoint's rows; rows it covers that changed since (a damaged or edited log) are refused."""
+        if self.log.size() >= state["size"] and "sha256" in state and self.log.digest(state["size"]) != state["sha256"]:
+            raise ConfigError(f"{self.path}: the prompts the checkpoint covers have changed since it was written "
+                              "(damaged or edited); restore the file, or delete the run's work folder to start over")
         self.log.truncate_to(state["size"])
 
 
