@@ -36,6 +36,8 @@ def _check_out(out: Path) -> None:
     """--out must be a folder this process can write (or one it can create)."""
     import os
 
+    if not str(out).strip() or out == Path("."):
+        raise ConfigError("--out is empty (or the working folder); name the run's own folder")
     existing = next((p for p in (out, *out.parents) if p.exists()), None)
     if existing is not None and not existing.is_dir():
         raise ConfigError(f"--out {out}: {existing} is a file, not a folder")
@@ -139,6 +141,8 @@ def cmd_evaluate(args) -> int:
         raise ConfigError(f"--seed must be >= 0 (a reset seed), got {args.seed}")
     if args.json and Path(args.json).is_dir():
         raise ConfigError(f"--json {args.json} is a folder; give a file name")
+    if args.json:
+        _check_out(Path(args.json).parent if str(Path(args.json).parent) != "." else Path.cwd())
     obs_dim, act_dim = env_dims(card)
     actor = load_policy(Path(args.policy), card.id, obs_dim, act_dim)
     evaluator = Evaluator(card, 1, actor.weights[0].device)
@@ -184,12 +188,21 @@ def cmd_keys(args) -> int:
 def cmd_status(args) -> int:
     from qdp.study.status import main as status_main
 
+    if args.jobs is not None and args.jobs < 1:
+        raise ConfigError(f"-j must be >= 1 (jobs at a time), got {args.jobs}")
     return status_main(args.configfile, args.jobs)
 
 
 def cmd_bench(args) -> int:
     from qdp.bench.command import main as bench_main
+    from qdp.validation import check_device
 
+    if any(e < 1 for e in args.seeds):
+        raise ConfigError(f"--seeds are the seed counts E of the rows and must be >= 1, got {args.seeds}")
+    if getattr(args, "json", None) and Path(args.json).is_dir():
+        raise ConfigError(f"--json {args.json} is a folder; give a file name")
+    if getattr(args, "device", "cpu") != "cpu":
+        check_device(args.device)
     return bench_main(args)
 
 

@@ -18,6 +18,9 @@ def parse_sets(pairs: list[str]) -> dict[str, str]:
         key, sep, value = pair.partition("=")
         if not sep or not key:
             raise ConfigError(f"--set expects key=value, got '{pair}'")
+        if key.strip() in out:
+            raise ConfigError(f"--set gives '{key.strip()}' twice ({out[key.strip()]} and {value.strip()}); "
+                              "give it once")
         out[key.strip()] = value.strip()
     return out
 
@@ -60,7 +63,7 @@ def coerce(key: str, value, tp):
             if not isinstance(value, str):
                 raise ValueError
             return value
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: int('inf'), int(1e400)
         raise ConfigError(f"config key '{key}' expects {tp.__name__}, got {value!r}") from None
     raise ConfigError(f"config key '{key}' has an unsupported type {tp}")
 
@@ -82,3 +85,13 @@ def build(cls, values: dict[str, object]):
         if name in values:
             kwargs[name] = build(tp, values[name]) if dataclasses.is_dataclass(tp) else values[name]
     return cls(**kwargs)
+
+
+def flat_values(config, prefix: str = "") -> dict[str, object]:
+    """Every dotted key of a config (dataclass instance) with its value."""
+    out: dict[str, object] = {}
+    for f in fields(config):
+        value = getattr(config, f.name)
+        out |= flat_values(value, f"{prefix}{f.name}.") if dataclasses.is_dataclass(value) \
+            else {prefix + f.name: value}
+    return out

@@ -76,7 +76,8 @@ def _edit_record(work):
 DAMAGE = {
     "checkpoint bytes": (_flip_checkpoint_bytes, "state.pt is damaged"),
     "junk log line": (_junk_log_line, "episodes.csv: the rows the checkpoint"),
-    "edited config.json": (_edit_record, "records another config than the checkpoint beside it (differs in: td3.gamma)"),
+    "edited config.json": (_edit_record,
+                           "records another config than the checkpoint beside it (differs in: td3.gamma)"),
     "deleted config.json": (lambda work: (work / "config.json").unlink(), "config.json is missing or unreadable"),
     "malformed config.json": (lambda work: (work / "config.json").write_text("{not json"), "missing or unreadable"),
 }

@@ -134,7 +134,7 @@ def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: i
     """Evaluate the candidates, move them to expert.pt / subexpert.pt and write expert.json."""
     candidates = out / ".candidates"
     if found["best"] is None:
-        raise RuntimeError(f"pretraining of '{card.id}' completed no episode; raise --total-steps")
+        raise ConfigError(f"pretraining of '{card.id}' completed no episode; raise --total-steps")
     record = {"task": card.id, "config": to_dict(config), "config_sha256": config_hash(to_dict(config)),
               "steps_trained": steps,
               "evaluation": {"episodes": eval_episodes, "first_reset_seed": RECORD_EVAL_SEED,

@@ -26,6 +26,7 @@ from qdp.engine.progress import Progress, stop_requests
 from qdp.engine.rng import training_streams
 from qdp.engine.rundir import RunDir
 from qdp.tasks import TaskCard
+from qdp.validation import check_run
 
 
 class Interrupted(Exception):
@@ -48,10 +49,10 @@ class Trainer(RunLifecycle):
         if config.threads:
             torch.set_num_threads(config.threads)
         seeds, td3 = config.seeds, config.td3
-        # a person's run renders, and its replay steps the same envs (LunarLander adds particle bodies when rendering)
-        rendered = config.advice.advisor in ("human", "replay")
+        rendered = config.advice.advisor in ("human", "replay")  # its replay too: rendering adds LunarLander particles
         self.env_group = EnvGroup(card, seeds, render_mode="rgb_array" if rendered else None)
         self.E, self.obs_dim, self.act_dim = len(seeds), self.env_group.obs_dim, self.env_group.act_dim
+        check_run(config, self.obs_dim, self.act_dim, card.max_episode_steps)  # before any big allocation
         self.streams = training_streams(seeds, self.act_dim, td3.batch_size, config.rng_chunk, dev)
         capacity = min(td3.buffer_size, config.total_steps)
         self.buffer = ReplayBuffer(self.E, capacity, self.obs_dim, self.act_dim, dev)
