@@ -97,3 +97,10 @@ def test_summary_final_return_is_the_trailing_average_of_the_raw_return():
     s = summary(table, window=3).set_index("method")
     assert s.loc["td3", "final_return_mean"] == pytest.approx(70.0 / 3)
     assert summary(table, window=1).set_index("method").loc["td3", "final_return_mean"] == 40.0
+
+
+def test_a_log_that_is_not_text_is_named(tmp_path):
+    path = tmp_path / "episodes.csv"
+    path.write_bytes(b"\xff\xfe\x00\x81garbage\n")
+    with pytest.raises(LogError, match="episodes.csv is not a readable CSV file"):
+        read_episodes(path, "td3", 0)

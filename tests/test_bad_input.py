@@ -59,6 +59,21 @@ def _corrupt_checkpoint(tmp):
     return ["train", "--task", "pendulum", "--method", "td3", "--total-steps", 300, "--out", tmp / "o", *SMALL]
 
 
+def _policy_without_dims(tmp):
+    import torch
+
+    path = make_policy_file(tmp / "nodims.pt", "pendulum")
+    data = torch.load(path, weights_only=True)
+    del data["obs_dim"]
+    torch.save(data, path)
+    return path
+
+
+def _binary_advice_log(tmp):
+    (tmp / "advice_log.csv").write_bytes(b"\xff\xfe\x00garbage\x81\n")
+    return tmp / "advice_log.csv"
+
+
 def _policy(tmp, task="pendulum"):
     return make_policy_file(tmp / f"{task}.pt", task)
 
@@ -141,6 +156,14 @@ CASES = {
     "bench --seeds 0": (lambda t: ["bench", "--seeds", 0], ["--seeds are the seed counts E", ">= 1"]),
     "bench --device nosuch": (lambda t: ["bench", "--device", "nosuch"], ["device 'nosuch' is not a torch device"]),
     "bench --json folder": (lambda t: ["bench", "--json", t], ["is a folder"]),
+    "expert without obs_dim": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _policy_without_dims(t)],
+                               ["nodims.pt lacks obs_dim"]),
+    "evaluate a policy without obs_dim": (lambda t: ["evaluate", "--task", "pendulum", "--policy",
+                                                     _policy_without_dims(t)], ["nodims.pt lacks obs_dim"]),
+    "advice log not UTF-8": (lambda t: ["train", "--task", "pendulum", "--method", "qdp-hrl", "--total-steps", 300,
+                                        "--out", t / "o", *SMALL, "advice.advisor=clone",
+                                        f"advice.advice_log={_binary_advice_log(t)}"],
+                             ["advice_log.csv is not a text CSV file"]),
 }
 
 

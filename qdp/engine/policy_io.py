@@ -78,6 +78,9 @@ def load_policy(path: Path, task: str, obs_dim: int, act_dim: int, how_to_make: 
         raise ConfigError(f"policy file {path} is corrupt or not a policy ({type(err).__name__}){hint}") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ConfigError(f"policy file {path} is not a {FORMAT} file{hint}")
+    lacking = [k for k in ("task", "obs_dim", "act_dim", "hidden", "params") if k not in data]
+    if lacking:
+        raise ConfigError(f"policy file {path} lacks {', '.join(lacking)}: damaged or written by hand{hint}")
     if (data["obs_dim"], data["act_dim"]) != (obs_dim, act_dim):
         raise ConfigError(
             f"policy file {path} was made for obs/action sizes {data['obs_dim']}/{data['act_dim']} "

@@ -31,7 +31,10 @@ def read_episodes(path: Path, method: str, seed: int, columns: list[str] = EPISO
     path = Path(path)
     if not path.is_file():
         raise LogError(f"missing log {path} (method {method}, seed {seed})")
-    table = pd.read_csv(path)
+    try:
+        table = pd.read_csv(path, encoding="utf-8")
+    except (UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+        raise LogError(f"log {path} is not a readable CSV file ({type(err).__name__}): damaged?") from None
     missing = [c for c in columns if c not in table.columns and c not in ADDED_COLUMNS]
     if missing:
         raise LogError(f"log {path} lacks columns: {', '.join(missing)}")

@@ -71,8 +71,11 @@ def read_advice_log(path: Path, obs_dim: int, act_dim: int) -> dict[str, np.ndar
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"advice log {path} does not exist (a human run writes seed<k>/{LOG_NAME})")
-    with path.open(newline="") as f:
-        rows = list(csv.reader(f))
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
+    except (UnicodeDecodeError, csv.Error) as err:
+        raise ConfigError(f"advice log {path} is not a text CSV file ({type(err).__name__}): damaged?") from None
     expected = log_columns(obs_dim, act_dim)
     if not rows or rows[0] != expected:
         got = rows[0][:6] if rows else "an empty file"
