@@ -32,7 +32,7 @@ def results() -> dict[str, str]:
 
 
 def module_of(mutant: str) -> str:
-    """qdp.engine.advice.xǁAdviceǁact__mutmut_3 -> qdp/engine/advice.py"""
+    """qdp.engine.advice.pipeline.xǁAdviceǁact__mutmut_3 -> qdp/engine/advice/pipeline.py"""
     dotted = mutant.split(".x")[0] if ".x" in mutant else mutant.rsplit(".", 1)[0]
     return dotted.replace(".", "/") + ".py"
 

@@ -51,7 +51,7 @@ class Advice:
         shipped file; none for TD3), whose random streams join `streams`, an empty Que, B_h of `capacity` slots
         per seed when the advantage loss is on, and I_R (the config's, else the card's). `expert_path` says
         which file the advisor came from (None without one). folder, frame: where a human advisor writes its
-        log and how it gets the env's picture (qdp.engine.advice.advisors.load_advisor)."""
+        log and how it gets the env's picture (qdp.engine.advice.backends.load_advisor)."""
         advice, seeds = config.advice, config.seeds
         advisor, path = None, None
         if advice.gate != "never":
