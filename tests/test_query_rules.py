@@ -178,3 +178,13 @@ def test_a_log_recorded_before_a_column_was_added_goes_on_without_it(tmp_path):
     path.write_text("episode,step\n1,1\n")
     with pytest.raises(ValueError, match="not a log of this run"):
         CsvLog(path, EPISODE_COLUMNS).write({c: 3 for c in EPISODE_COLUMNS})
+
+
+def test_thresholds_at_several_rates_are_each_rate_s_threshold():
+    from qdp.engine.advice import gates
+
+    window = torch.tensor([[5.0, 1.0, 3.0, float("-inf")], [2.0, 8.0, 4.0, 6.0]])
+    both = gates.window_thresholds(window, (0.25, 0.75))
+    assert [t.tolist() for t in both] == [gates.window_threshold(window, r).tolist() for r in (0.25, 0.75)]
+    # k = round(rate x (filled + 1)): 1 and 3 of row 0's 3 filled values, 1 and 4 of row 1's 4
+    assert both[0].tolist() == [5.0, 8.0] and both[1].tolist() == [1.0, 2.0]

@@ -60,11 +60,19 @@ def window_threshold(window: torch.Tensor, rate: float) -> torch.Tensor:
     the k-th largest filled value with k = max(1, round(rate x (filled + 1))), so an i.i.d. score exceeds it with
     probability k / (filled + 1) ~ rate (ThriftyDAgger's threshold from a target query rate, set online). An empty
     window gives -inf (ask). window (E, n), -inf where empty -> (E,)."""
+    return window_thresholds(window, (rate,))[0]
+
+
+def window_thresholds(window: torch.Tensor, rates: tuple[float, ...]) -> tuple[torch.Tensor, ...]:
+    """`window_threshold` at several rates from one sort of the window (the hysteresis rule's start and stop)."""
     filled = (window > float("-inf")).sum(dim=1)
-    k = torch.clamp(torch.round(rate * (filled + 1).float()).long(), min=1)
-    k = torch.minimum(k, torch.clamp(filled, min=1))
     ordered = window.sort(dim=1, descending=True).values
-    return ordered.gather(1, (k - 1).unsqueeze(1)).squeeze(1)
+    out = []
+    for rate in rates:
+        k = torch.clamp(torch.round(rate * (filled + 1).float()).long(), min=1)
+        k = torch.minimum(k, torch.clamp(filled, min=1))
+        out.append(ordered.gather(1, (k - 1).unsqueeze(1)).squeeze(1))
+    return tuple(out)
 
 
 def hysteresis_query(score: torch.Tensor, asking: torch.Tensor, start: torch.Tensor, stop: torch.Tensor,

@@ -70,8 +70,7 @@ def _ask_hysteresis(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, crit
     i_s = gates.disagreement(_twin_q(critic, obs, agent), absolute=True)
     advice.counters["dis_sum"] += i_s
     config = advice.config
-    start = gates.window_threshold(advice.window, config.target_rate)
-    stop = gates.window_threshold(advice.window, config.stop_rate)
+    start, stop = gates.window_thresholds(advice.window, (config.target_rate, config.stop_rate))
     advice.window = gates.push(advice.window, i_s)
     advice.asking = gates.hysteresis_query(i_s, advice.asking, start, stop, advice.r_episode_t, advice.threshold)
     return advice.asking
