@@ -71,9 +71,8 @@ def validate(config: RunConfig) -> None:
         ("advice.advice_log", advice.advisor not in ("replay", "clone") or advice.advice_log is not None,
          f"is needed with advice.advisor={advice.advisor}: the advice_log.csv a human run wrote"),
     ]
-    checks.append(("td3.batch_size", td3.batch_size <= min(td3.buffer_size, config.total_steps),
-                   f"({td3.batch_size}) must be <= the replay buffer's capacity, min(td3.buffer_size, total_steps) = "
-                   f"{min(td3.buffer_size, config.total_steps)}"))
+    checks.append(("td3.batch_size", td3.batch_size <= td3.buffer_size,
+                   f"({td3.batch_size}) must be <= td3.buffer_size ({td3.buffer_size})"))
     for key, ok, message in checks:
         if not ok:
             raise ConfigError(f"config key '{key}' {message}")
