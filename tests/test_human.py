@@ -179,7 +179,7 @@ def test_the_cost_of_a_persons_run(human_run, tmp_path):
     assert 200 <= cost["watch_steps"] <= STEPS  # the gate is open in the first episode at least
     assert np.isclose(cost["watch_min_at_render_rate"], cost["watch_steps"] / 30 / 60)  # Pendulum renders at 30 fps
     assert 0 < cost["watch_min_wall"] < 10
-    with pytest.raises(ConfigError, match="no finished run"):
+    with pytest.raises(ConfigError, match="holds no run, finished or in progress"):
         run_cost(tmp_path)
 
 

@@ -41,35 +41,69 @@ def wall_watch_minutes(episodes: pd.DataFrame, gate: float) -> float:
 
 
 def seed_cost(episodes: pd.DataFrame, log: pd.DataFrame | None, gate: float, fps: float) -> dict:
-    """One seed's cost; `log` is its advice_log.csv (a human or replayed run) or None (a simulated advisor)."""
-    watch = monitoring_steps(episodes.sort_values("episode"), gate)
+    """One seed's cost; `log` is its advice_log.csv (a human or replayed run) or None (a simulated advisor).
+
+    With a log, prompts, answers and timeouts are the log's (every prompt shown, also those of an episode not
+    finished yet, so the table agrees with itself before the first episode ends); `prompts_unfinished` says how
+    many of them fall after the last finished episode. Episodes, advice and watch time are of finished episodes."""
+    episodes = episodes.sort_values("episode")
+    watch = monitoring_steps(episodes, gate) if len(episodes) else 0
     row = {"episodes": len(episodes), "prompts": int(episodes["queries"].sum()),
            "advised": int(episodes["advice"].sum()), "abstained": int(episodes["abstained"].sum()),
            "watch_steps": watch, "watch_min_at_render_rate": watch / fps / 60.0}
     if log is None:
-        return row | {"answered": np.nan, "timeouts": np.nan, "latency_median_s": np.nan, "watch_min_wall": np.nan}
-    return row | {"answered": int(log["answered"].sum()), "timeouts": int((log["how"] == "timeout").sum()),
+        return row | {"answered": np.nan, "timeouts": np.nan, "latency_median_s": np.nan, "watch_min_wall": np.nan,
+                      "prompts_unfinished": np.nan}
+    last = int(episodes["step"].max()) if len(episodes) else 0
+    return row | {"prompts": len(log), "prompts_unfinished": int((log["step"] > last).sum()),
+                  "answered": int(log["answered"].sum()), "timeouts": int((log["how"] == "timeout").sum()),
                   "latency_median_s": float(log["latency_s"].median()) if len(log) else np.nan,
-                  "watch_min_wall": wall_watch_minutes(episodes, gate)}
+                  "watch_min_wall": wall_watch_minutes(episodes, gate) if len(episodes) else 0.0}
+
+
+def _record(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())["config"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ConfigError(f"{path} is not a run record (malformed or unreadable); it is written by `qdp train`") \
+            from None
+
+
+def _seed_folders(out: Path) -> list[tuple[Path, dict, str]]:
+    """(seed folder, its run's config, "finished" or "in progress") for every seed of every seed group in `out`:
+    the published `seed<k>/` (each holds its own config.json) and those of runs still in their work folder."""
+    found = [(record.parent, _record(record), "finished") for record in sorted(out.glob("seed*/config.json"))]
+    for work in sorted(out.glob(".partial-s*")):
+        if (work / "config.json").is_file():
+            config = _record(work / "config.json")
+            found += [(work / f"seed{seed}", config, "in progress") for seed in config["seeds"]]
+    return found
 
 
 def run_cost(out: Path) -> pd.DataFrame:
-    """The cost table of a finished run folder (the --out of `qdp train`): one row per seed."""
+    """The cost table of a run folder (the --out of `qdp train`): one row per seed of every seed group in it,
+    finished or still training (its work folder's logs: the episodes finished so far)."""
+    from qdp.engine.runlog import EPISODE_COLUMNS
     from qdp.tasks import get_card
 
     out = Path(out)
-    record_path = out / "config.json"
-    if not record_path.is_file():
-        raise ConfigError(f"{out} holds no finished run (no config.json); give the --out folder of `qdp train`")
-    record = json.loads(record_path.read_text())
-    config, card = record["config"], get_card(record["config"]["task"])
-    gate = card.return_gate if config["advice"]["return_gate"] is None else config["advice"]["return_gate"]
-    fps = render_fps(card)
+    folders = _seed_folders(out)
+    if not folders:
+        raise ConfigError(f"{out} holds no run, finished or in progress (no seed<k>/config.json, no .partial-s*/"
+                          "config.json); give the --out folder of `qdp train`")
     rows = []
-    for seed in config["seeds"]:
-        folder = out / f"seed{seed}"
-        episodes = pd.read_csv(folder / "episodes.csv")
+    for folder, config, state in folders:
+        card = get_card(config["task"])
+        gate = card.return_gate if config["advice"]["return_gate"] is None else config["advice"]["return_gate"]
+        path = folder / "episodes.csv"
+        if path.is_file():
+            episodes = pd.read_csv(path)
+        elif state == "in progress":  # no episode logged yet
+            episodes = pd.DataFrame(columns=EPISODE_COLUMNS)
+        else:
+            raise ConfigError(f"{path} is missing: {folder} is not a whole published run")
         log = pd.read_csv(folder / LOG_NAME) if (folder / LOG_NAME).is_file() else None
-        rows.append({"seed": seed, "advisor": config["advice"]["advisor"], "gate": config["advice"]["gate"],
-                     **seed_cost(episodes, log, gate, fps)})
-    return pd.DataFrame(rows)
+        rows.append({"seed": int(folder.name.removeprefix("seed")), "state": state,
+                     "advisor": config["advice"]["advisor"], "gate": config["advice"]["gate"],
+                     **seed_cost(episodes, log, gate, render_fps(card))})
+    return pd.DataFrame(rows).sort_values(["state", "seed"], kind="stable").reset_index(drop=True)
