@@ -1,4 +1,4 @@
-"""Snakemake script: reports/<profile>/index.html (logic in qdp.study.report)."""
+"""Snakemake script: reports/<name>/index.html (logic in qdp.study.report)."""
 
 import json
 import sys

@@ -5,9 +5,9 @@ import sys
 
 import pandas as pd
 
-from qdp.study.analysis import read_runs, split_by_task
 from qdp.study.claims import READINGS, load_claims
 from qdp.study.figures import plot_final_scores, plot_frontier, plot_performance_profile, plot_sample_efficiency
+from qdp.study.runs import read_runs, split_by_task
 from qdp.study.tables import compute
 from qdp.tasks import get_card
 

@@ -4,8 +4,8 @@ import json
 import sys
 
 from qdp.engine.runlog import EPISODE_COLUMNS
-from qdp.study.analysis import read_episodes
 from qdp.study.matching import match_advice, set_args
+from qdp.study.runs import read_episodes
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

@@ -2,8 +2,8 @@
 
 import sys
 
-from qdp.study.analysis import read_runs
 from qdp.study.figures import plot_return_vs_advice
+from qdp.study.runs import read_runs
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

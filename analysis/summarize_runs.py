@@ -4,7 +4,7 @@ import sys
 
 import pandas as pd
 
-from qdp.study.analysis import read_runs, split_by_task, summary
+from qdp.study.runs import read_runs, split_by_task, summary
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

@@ -1,6 +1,6 @@
 # Ablation of the advantage loss (SPEC §4: lambda, the per-sample clamp and q1|both get their defaults
 # from this study). Every variant is qdp-hrl with a few keys changed; td3 and no-loss QDP bracket them.
-profile: ablation_advantage
+name: ablation_advantage
 tasks: [pendulum]
 methods: [td3, qdp-noadv, qdp-l0.1, qdp-l1, qdp-l1-clamp1, qdp-l1-both]
 seeds: [0, 1, 2, 3, 4]

@@ -1,5 +1,5 @@
 # CI mini-replication: every method on every task, 2 seeds, tiny networks and budgets, own tiny experts.
-profile: ci
+name: ci
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, novelty]   # novelty: one cell of the query-rule zoo (config/zoo.yaml)
 seeds: [0, 1]

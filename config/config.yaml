@@ -1,4 +1,4 @@
-# Default (laptop) profile: all four tasks, four methods, 3 seeds, on the fast path, within 60 minutes from a
+# The default (laptop) study: all four tasks, four methods, 3 seeds, on the fast path, within 60 minutes from a
 # fresh clone on 2 cores (issue 14; the measured time is in the README's "Measured" section).
 # Budgets (envs/<task>.yaml `budgets.default`) come from the fast path's measured rates at 3 seeds per job,
 # one thread, beside another job (docs/performance.md, learning checks of 2026-12-14): LunarLander TD3
@@ -7,7 +7,7 @@
 # budget, so 2 cores x ~46 min of training buy ~80k steps of budget over the four tasks: Pendulum 15k
 # (75 episodes: advice stops and the curves meet the expert's within them), LunarLander 25k and the two
 # walkers 20k each (their early phase, where advice matters most). Paper scale: config/paper.yaml.
-profile: default
+name: default
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl]
 seeds: [0, 1, 2]

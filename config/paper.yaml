@@ -1,5 +1,5 @@
 # The paper's scale (SPEC §6): 10 seeds; Pendulum 200, LunarLander ~800, Walker2d 3500 episodes.
-profile: paper
+name: paper
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]

@@ -47,7 +47,7 @@
 # ~13 h of the machine; Walker2d 5 jobs x 2 seeds x 150k at ~45 steps/s per seed (phase one's 3-seed jobs: 24-40)
 # = ~9 job-hours, ~4.5 h. Order: LunarLander QDP-HRL, TD3, PHRL; then QDP-subHRL and phrl-matched (its matched
 # record from the new QDP-HRL cells); then Walker2d's seeds 3-4. Measured hours: docs/replication.md.
-profile: replication
+name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
 seeds: [0, 1, 2, 3, 4]

@@ -3,10 +3,13 @@ description: What the study runs. Threads and cluster resources live in profiles
 type: object
 additionalProperties: false
 properties:
+  name:
+    type: string
+    description: Name of this study; results go to results/<name>/, reports/<name>/ and logs/<name>/.
+    default: default
   profile:
     type: string
-    description: Name of this profile; results go to results/<profile>/ and reports/<profile>/.
-    default: default
+    description: The old name of `name` (before 2026-12-17; "profile" now means Snakemake's profiles/ only). Accepted with a notice.
   tasks:
     type: array
     items: {type: string}
@@ -129,4 +132,4 @@ properties:
     type: integer
     description: Random state of the bootstrap.
     default: 0
-required: [profile, tasks, methods, seeds]
+required: [tasks, methods, seeds]

@@ -12,7 +12,7 @@
 # Planned: 16 Pendulum methods x 2 jobs of 5 seeds x 40k steps; at the replication's Pendulum rate on this AMD EPYC
 # machine (not yet measured on the compiled float32 path: measure one job first, `qdp status config/zoo.yaml`).
 # Not run yet (2026-12-17): the study's LunarLander runs hold the machine.
-profile: zoo
+name: zoo
 tasks: [pendulum]
 methods: [td3, qdp-hrl, qdp-cap200, qdp-cap400, random-p02, random-p07, random-p20, novelty, risk, hysteresis, always,
           random@qdp-hrl, random@novelty, random@risk, random@hysteresis, random@always]

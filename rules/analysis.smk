@@ -17,7 +17,7 @@ rule plot_rewards:
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
         window=STUDY.smoothing_window,
     log:
-        f"logs/{PROFILE}/plot_rewards_{{task}}.log",
+        f"logs/{STUDY_NAME}/plot_rewards_{{task}}.log",
     conda:
         "../environment.yaml"
     script:
@@ -33,7 +33,7 @@ rule plot_success:
         methods=STUDY.methods,
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
     log:
-        f"logs/{PROFILE}/plot_success_{{task}}.log",
+        f"logs/{STUDY_NAME}/plot_success_{{task}}.log",
     conda:
         "../environment.yaml"
     script:
@@ -51,7 +51,7 @@ rule plot_suggestions:
         methods=STUDY.methods,
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
     log:
-        f"logs/{PROFILE}/plot_suggestions_{{task}}.log",
+        f"logs/{STUDY_NAME}/plot_suggestions_{{task}}.log",
     conda:
         "../environment.yaml"
     script:
@@ -69,7 +69,7 @@ rule summarize_runs:
         seeds={t: list(STUDY.seeds_of(t)) for t in STUDY.tasks},
         window=STUDY.smoothing_window,
     log:
-        f"logs/{PROFILE}/summarize_runs.log",
+        f"logs/{STUDY_NAME}/summarize_runs.log",
     conda:
         "../environment.yaml"
     script:
@@ -90,7 +90,7 @@ rule plot_return_vs_advice:
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
         window=STUDY.smoothing_window,
     log:
-        f"logs/{PROFILE}/plot_return_vs_advice_{{task}}.log",
+        f"logs/{STUDY_NAME}/plot_return_vs_advice_{{task}}.log",
     conda:
         "../environment.yaml"
     script:
@@ -103,7 +103,7 @@ rule measure_random_policy:
     params:
         episodes=STUDY.random_episodes,
     log:
-        f"logs/{PROFILE}/measure_random_policy_{{task}}.log",
+        f"logs/{STUDY_NAME}/measure_random_policy_{{task}}.log",
     conda:
         "../environment.yaml"
     script:
@@ -146,7 +146,7 @@ rule compute_statistics:
         reps=STUDY.bootstrap_reps,
         random_state=STUDY.bootstrap_seed,
     log:
-        f"logs/{PROFILE}/compute_statistics.log",
+        f"logs/{STUDY_NAME}/compute_statistics.log",
     conda:
         "../environment.yaml"
     script:

@@ -5,13 +5,13 @@ from pathlib import Path
 from qdp.config import METHODS, make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
-from qdp.study.config import StudyConfig
+from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS, STUDY_TABLES, seed_tag, train_rule
 
 STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
-PROFILE = STUDY.profile
-RESULTS = f"results/{PROFILE}"
-REPORTS = f"reports/{PROFILE}"
+STUDY_NAME = STUDY.name  # the study's name: results/<name>/, reports/<name>/, logs/<name>/
+RESULTS = f"results/{STUDY_NAME}"
+REPORTS = f"reports/{STUDY_NAME}"
 EXPERTS = STUDY.experts_dir
 SEED_GROUPS = {}  # seed group -> the tasks that train it (task_seeds may give tasks different seeds)
 for _task in STUDY.tasks:

@@ -17,7 +17,7 @@ rule pretrain_expert:
         out=lambda w: f"{EXPERTS}/{w.task}",
         checkpoint_every=STUDY.checkpoint_every,
     log:
-        f"logs/{PROFILE}/pretrain_{{task}}.log",
+        f"logs/{STUDY_NAME}/pretrain_{{task}}.log",
     threads: 1
     conda:
         "../environment.yaml"

@@ -15,7 +15,7 @@ if MATCHED:
             seeds=lambda w: list(STUDY.seeds_of(w.task)),
             return_gate=lambda w: get_return_gate(w.task, STUDY.variants[w.method]["match_advice"]),
         log:
-            f"logs/{PROFILE}/match_advice_{{task}}_{{method}}.log",
+            f"logs/{STUDY_NAME}/match_advice_{{task}}_{{method}}.log",
         conda:
             "../environment.yaml"
         script:

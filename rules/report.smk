@@ -10,13 +10,13 @@ rule build_report:
     output:
         f"{REPORTS}/index.html",
     params:
-        profile=PROFILE,
+        profile=STUDY_NAME,
         tasks=STUDY.tasks,
         config=config,
         captions="rules/captions",
         cells={t: {m: get_run_logs(t, [m], name="config.json") for m in STUDY.methods} for t in STUDY.tasks},
     log:
-        f"logs/{PROFILE}/build_report.log",
+        f"logs/{STUDY_NAME}/build_report.log",
     conda:
         "../environment.yaml"
     script:
@@ -29,9 +29,9 @@ rule write_manifest:
     output:
         "reports/all",
     params:
-        profile=PROFILE,
+        profile=STUDY_NAME,
     log:
-        f"logs/{PROFILE}/write_manifest.log",
+        f"logs/{STUDY_NAME}/write_manifest.log",
     conda:
         "../environment.yaml"
     script:

@@ -27,7 +27,7 @@ def _train_rule(group, tasks):
             eval_episodes=STUDY.eval_episodes,
             checkpoint_every=STUDY.checkpoint_every,
         log:
-            f"logs/{PROFILE}/train_{{task}}_{{method}}_s{tag}.log",
+            f"logs/{STUDY_NAME}/train_{{task}}_{{method}}_s{tag}.log",
         threads: 1
         conda:
             "../environment.yaml"

@@ -52,15 +52,18 @@ python -c "import qdp, sys; sys.exit(0 if qdp.__file__.startswith('$worktree/') 
 snakemake --unlock --configfile "$config" >/dev/null 2>&1 || true
 
 cells() {  # every per-seed episodes.csv of a task, optionally of one method, one seed group a line
-    python - "$1" "${2:-}" <<'EOF'
+    python - "$1" "${2:-}" "$profile" <<'EOF'
 import sys, yaml
-from qdp.study.config import StudyConfig
+try:
+    from qdp.study.design import StudyConfig
+except ImportError:  # the code of a study pinned before 2026-12-17 (issue 31 renamed the module)
+    from qdp.study.config import StudyConfig
 study = StudyConfig.from_dict(yaml.safe_load(open("config/replication.yaml")))
-task, only = sys.argv[1], sys.argv[2]
+task, only, profile = sys.argv[1], sys.argv[2], sys.argv[3]
 for method in study.methods:
     if not only or method == only:
         for group in study.seed_groups(task):
-            print(" ".join(f"results/{study.profile}/{task}/{method}/seed{seed}/episodes.csv" for seed in group))
+            print(" ".join(f"results/{profile}/{task}/{method}/seed{seed}/episodes.csv" for seed in group))
 EOF
 }
 
@@ -68,7 +71,10 @@ stale() {  # of these committed cells (episodes.csv paths), those trained at ano
     (cd "$main" && python - "$@" <<'EOF'
 import json, sys, yaml
 from pathlib import Path
-from qdp.study.config import StudyConfig
+try:
+    from qdp.study.design import StudyConfig
+except ImportError:  # the code of a study pinned before 2026-12-17 (issue 31 renamed the module)
+    from qdp.study.config import StudyConfig
 study = StudyConfig.from_dict(yaml.safe_load(open("config/replication.yaml")))
 for cell in sys.argv[1:]:
     record, task = Path(cell).with_name("config.json"), Path(cell).parts[2]

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from qdp.engine.runlog import EPISODE_COLUMNS
-from qdp.study.analysis import (
+from qdp.study.runs import (
     LogError,
     last_advice_episode,
     mean_ci,

@@ -164,7 +164,7 @@ def test_context_switches_count_prompts_after_a_step_without_one():
 
 def test_a_log_recorded_before_a_column_was_added_goes_on_without_it(tmp_path):
     from qdp.engine.runlog import EPISODE_COLUMNS, CsvLog
-    from qdp.study.analysis import read_episodes
+    from qdp.study.runs import read_episodes
 
     old = [c for c in EPISODE_COLUMNS if c != "switches"]
     path = tmp_path / "episodes.csv"

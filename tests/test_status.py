@@ -9,7 +9,7 @@ from qdp.study.status import collect, duration, load_study, report
 
 def _study(tmp_path):
     path = tmp_path / "study.yaml"
-    path.write_text("profile: t\ntasks: [pendulum]\nmethods: [td3, qdp-hrl]\nseeds: [0, 1]\nseed_group: 1\n"
+    path.write_text("name: t\ntasks: [pendulum]\nmethods: [td3, qdp-hrl]\nseeds: [0, 1]\nseed_group: 1\n"
                     "steps: {pendulum: 1000}\n")
     return load_study(path)
 
@@ -55,7 +55,7 @@ def test_durations():
 
 def test_cluster_estimate_is_the_longest_chain_of_jobs(tmp_path):
     path = tmp_path / "study.yaml"
-    path.write_text("profile: t\ntasks: [pendulum]\nmethods: [td3, qdp-hrl, phrl-matched]\nseeds: [0, 1]\n"
+    path.write_text("name: t\ntasks: [pendulum]\nmethods: [td3, qdp-hrl, phrl-matched]\nseeds: [0, 1]\n"
                     "seed_group: 1\nsteps: {pendulum: 1000}\n"
                     "variants: {phrl-matched: {method: phrl, match_advice: qdp-hrl}}\n")
     study = load_study(path)

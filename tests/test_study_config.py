@@ -1,4 +1,4 @@
-"""config/schema.yaml and qdp.study.config.StudyConfig describe the same keys with the same defaults."""
+"""config/schema.yaml and qdp.study.design.StudyConfig describe the same keys with the same defaults."""
 
 from dataclasses import MISSING, fields
 from pathlib import Path
@@ -8,7 +8,7 @@ import yaml
 
 from qdp.config import field_docs
 from qdp.errors import ConfigError
-from qdp.study.config import StudyConfig
+from qdp.study.design import StudyConfig
 
 ROOT = Path(__file__).resolve().parent.parent
 SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
@@ -19,8 +19,12 @@ def _default(f):
     return list(value) if isinstance(value, tuple) else value
 
 
+DEPRECATED = {"profile"}
+"""Schema keys accepted under an old name (StudyConfig.from_dict renames them, with a notice)."""
+
+
 def test_schema_and_dataclass_have_the_same_keys_and_defaults():
-    props = SCHEMA["properties"]
+    props = {k: v for k, v in SCHEMA["properties"].items() if k not in DEPRECATED}
     assert set(props) == {f.name for f in fields(StudyConfig)}
     docs = field_docs(StudyConfig)
     for f in fields(StudyConfig):
@@ -62,3 +66,11 @@ def test_task_seeds_for_a_task_not_studied_is_named():
         StudyConfig.from_dict({"tasks": ["pendulum"], "task_seeds": {"walker": [0]}})
     with pytest.raises(ConfigError, match="task_seed_group names task.*walker"):
         StudyConfig.from_dict({"tasks": ["pendulum"], "task_seed_group": {"walker": 2}})
+
+
+def test_the_old_name_key_is_accepted_with_a_notice(capsys):
+    assert StudyConfig.from_dict({"profile": "old", "tasks": ["pendulum"]}).name == "old"
+    assert "`profile: old` is now `name: old`" in capsys.readouterr().err
+    assert StudyConfig.from_dict({"profile": "old", "name": "default"}).name == "old"  # the schema's filled default
+    with pytest.raises(ConfigError, match="both `name: new` and its old name `profile: old`"):
+        StudyConfig.from_dict({"profile": "old", "name": "new"})

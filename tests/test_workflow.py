@@ -34,7 +34,7 @@ def scheduled_jobs(text: str) -> dict[str, int]:
 
 def test_default_profile_never_schedules_shipped_experts():
     # a profile name no run has used, so runs left in results/ by an earlier study schedule nothing away
-    result = dry_run("--config", "tasks=[pendulum]", "profile=dry_run_test", "--", "reports/all")
+    result = dry_run("--config", "tasks=[pendulum]", "name=dry_run_test", "--", "reports/all")
     assert result.returncode == 0, result.text
     jobs = scheduled_jobs(result.text)
     assert "pretrain_expert" not in jobs
@@ -43,7 +43,7 @@ def test_default_profile_never_schedules_shipped_experts():
 
 def test_config_typo_fails_before_any_job_naming_the_key(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseedz: [1]\n")
+    bad.write_text("name: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseedz: [1]\n")
     result = dry_run(f"--configfile={bad}", "reports/all")
     assert result.returncode != 0
     assert "seedz" in result.text
@@ -51,14 +51,14 @@ def test_config_typo_fails_before_any_job_naming_the_key(tmp_path):
 
 def test_config_wrong_type_names_the_key(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseed_group: two\n")
+    bad.write_text("name: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseed_group: two\n")
     result = dry_run(f"--configfile={bad}", "reports/all")
     assert result.returncode != 0 and "seed_group" in result.text
 
 
 def test_unknown_task_in_config_is_named(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("profile: x\ntasks: [pendullum]\nmethods: [td3]\nseeds: [0]\n")
+    bad.write_text("name: x\ntasks: [pendullum]\nmethods: [td3]\nseeds: [0]\n")
     result = dry_run(f"--configfile={bad}", "reports/all")
     assert result.returncode != 0 and "unknown task 'pendullum'" in result.text
 
@@ -70,7 +70,7 @@ def test_unknown_task_in_config_is_named(tmp_path):
 ])
 def test_values_a_job_would_refuse_fail_the_dry_run(tmp_path, extra, names):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3]\n" + extra)
+    bad.write_text("name: x\ntasks: [pendulum]\nmethods: [td3]\n" + extra)
     result = dry_run(f"--configfile={bad}", "reports/all")
     assert result.returncode != 0
     for name in names:
@@ -117,7 +117,7 @@ def test_report_must_show_every_figure_and_the_claims(tmp_path):
 
 def test_variant_with_mistyped_key_fails_before_any_job(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("profile: x\ntasks: [pendulum]\nmethods: [td3, v1]\nseeds: [0]\n"
+    bad.write_text("name: x\ntasks: [pendulum]\nmethods: [td3, v1]\nseeds: [0]\n"
                    "variants: {v1: {method: qdp-hrl, set: {advice.advantage_wieght: 1.0}}}\n")
     result = dry_run(f"--configfile={bad}", "reports/all")
     assert result.returncode != 0 and "advice.advantage_wieght" in result.text
@@ -172,7 +172,7 @@ def test_a_missing_subexpert_never_costs_the_expert(tmp_path):
     shutil.copytree(ROOT / "experts" / "pendulum", experts / "pendulum", ignore=shutil.ignore_patterns("run"))
     (experts / "pendulum" / "subexpert.pt").unlink()
     config = tmp_path / "study.yaml"
-    config.write_text(f"profile: dry_run_test\ntasks: [pendulum]\nmethods: [qdp-subhrl]\nseeds: [0]\n"
+    config.write_text(f"name: dry_run_test\ntasks: [pendulum]\nmethods: [qdp-subhrl]\nseeds: [0]\n"
                       f"seed_group: 1\nexperts_dir: {experts}\n")
     args = (f"--configfile={config}", "--", "results/dry_run_test/pendulum/qdp-subhrl/seed0/episodes.csv")
     result = dry_run(*args)

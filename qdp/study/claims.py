@@ -7,7 +7,7 @@ import pandas as pd
 import yaml
 
 from qdp.study import verdicts
-from qdp.study.analysis import last_advice_episode
+from qdp.study.runs import last_advice_episode
 from qdp.study.stats import convergence_episode, first_crossing, monitoring_steps, normalisable, normalise
 
 MIN_SEEDS = 3

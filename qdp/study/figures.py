@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from qdp import files
-from qdp.study.analysis import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
+from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
 
 DPI = 160
 """Figures are written at this resolution (6 x 4 inches: 960 x 640 pixels)."""

@@ -12,7 +12,7 @@ CROSS_TASK_FIGURES = ("performance_profile", "sample_efficiency")
 
 STUDY_TABLES = ("summary", "per_seed", "aggregates", "probability_of_improvement", "human_cost", "claims",
                 "sample_efficiency")
-"""The tables under reports/<profile>/tables/ (`<name>.csv`)."""
+"""The tables under reports/<study>/tables/ (`<table>.csv`)."""
 
 
 def seed_tag(seeds) -> str:

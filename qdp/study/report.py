@@ -17,9 +17,9 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
-from qdp.study.analysis import METHOD_LABELS as METHODS
 from qdp.study.claims import LACK
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
+from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.tasks import get_card
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",

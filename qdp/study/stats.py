@@ -89,7 +89,7 @@ def convergence_episode(returns: np.ndarray, threshold: float, window: int) -> f
 
     NaN when the run never settles above it (not converged within its budget).
     """
-    from qdp.study.analysis import moving_average
+    from qdp.study.runs import moving_average
 
     smoothed = moving_average(np.asarray(returns, float), window)
     above = smoothed > threshold
@@ -102,7 +102,7 @@ def convergence_episode(returns: np.ndarray, threshold: float, window: int) -> f
 def first_crossing(returns: np.ndarray, threshold: float, window: int) -> float:
     """First episode (1-based) at which the `window`-episode moving average is above `threshold` (where a reader of
     the smoothed reward curve sees it reach the level). NaN when it never gets there within the budget."""
-    from qdp.study.analysis import moving_average
+    from qdp.study.runs import moving_average
 
     above = np.flatnonzero(moving_average(np.asarray(returns, float), window) > threshold)
     return float(above[0] + 1) if above.size else float("nan")

@@ -1,7 +1,7 @@
 """`qdp status`: how far a study (a Snakemake run of config/*.yaml) is, from its results and job logs.
 
 Snakemake prints nothing between a job's start and its end (tens of minutes for a training job); each
-job's progress is in `logs/<profile>/train_<task>_<method>_s<seeds>.log`, one line every 30 s:
+job's progress is in `logs/<name>/train_<task>_<method>_s<seeds>.log`, one line every 30 s:
 ``[task/method seeds 0,1,2] step 12000/40000 (58 steps/s) R_ep -152.3``. This reads those lines and the
 finished runs' `episodes.csv`, and estimates the time left for the whole study from the measured rates.
 """
@@ -18,7 +18,7 @@ import yaml
 
 from qdp.engine.rundir import RunDir
 from qdp.errors import ConfigError
-from qdp.study.config import StudyConfig
+from qdp.study.design import StudyConfig
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \((\d+(?:\.\d+)?) steps/s\)")
 STALE_S = 180.0
@@ -101,8 +101,8 @@ def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None
             for group in study.seed_groups(task):
                 job = Job(task, method, group, total, after=study.variants.get(method, {}).get("match_advice"))
                 tag = "_".join(map(str, group))
-                log = root / "logs" / study.profile / f"train_{task}_{method}_s{tag}.log"
-                done = _finished(root / "results" / study.profile / task / method, group)
+                log = root / "logs" / study.name / f"train_{task}_{method}_s{tag}.log"
+                done = _finished(root / "results" / study.name / task / method, group)
                 progress = _last_progress(log) if log.is_file() else None
                 if done is not None:
                     job.state, job.step, job.seconds = "done", total, done[1]
@@ -155,7 +155,7 @@ def cluster_estimate(jobs: list[Job]) -> str | None:
 def report(study: StudyConfig, jobs: list[Job], parallel: int) -> str:
     """The table `qdp status` prints, with the study's estimated time left at `parallel` jobs at a time."""
     counts = {state: sum(j.state == state for j in jobs) for state in ("done", "running", "stopped", "waiting")}
-    lines = [f"study '{study.profile}': {len(jobs)} training jobs: "
+    lines = [f"study '{study.name}': {len(jobs)} training jobs: "
              + ", ".join(f"{n} {state}" for state, n in counts.items() if n)]
     width = max(len(j.name) for j in jobs) if jobs else 10
     lines.append(f"{'job':{width}s} {'step / total':>17s} {'steps/s':>8s}  state")

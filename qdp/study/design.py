@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field, fields
 
 from qdp.errors import ConfigError
@@ -13,10 +14,10 @@ from qdp.tasks import get_card
 
 @dataclass(frozen=True)
 class StudyConfig:
-    """What a Snakemake profile studies: tasks, methods, seeds and budgets (not threads or resources)."""
+    """What a study runs: tasks, methods, seeds and budgets (not threads or resources: Snakemake's profiles/)."""
 
-    profile: str = "default"
-    """Name of this profile; results go to results/<profile>/ and reports/<profile>/."""
+    name: str = "default"
+    """Name of this study; results go to results/<name>/, reports/<name>/ and logs/<name>/."""
     tasks: tuple[str, ...] = ("pendulum", "lunarlander", "bipedal_hardcore", "walker2d")
     """Task card ids (envs/<task>.yaml)."""
     methods: tuple[str, ...] = ("td3", "phrl", "qdp-hrl", "qdp-subhrl")
@@ -65,6 +66,15 @@ class StudyConfig:
     @classmethod
     def from_dict(cls, data: dict) -> StudyConfig:
         """From a (schema-validated) Snakemake config; unknown keys are a ConfigError naming them."""
+        data = dict(data)
+        if "profile" in data:  # the key's old name: "profile" now means Snakemake's profiles/ only
+            old = data.pop("profile")
+            if data.get("name", "default") not in ("default", old):
+                raise ConfigError(f"the study config gives both `name: {data['name']}` and its old name "
+                                  f"`profile: {old}`; keep `name` only")
+            data["name"] = old
+            print(f"qdp: note: the study config key `profile: {old}` is now `name: {old}` (rename it)",
+                  file=sys.stderr)
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - names)
         if unknown:
