@@ -6,7 +6,6 @@ from pathlib import Path
 import pytest
 import yaml
 
-from qdp.config import field_docs
 from qdp.errors import ConfigError
 from qdp.study.design import StudyConfig
 
@@ -24,13 +23,14 @@ DEPRECATED = {"profile"}
 
 
 def test_schema_and_dataclass_have_the_same_keys_and_defaults():
+    """The dataclass takes its defaults from the schema; both must name the same keys, each described once there."""
     props = {k: v for k, v in SCHEMA["properties"].items() if k not in DEPRECATED}
     assert set(props) == {f.name for f in fields(StudyConfig)}
-    docs = field_docs(StudyConfig)
     for f in fields(StudyConfig):
-        assert props[f.name]["default"] == _default(f), f.name
-        assert props[f.name]["description"] == docs[f.name], f.name
+        assert props[f.name]["default"] == _default(f) and props[f.name]["description"], f.name
     assert SCHEMA["additionalProperties"] is False
+    a, b = StudyConfig(), StudyConfig()
+    assert a.variants is not b.variants  # a mutable default is a fresh copy each time
 
 
 @pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage", "zoo"])

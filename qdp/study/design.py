@@ -1,67 +1,58 @@
-"""The study configuration (config/*.yaml) mirrored in Python; config/schema.yaml is its source of truth.
-
-`tests/test_study_config.py` asserts that the two agree key by key (names and defaults).
+"""The study configuration (config/*.yaml) as a frozen dataclass. config/schema.yaml is the one home of every key's
+meaning and default: the fields take their defaults from it (`qdp keys`-style descriptions are there too), and
+`tests/test_study_config.py` asserts that the two name the same keys.
 """
 
 from __future__ import annotations
 
+import copy
 import sys
 from dataclasses import dataclass, field, fields
 
+import yaml
+
 from qdp.errors import ConfigError
+from qdp.files import ROOT
 from qdp.tasks import get_card
+
+SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+"""config/schema.yaml: each study key's type, description and default."""
+
+
+def _default(key: str):
+    """The schema's default of `key` (lists as tuples, as the dataclass holds them; dicts as fresh copies)."""
+    value = SCHEMA["properties"][key]["default"]
+    return tuple(value) if isinstance(value, list) else copy.deepcopy(value)
 
 
 @dataclass(frozen=True)
 class StudyConfig:
-    """What a study runs: tasks, methods, seeds and budgets (not threads or resources: Snakemake's profiles/)."""
+    """What a study runs: tasks, methods, seeds and budgets (not threads or resources: Snakemake's profiles/).
+    Each field's meaning is its `description` in config/schema.yaml."""
 
-    name: str = "default"
-    """Name of this study; results go to results/<name>/, reports/<name>/ and logs/<name>/."""
-    tasks: tuple[str, ...] = ("pendulum", "lunarlander", "bipedal_hardcore", "walker2d")
-    """Task card ids (envs/<task>.yaml)."""
-    methods: tuple[str, ...] = ("td3", "phrl", "qdp-hrl", "qdp-subhrl")
-    """Methods to run on every task - td3, phrl, qdp-hrl, qdp-subhrl, or a name from `variants`."""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """Seeds of every (task, method)."""
-    task_seeds: dict = field(default_factory=dict)
-    """Per-task override of `seeds` (task id -> seeds)."""
-    seed_group: int = 3
-    """Seeds trained together in one job (the engine is batched over seeds)."""
-    task_seed_group: dict = field(default_factory=dict)
-    """Per-task override of `seed_group` (task id -> seeds per job)."""
-    budget: str = "default"
-    """Which entry of each task card's `budgets` gives the env steps per seed."""
-    steps: dict = field(default_factory=dict)
-    """Per-task override of env steps per seed (task id -> steps)."""
-    eval_every: int = 5000
-    """Env steps between deterministic evaluations (0 - only at the end)."""
-    eval_episodes: int = 10
-    """Episodes per deterministic evaluation."""
-    checkpoint_every: int = 10000
-    """Env steps between checkpoints of a training or pretraining job (it resumes from the last one)."""
-    experts_dir: str = "experts"
-    """Folder with <task>/expert.pt, subexpert.pt, expert.json. The shipped experts are in experts/."""
-    pretrain_steps: dict = field(default_factory=dict)
-    """Env steps of expert pretraining per task, used only when an expert is missing or forced."""
-    pretrain_seeds: tuple[int, ...] = (0, 1, 2)
-    """Seeds trained in lockstep when pretraining an expert (the first to reach a target gives it)."""
-    set: dict = field(default_factory=dict)
-    """Extra `--set key=value` overrides passed to every training run (see `qdp keys`)."""
-    task_set: dict = field(default_factory=dict)
-    """Per-task `--set` overrides (task id -> {key - value}), applied after `set` and before a variant's own."""
-    variants: dict = field(default_factory=dict)
-    """Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train."""
-    claims: str = "analysis/reference/paper_claims.yaml"
-    """The claims file the report judges (the paper's; the query-rule zoo's is zoo_claims.yaml beside it)."""
-    smoothing_window: int = 10
-    """Episodes in the moving average of the reward curves."""
-    random_episodes: int = 20
-    """Episodes of the uniformly random policy measured per task (score normalisation)."""
-    bootstrap_reps: int = 2000
-    """Bootstrap resamples for every interval in the report."""
-    bootstrap_seed: int = 0
-    """Random state of the bootstrap."""
+    name: str = _default("name")
+    tasks: tuple[str, ...] = _default("tasks")
+    methods: tuple[str, ...] = _default("methods")
+    seeds: tuple[int, ...] = _default("seeds")
+    task_seeds: dict = field(default_factory=lambda: _default("task_seeds"))
+    seed_group: int = _default("seed_group")
+    task_seed_group: dict = field(default_factory=lambda: _default("task_seed_group"))
+    budget: str = _default("budget")
+    steps: dict = field(default_factory=lambda: _default("steps"))
+    eval_every: int = _default("eval_every")
+    eval_episodes: int = _default("eval_episodes")
+    checkpoint_every: int = _default("checkpoint_every")
+    experts_dir: str = _default("experts_dir")
+    pretrain_steps: dict = field(default_factory=lambda: _default("pretrain_steps"))
+    pretrain_seeds: tuple[int, ...] = _default("pretrain_seeds")
+    set: dict = field(default_factory=lambda: _default("set"))
+    task_set: dict = field(default_factory=lambda: _default("task_set"))
+    variants: dict = field(default_factory=lambda: _default("variants"))
+    claims: str = _default("claims")
+    smoothing_window: int = _default("smoothing_window")
+    random_episodes: int = _default("random_episodes")
+    bootstrap_reps: int = _default("bootstrap_reps")
+    bootstrap_seed: int = _default("bootstrap_seed")
 
     @classmethod
     def from_dict(cls, data: dict) -> StudyConfig:
