@@ -117,6 +117,8 @@ def cmd_pretrain(args) -> int:
 
     card = get_card(args.task)
     config = make_config(_overrides(args, method="td3"))
+    if args.eval_episodes < 1:
+        raise ConfigError(f"--eval-episodes must be >= 1 (the record's evaluation), got {args.eval_episodes}")
     record = pretrain(config, card, Path(args.out), eval_episodes=args.eval_episodes,
                       checkpoint_every=args.checkpoint_every, finalize=args.finalize)
     for name in ("expert", "subexpert"):

@@ -69,6 +69,11 @@ def _policy_without_dims(tmp):
     return path
 
 
+def _write(path, text):
+    path.write_text(text)
+    return path
+
+
 def _binary_advice_log(tmp):
     (tmp / "advice_log.csv").write_bytes(b"\xff\xfe\x00garbage\x81\n")
     return tmp / "advice_log.csv"
@@ -157,6 +162,13 @@ CASES = {
     "bench --seeds 0": (lambda t: ["bench", "--seeds", 0], ["--seeds are the seed counts E", ">= 1"]),
     "bench --device nosuch": (lambda t: ["bench", "--device", "nosuch"], ["device 'nosuch' is not a torch device"]),
     "bench --json folder": (lambda t: ["bench", "--json", t], ["is a folder"]),
+    "status of malformed YAML": (lambda t: ["status", _write(t / "s.yaml", "tasks: [pendulum\nmethods: x")],
+                                 ["s.yaml is not valid YAML"]),
+    "status with seed_group 0": (lambda t: ["status", _write(t / "s.yaml", "tasks: [pendulum]\nmethods: [td3]\n"
+                                                          "seeds: [0]\nseed_group: 0\n")],
+                                 ["'seed_group' must be an integer >= 1"]),
+    "pretrain --eval-episodes 0": (lambda t: ["pretrain", "--task", "pendulum", "--total-steps", 300, "--out", t / "o",
+                                              "--eval-episodes", 0], ["--eval-episodes must be >= 1"]),
     "expert without obs_dim": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _policy_without_dims(t)],
                                ["nodims.pt lacks obs_dim"]),
     "evaluate a policy without obs_dim": (lambda t: ["evaluate", "--task", "pendulum", "--policy",

@@ -72,6 +72,11 @@ class StudyConfig:
             raise ConfigError(f"unknown study config key(s): {', '.join(unknown)}")
         values = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
         study = cls(**values)
+        groups = {"seed_group": study.seed_group}
+        groups |= {f"task_seed_group.{task}": size for task, size in study.task_seed_group.items()}
+        for key, size in groups.items():
+            if not isinstance(size, int) or isinstance(size, bool) or size < 1:
+                raise ConfigError(f"study config key '{key}' must be an integer >= 1 (seeds per job), got {size!r}")
         for key in ("task_seeds", "task_seed_group", "task_set"):
             stray = sorted(set(getattr(study, key)) - set(study.tasks))
             if stray:

@@ -61,7 +61,10 @@ def load_study(configfile: Path) -> StudyConfig:
     """The study config of a YAML file, with the schema's defaults for keys it leaves out."""
     if not configfile.is_file():
         raise ConfigError(f"no study config at {configfile} (e.g. config/config.yaml, config/ci.yaml)")
-    data = yaml.safe_load(configfile.read_text()) or {}
+    try:
+        data = yaml.safe_load(configfile.read_text()) or {}
+    except (yaml.YAMLError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{configfile} is not valid YAML ({str(err).splitlines()[0]})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{configfile} is not a YAML mapping of study keys")
     return StudyConfig.from_dict(data)
