@@ -56,7 +56,7 @@ def cmd_train(args) -> int:
         print(f"qdp: note: --expert is not used: method '{config.method}' asks no advice", file=sys.stderr)
     out = Path(args.out)
     if RunDir.completion_marker(out, config.seeds).exists() and not args.force:
-        _same_completed_config(out, config)
+        _same_completed_config(out, config, args.expert)
         print(f"{out} already holds a completed run; use --force to train it again", file=sys.stderr)
         return 0
     trainer = Trainer(config, card, out, expert=args.expert, checkpoint_every=args.checkpoint_every,
@@ -86,12 +86,14 @@ def cmd_cost(args) -> int:
     return 0
 
 
-def _same_completed_config(out: Path, config) -> None:
-    """A completed run in `out` must be of this config (else ConfigError naming the keys that differ)."""
+def _same_completed_config(out: Path, config, expert: str | None = None) -> None:
+    """A completed run in `out` must be of this config and, if `expert` is given, advised by that file (else a
+    ConfigError naming what differs)."""
     import json
 
     from qdp.config import to_dict
     from qdp.engine.checkpoint import config_differences
+    from qdp.files import file_sha256
 
     record = out / f"seed{config.seeds[-1]}" / "config.json"  # out/config.json is the last seed group's
     try:
@@ -103,6 +105,10 @@ def _same_completed_config(out: Path, config) -> None:
     if diff:
         raise ConfigError(f"{out} holds a completed run of another config (differs in: {', '.join(diff)}); use "
                           "--force to replace it or another --out")
+    recorded = json.loads(record.read_text()).get("expert_sha256")
+    if expert and config.advice.gate != "never" and Path(expert).is_file() and recorded != file_sha256(expert):
+        raise ConfigError(f"{out} holds a completed run advised by another expert file than {expert} (SHA-256 "
+                          f"differs); use --force to replace it or another --out")
 
 
 def _sub(card) -> str:

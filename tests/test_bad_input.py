@@ -41,6 +41,13 @@ def _completed(tmp, *sets):
     return [*args, *sets]
 
 
+def _completed_qdp(tmp, other_expert):
+    """A completed qdp-hrl run in tmp/done with the shipped expert, then the same command with another expert file."""
+    args = ["train", "--task", "pendulum", "--method", "qdp-hrl", "--total-steps", "250", "--out", tmp / "done", *SMALL]
+    assert qdp(*args).returncode == 0
+    return [*args[:-len(SMALL)], "--expert", other_expert, *SMALL]
+
+
 def _afile(tmp):
     (tmp / "afile").write_text("keep me")
     return tmp / "afile"
@@ -116,6 +123,8 @@ CASES = {
     "expert of another task": (lambda t: [*TRAIN, "--out", t / "o", "--expert", _policy(t, "lunarlander")],
                                ["obs/action sizes 8/2", "task 'pendulum' has 3/1"]),
     "corrupt checkpoint": (_corrupt_checkpoint, ["state.pt is unreadable", "delete it to start over"]),
+    "completed run, other expert": (lambda t: _completed_qdp(t, _policy(t)),
+                                    ["completed run advised by another expert file", "--force"]),
     "completed run, other config": (lambda t: _completed(t, "td3.gamma=0.9"),
                                     ["completed run of another config", "td3.gamma", "--force"]),
     "evaluate 0 episodes": (lambda t: ["evaluate", "--task", "pendulum", "--policy", _policy(t), "--episodes", 0],
