@@ -183,3 +183,13 @@ def test_a_missing_subexpert_never_costs_the_expert(tmp_path):
     for name in ("expert.pt", "expert.json"):
         (experts / "pendulum" / name).unlink()
     assert scheduled_jobs(dry_run(*args).text).get("pretrain_expert") == 1
+
+
+def test_a_schema_error_is_one_short_message(tmp_path):
+    """jsonschema's message ends in a dump of the whole config (up to ~200 lines): the workflow says the key and the
+    problem in one line, and the whole output stays short."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\nseed_group: two\n")
+    result = dry_run(f"--configfile={bad}", "reports/all")
+    assert result.returncode != 0 and len(result.text.splitlines()) < 15, result.text
+    assert "study config: seed_group: 'two' is not of type 'integer'" in result.text
