@@ -126,6 +126,11 @@ def refuse_partial_experts(wildcards):
 # check the config's tasks and methods before any job is scheduled
 for _task in STUDY.tasks:
     get_card(_task)
+_DEFINING = sorted({key for delta in METHODS.values() for key in delta} | {"method"})  # what makes a method itself
+for _where, _sets in [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]:
+    for _key in sorted(set(_sets) & set(_DEFINING)):
+        raise ValueError(f"config: `{_where}` gives {_key}, which changes what every method is (the methods differ "
+                         f"in {', '.join(_DEFINING)}); give it in a variant's own `set` instead")
 for _method in STUDY.methods:
     if _method not in METHODS and _method not in STUDY.variants:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")

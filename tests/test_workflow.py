@@ -65,6 +65,8 @@ def test_unknown_task_in_config_is_named(tmp_path):
 
 @pytest.mark.parametrize("extra, names", [
     ("seeds: [0, 0, 1]\n", ["seeds", "non-unique"]),
+    ("seeds: [0]\nset: {advice.gate: bernoulli}\n", ["`set` gives advice.gate", "in a variant's own `set`"]),
+    ("seeds: [0]\ntask_set: {pendulum: {advice.advantage_loss: true}}\n", ["`task_set.pendulum` gives"]),
     ("seeds: [0]\nset: {td3.hidden: 0}\n", ["td3.hidden", "must be > 0"]),
     ("seeds: [0]\nset: {td3.actor_lr: -1}\n", ["td3.actor_lr"]),
 ])
