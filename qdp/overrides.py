@@ -54,7 +54,12 @@ def coerce(key: str, value, tp):
         if tp is int:
             if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
                 raise ValueError
-            return int(float(value)) if isinstance(value, str) and "e" in value.lower() else int(value)
+            if isinstance(value, str) and "e" in value.lower():  # 1e6, 4.7e1: exact integers in scientific notation
+                number = float(value)
+                if not number.is_integer():
+                    raise ValueError
+                return int(number)
+            return int(value)
         if tp is float:
             if isinstance(value, bool):
                 raise ValueError

@@ -151,6 +151,8 @@ CASES = {
                                                 "td3.batch_size=500"],
                                      ["'td3.batch_size' (500) must be <= td3.buffer_size (400)"]),
     "int key to inf": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.hidden=inf"], ["'td3.hidden' expects int"]),
+    "int key to a non-integer": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.batch_size=4.75e1"],
+                                 ["'td3.batch_size' expects int, got '4.75e1'"]),
     "int key to 1e400": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.batch_size=1e400"],
                          ["'td3.batch_size' expects int"]),
     "learning start inf": (lambda t: [*TRAIN, "--out", t / "o", "--set", "td3.learning_starts_episodes=inf"],
