@@ -21,7 +21,7 @@ from qdp.config import RunConfig, config_hash, to_dict
 from qdp.engine import checkpoint
 from qdp.engine.evaluate import RECORD_EVAL_SEED, Evaluator, eval_reset_seeds, random_policy_return
 from qdp.engine.policy_io import actor_state, load_policy, save_policy
-from qdp.engine.rundir import RunDir
+from qdp.engine.rundir import AlreadyComplete, RunDir
 from qdp.engine.train import Trainer
 from qdp.errors import ConfigError
 from qdp.files import file_sha256, write_json
@@ -101,8 +101,11 @@ def pretrain(config: RunConfig, card: TaskCard, out: Path, eval_episodes: int = 
         if finalize:
             steps = _snapshot_unfinished(trainer, out)
         elif not done_log.exists():
-            trainer.run()
-            steps = trainer.step
+            try:
+                trainer.run()
+                steps = trainer.step
+            except AlreadyComplete:  # the training run's publish had been interrupted: it is finished now
+                steps = int(pd.read_csv(done_log)["step"].iloc[-1])
         else:
             steps = int(pd.read_csv(done_log)["step"].iloc[-1])
         record = finish(config, card, out, watcher.state, trainer.obs_dim, trainer.act_dim, eval_episodes, steps)
