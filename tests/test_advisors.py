@@ -341,3 +341,14 @@ def test_end_episodes_folds_only_the_finished_seeds_by_hand():
     assert advice.advice_total_t.tolist() == [6.0, 0.0]  # the device copy follows
     # R_episode meets I_R in float32 (docs/deviations.md), as does the advice total the cap reads
     assert advice.r_episode_t.dtype == torch.float32 and advice.advice_total_t.dtype == torch.float32
+
+
+def test_the_advisor_chain_is_said_in_words():
+    from qdp.engine.advice.advisors import describe_advisor
+
+    plain = make_config({"method": "qdp-hrl"}).advice
+    assert describe_advisor(plain, "experts/pendulum/expert.pt") == \
+        "expert (experts/pendulum/expert.pt); its answers as given"
+    noisy = make_config({"method": "qdp-hrl", "advice.advisor_delay": 3, "advice.advisor_abstain": 0.2}).advice
+    assert describe_advisor(noisy) == "expert; answers 3 steps late (abstains in an episode's first 3), " \
+        "abstains with probability 0.2"

@@ -179,6 +179,20 @@ def build_advisor(base: Advisor | Actor, advice_cfg, seeds: tuple[int, ...], act
     return advisor, streams
 
 
+def describe_advisor(advice_cfg, source: str = "") -> str:
+    """The advisor chain in words, for the run's first lines: who answers (from `source`, e.g. the policy file) and
+    what is done to the answers."""
+    delay = advice_cfg.advisor_delay
+    models = [f"answers {delay} steps late (abstains in an episode's first {delay})" if delay else "",
+              f"Gaussian noise sigma {advice_cfg.advisor_noise:g}" if advice_cfg.advisor_noise else "",
+              f"a uniformly random action with probability {advice_cfg.advisor_epsilon:g}"
+              if advice_cfg.advisor_epsilon else "",
+              f"abstains with probability {advice_cfg.advisor_abstain:g}" if advice_cfg.advisor_abstain else ""]
+    models = [m for m in models if m]
+    who = f"{advice_cfg.advisor} ({source})" if source else advice_cfg.advisor
+    return who + (f"; {', '.join(models)}" if models else "; its answers as given")
+
+
 def legacy_stream_names(advice_cfg) -> dict[str, str]:
     """Checkpoints before 2026-12-14 named the advisor's streams by their place in the chain ('advisor.0.coin',
     outermost first); old name -> today's name, for the checkpoint converter."""

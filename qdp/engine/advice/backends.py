@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from qdp.engine.advice.advisors import Advisor, build_advisor
+from qdp.engine.advice.advisors import Advisor, build_advisor, describe_advisor
 from qdp.engine.policy_io import load_policy
 from qdp.engine.rng import Stream
 from qdp.files import ROOT
@@ -49,4 +49,6 @@ def load_advisor(advice_cfg, card, expert: Path | None, obs_dim: int, act_dim: i
         print(f"clone advisor: fitted to {info['pairs']} answered prompts of {advice_cfg.advice_log} (MSE "
               f"{info['loss_first']:.4f} -> {info['loss_last']:.4f})", file=sys.stderr, flush=True)
     advisor, streams = build_advisor(base, advice_cfg, seeds, act_dim, chunk, device, obs_dim)
+    print(f"qdp: advisor: {describe_advisor(advice_cfg, str(path or advice_cfg.advice_log or ''))}", file=sys.stderr,
+          flush=True)
     return advisor, streams, path
