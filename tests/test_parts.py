@@ -82,7 +82,8 @@ def test_episode_book_streams_and_logs_round_trip(tmp_path):
     assert run.state_dict() == sizes
     cut = r"records more log rows than \S*seed0/episodes.csv \(\d+ < \d+ bytes\) holds"
     with pytest.raises(ConfigError, match=cut):
-        run.load_state_dict([[sizes[0][0] + 5, 0], [0, 0]])  # the log was cut below what a checkpoint recorded
+        run.load_state_dict([[sizes["sizes"][0][0] + 5, 0], [0, 0]])  # cut below what a checkpoint recorded (old
+    # checkpoints hold the sizes alone; today's also the rows' SHA-256, checked in tests/test_damage.py)
 
 
 def test_a_checkpoint_of_the_code_before_the_parts_resumes_to_the_same_logs(tmp_path):
