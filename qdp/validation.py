@@ -108,10 +108,10 @@ def check_run(config, obs_dim: int, act_dim: int, episode_steps: int, memory_byt
                           f"episode ({episode_steps} steps on this task)")
     parts = memory_parts(config, obs_dim, act_dim)
     total = sum(parts.values())
-    memory_bytes = memory_bytes if memory_bytes is not None else _machine_memory()
+    memory_bytes = memory_bytes if memory_bytes is not None else _device_memory(config.device)
     if memory_bytes and total > memory_bytes:
         key = max(parts, key=parts.get)
-        raise ConfigError(f"this run needs about {total / 2**30:.1f} GiB for its tensors, more than this machine's "
+        raise ConfigError(f"this run needs about {total / 2**30:.1f} GiB for its tensors, more than its device's "
                           f"{memory_bytes / 2**30:.1f} GiB; most of it ({parts[key] / 2**30:.1f} GiB) comes from "
                           f"'{key}': lower it")
 
@@ -132,7 +132,12 @@ def memory_parts(config, obs_dim: int, act_dim: int) -> dict[str, float]:
             "advice.advisor_delay": 4.0 * E * advice.advisor_delay * (obs_dim + 2 * act_dim)}
 
 
-def _machine_memory() -> int | None:
+def _device_memory(device: str) -> int | None:
+    """Bytes of memory where the run's tensors live: the GPU's on a CUDA device, else the machine's RAM."""
+    if device.startswith("cuda"):
+        import torch
+
+        return int(torch.cuda.get_device_properties(torch.device(device)).total_memory)
     try:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):

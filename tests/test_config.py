@@ -77,3 +77,21 @@ def test_config_differences_leave_out_execution_keys():
         "td3.gamma", "td3.hidden"]
     del saved["td3"]["gamma"]
     assert config_differences(saved, ours) == ["td3.gamma"]
+
+
+def test_the_memory_estimate_by_hand():
+    """B: 1000 steps x (2 obs + act + reward + terminated) floats; B_h adds (obs + act + mask) with the advantage loss;
+    the nets 5 copies (parameters, targets, two Adam moments, gradients) of actor + twin critics; 2 seeds."""
+    from qdp.validation import check_run, memory_parts
+
+    td3 = make_config({"method": "td3", "seeds": (0, 1), "total_steps": 1000, "td3.hidden": 2})
+    parts = memory_parts(td3, obs_dim=3, act_dim=1)
+    assert parts["td3.buffer_size"] == 4 * 2 * 1000 * (2 * 3 + 1 + 2)
+    actor = 3 * 2 + 2 * 2 + 2 * 1 + 2 * 2 + 1
+    critic = 2 * ((3 + 1) * 2 + 2 * 2 + 2 + 2 * 2 + 1)
+    assert parts["td3.hidden"] == 4 * 2 * (actor + critic) * 5
+    qdp = make_config({"method": "qdp-hrl", "seeds": (0, 1), "total_steps": 1000, "td3.hidden": 2})
+    assert memory_parts(qdp, 3, 1)["td3.buffer_size"] == 4 * 2 * 1000 * (2 * 3 + 1 + 2 + 3 + 1 + 1)
+    with pytest.raises(ConfigError, match=r"needs about .* GiB .* from 'td3.buffer_size'"):
+        check_run(td3, 3, 1, episode_steps=200, memory_bytes=50_000)
+    check_run(td3, 3, 1, episode_steps=200, memory_bytes=10**9)
