@@ -58,8 +58,9 @@ class RunDir:
         return self.completion_marker(self.out, self.seeds).exists()
 
     def lock(self, skip_if_complete: bool) -> None:
-        """Hold the folder until the process ends; with `skip_if_complete`, a run completed meanwhile (it
-        published and removed the work folder and its lock file) raises AlreadyComplete, checked under the lock."""
+        """Hold the folder until the process ends. Under the lock: a publish journal left by an interrupted publish is
+        finished (AlreadyComplete: nothing to train); with `skip_if_complete`, a run completed meanwhile (it
+        published and removed the work folder and its lock file) raises AlreadyComplete."""
         self.partial.mkdir(parents=True, exist_ok=True)
         self._lock = open(self.partial / "lock", "w")
         try:
@@ -145,7 +146,12 @@ class RunDir:
 
     def finish_publish(self) -> None:
         """Carry out the journal's publish from wherever an interrupted one stopped (each step is idempotent)."""
-        files = json.loads(self.journal.read_text())["files"]
+        try:
+            files = json.loads(self.journal.read_text())["files"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise ConfigError(f"{self.journal} (the list of files an interrupted publish left to move) is damaged; "
+                              f"move the files of {self.partial} to {self.out} by hand, or delete {self.partial} to "
+                              "train again") from None
         record = self.partial / "config.json"
         for seed in self.seeds:
             dest, work = self.out / f"seed{seed}", self.partial / f"seed{seed}"
