@@ -7,6 +7,8 @@ import hashlib
 import os
 from pathlib import Path
 
+from qdp.errors import ConfigError
+
 EPISODE_COLUMNS = [
     "episode", "step", "length", "return", "return_raw", "success", "advice", "advice_cumulative",
     "queries", "queries_cumulative", "rejected_gap", "abstained", "switches", "sigma", "disagreement_mean",
@@ -47,7 +49,8 @@ class CsvLog:
             if header != self.columns:
                 if header != [c for c in self.columns if c in header] or \
                         set(self.columns) - set(header) - set(ADDED_COLUMNS):
-                    raise ValueError(f"{self.path} has the columns {header}, not {self.columns}: not a log of this run")
+                    raise ConfigError(f"{self.path} has the columns {header}, not {self.columns}: not a log of this "
+                                      "run")
                 self.columns = header
         self._ready = True
 
