@@ -32,17 +32,17 @@ def _overrides(args, **extra) -> dict:
     return {**base, **sets}
 
 
-def _check_out(out: Path) -> None:
-    """--out must be a folder this process can write (or one it can create)."""
+def _check_out(out: Path, flag: str = "--out") -> None:
+    """`flag`'s folder must be one this process can write (or one it can create); --out must name its own."""
     import os
 
-    if not str(out).strip() or out == Path("."):
+    if flag == "--out" and (not str(out).strip() or out == Path(".")):
         raise ConfigError("--out is empty (or the working folder); name the run's own folder")
     existing = next((p for p in (out, *out.parents) if p.exists()), None)
     if existing is not None and not existing.is_dir():
-        raise ConfigError(f"--out {out}: {existing} is a file, not a folder")
+        raise ConfigError(f"{flag} {out}: {existing} is a file, not a folder")
     if existing is not None and not os.access(existing, os.W_OK | os.X_OK):
-        raise ConfigError(f"--out {out}: {existing} is not writable")
+        raise ConfigError(f"{flag} {out}: {existing} is not writable")
 
 
 def cmd_train(args) -> int:
@@ -150,7 +150,7 @@ def cmd_evaluate(args) -> int:
     if args.json and Path(args.json).is_dir():
         raise ConfigError(f"--json {args.json} is a folder; give a file name")
     if args.json:
-        _check_out(Path(args.json).parent if str(Path(args.json).parent) != "." else Path.cwd())
+        _check_out(Path(args.json).resolve().parent, flag="--json's folder")
     obs_dim, act_dim = env_dims(card)
     actor = load_policy(Path(args.policy), card.id, obs_dim, act_dim)
     evaluator = Evaluator(card, 1, actor.weights[0].device)
