@@ -14,4 +14,4 @@ budgets:                     # env steps per seed for each profile
   default: 15000             # 75 episodes of 200 steps (default profile: 60 min for all four tasks)
   paper: 40000               # 200 episodes x 200 steps
 human_controls:              # advice.advisor=human: keys or a gamepad stick per action dimension
-  - {name: torque, minus: left, plus: right, rest: 0.0, axis: 0}
+  - {name: torque, minus: left, plus: right, rest: 0.0, axis: 0, minus_label: clockwise, plus_label: anticlockwise}

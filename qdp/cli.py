@@ -69,7 +69,7 @@ def cmd_train(args) -> int:
     finally:
         trainer.close()
     print(f"done: {out}")
-    if config.advice.advisor == "human":  # what the person spent
+    if config.advice.advisor in ("human", "replay"):  # what the person spent (replay: the recorded one)
         _print_cost(out)
     return 0
 

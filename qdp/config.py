@@ -81,12 +81,23 @@ class AdviceConfig:
     advice_log: str | None = None
     """With `replay` or `clone`: the advice_log.csv that a human run wrote."""
     human_timeout: float = 10.0
-    """With `human`, pace `pause`: seconds the env waits for an answer; none in time = abstain."""
+    """With `human`: seconds a prompt stays open (pause: the env waits; takeover: the banner stays up); none in time
+    = abstain."""
     human_pace: str = "pause"
-    """With `human`: `pause` (the env waits at each prompt) or `realtime` (it runs at `human_fps` while the
-    person watches; a prompt takes what the person holds at that moment)."""
-    human_fps: float = 30.0
-    """With `human`, pace `realtime`: env steps per second."""
+    """With `human`: `pause` (the env waits at each prompt) or `takeover` (the env runs on; holding SHIFT or a stick
+    makes the person's action the executed advice while the return gate is open). qdp.engine.advice.person."""
+    human_fps: float = 0.0
+    """With `human`: env steps per second while the person watches (0: the env's render rate)."""
+    human_per_minute: float = 10.0
+    """With `human`: the most prompts shown in any 60 s of wall clock (0: no cap); the gate's other prompts are
+    `paced` (abstained, logged). qdp.engine.advice.pacing."""
+    human_min_gap: int = 100
+    """With `human`: the fewest env steps between two prompts shown, and from an episode's start to its first one
+    (0: none); LunarLander at its render rate: 2 s of motion."""
+    human_break: float = 1.0
+    """With `human`: seconds the window shows an episode's end before the next starts (display only)."""
+    human_scale: int = 1
+    """With `human`: the window's size, a whole multiple of the env's picture (2: twice as large)."""
     bernoulli_p: float = 0.2
     """Probability of asking each step under the `bernoulli` gate."""
     advice_budget: int | None = None
@@ -173,7 +184,7 @@ METHODS: dict[str, dict[str, object]] = {
 _CHOICES = {
     "advice.gate": ("never", "bernoulli", "qdp", "always", "novelty", "risk", "hysteresis"),
     "advice.advisor": ("expert", "subexpert", "human", "replay", "clone"),
-    "advice.human_pace": ("pause", "realtime"),
+    "advice.human_pace": ("pause", "takeover"),
     "advice.return_average": ("ema", "last"),
     "advice.advantage_critics": ("q1", "both"),
     "td3.hidden_dtype": ("float32", "bfloat16"),
@@ -225,6 +236,9 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
         raise ConfigError(f"unknown method '{method}'; known methods: {', '.join(METHODS)}")
     merged = {**METHODS[method], **overrides}
     typed = {key: coerce(key, value, known[key]) for key, value in merged.items()}
+    if typed.get("advice.human_pace") == "realtime":
+        raise ConfigError("advice.human_pace=realtime was redone as `takeover` (2026-12-17): the env runs live and "
+                          "you hold SHIFT (or a stick) to take over; see README 'With a real person'")
     for key, choices in _CHOICES.items():
         if key in typed and typed[key] not in choices:
             raise ConfigError(f"config key '{key}' must be one of {', '.join(choices)}, got {typed[key]!r}")

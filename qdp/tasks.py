@@ -22,9 +22,10 @@ _CARD_KEYS = {
     "id": str, "make": str, "kwargs": dict, "max_episode_steps": int, "success_threshold": (int, float),
     "return_gate": (int, float), "r_max": (int, float), "t_h": (int, float), "wrappers": list,
     "expert_target": (int, float), "subexpert_target": (int, float), "subexpert_level": (int, float),
-    "budgets": dict, "human_controls": list, "paper_episodes": int,
+    "budgets": dict, "human_controls": list, "human_quiet": list, "paper_episodes": int,
 }
-_CONTROL_KEYS = {"name": str, "minus": str, "plus": str, "rest": (int, float), "axis": int, "invert": bool}
+_CONTROL_KEYS = {"name": str, "minus": str, "plus": str, "rest": (int, float), "axis": int, "invert": bool,
+                 "idle": list, "minus_label": str, "plus_label": str}
 _REQUIRED = ("id", "make", "max_episode_steps", "success_threshold", "expert_target")
 
 
@@ -68,7 +69,11 @@ class TaskCard:
     human_controls: tuple = ()
     """How a person advises (advice.advisor=human): one entry per action dimension with `name`, the keys that
     push it to -1 / +1 (`minus`, `plus`: pygame key names), its `rest` value with nothing held, and optionally a
-    gamepad `axis` (with `invert`). Empty: a person can not advise this task."""
+    gamepad `axis` (with `invert`), the words for its two directions (`minus_label`, `plus_label`) and the
+    values that do nothing (`idle: [low, high]`, shown "off"; not `off`, which YAML reads as false). Empty: a
+    person can not advise this task."""
+    human_quiet: tuple = ()
+    """Observation indices: no prompt is shown to a person while any of them is > 0.5 (qdp.engine.advice.pacing)."""
 
 
 def load_card(path: Path) -> TaskCard:
@@ -116,7 +121,8 @@ def load_card(path: Path) -> TaskCard:
         subexpert_target=float(raw["subexpert_target"]) if "subexpert_target" in raw else None,
         subexpert_level=float(raw["subexpert_level"]) if "subexpert_level" in raw else None,
         kwargs=dict(raw.get("kwargs", {})), wrappers=wrappers, budgets=dict(raw.get("budgets", {})),
-        human_controls=controls, paper_episodes=raw.get("paper_episodes"),
+        human_controls=controls, human_quiet=tuple(int(i) for i in raw.get("human_quiet", [])),
+        paper_episodes=raw.get("paper_episodes"),
     )
 
 

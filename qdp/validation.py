@@ -65,7 +65,11 @@ def validate(config: RunConfig) -> None:
     checks += [
         ("advice.advisor_delay", advice.advisor_delay >= 0, "must be >= 0"),
         ("advice.human_timeout", advice.human_timeout > 0, "must be > 0 (seconds)"),
-        ("advice.human_fps", advice.human_fps > 0, "must be > 0"),
+        ("advice.human_fps", advice.human_fps >= 0, "must be >= 0 (0: the env's render rate)"),
+        ("advice.human_per_minute", advice.human_per_minute >= 0, "must be >= 0 (0: no cap)"),
+        ("advice.human_min_gap", advice.human_min_gap >= 0, "must be >= 0 env steps (0: none)"),
+        ("advice.human_break", advice.human_break >= 0, "must be >= 0 seconds"),
+        ("advice.human_scale", 1 <= advice.human_scale <= 4, "must be 1, 2, 3 or 4"),
         ("advice.advisor", advice.advisor not in ("human", "replay") or len(config.seeds) == 1,
          f"= {advice.advisor} advises one seed; got seeds {config.seeds} (give one seed)"),
         ("advice.advice_log", advice.advisor not in ("replay", "clone") or advice.advice_log is not None,

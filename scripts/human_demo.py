@@ -1,55 +1,140 @@
-"""The demo recording of a person advising (issue 17): a scripted person (the shipped expert behind a virtual
-gamepad, tests/scripted_person.py) answers QDP-HRL's prompts on LunarLander in pygame's window (the dummy
-video driver: no display needed); the window at each prompt is saved and a sample of them becomes a GIF.
+"""A person advising, played by a script (tests/scripted_person.py: the shipped expert behind a virtual gamepad):
+the demo recording and the session check of issue 32.
 
-Usage: python scripts/human_demo.py [--task lunarlander] [--steps 1500] [--frames 16] [--out docs/human_demo.gif]
+Demo (default): QDP-HRL on LunarLander with a scripted person, first in pause pace (it answers prompts and
+accepts every third agent's proposal), then in take-over pace (it holds SHIFT and steers when a banner goes up);
+a sample of the window's pictures (prompts, accepts, take-overs and the motion between) becomes a GIF.
+Session (--minutes M): one pace for M minutes of wall clock at the default pacing; prints prompts per minute
+(overall and the most in any 60 s), what the pacing suppressed, take-over steps and the advice they gave, and
+saves the window every few seconds. Without --window it draws into pygame's dummy driver (no display needed);
+with it, the window opens on $DISPLAY (e.g. under `xvfb-run -a`).
+
+Usage: python scripts/human_demo.py [--task lunarlander] [--steps 1500] [--frames 24] [--out docs/human_demo.gif]
+       python scripts/human_demo.py --minutes 10 [--pace pause|takeover] [--window] [--shots DIR]
 """
 
 import argparse
+import json
 import os
 import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))  # the scripted person: a test stand-in
 
-from PIL import Image  # noqa: E402
 
-from qdp.config import make_config  # noqa: E402
-from qdp.engine.policy_io import load_policy  # noqa: E402
-from qdp.engine.train import Trainer  # noqa: E402
-from qdp.files import ROOT  # noqa: E402
-from qdp.tasks import env_dims, get_card  # noqa: E402
-from scripted_person import ScriptedPerson  # noqa: E402
+def _config(task: str, steps: int, pace: str, **extra):
+    from qdp.config import make_config
+
+    return make_config({"task": task, "method": "qdp-hrl", "seeds": (0,), "total_steps": steps, "eval_every": 0,
+                        "eval_episodes": 1, "td3.compile": False, "td3.hidden_dtype": "float32",
+                        "advice.advisor": "human", "advice.human_pace": pace, **extra})
+
+
+def _run(config, card, folder: Path, shots: Path | None, every: int, minutes: float = 0.0, **person):
+    """Train with a scripted person; returns (trainer, person). `minutes`: stop after that much wall clock."""
+    from qdp.engine.policy_io import load_policy
+    from qdp.engine.train import Trainer
+    from qdp.files import ROOT
+    from qdp.tasks import env_dims
+    from scripted_person import ScriptedPerson, human_of
+
+    trainer = Trainer(config, card, folder)
+    human = human_of(trainer)
+    human.record, human.record_every = shots, every
+    expert = load_policy(ROOT / "experts" / card.id / "expert.pt", card.id, *env_dims(card))
+    scripted = ScriptedPerson(trainer, expert, **person)
+    if minutes:
+        def stop():
+            trainer.finish_early = True
+        threading.Timer(minutes * 60.0, stop).start()
+    scripted.train()
+    return trainer, scripted
+
+
+def session(args, card) -> None:
+    """--minutes: a long scripted session at the default pacing, and its numbers."""
+    import numpy as np
+    import pandas as pd
+
+    from qdp.engine.advice.log import LOG_NAME, read_advice_log
+    from qdp.tasks import env_dims
+
+    folder = Path(args.folder or tempfile.mkdtemp(prefix="qdp-session-"))
+    shots = Path(args.shots) if args.shots else folder / "shots"
+    shots.mkdir(parents=True, exist_ok=True)
+    config = _config(args.task, 10**7, args.pace)
+    fps = 50 if args.task == "lunarlander" else 30
+    start = time.time()
+    trainer, person = _run(config, card, folder / "run", shots, every=fps * 5, minutes=args.minutes,
+                           delay=args.delay, accept_every=3 if args.pace == "pause" else 0)
+    wall = time.time() - start
+    log = read_advice_log(folder / "run" / "seed0" / LOG_NAME, *env_dims(card))
+    how = log["how"]
+    shown = np.isin(how, ["answer", "accepted", "declined", "timeout", "banner"])
+    times = log["prompt_time"][shown]
+    busiest = max((((times >= t) & (times < t + 60)).sum() for t in times), default=0)
+    episodes = pd.read_csv(folder / "run" / "seed0" / "episodes.csv")
+    out = {"task": args.task, "pace": args.pace, "minutes": round(wall / 60, 2), "env_steps": trainer.step,
+           "episodes": len(episodes), "gate_asked": int(episodes["queries"].sum()),
+           "prompts_shown": int(shown.sum()), "prompts_per_minute": round(shown.sum() / (wall / 60), 2),
+           "most_in_any_60s": int(busiest), "paced": int((how == "paced").sum()),
+           "answered": int((how == "answer").sum()), "accepted": int((how == "accepted").sum()),
+           "takeover_steps": int((how == "takeover").sum()), "advised": int(episodes["advice"].sum()),
+           "b_h": int(trainer.human.size[0]), "pictures": len(list(shots.glob("*.png"))), "folder": str(folder)}
+    print(json.dumps(out, indent=1))
+
+
+def demo(args, card) -> None:
+    from PIL import Image
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        shots = tmp / "shots"
+        shots.mkdir()
+        quick = {"advice.human_fps": 200.0, "advice.human_break": 0.3}  # the GIF shows every 10th picture
+        _, paused = _run(_config(args.task, args.steps, "pause", **quick), card, tmp / "pause", shots, every=10,
+                         delay=0.3, accept_every=3)
+        takeover_shots = tmp / "takeover"
+        takeover_shots.mkdir()
+        _, took = _run(_config(args.task, args.steps, "takeover", **quick), card, tmp / "takeover", takeover_shots,
+                       every=10, delay=0.3, hold=40)
+        pictures = sorted(shots.glob("*.png"), key=lambda p: p.stat().st_mtime)
+        pictures += sorted(takeover_shots.glob("*.png"), key=lambda p: p.stat().st_mtime)
+        if not pictures:
+            raise SystemExit("nothing drawn in this run: nothing to record")
+        count = min(args.frames, len(pictures))
+        pick = [pictures[round(i * (len(pictures) - 1) / max(count - 1, 1))] for i in range(count)]
+        frames = [Image.open(p).convert("RGB") for p in pick]
+        frames = [f.resize((f.width * 2 // 3, f.height * 2 // 3)) for f in frames]
+        frames[0].save(args.out, save_all=True, append_images=frames[1:], duration=400, loop=0, optimize=True)
+    print(f"{args.out}: {len(frames)} of {len(pictures)} pictures (pause: {paused.answered} answered, "
+          f"{paused.accepted} accepted; take-over: {took.takeovers} take-overs)")
 
 
 def main() -> None:
+    from qdp.files import ROOT
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="lunarlander")
-    parser.add_argument("--steps", type=int, default=1500)
-    parser.add_argument("--frames", type=int, default=16)
+    parser.add_argument("--steps", type=int, default=1500, help="demo: env steps of each pace")
+    parser.add_argument("--frames", type=int, default=24, help="demo: pictures in the GIF")
     parser.add_argument("--out", default=str(ROOT / "docs" / "human_demo.gif"))
+    parser.add_argument("--minutes", type=float, default=0.0, help="a session of this many minutes instead")
+    parser.add_argument("--pace", default="pause", choices=("pause", "takeover"))
+    parser.add_argument("--delay", type=float, default=1.0, help="session: the scripted person's seconds to answer")
+    parser.add_argument("--window", action="store_true", help="open the window on $DISPLAY (else a dummy driver)")
+    parser.add_argument("--shots", help="session: where the pictures go (default: FOLDER/shots)")
+    parser.add_argument("--folder", help="session: the run's folder (default: a new temporary one)")
     args = parser.parse_args()
+    if not args.window:
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    from qdp.tasks import get_card
+
     card = get_card(args.task)
-    config = make_config({"task": args.task, "method": "qdp-hrl", "seeds": (0,), "total_steps": args.steps,
-                          "eval_every": 0, "eval_episodes": 1, "td3.compile": False, "td3.hidden_dtype": "float32",
-                          "advice.advisor": "human"})
-    with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(config, card, Path(tmp) / "run")
-        trainer.advice.advisor.record = Path(tmp)
-        person = ScriptedPerson(trainer, load_policy(ROOT / "experts" / args.task / "expert.pt", args.task,
-                                                     *env_dims(card)), delay=0.05)
-        person.train()
-        shots = sorted(Path(tmp).glob("prompt*.png"))
-        if not shots:
-            raise SystemExit("no prompt in this run: nothing to record")
-        count = min(args.frames, len(shots))
-        pick = [shots[round(i * (len(shots) - 1) / max(count - 1, 1))] for i in range(count)]
-        frames = [Image.open(p).convert("RGB") for p in pick]
-        frames = [f.resize((f.width // 2, f.height // 2)) for f in frames]
-        frames[0].save(args.out, save_all=True, append_images=frames[1:], duration=500, loop=0, optimize=True)
-    print(f"{args.out}: {len(frames)} of {len(shots)} prompts ({person.answered} answered by the scripted person)")
+    session(args, card) if args.minutes else demo(args, card)
 
 
 if __name__ == "__main__":

@@ -31,9 +31,14 @@ def display(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
 
 
+UNPACED = {"advice.human_per_minute": 0, "advice.human_min_gap": 0, "advice.human_break": 0.0,
+           "advice.human_fps": 5000.0}
+"""Every prompt of the gate shown, the env as fast as it goes: the tests of the mechanics (pacing has its own)."""
+
+
 def human_config(**extra):
     return make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (3,), "total_steps": STEPS, **TINY,
-                        "advice.advisor": "human", "advice.human_timeout": 5.0, **extra})
+                        "advice.advisor": "human", "advice.human_timeout": 5.0, **UNPACED, **extra})
 
 
 def run_with_person(out: Path, config, answer: bool = True) -> Trainer:
@@ -127,27 +132,56 @@ def test_no_answer_in_time_abstains(display, tmp_path):
     assert (log["latency_s"] >= 0.02).all()
 
 
-def test_the_prompt_window_shows_the_banner(display, tmp_path):
-    from qdp.engine.advice.person import HumanAdvisor
+def _text_rows(image: np.ndarray, top: int, bottom: int) -> int:
+    """How many pixel rows of image[:, top:bottom] hold white (text) pixels."""
+    return int((image[:, top:bottom] > 240).all(axis=2).any(axis=0).sum())
 
-    card = get_card("pendulum")
-    from qdp.tasks import make_env
 
-    env = make_env(card, "rgb_array")
-    env.reset(seed=0)
-    advisor = HumanAdvisor(card, human_config().advice, 3, 1, env.render, tmp_path, torch.device("cpu"))
-    advisor._draw(np.array([0.3], dtype=np.float32), prompt=True, left=4.0)
-    shot = tmp_path / "prompt.png"
-    advisor.screenshot(shot)
+@pytest.mark.parametrize("scale", [1, 2])
+def test_the_window_shows_banner_picture_bars_legend_and_status_without_a_dead_strip(display, tmp_path, scale):
     import pygame
 
+    advisor, env = _advisor(tmp_path, **{"advice.human_scale": scale})
+    frame = env.render()
+    advisor.step, advisor.tally["answer"] = 120, 4
+    advisor._draw(np.array([0.3], dtype=np.float32), np.array([-0.8], dtype=np.float32), "prompt",
+                  advisor._prompt_text(4.0))
+    shot = tmp_path / "prompt.png"
+    advisor.screenshot(shot)
     image = pygame.surfarray.array3d(pygame.image.load(str(shot)))  # (width, height, 3)
-    banner, frame = image[:, :30], image[:, 80:]
+    assert image.shape[0] == frame.shape[1] * scale  # as wide as the env's picture: no dead strip
+    top = advisor.window.frame_top
+    banner = image[:, :top]
     assert (np.abs(banner.reshape(-1, 3).astype(int) - (200, 40, 40)).sum(axis=1) < 30).mean() > 0.5  # red banner
-    assert (banner.reshape(-1, 3) > 240).all(axis=1).any()  # with white text on it
-    assert frame.std() > 5  # and the env's picture below it
+    assert _text_rows(image, 0, top) > 0  # with white text on it
+    picture = image[:, top:top + frame.shape[0] * scale]
+    assert picture.std() > 5  # the env's picture
+    below = top + frame.shape[0] * scale
+    from qdp.engine.advice.window import AGENT, YOU
+    panel = image[:, below:].reshape(-1, 3).astype(int)
+    for colour in (AGENT, YOU):  # the agent's proposal and the person's action as bars
+        assert (np.abs(panel - colour).sum(axis=1) < 10).sum() > 20 * scale
+    line = advisor.window.line
+    bars_end = below + 4 * scale + (2 * line + 6 * scale)
+    assert _text_rows(image, bars_end, image.shape[1]) >= 2 * line * 0.5  # legend and status lines have text
+    assert "SPACE sends" in advisor.keys_text() and "LEFT: torque clockwise" in advisor.keys_text()
+    assert "step 120/800" in advisor.status_text() and "answered 4" in advisor.status_text()
+    assert advisor.controls.word(0, 0.0) == "off" and advisor.controls.word(0, 0.5) == "anticlockwise 0.50"
     advisor.close()
     env.close()
+
+
+def test_lunarlanders_rest_action_reads_off(display):
+    import pygame
+
+    from qdp.engine.advice.person import Controls
+
+    pygame.display.init()
+    controls = Controls("lunarlander", get_card("lunarlander").human_controls, 2)
+    rest, held = controls.action(set(), {})
+    assert not held and [controls.word(i, v) for i, v in enumerate(rest)] == ["off", "off"]  # not "main=-1.00"
+    assert controls.word(0, 0.6) == "fire 0.60" and controls.word(1, -0.8) == "left engine 0.80"
+    assert controls.word(1, 0.3) == "off"  # |side| < 0.5 fires no side engine
 
 
 def test_a_person_needs_one_seed_a_display_and_a_mapping(monkeypatch, tmp_path):
@@ -190,7 +224,9 @@ def _advisor(tmp_path, **sets):
     card = get_card("pendulum")
     env = make_env(card, "rgb_array")
     env.reset(seed=0)
-    return HumanAdvisor(card, human_config(**sets).advice, 3, 1, env.render, tmp_path, torch.device("cpu")), env
+    advisor = HumanAdvisor(card, human_config(**sets).advice, 3, 1, env.render, tmp_path, torch.device("cpu"),
+                           total_steps=STEPS, render_fps=30.0)
+    return advisor, env
 
 
 def _post_keys(*names, after: float = 0.0):
@@ -205,7 +241,13 @@ def _post_keys(*names, after: float = 0.0):
     threading.Timer(after, post).start() if after else post()
 
 
-def test_keyboard_answers_declines_and_realtime_holding(display, tmp_path):
+def _key(kind, name: str):
+    import pygame
+
+    pygame.event.post(pygame.event.Event(kind, key=pygame.key.key_code(name), mod=0, unicode=""))
+
+
+def test_keyboard_answers_accepts_declines(display, tmp_path):
     import pygame
 
     obs, agent, ask = torch.zeros(1, 3), torch.full((1, 1), 0.3), torch.ones(1, dtype=torch.bool)
@@ -213,26 +255,54 @@ def test_keyboard_answers_declines_and_realtime_holding(display, tmp_path):
     _post_keys("right", "space", after=0.2)  # while the prompt is open: hold → (torque +1), then send
     advice, given = advisor(obs, agent, ask, 1)
     assert given.item() and advice.item() == 1.0
-    pygame.event.post(pygame.event.Event(pygame.KEYUP, key=pygame.key.key_code("right"), mod=0, unicode=""))
-    _post_keys("n", after=0.2)  # decline
+    _key(pygame.KEYUP, "right")
+    _post_keys("a", after=0.2)  # accept the agent's proposal: not advice
     advice, given = advisor(obs, agent, ask, 2)
+    assert not given.item() and advice.item() == pytest.approx(0.3)
+    _post_keys("n", after=0.2)  # decline
+    advice, given = advisor(obs, agent, ask, 3)
     assert not given.item()
-    advice, given = advisor(obs, agent, torch.zeros(1, dtype=torch.bool), 3)  # not asked: no prompt, no row
+    advice, given = advisor(obs, agent, torch.zeros(1, dtype=torch.bool), 4)  # not asked: no prompt, no row
     assert not given.item()
     log = read_advice_log(tmp_path / LOG_NAME, 3, 1)
-    assert list(log["how"]) == ["answer", "declined"] and list(log["step"]) == [1, 2]
+    assert list(log["how"]) == ["answer", "accepted", "declined"] and list(log["step"]) == [1, 2, 3]
+    assert list(log["answered"]) == [True, False, False] and not log["is_intervention"].any()
+    assert advisor.prompts == 3 and "accepted 1" in advisor.status_text()
+    advisor.start()  # a fresh run in the same folder (a killed attempt without checkpoint): its prompts go
+    assert len(read_advice_log(tmp_path / LOG_NAME, 3, 1)["step"]) == 0
     advisor.close()
     env.close()
-    realtime, env = _advisor(tmp_path / "rt", **{"advice.human_pace": "realtime", "advice.human_fps": 1000.0})
-    assert not realtime(obs, agent, ask, 1)[1].item()  # nothing held: abstains at once
-    _post_keys("left")
-    advice, given = realtime(obs, agent, ask, 2)  # held when asked: that is the answer, no waiting
-    assert given.item() and advice.item() == -1.0
-    assert list(read_advice_log(tmp_path / "rt" / LOG_NAME, 3, 1)["how"]) == ["idle", "held"]
-    realtime.start()  # a fresh run in the same folder (a killed attempt without checkpoint): its prompts go
-    assert len(read_advice_log(tmp_path / "rt" / LOG_NAME, 3, 1)["step"]) == 0
-    realtime.close()
+
+
+def test_take_over_is_advice_only_while_the_gate_lets_anyone(display, tmp_path):
+    import pygame
+
+    obs, agent = torch.zeros(1, 3), torch.full((1, 1), 0.3)
+    yes, no = torch.ones(1, dtype=torch.bool), torch.zeros(1, dtype=torch.bool)
+    advisor, env = _advisor(tmp_path, **{"advice.human_pace": "takeover"})
+    assert advisor.takes_over
+    advice, given = advisor(obs, agent, no, 1, may=yes)  # nothing held: the agent acts
+    assert not given.item()
+    advice, given = advisor(obs, agent, yes, 2, may=yes)  # the gate asks: a banner, the env runs on
+    assert not given.item() and advisor.banner_until > 0
+    _key(pygame.KEYDOWN, "left")  # steering without SHIFT: nothing
+    assert not advisor(obs, agent, no, 3, may=yes)[1].item()
+    _key(pygame.KEYDOWN, "left shift")
+    advice, given = advisor(obs, agent, no, 4, may=yes)  # SHIFT + left: the person's action is the advice
+    assert given.item() and advice.item() == -1.0 and advisor.banner_until == 0  # and answers the banner
+    assert not advisor(obs, agent, no, 5, may=no)[1].item()  # the return gate closed: no take-over
+    _key(pygame.KEYUP, "left shift")
+    assert not advisor(obs, agent, no, 6, may=yes)[1].item()
+    log = read_advice_log(tmp_path / LOG_NAME, 3, 1)
+    assert list(log["how"]) == ["banner", "takeover"] and list(log["step"]) == [2, 4]
+    assert list(log["is_intervention"]) == [False, True] and list(log["answered"]) == [False, True]
+    advisor.close()
     env.close()
+
+
+def test_an_old_pace_name_says_what_replaced_it():
+    with pytest.raises(ConfigError, match="realtime was redone as `takeover`"):
+        human_config(**{"advice.human_pace": "realtime"})
 
 
 def test_closing_the_window_checkpoints_and_the_run_resumes(display, tmp_path):
@@ -267,3 +337,77 @@ def test_closing_the_window_checkpoints_and_the_run_resumes(display, tmp_path):
     assert list(episodes["episode"]) == [1, 2] and len(log["step"]) == episodes["queries"].sum()
     assert (np.diff(log["step"]) > 0).all()  # rows after the checkpoint were rolled back, none repeated
     assert resumed.step == 400
+
+
+def _replays_bit_for_bit(out: Path, config, tmp_path: Path) -> None:
+    """The replay of `out`'s advice log under `config` re-creates its logs, and its own advice log is the same."""
+    replay_config = human_config(**{**{k: getattr(config.advice, k.split(".")[1]) for k in PACE_KEYS},
+                                    "total_steps": config.total_steps, "advice.advisor": "replay",
+                                    "advice.advice_log": str(out / "seed3" / LOG_NAME)})
+    replay = Trainer(replay_config, get_card("pendulum"), tmp_path / "replay")
+    replay.run()
+    replay.close()
+    for name in ("episodes.csv", "evals.csv"):
+        ours = pd.read_csv(tmp_path / "replay" / "seed3" / name).drop(columns="wall_time")
+        theirs = pd.read_csv(out / "seed3" / name).drop(columns="wall_time")
+        pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
+    assert (tmp_path / "replay" / "seed3" / LOG_NAME).read_text() == (out / "seed3" / LOG_NAME).read_text()
+
+
+PACE_KEYS = ("advice.human_pace", "advice.human_per_minute", "advice.human_min_gap")
+
+
+def test_pacing_caps_hold_in_a_run_and_what_it_suppressed_is_counted_and_replayed(display, tmp_path):
+    from qdp.study.cost import run_cost
+
+    config = human_config(**{"advice.human_per_minute": 12, "advice.human_min_gap": 25})
+    run_with_person(tmp_path / "run", config)
+    out = tmp_path / "run"
+    episodes = pd.read_csv(out / "seed3" / "episodes.csv")
+    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    shown, paced = log["how"] == "answer", log["how"] == "paced"
+    assert (shown | paced).all() and paced.sum() > shown.sum() > 0
+    assert len(log["step"]) == episodes["queries"].sum()  # every prompt of the gate is a row, shown or not
+    assert episodes["advice"].sum() == shown.sum() and episodes["abstained"].sum() == paced.sum()
+    steps, times = log["step"][shown], log["prompt_time"][shown]
+    assert (np.diff(steps) >= 25).all()  # the min gap, in env steps
+    assert ((steps - 1) % 200 >= 24).all()  # and none in an episode's first 25 steps (Pendulum: 200 per episode)
+    assert all(((times >= t) & (times < t + 60)).sum() <= 12 for t in times)  # the rate cap, in wall clock
+    cost = run_cost(out).iloc[0]
+    assert (cost["prompts"], cost["paced"], cost["answered"]) == (shown.sum(), paced.sum(), shown.sum())
+    _replays_bit_for_bit(out, config, tmp_path)
+
+
+def test_accepting_the_agents_proposal_is_logged_and_is_not_advice(display, tmp_path):
+    config = human_config(**{"total_steps": 400})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+    person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, accept_every=3)
+    person.train()
+    log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
+    accepted = log["how"] == "accepted"
+    assert accepted.sum() == person.accepted > 0 and (log["how"][~accepted] == "answer").all()
+    np.testing.assert_array_equal(log["advice"][accepted], log["agent"][accepted])
+    episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
+    assert episodes["advice"].sum() == (~accepted).sum() == int(trainer.human.size[0])  # not in B_h
+    _replays_bit_for_bit(tmp_path / "run", config, tmp_path)
+
+
+def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(display, tmp_path):
+    from qdp.study.cost import run_cost
+
+    config = human_config(**{"advice.human_pace": "takeover", "advice.human_fps": 1000.0})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+    person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, hold=8)
+    person.train()
+    out = tmp_path / "run"
+    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    took = log["how"] == "takeover"
+    assert took.sum() > person.takeovers > 0 and set(log["how"][~took]) == {"banner"}
+    assert (log["is_intervention"] == took).all() and (log["answered"] == took).all()
+    episodes = pd.read_csv(out / "seed3" / "episodes.csv")
+    # take-over steps are advice (the min-gap rule is off); the gate's banners alone are not
+    assert episodes["advice"].sum() == took.sum() == int(trainer.human.size[0])
+    assert episodes["queries"].sum() >= (~took).sum()
+    cost = run_cost(out).iloc[0]
+    assert cost["takeover_steps"] == took.sum() and 0 < cost["takeovers"] <= cost["takeover_steps"]
+    _replays_bit_for_bit(out, config, tmp_path)

@@ -25,6 +25,8 @@ class EnvGroup:
         self._next = np.zeros_like(self.obs)
         self._reward = np.zeros(E, dtype=np.float32)
         self._terminated = np.zeros(E, dtype=np.float32)
+        self.render_fps = float(self.envs[0].unwrapped.metadata.get("render_fps") or 30)
+        """The env's own render rate (gymnasium metadata), frames per second."""
 
     def reset(self, k: int, episode: int) -> None:
         """Start episode `episode` (0-based) of seed index k, with its derived reset seed."""

@@ -57,7 +57,8 @@ class Trainer(RunLifecycle):
         capacity = min(td3.buffer_size, config.total_steps)
         self.buffer = ReplayBuffer(self.E, capacity, self.obs_dim, self.act_dim, dev)
         self.advice = Advice.for_run(config, card, self.obs_dim, self.act_dim, capacity, self.streams, expert, dev,
-                                     folder=self.dir.partial / f"seed{seeds[0]}", frame=self.env_group.envs[0].render)
+                                     folder=self.dir.partial / f"seed{seeds[0]}", frame=self.env_group.envs[0].render,
+                                     render_fps=self.env_group.render_fps)
         self.expert_path = self.advice.expert_path
         from qdp.engine.update import TD3Learner  # local: keeps import of this module light for the CLI
         self.learner = TD3Learner(config, self.obs_dim, self.act_dim, dev)

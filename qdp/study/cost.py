@@ -40,24 +40,38 @@ def wall_watch_minutes(episodes: pd.DataFrame, gate: float) -> float:
     return float(durations[open_gate].sum() / 60.0)
 
 
+SHOWN = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "banner")
+"""The advice log's rows that were a prompt shown to the person (qdp.engine.advice.log HOW)."""
+
+
 def seed_cost(episodes: pd.DataFrame, log: pd.DataFrame | None, gate: float, fps: float) -> dict:
     """One seed's cost; `log` is its advice_log.csv (a human or replayed run) or None (a simulated advisor).
 
-    With a log, prompts, answers and timeouts are the log's (every prompt shown, also those of an episode not
-    finished yet, so the table agrees with itself before the first episode ends); `prompts_unfinished` says how
-    many of them fall after the last finished episode. Episodes, advice and watch time are of finished episodes."""
+    With a log, the person's side is the log's, the episode not finished yet included (so the table agrees with
+    itself before the first episode ends; `prompts_unfinished` says how many prompts fall after the last finished
+    episode): prompts shown, and of them answered / accepted (the agent's proposal: not advice) / declined /
+    timed out; `paced`: the gate's prompts the pacing policy did not show; take-over steps and take-overs (runs of
+    consecutive take-over steps); the median latency of the prompts a person ended. Episodes, advice and watch time
+    are of finished episodes."""
     episodes = episodes.sort_values("episode")
     watch = monitoring_steps(episodes, gate) if len(episodes) else 0
     row = {"episodes": len(episodes), "prompts": int(episodes["queries"].sum()),
            "advised": int(episodes["advice"].sum()), "abstained": int(episodes["abstained"].sum()),
            "watch_steps": watch, "watch_min_at_render_rate": watch / fps / 60.0}
+    person = ("answered", "accepted", "declined", "timeouts", "paced", "takeover_steps", "takeovers",
+              "latency_median_s", "watch_min_wall", "prompts_unfinished")
     if log is None:
-        return row | {"answered": np.nan, "timeouts": np.nan, "latency_median_s": np.nan, "watch_min_wall": np.nan,
-                      "prompts_unfinished": np.nan}
+        return row | dict.fromkeys(person, np.nan)
     last = int(episodes["step"].max()) if len(episodes) else 0
-    return row | {"prompts": len(log), "prompts_unfinished": int((log["step"] > last).sum()),
-                  "answered": int(log["answered"].sum()), "timeouts": int((log["how"] == "timeout").sum()),
-                  "latency_median_s": float(log["latency_s"].median()) if len(log) else np.nan,
+    how = log["how"].astype(str)
+    shown, takeover = log[how.isin(SHOWN)], log[how == "takeover"]
+    ended = shown[shown["how"].isin(("answer", "accepted", "declined"))]
+    runs = int((np.diff(takeover["step"].to_numpy(), prepend=-1) != 1).sum()) if len(takeover) else 0
+    return row | {"prompts": len(shown), "prompts_unfinished": int((shown["step"] > last).sum()),
+                  "answered": int((how == "answer").sum()), "accepted": int((how == "accepted").sum()),
+                  "declined": int((how == "declined").sum()), "timeouts": int((how == "timeout").sum()),
+                  "paced": int((how == "paced").sum()), "takeover_steps": len(takeover), "takeovers": runs,
+                  "latency_median_s": float(ended["latency_s"].median()) if len(ended) else np.nan,
                   "watch_min_wall": wall_watch_minutes(episodes, gate) if len(episodes) else 0.0}
 
 

@@ -23,14 +23,19 @@ from qdp.engine.rng import Stream
 class Advisor:
     """The protocol, with do-nothing hooks (see the module docstring)."""
 
-    def __call__(self, obs: torch.Tensor, agent: torch.Tensor, ask: torch.Tensor, step: int):
+    takes_over = False
+    """True: the advisor may give advice where it was not asked; it is then called with `may` (E,) bool, where the
+    return gate and the advice cap let it (a person taking over; qdp.engine.advice.person)."""
+
+    def __call__(self, obs: torch.Tensor, agent: torch.Tensor, ask: torch.Tensor, step: int, may=None):
         raise NotImplementedError
 
     def start(self) -> None:
         """A run starts fresh (no checkpoint to resume): drop what a killed attempt may have left (logs)."""
 
-    def end_episodes(self, done: list[int]) -> None:
-        """The episodes of seed indices `done` ended (after the step that ended them)."""
+    def end_episodes(self, done: list[int], returns=None) -> None:
+        """The episodes of seed indices `done` ended (after the step that ended them); `returns` (E,): the episodes'
+        returns so far (those of `done` are final)."""
 
     def state_dict(self) -> dict:
         return {}
@@ -51,11 +56,13 @@ class Wrapper(Advisor):
     def __init__(self, inner: Advisor):
         self.inner = inner
 
+    takes_over = property(lambda self: self.inner.takes_over)
+
     def start(self) -> None:
         self.inner.start()
 
-    def end_episodes(self, done: list[int]) -> None:
-        self.inner.end_episodes(done)
+    def end_episodes(self, done: list[int], returns=None) -> None:
+        self.inner.end_episodes(done, returns)
 
     def state_dict(self) -> dict:
         return {"inner": self.inner.state_dict(), **self.own_state()}
@@ -83,7 +90,7 @@ class PolicyAdvisor(Advisor):
     def __init__(self, actor: Actor, device: torch.device):
         self.actor = actor.to(device)
 
-    def __call__(self, obs, agent, ask, step):
+    def __call__(self, obs, agent, ask, step, may=None):
         advice = self.actor(obs.unsqueeze(0)).squeeze(0)  # seeds act as the batch of one policy
         return advice, torch.ones(obs.shape[0], dtype=torch.bool, device=obs.device)
 
@@ -99,16 +106,16 @@ class Delay(Wrapper):
         self.history = torch.zeros(seeds, k + 1, obs_dim, device=device)
         self.age = torch.zeros(seeds, dtype=torch.long, device=device)
 
-    def __call__(self, obs, agent, ask, step):
+    def __call__(self, obs, agent, ask, step, may=None):
         self.history[:, self.pos] = obs
         self.pos = (self.pos + 1) % (self.k + 1)
         self.age += 1
-        advice, given = self.inner(self.history[:, self.pos], agent, ask, step)  # slot written k calls ago
+        advice, given = self.inner(self.history[:, self.pos], agent, ask, step, may)  # slot written k calls ago
         return advice, given & (self.age > self.k)
 
-    def end_episodes(self, done: list[int]) -> None:
+    def end_episodes(self, done: list[int], returns=None) -> None:
         self.age[done] = 0
-        super().end_episodes(done)
+        super().end_episodes(done, returns)
 
     def own_state(self) -> dict:
         return {"history": self.history.clone(), "age": self.age.clone(), "pos": self.pos}
@@ -124,8 +131,8 @@ class GaussianNoise(Wrapper):
         super().__init__(inner)
         self.std, self.stream = std, stream
 
-    def __call__(self, obs, agent, ask, step):
-        advice, given = self.inner(obs, agent, ask, step)
+    def __call__(self, obs, agent, ask, step, may=None):
+        advice, given = self.inner(obs, agent, ask, step, may)
         return (advice + self.std * self.stream.next()).clamp(-1.0, 1.0), given
 
 
@@ -136,8 +143,8 @@ class EpsilonRandom(Wrapper):
         super().__init__(inner)
         self.epsilon, self.coin, self.action = epsilon, coin, action
 
-    def __call__(self, obs, agent, ask, step):
-        advice, given = self.inner(obs, agent, ask, step)
+    def __call__(self, obs, agent, ask, step, may=None):
+        advice, given = self.inner(obs, agent, ask, step, may)
         random_action = self.action.next() * 2.0 - 1.0
         flip = (self.coin.next() < self.epsilon).unsqueeze(1)
         return torch.where(flip, random_action, advice), given
@@ -150,8 +157,8 @@ class Abstain(Wrapper):
         super().__init__(inner)
         self.probability, self.coin = probability, coin
 
-    def __call__(self, obs, agent, ask, step):
-        advice, given = self.inner(obs, agent, ask, step)
+    def __call__(self, obs, agent, ask, step, may=None):
+        advice, given = self.inner(obs, agent, ask, step, may)
         return advice, given & (self.coin.next() >= self.probability)
 
 

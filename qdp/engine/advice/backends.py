@@ -22,13 +22,14 @@ def default_expert_path(task: str, advisor: str) -> Path:
 
 
 def load_advisor(advice_cfg, card, expert: Path | None, obs_dim: int, act_dim: int, seeds: tuple[int, ...],
-                 chunk: int, device, folder: Path | None = None,
-                 frame=None) -> tuple[Advisor, dict[str, Stream], Path | None]:
+                 chunk: int, device, folder: Path | None = None, frame=None, total_steps: int = 0,
+                 render_fps: float = 30.0) -> tuple[Advisor, dict[str, Stream], Path | None]:
     """The configured advisor of a run on `card`: (advisor chain, its streams by name, the policy file it read).
 
     expert/subexpert read a policy file (`expert`, else the shipped one; a missing or wrong file is a
-    ConfigError that says how to make one); human opens a window (`frame()` is the env's picture; the advice
-    log goes to `folder`); replay and clone read `advice.advice_log`."""
+    ConfigError that says how to make one); human opens a window (`frame()` is the env's picture at `render_fps`;
+    the advice log goes to `folder`; `total_steps` for its status line); replay and clone read
+    `advice.advice_log` (replay writes the rows it replays to `folder`'s advice log)."""
     backend, path = advice_cfg.advisor, None
     if backend in ("expert", "subexpert"):
         path = Path(expert) if expert else default_expert_path(card.id, backend)
@@ -37,11 +38,11 @@ def load_advisor(advice_cfg, card, expert: Path | None, obs_dim: int, act_dim: i
     elif backend == "human":
         from qdp.engine.advice.person import HumanAdvisor  # pygame only for a person
 
-        base = HumanAdvisor(card, advice_cfg, obs_dim, act_dim, frame, folder, device)
+        base = HumanAdvisor(card, advice_cfg, obs_dim, act_dim, frame, folder, device, total_steps, render_fps)
     elif backend == "replay":
         from qdp.engine.advice.log import ReplayAdvisor
 
-        base = ReplayAdvisor(advice_cfg.advice_log, obs_dim, act_dim, device)
+        base = ReplayAdvisor(advice_cfg.advice_log, obs_dim, act_dim, device, folder)
     else:  # clone
         from qdp.engine.advice.log import fit_clone
 

@@ -24,14 +24,20 @@ from qdp.engine.runlog import CsvLog
 from qdp.errors import ConfigError
 
 LOG_NAME = "advice_log.csv"
-HOW = ("answer", "declined", "timeout", "closed", "held", "idle")
-"""How a prompt ended: answered (pause mode), declined by the person, no answer in time, window closed or run
-stopped, the keys held when asked (realtime mode), nothing held when asked (realtime mode)."""
+HOW = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "paced", "banner", "takeover")
+"""A row's `how`. Pause: answered (the action held), accepted (the agent's proposal: not advice), declined, no
+answer in time, the window closed, the run stopped (Ctrl-C / SIGTERM). Either pace: paced (the gate asked, the
+pacing policy did not show it: qdp.engine.advice.pacing). Takeover: banner (the gate asked and the person was not
+taking over at that step), takeover (the person's action executed: `is_intervention` 1, asked or not)."""
+ANSWERED = ("answer", "takeover")
+"""The rows whose action is advice (answered = 1)."""
 
 
-def log_columns(obs_dim: int, act_dim: int) -> list[str]:
-    return (["step", "prompt_time", "latency_s", "answered", "how"] + [f"obs_{i}" for i in range(obs_dim)]
-            + [f"agent_{i}" for i in range(act_dim)] + [f"advice_{i}" for i in range(act_dim)])
+def log_columns(obs_dim: int, act_dim: int, intervention: bool = True) -> list[str]:
+    """The header; logs written before take-over (2026-12-17) lack `is_intervention` (read as all 0)."""
+    return (["step", "prompt_time", "latency_s", "answered", "how"] + (["is_intervention"] if intervention else [])
+            + [f"obs_{i}" for i in range(obs_dim)] + [f"agent_{i}" for i in range(act_dim)]
+            + [f"advice_{i}" for i in range(act_dim)])
 
 
 def _exact(values) -> list[str]:
@@ -47,8 +53,8 @@ class AdviceLog:
         self.path = self.log.path
 
     def write(self, step: int, obs, agent, advice, answered: bool, how: str, prompt_time: float,
-              latency: float) -> None:
-        values = [str(step), f"{prompt_time:.3f}", f"{latency:.3f}", str(int(answered)), how]
+              latency: float, intervention: bool = False) -> None:
+        values = [str(step), f"{prompt_time:.3f}", f"{latency:.3f}", str(int(answered)), how, str(int(intervention))]
         values += _exact(obs) + _exact(agent) + _exact(advice)
         self.log.write(dict(zip(self.columns, values)))
 
@@ -77,6 +83,8 @@ def read_advice_log(path: Path, obs_dim: int, act_dim: int) -> dict[str, np.ndar
     except (UnicodeDecodeError, csv.Error) as err:
         raise ConfigError(f"advice log {path} is not a text CSV file ({type(err).__name__}): damaged?") from None
     expected = log_columns(obs_dim, act_dim)
+    if rows and rows[0] == log_columns(obs_dim, act_dim, intervention=False):  # before take-over: no such column
+        rows = [rows[0][:5] + ["is_intervention"] + rows[0][5:]] + [r[:5] + ["0"] + r[5:] for r in rows[1:]]
     if not rows or rows[0] != expected:
         got = rows[0][:6] if rows else "an empty file"
         raise ConfigError(f"advice log {path} is not an advice log of this task (obs/action sizes {obs_dim}/"
@@ -89,9 +97,10 @@ def read_advice_log(path: Path, obs_dim: int, act_dim: int) -> dict[str, np.ndar
     except ValueError as err:
         raise ConfigError(f"advice log {path} has a damaged row: {err}") from None
     table = table.reshape(len(body), len(expected) - 1)
-    o = 4  # step, prompt_time, latency_s, answered, then obs (how is left out above)
+    o = 5  # step, prompt_time, latency_s, answered, is_intervention, then obs (how is left out above)
     return {"step": table[:, 0].astype(np.int64), "prompt_time": table[:, 1], "latency_s": table[:, 2],
             "answered": table[:, 3] > 0, "how": np.array([r[4] for r in body], dtype=object),
+            "is_intervention": table[:, 4] > 0,
             "obs": table[:, o:o + obs_dim].astype(np.float32),
             "agent": table[:, o + obs_dim:o + obs_dim + act_dim].astype(np.float32),
             "advice": table[:, o + obs_dim + act_dim:].astype(np.float32)}
@@ -102,37 +111,56 @@ class ReplayDiverged(ConfigError):
 
 
 class ReplayAdvisor(Advisor):
-    """Answers as the recorded person did, prompt by prompt (one seed). Reads `ask` on the host each step."""
+    """Answers as the recorded person did, prompt by prompt and take-over step by take-over step (one seed), and
+    writes the rows it replays to this run's own advice log (`folder`; None: none), so this run's cost table shows
+    what the recorded person did. Reads `ask` on the host each step."""
 
-    def __init__(self, path: Path, obs_dim: int, act_dim: int, device: torch.device):
+    takes_over = True  # a recorded take-over step is advice where the gate did not ask (within `may`)
+
+    def __init__(self, path: Path, obs_dim: int, act_dim: int, device: torch.device, folder: Path | None = None):
         self.path, self.device = Path(path), device
         self.record = read_advice_log(path, obs_dim, act_dim)
+        self.copy = None if folder is None else AdviceLog(Path(folder) / LOG_NAME, obs_dim, act_dim)
         self.cursor = 0
 
-    def __call__(self, obs, agent, ask, step):
+    def __call__(self, obs, agent, ask, step, may=None):
         steps, asked = self.record["step"], bool(ask[0])
-        next_step = int(steps[self.cursor]) if self.cursor < len(steps) else None
-        if next_step is not None and (next_step < step or (next_step == step and not asked)):
+        i = self.cursor
+        next_step = int(steps[i]) if i < len(steps) else None
+        takeover = next_step == step and bool(self.record["is_intervention"][i])
+        if next_step is not None and (next_step < step or (next_step == step and not asked and not takeover)):
             raise ReplayDiverged(f"replay of {self.path}: the recorded run was asked at step {next_step}, this run "
                                  "was not (another config, seed or code version than the recording's)")
-        if not asked:
+        if takeover and not asked and not (may is not None and bool(may[0])):
+            raise ReplayDiverged(f"replay of {self.path}: the recorded person took over at step {step}, where this "
+                                 "run's return gate or advice cap does not let anyone")
+        if not asked and not takeover:
             return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
         if next_step != step:
             raise ReplayDiverged(f"replay of {self.path}: this run asks at step {step}, the recorded run did not "
                                  f"(its next prompt is at step {next_step})")
-        i = self.cursor
         if not np.array_equal(obs[0].cpu().numpy(), self.record["obs"][i]):
             raise ReplayDiverged(f"replay of {self.path}: at step {step} the observation differs from the recorded "
                                  "one (another config, seed, environment version or code version)")
         self.cursor += 1
+        if self.copy is not None:  # the same text: floats exact, times with the recording's 3 decimals
+            r = self.record
+            self.copy.write(step, r["obs"][i], r["agent"][i], r["advice"][i], bool(r["answered"][i]), r["how"][i],
+                            float(r["prompt_time"][i]), float(r["latency_s"][i]), bool(r["is_intervention"][i]))
         advice = torch.from_numpy(self.record["advice"][i:i + 1]).to(self.device)
         return advice, torch.tensor([bool(self.record["answered"][i])], device=self.device)
 
+    def start(self) -> None:
+        if self.copy is not None:
+            self.copy.log.reset()
+
     def state_dict(self) -> dict:
-        return {"cursor": self.cursor}
+        return {"cursor": self.cursor} | ({} if self.copy is None else {"log": self.copy.state_dict()})
 
     def load_state_dict(self, state: dict) -> None:
         self.cursor = int(state["cursor"])
+        if self.copy is not None and "log" in state:
+            self.copy.load_state_dict(state["log"])
 
 
 def fit_clone(path: Path, obs_dim: int, act_dim: int, hidden: int = 64, epochs: int = 500, lr: float = 3e-3,

@@ -1,11 +1,18 @@
-"""A real person as the advisor: a pygame window shows the env; when the gate asks, the person answers by
-keyboard or gamepad (the task card's `human_controls` map keys and sticks to the action's dimensions).
+"""A real person as the advisor: a pygame window shows the env live; the person answers the gate's prompts by
+keyboard or gamepad (the task card's `human_controls` map keys and sticks to the action's dimensions), or takes
+over. One seed only: a person advises one agent.
 
-Pace `pause`: the env waits at each prompt until the person sends an action (Space / Enter / gamepad button
-0), declines (N / Backspace / button 1), or `advice.human_timeout` seconds pass (abstain). Pace `realtime`: the
-env runs at `advice.human_fps` while the person watches, and a prompt takes whatever the person holds at that
-moment (nothing held: abstain). Every prompt goes to the advice log (qdp.engine.advice.log). Closing the window
-stops the run as SIGINT does (checkpoint, resumable). One seed only: a person advises one agent.
+Both paces show every env step at `advice.human_fps` (0: the env's render rate), so the person sees the motion.
+Pace `pause` (default): at a prompt the env waits. SPACE / ENTER / gamepad button 0 sends the action you hold
+(nothing held: the card's rest action, shown "off"); A / TAB / button 2 accepts the agent's proposal (logged
+`accepted`; not advice: it corrects nothing, so it neither enters B_h nor counts as a suggestion); N / BACKSPACE /
+button 1 declines; no answer in `advice.human_timeout` seconds abstains. Pace `takeover`: the env never waits;
+while you hold SHIFT (or move a stick past the dead zone) and the return gate is open (and the advice cap not
+reached), your action is executed and is advice (`is_intervention`, as gym-hil logs it); the gate's own prompts
+raise a banner that stays up until you take over or `human_timeout` passes. Either pace: P pauses the env (and a
+prompt's countdown), and the gate's prompts pass the pacing policy first (qdp.engine.advice.pacing). Every prompt,
+paced one and take-over step goes to the advice log (qdp.engine.advice.log). Closing the window stops the run as
+SIGINT does (checkpoint, resumable).
 
 The window reads input from pygame's event queue only (key and stick events), so a scripted person that posts
 events (tests, the demo) drives it exactly as a keyboard does.
@@ -15,6 +22,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import time
 from pathlib import Path
 
@@ -23,17 +31,23 @@ import torch
 
 from qdp.engine.advice.advisors import Advisor
 from qdp.engine.advice.log import LOG_NAME, AdviceLog
+from qdp.engine.advice.pacing import Pacing
+from qdp.engine.advice.window import Window
 from qdp.errors import ConfigError
 
 DEADZONE = 0.15
 """A stick counts as held beyond this |value|."""
-SEND_KEYS, DECLINE_KEYS = ("space", "return"), ("n", "backspace")
-BANNER = "ADVICE? hold keys / move sticks, SPACE sends, N declines"
+SEND, ACCEPT, DECLINE, PAUSE = ("space", "return"), ("a", "tab"), ("n", "backspace"), ("p",)
+BUTTONS = {"send": 0, "decline": 1, "accept": 2}
+TAKEOVER = ("left shift", "right shift")
+WAIT_NOTICE_S = 2.0
+"""A prompt open this long prints "waiting for you in the window" to the terminal (once per prompt)."""
 
 
 class Controls:
     """The card's `human_controls`: one entry per action dimension with `minus`/`plus` key names, the `rest`
-    value (nothing held) and optionally a gamepad `axis` (with `invert`)."""
+    value (nothing held), optionally a gamepad `axis` (with `invert`), the words for its two directions
+    (`minus_label`, `plus_label`) and the interval of values that do nothing (`idle`, shown "off")."""
 
     def __init__(self, task: str, entries: tuple, act_dim: int):
         os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
@@ -45,17 +59,23 @@ class Controls:
         if len(entries) != act_dim:
             raise ConfigError(f"task '{task}': human_controls has {len(entries)} entries for {act_dim} action "
                               "dimensions")
-        self.names, self.rest, self.axes, self.keys = [], [], [], []
+        self.names, self.rest, self.axes, self.keys, self.off, self.sides, self.key_names = [], [], [], [], [], [], []
         for i, entry in enumerate(entries):
             try:
                 keys = tuple(pygame.key.key_code(entry[side]) if entry.get(side) else None
                              for side in ("minus", "plus"))
             except ValueError as err:
                 raise ConfigError(f"task '{task}': human_controls[{i}]: unknown key name ({err})") from None
+            off = entry.get("idle", [entry.get("rest", 0.0)] * 2)
+            if len(off) != 2 or off[0] > off[1]:
+                raise ConfigError(f"task '{task}': human_controls[{i}].idle must be [low, high], got {off}")
             self.names.append(str(entry.get("name", f"a{i}")))
             self.rest.append(float(entry.get("rest", 0.0)))
             self.axes.append((int(entry["axis"]), -1.0 if entry.get("invert") else 1.0) if "axis" in entry else None)
             self.keys.append(keys)
+            self.key_names.append((entry.get("minus"), entry.get("plus")))
+            self.off.append((float(off[0]), float(off[1])))
+            self.sides.append((entry.get("minus_label", "-"), entry.get("plus_label", "+")))
 
     def action(self, held: set[int], sticks: dict[int, float]) -> tuple[np.ndarray, bool]:
         """The action (act_dim,) in [-1, 1] that the held keys and sticks give, and whether any is held."""
@@ -69,11 +89,35 @@ class Controls:
                 out[i], active = -1.0, True
         return out, active
 
+    def stick_moved(self, sticks: dict[int, float]) -> bool:
+        return any(axis is not None and abs(sticks.get(axis[0], 0.0)) > DEADZONE for axis in self.axes)
+
+    def word(self, i: int, value: float) -> str:
+        """Dimension i's value for the eye: "off" where it does nothing, else the direction's word and size."""
+        lo, hi = self.off[i]
+        if lo <= value <= hi:
+            return "off"
+        minus, plus = self.sides[i]
+        return f"{plus if value > 0 else minus} {abs(value):.2f}"
+
+    def label(self, i: int) -> str:
+        return self.names[i]
+
+    def legend(self) -> str:
+        """The task's keys in words: which key pushes which dimension which way."""
+        parts = []
+        for i, name in enumerate(self.names):
+            for key, side in zip(self.key_names[i], self.sides[i]):
+                if key:
+                    parts.append(f"{key.upper()}: {name} {side}")
+        return ", ".join(parts)
+
 
 class HumanAdvisor(Advisor):
     """A person at a pygame window, advising seed 0 (the only seed). `frame()` gives the env's RGB frame."""
 
-    def __init__(self, card, advice_cfg, obs_dim: int, act_dim: int, frame, folder: Path, device: torch.device):
+    def __init__(self, card, advice_cfg, obs_dim: int, act_dim: int, frame, folder: Path, device: torch.device,
+                 total_steps: int = 0, render_fps: float = 30.0):
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or os.environ.get("SDL_VIDEODRIVER")):
             raise ConfigError("advice.advisor=human needs a display: none is set (DISPLAY); run on a desktop, or under "
                               "`xvfb-run` to watch nothing, or set SDL_VIDEODRIVER=dummy for a scripted person")
@@ -85,77 +129,207 @@ class HumanAdvisor(Advisor):
         self.pad = [pygame.joystick.Joystick(i) for i in range(pygame.joystick.get_count())]
         self.pygame, self.frame, self.device, self.card = pygame, frame, device, card
         self.controls = Controls(card.id, card.human_controls, act_dim)
-        self.timeout, self.pace, self.fps = advice_cfg.human_timeout, advice_cfg.human_pace, advice_cfg.human_fps
+        self.timeout, self.pace = advice_cfg.human_timeout, advice_cfg.human_pace
+        self.fps = advice_cfg.human_fps or render_fps
+        self.break_s, self.total_steps = advice_cfg.human_break, total_steps
+        self.takes_over = self.pace == "takeover"
+        self.pacing = Pacing(advice_cfg.human_per_minute, advice_cfg.human_min_gap, card.human_quiet)
         self.log = AdviceLog(Path(folder) / LOG_NAME, obs_dim, act_dim)
-        self.screen = None  # opened at the first picture (the env has been reset by then)
-        self.font = pygame.font.Font(None, 24)
-        self.held, self.sticks, self.stop, self.last_draw = set(), {}, False, time.monotonic()
-        self.prompts = 0
+        self.window = Window(pygame, self.controls, f"QDP-HRL: advise the agent on {card.id}", advice_cfg.human_scale)
+        self.held, self.sticks, self.stop, self.paused, self.last_draw = set(), {}, False, False, 0.0
+        self.tally = dict.fromkeys(("answer", "accepted", "declined", "timeout", "paced", "takeover"), 0)
+        self.step, self.episode, self.last_return, self.banner_until = 0, 1, float("nan"), 0.0
+        self.seen = np.zeros(obs_dim, dtype=np.float32)
+        """The observation of the step on screen."""
         self.asking = None
         """While a prompt waits for the person (pause): the observation asked about (what a scripted person reads)."""
         self.record: Path | None = None
-        """When set: a PNG of the window at each prompt goes here (prompt0001.png, ...; the demo recording)."""
+        """When set: PNGs of the window go here (the demo recording): every `record_every`-th picture drawn
+        (frame000123.png: the motion) and the first picture of each prompt (prompt0001.png, ...)."""
+        self.record_every, self.drawn = 0, 0
+        print(f"qdp: the advice window is open ({self.pace}): {self.keys_text()}", file=sys.stderr, flush=True)
+
+    @property
+    def prompts(self) -> int:
+        """Prompts shown so far (answered, accepted, declined or timed out)."""
+        return sum(self.tally[k] for k in ("answer", "accepted", "declined", "timeout"))
 
     # ---- the protocol -------------------------------------------------------------------------
-    def __call__(self, obs, agent, ask, step):
+    def __call__(self, obs, agent, ask, step, may=None):
+        self.step = step
         self._events()
+        self._hold_while_paused()
         asked = bool(ask[0])  # a person is slow anyway: one host sync per step is nothing here
-        agent_np = agent[0].cpu().numpy()
-        if self.pace == "realtime":
-            self._draw(agent_np, prompt=asked)
-            self._pace()
+        agent_np, obs_np = agent[0].cpu().numpy(), obs[0].cpu().numpy()
+        self.seen = obs_np
+        if asked and self.pacing.why_not(step, obs_np):
+            self._write(step, obs_np, agent_np, agent_np, False, "paced", time.time(), 0.0)
+            asked = False
+        if self.pace == "takeover":
+            return self._takeover(obs_np, agent_np, agent, asked, bool(may[0]) if may is not None else False)
         if not asked:
+            self._show(agent_np, None, "watch")
             return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
-        self.prompts += 1
+        self.pacing.show(step)
         start, wall = time.monotonic(), time.time()
-        if self.pace == "realtime":
-            action, answered = self.controls.action(self.held, self.sticks)
-            how = "held" if answered else "idle"
-        else:
-            self.asking = obs[0].cpu().numpy()
-            try:
-                action, answered, how = self._wait(agent_np, start)
-            finally:
-                self.asking = None
-        latency = time.monotonic() - start
-        self.log.write(step, obs[0].cpu().numpy(), agent_np, action, answered, how, wall, latency)
+        self.asking = obs_np
+        try:
+            action, answered, how = self._wait(agent_np, start)
+        finally:
+            self.asking = None
+        self._write(step, obs_np, agent_np, action, answered, how, wall, time.monotonic() - start)
         return torch.from_numpy(action).to(self.device).unsqueeze(0), torch.tensor([answered], device=self.device)
+
+    def end_episodes(self, done: list[int], returns=None) -> None:
+        self.episode += 1
+        self.last_return = float(returns[0]) if returns is not None else float("nan")
+        self.pacing.episode_started(self.step)
+        if self.break_s > 0 and not self.stop:  # a short break between episodes (display only: no number changes)
+            until = time.monotonic() + self.break_s
+            while time.monotonic() < until and not self.stop:
+                self._events()
+                self._draw(np.asarray(self.controls.rest), None, "break",
+                           f"episode {self.episode - 1} ended: return {self.last_return:.1f}; the next one starts")
+                self.pygame.time.wait(30)
 
     def start(self) -> None:
         self.log.log.reset()  # a fresh run: no prompts of a killed attempt
 
     def state_dict(self) -> dict:
-        return {"log": self.log.state_dict()}
+        return {"log": self.log.state_dict(), "pacing": self.pacing.state_dict(), "tally": dict(self.tally),
+                "episode": self.episode, "last_return": self.last_return}
 
     def load_state_dict(self, state: dict) -> None:
         if "log" in state:
             self.log.load_state_dict(state["log"])
+        self.pacing.load_state_dict(state.get("pacing", {}))
+        self.tally.update(state.get("tally", {}))
+        self.episode, self.last_return = state.get("episode", 1), state.get("last_return", float("nan"))
 
     def interrupt(self) -> None:
-        self.stop = True
+        self.stop = self.stop or "stopped"
 
     def close(self) -> None:
         self.pygame.display.quit()
 
-    # ---- the window ---------------------------------------------------------------------------
+    # ---- pause: wait at a prompt --------------------------------------------------------------
     def _wait(self, agent: np.ndarray, start: float) -> tuple[np.ndarray, bool, str]:
-        pg = self.pygame
+        pg, noticed, paused_for = self.pygame, False, 0.0
         if self.record is not None:
-            self._draw(agent, prompt=True, left=self.timeout)
-            self.screenshot(Path(self.record) / f"prompt{self.prompts:04d}.png")
+            self._draw(agent, self._mine(), "prompt", self._prompt_text(self.timeout))
+            self.save(Path(self.record) / f"prompt{self.prompts + 1:04d}.png")
         while True:
-            left = self.timeout - (time.monotonic() - start)
+            if self.paused:
+                paused_for += self._hold_while_paused()
+            left = self.timeout - (time.monotonic() - start - paused_for)
             if self.stop:
-                return agent, False, "closed"
+                return agent, False, "closed" if self.stop == "closed" else "stopped"
             if left <= 0:
-                return agent, False, "timeout"
+                return agent, False, self._count("timeout")
             for event in self._events():
-                if self._is(event, SEND_KEYS, 0):
-                    return self.controls.action(self.held, self.sticks)[0], True, "answer"
-                if self._is(event, DECLINE_KEYS, 1):
-                    return agent, False, "declined"
-            self._draw(agent, prompt=True, left=left)
+                if self._is(event, SEND, BUTTONS["send"]):
+                    return self._mine(), True, self._count("answer")
+                if self._is(event, ACCEPT, BUTTONS["accept"]):
+                    return agent, False, self._count("accepted")
+                if self._is(event, DECLINE, BUTTONS["decline"]):
+                    return agent, False, self._count("declined")
+            if not noticed and time.monotonic() - start > WAIT_NOTICE_S:
+                noticed = True
+                print(f"qdp: waiting for you in the window (prompt {self.prompts + 1}, step {self.step})",
+                      file=sys.stderr, flush=True)
+            self._draw(agent, self._mine(), "prompt", self._prompt_text(left))
             pg.time.wait(10)
+
+    def _prompt_text(self, left: float) -> str:
+        return (f"ADVICE? ({left:.0f} s) hold keys / move sticks, SPACE sends yours, A accepts the agent's, "
+                "N declines")
+
+    # ---- takeover: the env runs on ------------------------------------------------------------
+    def _takeover(self, obs_np, agent_np, agent, asked: bool, may: bool):
+        now, wall = time.monotonic(), time.time()
+        if asked:
+            self.pacing.show(self.step)
+            self.banner_until = max(self.banner_until, now + self.timeout)
+        mine, _ = self.controls.action(self.held, self.sticks)
+        taking = bool(self.held & {self.pygame.key.key_code(k) for k in TAKEOVER}) or self.controls.stick_moved(
+            self.sticks)
+        if taking and (may or asked):
+            self.banner_until = 0.0
+            self._write(self.step, obs_np, agent_np, mine, True, self._count("takeover"), wall, 0.0, intervention=True)
+            self._show(agent_np, mine, "takeover")
+            return torch.from_numpy(mine).to(self.device).unsqueeze(0), torch.ones(1, dtype=torch.bool,
+                                                                                   device=self.device)
+        if asked:
+            self._write(self.step, obs_np, agent_np, agent_np, False, "banner", wall, 0.0)
+        if self.banner_until and now > self.banner_until:
+            self.banner_until = 0.0
+            self._count("timeout")
+        if self.banner_until:
+            text = f"THE AGENT IS UNSURE ({self.banner_until - now:.0f} s): hold SHIFT and steer to take over"
+            self._show(agent_np, mine, "prompt", text)
+        else:
+            self._show(agent_np, mine if taking else None, "watch",
+                       None if may else "the return gate is closed: the agent acts alone")
+        return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
+
+    # ---- the window ---------------------------------------------------------------------------
+    def keys_text(self) -> str:
+        task = self.controls.legend()
+        if self.pace == "takeover":
+            return f"hold SHIFT to take over and steer ({task}); P pauses"
+        return f"{task}; SPACE sends yours, A accepts the agent's, N declines, P pauses"
+
+    def status_text(self) -> str:
+        t = self.tally
+        total = f"/{self.total_steps}" if self.total_steps else ""
+        shown = self.prompts
+        left = ""
+        if self.total_steps and self.step and shown:
+            left = f", ~{shown * (self.total_steps - self.step) / self.step:.0f} left at this rate"
+        ret = "" if np.isnan(self.last_return) else f"  last return {self.last_return:.1f}"
+        if self.pace == "takeover":
+            return (f"episode {self.episode}  step {self.step}{total}{ret}  take-over steps {t['takeover']}, "
+                    f"banners timed out {t['timeout']}, paced {t['paced']}")
+        return (f"episode {self.episode}  step {self.step}{total}{ret}  prompts {shown}: answered {t['answer']}, "
+                f"accepted {t['accepted']}, declined {t['declined']}, timed out {t['timeout']}; paced {t['paced']}"
+                f"{left}")
+
+    def _show(self, agent: np.ndarray, mine, mode: str, banner: str | None = None) -> None:
+        """Draw the step as it is and keep the env at `fps` steps a second."""
+        self._draw(agent, mine, mode, banner or ("PAUSED (P resumes)" if self.paused else
+                                                 "watching the agent" + ("" if self.pace == "pause" else
+                                                                         ": hold SHIFT to take over")))
+        wait = 1.0 / self.fps - (time.monotonic() - self.last_draw)
+        if wait > 0:
+            time.sleep(wait)
+        self.last_draw = time.monotonic()
+
+    def _draw(self, agent: np.ndarray, mine, mode: str, banner: str) -> None:
+        self.window.draw(np.asarray(self.frame()), agent, mine, banner, mode, self.keys_text(), self.status_text())
+        self.drawn += 1
+        if self.record is not None and self.record_every and self.drawn % self.record_every == 0:
+            self.save(Path(self.record) / f"frame{self.drawn:06d}.png")
+
+    def _mine(self) -> np.ndarray:
+        return self.controls.action(self.held, self.sticks)[0]
+
+    def _hold_while_paused(self) -> float:
+        """While paused (P), keep the window alive and wait; returns the seconds waited."""
+        start = time.monotonic()
+        while self.paused and not self.stop:
+            self._draw(np.asarray(self.controls.rest), None, "pause", "PAUSED (P resumes)")
+            self.pygame.time.wait(30)
+            self._events()
+        return time.monotonic() - start
+
+    def _count(self, how: str) -> str:
+        self.tally[how] += 1
+        return how
+
+    def _write(self, step, obs, agent, action, answered, how, wall, latency, intervention=False) -> None:
+        if how == "paced":
+            self.tally["paced"] += 1
+        self.log.write(step, obs, agent, action, answered, how, wall, latency, intervention)
 
     def _is(self, event, keys: tuple[str, ...], button: int) -> bool:
         pg = self.pygame
@@ -163,44 +337,25 @@ class HumanAdvisor(Advisor):
                 or (event.type == pg.JOYBUTTONDOWN and event.button == button))
 
     def _events(self) -> list:
-        """Drain the queue, tracking held keys and stick positions; a closed window stops the run."""
+        """Drain the queue, tracking held keys and stick positions and the pause key; a closed window stops the
+        run."""
         pg, events = self.pygame, self.pygame.event.get()
         for event in events:
             if event.type == pg.KEYDOWN:
                 self.held.add(event.key)
+                if event.key in {pg.key.key_code(k) for k in PAUSE}:
+                    self.paused = not self.paused
             elif event.type == pg.KEYUP:
                 self.held.discard(event.key)
             elif event.type == pg.JOYAXISMOTION:
                 self.sticks[event.axis] = float(event.value)
             elif event.type == pg.QUIT and not self.stop:
-                self.stop = True
+                self.stop = "closed"
                 signal.raise_signal(signal.SIGINT)  # the trainer checkpoints and stops, as on Ctrl-C
         return events
 
-    def _draw(self, agent: np.ndarray, prompt: bool, left: float | None = None) -> None:
-        pg = self.pygame
-        frame = np.asarray(self.frame())
-        if self.screen is None:
-            self.screen = pg.display.set_mode((max(frame.shape[1], 640), frame.shape[0] + 60))
-            pg.display.set_caption(f"QDP-HRL: advise the agent on {self.card.id}")
-        self.screen.fill((20, 20, 20))
-        self.screen.blit(pg.surfarray.make_surface(frame.swapaxes(0, 1)), (0, 60))
-        if prompt:
-            pg.draw.rect(self.screen, (200, 40, 40), (0, 0, self.screen.get_width(), 60))
-            text = BANNER + (f" ({left:.0f} s)" if left is not None else "")
-            self.screen.blit(self.font.render(text, True, (255, 255, 255)), (8, 6))
-        mine, _ = self.controls.action(self.held, self.sticks)
-        line = "agent " + " ".join(f"{n}={a:+.2f}" for n, a in zip(self.controls.names, agent))
-        line += "   you " + " ".join(f"{n}={a:+.2f}" for n, a in zip(self.controls.names, mine))
-        self.screen.blit(self.font.render(line, True, (255, 255, 255)), (8, 34))
-        pg.display.flip()
-
-    def _pace(self) -> None:
-        wait = 1.0 / self.fps - (time.monotonic() - self.last_draw)
-        if wait > 0:
-            time.sleep(wait)
-        self.last_draw = time.monotonic()
-
     def screenshot(self, path: Path) -> None:
         """Save the window as it is now (PNG)."""
-        self.pygame.image.save(self.screen, str(path))
+        self.window.save(path)
+
+    save = screenshot

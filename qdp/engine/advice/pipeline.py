@@ -46,17 +46,18 @@ class Advice:
 
     @classmethod
     def for_run(cls, config, card, obs_dim: int, act_dim: int, capacity: int, streams, expert, device,
-                folder=None, frame=None) -> Advice:
+                folder=None, frame=None, render_fps: float = 30.0) -> Advice:
         """The advice path of a run of RunConfig `config` on `card`: its advisor (read from `expert`, else the
         shipped file; none for TD3), whose random streams join `streams`, an empty Que, B_h of `capacity` slots
         per seed when the advantage loss is on, and I_R (the config's, else the card's). `expert_path` says
-        which file the advisor came from (None without one). folder, frame: where a human advisor writes its
-        log and how it gets the env's picture (qdp.engine.advice.backends.load_advisor)."""
+        which file the advisor came from (None without one). folder, frame, render_fps: where a human advisor
+        writes its log, how it gets the env's picture and at what rate (qdp.engine.advice.backends.load_advisor)."""
         advice, seeds = config.advice, config.seeds
         advisor, path = None, None
         if advice.gate != "never":
             advisor, advisor_streams, path = load_advisor(advice, card, expert, obs_dim, act_dim, seeds,
-                                                          config.rng_chunk, device, folder, frame)
+                                                          config.rng_chunk, device, folder, frame,
+                                                          config.total_steps, render_fps)
             streams.update(advisor_streams)
         E = len(seeds)
         human = AdviceBuffer(E, capacity, obs_dim, act_dim, device) if advice.advantage_loss else None
@@ -75,16 +76,25 @@ class Advice:
     def act(self, obs: torch.Tensor, agent: torch.Tensor, critic, step: int = 0) -> torch.Tensor:
         """The executed actions at env step `step` (1-based): the advisor's where the rule asked and the answer was
         given and counts, else the agent's. An interactive advisor is prompted only where the rule asked and the
-        advice cap (if any) is not reached."""
+        advice cap (if any) is not reached; one that `takes_over` (a person in take-over pace, its replay) may also
+        give advice unasked wherever the return gate is open and the cap not reached (`may`)."""
         if self.advisor is None:
             return agent
         config, counters = self.config, self.counters
         ask = prompt = self.rule(self, obs, agent, critic)
         if config.advice_budget is not None:  # advice so far (ended episodes + this one) below the cap
-            prompt = ask & (self.advice_total_t + counters["advised"] < config.advice_budget)
-        advised_action, given = self.advisor(obs, agent, prompt, step)
+            under_cap = self.advice_total_t + counters["advised"] < config.advice_budget
+            prompt = ask & under_cap
+        if self.advisor.takes_over:  # a person may also act unasked, where the return gate is open, under the cap
+            may = gates.return_gate(self.r_episode_t, self.threshold)
+            may = may & under_cap if config.advice_budget is not None else may
+            advised_action, given = self.advisor(obs, agent, prompt, step, may)
+            offered = prompt | may
+        else:
+            advised_action, given = self.advisor(obs, agent, prompt, step)
+            offered = prompt
         far_enough = (advised_action - agent).abs().mean(dim=1) > config.advice_min_gap
-        use = prompt & given & far_enough
+        use = offered & given & far_enough
         counters["asked"] += ask
         counters["abstained"] += ask & ~given
         counters["rejected"] += ask & given & ~far_enough
@@ -108,7 +118,7 @@ class Advice:
             self.r_episode[k] = gates.update_return_average(self.r_episode[k], returns[k], self.config.return_average,
                                                             self.config.return_ema)
         if self.advisor is not None:
-            self.advisor.end_episodes(done)
+            self.advisor.end_episodes(done, returns)
         mask = np.zeros(self.E, dtype=bool)
         mask[done] = True
         m = torch.as_tensor(mask, device=self.device)
