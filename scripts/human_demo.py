@@ -10,7 +10,7 @@ saves the window every few seconds. Without --window it draws into pygame's dumm
 with it, the window opens on $DISPLAY (e.g. under `xvfb-run -a`).
 
 Usage: python scripts/human_demo.py [--task lunarlander] [--steps 1500] [--frames 24] [--out docs/human_demo.gif]
-       python scripts/human_demo.py --minutes 10 [--pace pause|takeover] [--window] [--shots DIR]
+       python scripts/human_demo.py --minutes 10 [--pace pause|takeover] [--window] [--shots DIR] [--replay]
 """
 
 import argparse
@@ -84,7 +84,30 @@ def session(args, card) -> None:
            "answered": int((how == "answer").sum()), "accepted": int((how == "accepted").sum()),
            "takeover_steps": int((how == "takeover").sum()), "advised": int(episodes["advice"].sum()),
            "b_h": int(trainer.human.size[0]), "pictures": len(list(shots.glob("*.png"))), "folder": str(folder)}
+    if args.replay:
+        out["replay"] = replay_matches(folder, card, args.pace, trainer.step)
     print(json.dumps(out, indent=1))
+
+
+def replay_matches(folder: Path, card, pace: str, steps: int) -> str:
+    """Replay the session's advice log to the step it stopped at; its logs must equal the session's."""
+    import pandas as pd
+
+    from qdp.engine.advice.log import LOG_NAME
+    from qdp.engine.train import Trainer
+
+    log = folder / "run" / "seed0" / LOG_NAME
+    config = _config(card.id, steps, pace, **{"advice.advisor": "replay", "advice.advice_log": str(log)})
+    replay = Trainer(config, card, folder / "replay")
+    replay.run()
+    replay.close()
+    for name in ("episodes.csv", "evals.csv"):
+        ours = pd.read_csv(folder / "replay" / "seed0" / name).drop(columns="wall_time")
+        theirs = pd.read_csv(folder / "run" / "seed0" / name).drop(columns="wall_time")
+        pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
+    if (folder / "replay" / "seed0" / LOG_NAME).read_bytes() != log.read_bytes():
+        raise SystemExit("replay: its advice log differs from the session's")
+    return f"identical ({steps} steps: episodes.csv, evals.csv, advice_log.csv)"
 
 
 def demo(args, card) -> None:
@@ -128,6 +151,7 @@ def main() -> None:
     parser.add_argument("--window", action="store_true", help="open the window on $DISPLAY (else a dummy driver)")
     parser.add_argument("--shots", help="session: where the pictures go (default: FOLDER/shots)")
     parser.add_argument("--folder", help="session: the run's folder (default: a new temporary one)")
+    parser.add_argument("--replay", action="store_true", help="session: then replay its log and compare, bit for bit")
     args = parser.parse_args()
     if not args.window:
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")

@@ -200,6 +200,13 @@ def test_a_person_needs_one_seed_a_display_and_a_mapping(monkeypatch, tmp_path):
     missing = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(tmp_path / "nope.csv")})
     with pytest.raises(ConfigError, match="nope.csv does not exist"):
         Trainer(missing, get_card("pendulum"), tmp_path / "c")
+    own = tmp_path / "d" / ".partial-s3" / "seed3" / LOG_NAME  # the log this replay would write
+    own.parent.mkdir(parents=True)
+    from qdp.engine.advice.log import log_columns
+    own.write_text(",".join(log_columns(3, 1)) + "\n")
+    with pytest.raises(ConfigError, match="would write its own advice log over the one it replays"):
+        Trainer(human_config(**{"advice.advisor": "replay", "advice.advice_log": str(own)}), get_card("pendulum"),
+                tmp_path / "d")
 
 
 def test_the_cost_of_a_persons_run(human_run, tmp_path):

@@ -121,6 +121,9 @@ class ReplayAdvisor(Advisor):
         self.path, self.device = Path(path), device
         self.record = read_advice_log(path, obs_dim, act_dim)
         self.copy = None if folder is None else AdviceLog(Path(folder) / LOG_NAME, obs_dim, act_dim)
+        if self.copy is not None and self.copy.path.resolve() == self.path.resolve():
+            raise ConfigError(f"replay of {self.path}: this run would write its own advice log over the one it "
+                              "replays; give the replay another --out")
         self.cursor = 0
 
     def __call__(self, obs, agent, ask, step, may=None):

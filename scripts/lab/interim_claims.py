@@ -1,0 +1,58 @@
+"""The verdicts of one task's claims from the cells shipped so far (a study still running): the report's own rules
+(qdp.study.claims.judge_all, the study's config) on results/<study>/<task>/<method>/seed*/, methods not yet in
+listed as "not run". A look at a study in progress, not the report; docs/replication.md quotes its output.
+
+Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarlander] [--ids ID ...]
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from qdp.files import ROOT
+from qdp.study.claims import judge_all, load_claims, per_seed_metrics
+from qdp.study.design import StudyConfig
+from qdp.tasks import get_card
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--study", default="replication")
+    parser.add_argument("--task", default="lunarlander")
+    parser.add_argument("--ids", nargs="*", help="only these claim ids (default: every claim of the task)")
+    args = parser.parse_args()
+    study = StudyConfig.from_dict(yaml.safe_load((ROOT / "config" / f"{args.study}.yaml").read_text()))
+    card, root = get_card(args.task), ROOT / "results" / args.study / args.task
+    frames = {"episodes": [], "evals": []}
+    for method in study.methods:
+        for seed in study.seeds_of(args.task):
+            folder = root / method / f"seed{seed}"
+            if (folder / "episodes.csv").is_file():
+                for kind in frames:
+                    frames[kind].append(pd.read_csv(folder / f"{kind}.csv").assign(method=method, seed=seed))
+    if not frames["episodes"]:
+        sys.exit(f"no shipped cell under {root}")
+    episodes, evals = (pd.concat(frames[k], ignore_index=True) for k in ("episodes", "evals"))
+    random = json.loads((ROOT / "results" / args.study / "baselines" / f"{args.task}_random.json").read_text())
+    expert = json.loads((ROOT / "experts" / args.task / "expert.json").read_text())
+    metrics = per_seed_metrics(episodes, evals, args.task, card.success_threshold, card.return_gate, random["mean"],
+                               expert["expert"]["eval_mean"], study.smoothing_window)
+    claims = [c for c in load_claims(ROOT / study.claims) if c["task"] == args.task
+              and (not args.ids or c["id"] in args.ids)]
+    table = judge_all(claims, metrics, [args.task], study.bootstrap_reps, study.bootstrap_seed,
+                      {args.task: card.paper_episodes})
+    print(metrics.groupby("method")[["episodes", "convergence", "convergence_first", "last_advice",
+                                     "advice_total"]].agg(lambda c: " ".join(f"{v:g}" for v in c)).to_string())
+    print()
+    columns = [c for c in ("id", "verdict", "seeds", "censored", "estimate", "ci_low", "ci_high", "p_value",
+                           "other_readings", "robust", "decided_by") if c in table]
+    with pd.option_context("display.max_colwidth", 60, "display.width", 250):
+        print(table[columns].to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()
