@@ -402,19 +402,22 @@ def test_accepting_the_agents_proposal_is_logged_and_is_not_advice(display, tmp_
 def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(display, tmp_path):
     from qdp.study.cost import run_cost
 
-    config = human_config(**{"advice.human_pace": "takeover", "advice.human_fps": 1000.0})
+    # paced too: the gate's prompts during a take-over and the suppressed ones must still be one row per step
+    config = human_config(**{"advice.human_pace": "takeover", "advice.human_fps": 1000.0, "advice.human_min_gap": 15})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
     person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, hold=8)
     person.train()
     out = tmp_path / "run"
     log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
     took = log["how"] == "takeover"
-    assert took.sum() > person.takeovers > 0 and set(log["how"][~took]) == {"banner"}
+    assert took.sum() > person.takeovers > 0 and set(log["how"][~took]) == {"banner", "paced"}
     assert (log["is_intervention"] == took).all() and (log["answered"] == took).all()
+    assert (np.diff(log["step"]) > 0).all()  # one row per step at most: the replay reads them so
     episodes = pd.read_csv(out / "seed3" / "episodes.csv")
     # take-over steps are advice (the min-gap rule is off); the gate's banners alone are not
     assert episodes["advice"].sum() == took.sum() == int(trainer.human.size[0])
     assert episodes["queries"].sum() >= (~took).sum()
     cost = run_cost(out).iloc[0]
+    assert cost["paced"] == (log["how"] == "paced").sum() > 0
     assert cost["takeover_steps"] == took.sum() and 0 < cost["takeovers"] <= cost["takeover_steps"]
     _replays_bit_for_bit(out, config, tmp_path)

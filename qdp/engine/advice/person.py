@@ -162,11 +162,11 @@ class HumanAdvisor(Advisor):
         asked = bool(ask[0])  # a person is slow anyway: one host sync per step is nothing here
         agent_np, obs_np = agent[0].cpu().numpy(), obs[0].cpu().numpy()
         self.seen = obs_np
+        if self.pace == "takeover":
+            return self._takeover(obs_np, agent_np, agent, asked, bool(may[0]) if may is not None else False)
         if asked and self.pacing.why_not(step, obs_np):
             self._write(step, obs_np, agent_np, agent_np, False, "paced", time.time(), 0.0)
             asked = False
-        if self.pace == "takeover":
-            return self._takeover(obs_np, agent_np, agent, asked, bool(may[0]) if may is not None else False)
         if not asked:
             self._show(agent_np, None, "watch")
             return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
@@ -246,10 +246,9 @@ class HumanAdvisor(Advisor):
 
     # ---- takeover: the env runs on ------------------------------------------------------------
     def _takeover(self, obs_np, agent_np, agent, asked: bool, may: bool):
+        """One step of take-over pace: one advice-log row at most (the replay reads one per step): `takeover` if the
+        person steers where the gate asks or lets anyone, else for a gate prompt `paced` or `banner`."""
         now, wall = time.monotonic(), time.time()
-        if asked:
-            self.pacing.show(self.step)
-            self.banner_until = max(self.banner_until, now + self.timeout)
         mine, _ = self.controls.action(self.held, self.sticks)
         taking = bool(self.held & {self.pygame.key.key_code(k) for k in TAKEOVER}) or self.controls.stick_moved(
             self.sticks)
@@ -259,7 +258,11 @@ class HumanAdvisor(Advisor):
             self._show(agent_np, mine, "takeover")
             return torch.from_numpy(mine).to(self.device).unsqueeze(0), torch.ones(1, dtype=torch.bool,
                                                                                    device=self.device)
-        if asked:
+        if asked and self.pacing.why_not(self.step, obs_np):
+            self._write(self.step, obs_np, agent_np, agent_np, False, "paced", wall, 0.0)
+        elif asked:
+            self.pacing.show(self.step)
+            self.banner_until = max(self.banner_until, now + self.timeout)
             self._write(self.step, obs_np, agent_np, agent_np, False, "banner", wall, 0.0)
         if self.banner_until and now > self.banner_until:
             self.banner_until = 0.0
