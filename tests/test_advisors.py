@@ -52,7 +52,7 @@ class Fixed(Advisor):
     def __call__(self, obs, agent, ask, step):
         return self.action.clone(), self.given.clone()
 
-    def end_episodes(self, done):
+    def end_episodes(self, done, returns=None):
         self.ended.append(list(done))
 
     def state_dict(self):

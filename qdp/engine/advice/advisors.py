@@ -58,11 +58,16 @@ class Wrapper(Advisor):
 
     takes_over = property(lambda self: self.inner.takes_over)
 
+    def answer(self, obs, agent, ask, step, may=None):
+        """The inner advisor's answer; `may` only to one that takes over (an advisor written before take-over, with
+        the four-argument call, still works inside a noise model)."""
+        return self.inner(obs, agent, ask, step) if may is None else self.inner(obs, agent, ask, step, may)
+
     def start(self) -> None:
         self.inner.start()
 
     def end_episodes(self, done: list[int], returns=None) -> None:
-        self.inner.end_episodes(done, returns)
+        self.inner.end_episodes(done) if returns is None else self.inner.end_episodes(done, returns)
 
     def state_dict(self) -> dict:
         return {"inner": self.inner.state_dict(), **self.own_state()}
@@ -110,7 +115,7 @@ class Delay(Wrapper):
         self.history[:, self.pos] = obs
         self.pos = (self.pos + 1) % (self.k + 1)
         self.age += 1
-        advice, given = self.inner(self.history[:, self.pos], agent, ask, step, may)  # slot written k calls ago
+        advice, given = self.answer(self.history[:, self.pos], agent, ask, step, may)  # slot written k calls ago
         return advice, given & (self.age > self.k)
 
     def end_episodes(self, done: list[int], returns=None) -> None:
@@ -132,7 +137,7 @@ class GaussianNoise(Wrapper):
         self.std, self.stream = std, stream
 
     def __call__(self, obs, agent, ask, step, may=None):
-        advice, given = self.inner(obs, agent, ask, step, may)
+        advice, given = self.answer(obs, agent, ask, step, may)
         return (advice + self.std * self.stream.next()).clamp(-1.0, 1.0), given
 
 
@@ -144,7 +149,7 @@ class EpsilonRandom(Wrapper):
         self.epsilon, self.coin, self.action = epsilon, coin, action
 
     def __call__(self, obs, agent, ask, step, may=None):
-        advice, given = self.inner(obs, agent, ask, step, may)
+        advice, given = self.answer(obs, agent, ask, step, may)
         random_action = self.action.next() * 2.0 - 1.0
         flip = (self.coin.next() < self.epsilon).unsqueeze(1)
         return torch.where(flip, random_action, advice), given
@@ -158,7 +163,7 @@ class Abstain(Wrapper):
         self.probability, self.coin = probability, coin
 
     def __call__(self, obs, agent, ask, step, may=None):
-        advice, given = self.inner(obs, agent, ask, step, may)
+        advice, given = self.answer(obs, agent, ask, step, may)
         return advice, given & (self.coin.next() >= self.probability)
 
 
