@@ -128,8 +128,11 @@ def demo(args, card) -> None:
         pictures += sorted(takeover_shots.glob("*.png"), key=lambda p: p.stat().st_mtime)
         if not pictures:
             raise SystemExit("nothing drawn in this run: nothing to record")
-        count = min(args.frames, len(pictures))
-        pick = [pictures[round(i * (len(pictures) - 1) / max(count - 1, 1))] for i in range(count)]
+        events = [p for p in pictures if not p.name.startswith("frame")]  # every prompt and take-over, in order,
+        motion = [p for p in pictures if p.name.startswith("frame")]      # with the motion sampled in between
+        count = max(min(args.frames, len(pictures)) - len(events), 0)
+        sample = {motion[round(i * (len(motion) - 1) / max(count - 1, 1))] for i in range(count)} if motion else set()
+        pick = [p for p in pictures if p in sample or p in events]
         frames = [Image.open(p).convert("RGB") for p in pick]
         frames = [f.resize((f.width * 2 // 3, f.height * 2 // 3)) for f in frames]
         frames[0].save(args.out, save_all=True, append_images=frames[1:], duration=400, loop=0, optimize=True)

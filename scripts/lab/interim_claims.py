@@ -8,7 +8,6 @@ Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarl
 import argparse
 import json
 import sys
-from pathlib import Path
 
 import pandas as pd
 import yaml

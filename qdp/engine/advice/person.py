@@ -145,7 +145,8 @@ class HumanAdvisor(Advisor):
         """While a prompt waits for the person (pause): the observation asked about (what a scripted person reads)."""
         self.record: Path | None = None
         """When set: PNGs of the window go here (the demo recording): every `record_every`-th picture drawn
-        (frame000123.png: the motion) and the first picture of each prompt (prompt0001.png, ...)."""
+        (frame000123.png: the motion), the first picture of each prompt (prompt0001.png, ...) and the 5th step of
+        each take-over (takeover00012.png)."""
         self.record_every, self.drawn = 0, 0
         print(f"qdp: the advice window is open ({self.pace}): {self.keys_text()}", file=sys.stderr, flush=True)
 
@@ -255,7 +256,10 @@ class HumanAdvisor(Advisor):
         if taking and (may or asked):
             self.banner_until = 0.0
             self._write(self.step, obs_np, agent_np, mine, True, self._count("takeover"), wall, 0.0, intervention=True)
-            self._show(agent_np, mine, "takeover")
+            self._show(agent_np, mine, "takeover", "YOU ARE STEERING: your action is executed and is advice; "
+                                                   "release SHIFT (and the sticks) to hand back")
+            if self.record is not None and self._fifth_takeover_step(self.step):
+                self.save(Path(self.record) / f"takeover{self.tally['takeover']:05d}.png")
             return torch.from_numpy(mine).to(self.device).unsqueeze(0), torch.ones(1, dtype=torch.bool,
                                                                                    device=self.device)
         if asked and self.pacing.why_not(self.step, obs_np):
@@ -274,6 +278,12 @@ class HumanAdvisor(Advisor):
             self._show(agent_np, mine if taking else None, "watch",
                        None if may else "the return gate is closed: the agent acts alone")
         return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
+
+    def _fifth_takeover_step(self, step: int) -> bool:
+        """Whether `step` is the 5th step of a take-over (the demo's picture of it; cheap: a counter)."""
+        self._run = self._run + 1 if getattr(self, "_run_step", None) == step - 1 else 1
+        self._run_step = step
+        return self._run == 5
 
     # ---- the window ---------------------------------------------------------------------------
     def keys_text(self) -> str:
