@@ -54,6 +54,9 @@ def test_convergence_readings_use_gehans_test_on_censored_seeds():
     at_paper = judge(claim_of("less", "convergence"), table, paper_episodes=300)  # runs as long as the paper's
     assert at_paper["decided_by"] == "undecidable at the paper's budget"
     assert judge(claim_of("less", "convergence"), table, paper_episodes=301)["decided_by"] == "a longer budget"
+    # two seeds of one side (a study still running): nothing is tested, and more seeds are what it needs first
+    two = judge(claim_of("less", "convergence"), table[~((table["method"] == "td3") & (table["seed"] == 2))])
+    assert two["seeds"] == 2 and two["verdict"] == LACK and two["decided_by"] == "≥ 3 seeds"
 
 
 def test_value_claims_are_equivalence_tests_on_a_t_interval():

@@ -236,9 +236,12 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
 def decided_by(row: dict, episodes: np.ndarray, paper_episodes: float | None) -> str:
     """What would decide an undecided reading, in words: a longer budget (where a seed was censored, or the metric
     sat at its floor, before the paper's own number of episodes), 'undecidable at the paper's budget' (where that
-    happened at or beyond it), '~N seeds', or '> 1000 seeds: no difference to find'."""
+    happened at or beyond it), '~N seeds', or '> 1000 seeds: no difference to find'; with fewer than MIN_SEEDS seeds
+    (a study still running) nothing was tested: '≥ MIN_SEEDS seeds'."""
     if row["verdict"] != LACK:
         return ""
+    if row.get("seeds", MIN_SEEDS) < MIN_SEEDS:
+        return f"≥ {MIN_SEEDS} seeds"
     floor = np.isfinite(row.get("off_floor", np.nan)) and row["off_floor"] < MIN_SEEDS
     if row.get("censored") or floor or not np.isfinite(row.get("ours", np.nan)):
         if paper_episodes is not None and episodes.size and episodes.min() >= paper_episodes:
