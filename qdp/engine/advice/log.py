@@ -29,8 +29,6 @@ HOW = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "paced"
 answer in time, the window closed, the run stopped (Ctrl-C / SIGTERM). Either pace: paced (the gate asked, the
 pacing policy did not show it: qdp.engine.advice.pacing). Takeover: banner (the gate asked and the person was not
 taking over at that step), takeover (the person's action executed: `is_intervention` 1, asked or not)."""
-ANSWERED = ("answer", "takeover")
-"""The rows whose action is advice (answered = 1)."""
 
 
 def log_columns(obs_dim: int, act_dim: int, intervention: bool = True) -> list[str]:
