@@ -78,14 +78,7 @@ def test_a_scripted_person_advises_and_every_prompt_is_logged(human_run):
 
 def test_the_replay_of_a_persons_log_reproduces_the_run_bit_for_bit(human_run, tmp_path):
     out, _ = human_run
-    config = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME)})
-    replay = Trainer(config, get_card("pendulum"), tmp_path / "replay")
-    replay.run()
-    replay.close()
-    for name in ("episodes.csv", "evals.csv"):
-        ours = pd.read_csv(tmp_path / "replay" / "seed3" / name).drop(columns="wall_time")
-        theirs = pd.read_csv(out / "seed3" / name).drop(columns="wall_time")
-        pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
+    _replays_bit_for_bit(out, human_config(), tmp_path)
 
 
 def test_a_replay_with_another_seed_says_it_is_another_run(human_run, tmp_path):
