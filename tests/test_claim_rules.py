@@ -40,10 +40,18 @@ def test_convergence_readings_use_gehans_test_on_censored_seeds():
     # first crossing: qdp at 40-42, td3 never (censored at 300 episodes); stays above: every seed censored
     table = metrics((np.nan,) * 3, (np.nan,) * 3)
     table["convergence_first"] = [40, 41, 42, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan]
+    table["convergence_first_steps"] = 100 * table["convergence_first"]  # td3 censored at 300 x 100 steps
     row = judge(claim_of("less", "convergence"), table)
     assert row["reading"] == "first crossing" and row["verdict"] == "reproduced"
     assert row["p_value"] == pytest.approx(1 / 20) and row["censored"] == 3
-    assert row["other_readings"] == f"stays above to the end: {LACK}" and not row["robust"]
+    assert row["other_readings"] == (f"stays above to the end: {LACK}; first crossing, in env steps: reproduced")
+    assert not row["robust"]
+    # earlier in episodes, but in episodes so long that td3's whole run (30 000 steps) ends first: no order known
+    table["convergence_first_steps"] = [40_000, 41_000, 42_000] + [np.nan] * 6
+    assert judge(claim_of("less", "convergence"), table)["other_readings"].endswith(f"in env steps: {LACK}")
+    table["convergence_first_steps"] = 100 * table["convergence_first"]
+    assert "env steps" not in judge(claim_of("value", "convergence", paper_value=40, tolerance=0.25), table)[
+        "other_readings"]  # the paper's value is in episodes
     # the method censored, the other side seen before its bound: only "later" can be shown
     table["convergence_first"] = [np.nan, np.nan, np.nan, 40, 41, 42, 40, 41, 42]
     assert judge(claim_of("less", "convergence"), table)["verdict"] == "not reproduced"
@@ -133,6 +141,21 @@ def test_remedies_say_when_seeds_cannot_help():
     # Welch 95% half-width h at 3 seeds, distance d: 3 x (2.8 / 1.96 x h / d)^2
     half = (some["ci_high"] - some["ci_low"]) / 2
     assert n == int(np.ceil(3 * (2.8 / 1.96 * half / abs(some["ours"])) ** 2)) and n == some["seeds_to_decide"]
+
+
+def test_one_seed_out_names_the_seeds_a_verdict_rests_on():
+    claim = claim_of("less", "advice_total")
+    apart = judge(claim, pair((10, 11, 12, 13, 14), (50, 51, 52, 53, 54)))  # 4 against 5: p = 1/126 each way
+    assert apart["verdict"] == "reproduced" and apart["one_seed_out"] == "holds"
+    # without td3's 17 the spread of (12.5, 15, 16, 18) widens Welch's interval past 0: t(0.975, 5.2) x 1.344 =
+    # 3.43 > the difference 15.375 - 12 = 3.375; without the 18 it still clears it (2.94 < 3.125)
+    close = judge(claim, pair((10, 11, 12, 13, 14), (12.5, 15, 16, 17, 18)))
+    assert close["verdict"] == "reproduced" and close["one_seed_out"] == "falls without td3 seed 3"
+    assert judge(claim, pair((10, 11, 12), (50, 51, 52, 53, 54)))["one_seed_out"] == "untestable at 3 seeds"
+    assert judge(claim, pair((10, 11, 12, 13, 14), (12, 11, 10, 13, 14)))["one_seed_out"] == ""  # undecided
+    value = claim_of("value", "advice_total", paper_value=100, tolerance=0.25)  # only the method's seeds count
+    assert judge(value, pair((100, 101, 99, 100), (0, 0, 0)))["one_seed_out"] == "holds"
+    assert judge(value, pair((100, 101, 99), (0, 0, 0, 0)))["one_seed_out"] == "untestable at 3 seeds"
 
 
 def test_every_row_has_the_same_columns_and_is_deterministic():

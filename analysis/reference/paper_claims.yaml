@@ -4,7 +4,9 @@
 # *robust* only where every reading gives the same one):
 #   convergence   the episode at which the moving-average raw return (smoothing_window episodes) first exceeds
 #                 the task's success threshold (primary: where a reader of the reward figure sees the curve
-#                 reach the level), or the first episode after which it stays above it to the end; none if never
+#                 reach the level), or the first episode after which it stays above it to the end, or the first
+#                 crossing counted in env steps (is "faster" also true per sample?; not for `value` claims, whose
+#                 paper value is in episodes); none if never
 #   last_advice   last training episode in which any advice was given (0 if none; none if the run still
 #                 gave advice in its last 10% of episodes: it had not stopped)
 #   advice_total  advice given over the whole run
@@ -49,6 +51,10 @@
 #   says which side of the claim the measured value falls on. Suggestion-count claims against PHRL carry
 #   `break_even_p`: PHRL's probability at which it would spend what the method spent, from PHRL's logged gate-open
 #   steps (the paper does not give PHRL's p; we run 0.2, docs/deviations.md): the claim holds for any p above it.
+# One seed out (claims.csv `one_seed_out`), a referee's check of every decided verdict: the primary reading judged
+#   again with each seed of either method left out. "holds" where every such verdict is the same; "falls without
+#   <method> seed <s>" names the seeds that carry it; "untestable at 3 seeds" where leaving one out leaves 2 (no
+#   verdict is possible there: a 3-seed verdict rests on every seed). The summary counts verdicts that hold.
 # Rows with source "extension" are not the paper's: phrl-matched is PHRL spending QDP-HRL's advice
 # (docs/deviations.md 19), first checked to spend the same (within 10%), then compared at equal advice.
 - {id: pendulum_faster, task: pendulum, source: "Fig. 4", kind: less, metric: convergence, method: qdp-hrl, versus: td3,

@@ -13,9 +13,10 @@ from qdp.study.stats import convergence_episode, first_crossing, monitoring_step
 MIN_SEEDS = 3
 """Fewer seeds per method than this give no verdict: an exact permutation test of 3 against 3 seeds has 20
 relabellings, so its smallest one-sided p-value is 1/20 = 0.05 (the level); 2 against 2 cannot go below 1/6."""
-CENSORED = ("convergence", "convergence_first", "last_advice")
-"""Metrics that a run's budget can cut short: a seed without a value (never converged, or still advised) is
-right-censored at its number of episodes, i.e. its value is known to lie beyond that."""
+CENSORED = {"convergence": "episodes", "convergence_first": "episodes", "convergence_first_steps": "steps",
+            "last_advice": "episodes"}
+"""Metrics that a run's budget can cut short, with their bound: a seed without a value (never converged, or still
+advised) is right-censored at its number of episodes (env steps for a value in steps), i.e. lies beyond that."""
 LACK = "not enough budget/seeds to say"
 FLOOR = {"success_rate": 0.0}
 """A metric's floor: where every seed of both methods sits at it (no training episode passed the success
@@ -34,12 +35,16 @@ READINGS = {
                     ("last evaluation", "final_score", "mean"),
                     (f"mean of the last {LAST_EVALS} evaluations", "final_score_last3", "mean")),
     "convergence": (("first crossing", "convergence_first", "mean"),
-                    ("stays above to the end", "convergence", "mean")),
+                    ("stays above to the end", "convergence", "mean"),
+                    ("first crossing, in env steps", "convergence_first_steps", "mean")),
     "success_rate": (("median over seeds", "success_rate", "median"),
                      ("mean over seeds", "success_rate", "mean")),
 }
 """Every reasonable reading of a metric: (name, per-seed column, statistic over seeds); the first is the primary
-one (PRIMARY_WHY says why). A metric not listed has one reading: its own column, the mean."""
+one (PRIMARY_WHY says why). A metric not listed has one reading: its own column, the mean. The env-steps reading
+of convergence asks whether "faster" holds per sample as well as per episode (a method whose episodes are shorter
+could cross in fewer episodes but not in fewer steps); `value` claims, whose paper value is in episodes, skip it."""
+IN_STEPS = ("convergence_first_steps",)
 PRIMARY_WHY = {
     "final_score": "the paper's reward figures plot the training return, not a separate evaluation",
     "convergence": "a reward figure shows where its moving average reaches the threshold; a later dip is not read",
@@ -59,10 +64,12 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
         last3 = float(final["return_raw_mean"].iloc[-LAST_EVALS:].mean()) if len(final) else float("nan")
         tail = run["return_raw"].iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
         score = (lambda r: float(normalise(r, random_return, expert_return))) if scored else (lambda r: float("nan"))
+        first = first_crossing(run["return_raw"].to_numpy(), success_threshold, window)
         rows.append({
             "task": task, "method": method, "seed": seed, "episodes": len(run), "steps": int(run["step"].iloc[-1]),
             "convergence": convergence_episode(run["return_raw"].to_numpy(), success_threshold, window),
-            "convergence_first": first_crossing(run["return_raw"].to_numpy(), success_threshold, window),
+            "convergence_first": first,
+            "convergence_first_steps": float(run["step"].iloc[int(first) - 1]) if np.isfinite(first) else np.nan,
             "last_advice": last_advice_episode(run["episode"], run["advice"]),
             "advice_total": int(run["advice"].sum()), "queries_total": int(run["queries"].sum()),
             "switches_total": float(run["switches"].sum(min_count=1)) if "switches" in run else float("nan"),
@@ -123,7 +130,7 @@ def _values(part: pd.DataFrame, method: str, column: str) -> tuple[np.ndarray, n
     values = rows[column].to_numpy(float)
     if column not in CENSORED:
         return values, values
-    return values, np.where(np.isfinite(values), values, rows["episodes"].to_numpy(float))
+    return values, np.where(np.isfinite(values), values, rows[CENSORED[column]].to_numpy(float))
 
 
 def readings(claim: dict) -> tuple[tuple[str, str, str], ...]:
@@ -134,6 +141,8 @@ def readings(claim: dict) -> tuple[tuple[str, str, str], ...]:
     listed = READINGS.get(claim["metric"], ((single.get(claim["metric"], claim["metric"]), claim["metric"], "mean"),))
     if claim["kind"] in ("close", "value"):
         listed = tuple(r for r in listed if r[2] == "mean")
+    if claim["kind"] == "value":
+        listed = tuple(r for r in listed if r[1] not in IN_STEPS)
     return listed
 
 
@@ -265,10 +274,31 @@ def break_even_p(claim: dict, part: pd.DataFrame) -> float:
     return float(spent / (float(claim.get("factor", 1.0)) * watched)) if watched > 0 else float("nan")
 
 
+def one_seed_out(claim: dict, part: pd.DataFrame, column: str, statistic: str, verdict: str, reps: int = 2000,
+                 seed: int = 0) -> str:
+    """A referee's check of a decided verdict: the reading judged again with each seed of either method left out.
+    'holds' where every such judgement gives `verdict`; 'falls without <method> seed <s>, ...' naming the seeds
+    whose removal changes it; 'untestable at N seeds' where leaving one out drops a method below MIN_SEEDS (the
+    verdict then rests on every seed); '' for an undecided verdict."""
+    if verdict not in ("reproduced", "not reproduced"):
+        return ""
+    methods = list(dict.fromkeys([claim["method"]] + ([claim["versus"]] if claim["kind"] != "value" else [])))
+    sizes = [int((part["method"] == m).sum()) for m in methods]
+    if min(sizes) - 1 < MIN_SEEDS:
+        return f"untestable at {min(sizes)} seeds"
+    falls = []
+    for method in methods:
+        for index, row in part[part["method"] == method].iterrows():
+            if judge_reading(claim, part.drop(index), column, statistic, reps, seed)["verdict"] != verdict:
+                falls.append(f"{method} seed {row['seed']}")
+    return "holds" if not falls else "falls without " + ", ".join(falls)
+
+
 def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
           paper_episodes: float | None = None) -> dict:
     """One claim under every reading (`readings`): the primary reading's verdict and numbers, the others'
-    verdicts, whether all agree (`robust`), what would decide it and which way it leans, the break-even p."""
+    verdicts, whether all agree (`robust`), whether it survives leaving out any one seed (`one_seed_out`), what
+    would decide it and which way it leans, the break-even p."""
     part = metrics[metrics["task"] == claim["task"]]
     out = {k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
     episodes = part.loc[part["method"].isin([claim["method"], claim.get("versus", claim["method"])]), "episodes"]
@@ -280,6 +310,7 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     out["why"] = PRIMARY_WHY.get(claim["metric"], "") if len(listed) > 1 else ""
     out["other_readings"] = "; ".join(f"{name}: {row['verdict']}" for (name, _, _), row in zip(listed[1:], judged[1:]))
     out["robust"] = all(row["verdict"] == primary["verdict"] for row in judged)
+    out["one_seed_out"] = one_seed_out(claim, part, listed[0][1], listed[0][2], primary["verdict"], reps, seed)
     out["decided_by"] = decided_by(primary, episodes.to_numpy(float), paper_episodes)
     if out["decided_by"] and not out["decided_by"].startswith("~"):
         out["seeds_to_decide"] = float("nan")

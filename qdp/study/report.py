@@ -185,6 +185,9 @@ def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
         robust = claim.get("robust")
         decided = verdict in ("reproduced", "not reproduced")
         mark = " (robust)" if decided and (robust is True or robust == "True") else ""
+        out = claim.get("one_seed_out")
+        if decided and isinstance(out, str) and out:
+            mark += f"<br><small>any one seed out: {html.escape(out)}</small>"
         other = claim.get("other_readings")
         other = html.escape(str(other)) if isinstance(other, str) and other else "—"
         why = claim.get("why")
@@ -208,6 +211,10 @@ def _counts(part: pd.DataFrame) -> tuple[int, int, int]:
 def _robust(part: pd.DataFrame) -> int:
     decided = part[part["verdict"].isin(["reproduced", "not reproduced"])]
     return int(decided["robust"].astype(str).eq("True").sum()) if "robust" in decided else 0
+
+
+def _holds(part: pd.DataFrame) -> int:
+    return int(part["one_seed_out"].astype(str).eq("holds").sum()) if "one_seed_out" in part else 0
 
 
 def _listing(part: pd.DataFrame) -> str:
@@ -248,7 +255,8 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) ->
              f"reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with this study's "
              f"budget and seeds. <b>{_robust(paper)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every "
              f"reading of the claim (other final-score, convergence or success-rate measures) gives the same "
-             f"verdict.</p>"]
+             f"verdict; <b>{_holds(paper)}</b> survive leaving out any one seed of either method (a verdict "
+             f"from 3 seeds per method rests on every seed and cannot be tested so).</p>"]
     if p_open:
         wants = paper.loc[paper["verdict"] == LACK, "decided_by"].astype(str)
         budget = int(wants.eq("a longer budget").sum())
@@ -291,9 +299,10 @@ def caveats(claims: pd.DataFrame) -> str:
                      "'Fewer suggestions than PHRL' holds for any p above the break-even value at which PHRL would "
                      f"spend what QDP-HRL spent: {values}.")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
-                 "curve, last evaluation, mean of the last 3; convergence: first crossing, or staying above; success: "
-                 "median, mean). The table's verdict is the primary reading's (hover for why); a verdict is robust "
-                 "only where all agree.")
+                 "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, or the first "
+                 "crossing in env steps; success: median, mean). The table's verdict is the primary reading's (hover "
+                 "for why); a verdict is robust only where all agree. Each decided verdict is judged again with any "
+                 "one seed of either method left out ('any one seed out': holds, or the seeds it rests on).")
     items.append("<b>Budgets.</b> The runs are shorter than the paper's on every task but Pendulum (see each task's "
                  "episodes below); claims about late episodes wait on longer runs.")
     items.append("<b>—</b> in a table: the value does not apply (TD3 asks for nothing) or could not be measured.")
