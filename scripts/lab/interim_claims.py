@@ -44,8 +44,8 @@ def main() -> None:
               and (not args.ids or c["id"] in args.ids)]
     table = judge_all(claims, metrics, [args.task], study.bootstrap_reps, study.bootstrap_seed,
                       {args.task: card.paper_episodes})
-    print(metrics.groupby("method")[["episodes", "convergence", "convergence_first", "last_advice",
-                                     "advice_total"]].agg(lambda c: " ".join(f"{v:g}" for v in c)).to_string())
+    shown = ["episodes", "convergence", "convergence_first", "convergence_first_steps", "last_advice", "advice_total"]
+    print(metrics.groupby("method")[shown].agg(lambda c: " ".join(f"{v:g}" for v in c)).to_string())
     print()
     columns = [c for c in ("id", "verdict", "seeds", "censored", "estimate", "ci_low", "ci_high", "p_value",
                            "other_readings", "robust", "one_seed_out", "decided_by") if c in table]
