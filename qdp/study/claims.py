@@ -286,7 +286,7 @@ def one_seed_out(claim: dict, part: pd.DataFrame, column: str, statistic: str, v
     sizes = [int((part["method"] == m).sum()) for m in methods]
     if min(sizes) - 1 < MIN_SEEDS:
         return f"untestable at {min(sizes)} seeds"
-    falls = []
+    falls, part = [], part.reset_index(drop=True)  # row labels unique whatever frames `part` was joined from
     for method in methods:
         for index, row in part[part["method"] == method].iterrows():
             if judge_reading(claim, part.drop(index), column, statistic, reps, seed)["verdict"] != verdict:
