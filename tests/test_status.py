@@ -34,12 +34,12 @@ def test_states_rates_and_time_left(tmp_path):
     assert (jobs["td3", 0].state, jobs["td3", 0].seconds, jobs["td3", 0].rate) == ("done", 20.0, 50.0)
     assert (jobs["td3", 1].state, jobs["td3", 1].step, jobs["td3", 1].seconds) == ("running", 600, 10.0)
     assert (jobs["qdp-hrl", 0].state, jobs["qdp-hrl", 0].seconds) == ("stopped", 50.0)  # last line 10 min ago
-    # no log yet: the median measured rate of its task, (50 + 40 + 10) / 3 -> 40 steps/s
-    assert (jobs["qdp-hrl", 1].state, jobs["qdp-hrl", 1].seconds) == ("waiting", 1000 / 40)
+    # no log yet: the rate of its own method's job (10 steps/s), not the task's median (40)
+    assert (jobs["qdp-hrl", 1].state, jobs["qdp-hrl", 1].seconds) == ("waiting", 1000 / 10)
     text = report(study, list(jobs.values()), parallel=2)
     assert "4 training jobs: 1 done, 1 running, 1 stopped, 1 waiting" in text
-    # (10 + 50 + 25) / 2 = 42.5 s of work per core, but the stopped job alone needs 50 s
-    assert "time left for the training jobs: ~50 s at 2 jobs" in text
+    # (10 + 50 + 100) / 2 = 80 s of work per core, but the waiting job alone needs 100 s
+    assert "time left for the training jobs: ~1 min 40 s at 2 jobs" in text
     assert "pendulum/td3 seeds 1" in text and "running, ~10 s left" in text
 
 
@@ -60,20 +60,42 @@ def test_cluster_estimate_is_the_longest_chain_of_jobs(tmp_path):
                     "variants: {phrl-matched: {method: phrl, match_advice: qdp-hrl}}\n")
     study = load_study(path)
     for method, seed, wall in [("td3", 0, 50.0), ("td3", 1, 70.0), ("qdp-hrl", 0, 30.0), ("qdp-hrl", 1, 40.0),
-                               ("phrl-matched", 0, 20.0)]:
+                               ("phrl-matched", 0, 35.0)]:
         run = tmp_path / "results" / "t" / "pendulum" / method / f"seed{seed}"
         run.mkdir(parents=True)
         (run / "episodes.csv").write_text(f"episode,step,return,wall_time\n5,1000,-1,{wall}\n")
     jobs = collect(study, tmp_path)
     matched = [j for j in jobs if j.method == "phrl-matched"]
     assert [j.after for j in matched] == ["qdp-hrl", "qdp-hrl"]
-    # phrl-matched seed 1 has no log: the task's median rate, 1000 steps / 40 s -> 40 s of work, not started
-    assert matched[1].whole == 1000 / statistics.median([1000 / w for w in (50, 70, 30, 40, 20)])
+    # phrl-matched seed 1 has no log: its seed 0's rate, 1000 steps / 35 s -> 35 s of work, not started
+    assert matched[1].whole == 35.0
     text = report(study, jobs, parallel=2)
-    # td3 seed 1 alone takes 70 s, but phrl-matched seed 1 waits for both qdp-hrl jobs: 40 s + 40 s = 80 s
-    assert "with a core per job (e.g. a SLURM array, at these per-job times): ~1 min 20 s, the longest chain " \
+    # td3 seed 1 alone takes 70 s, but phrl-matched seed 1 waits for both qdp-hrl jobs: 40 s + 35 s = 75 s
+    assert "with a core per job (e.g. a SLURM array, at these per-job times): ~1 min 15 s, the longest chain " \
            "(pendulum/qdp-hrl then phrl-matched)" in text
-    assert f"{(50 + 70 + 30 + 40 + 20 + 40) / 3600:.1f} core-hours in all" in text
+    assert f"{(50 + 70 + 30 + 40 + 35 + 35) / 3600:.1f} core-hours in all" in text
+
+
+def test_a_job_not_started_takes_the_rate_of_the_most_alike_jobs(tmp_path):
+    path = tmp_path / "study.yaml"
+    path.write_text("name: t\ntasks: [pendulum]\nmethods: [td3, phrl]\nseeds: [0, 1, 2, 3, 4]\n"
+                    "seed_group: 3\nsteps: {pendulum: 1000}\n")  # groups 0-2 and 3-4
+    study = load_study(path)
+    for method, wall in [("td3", 50.0), ("phrl", 20.0)]:
+        run = tmp_path / "results" / "t" / "pendulum" / method / "seed2"
+        run.mkdir(parents=True)
+        (run / "episodes.csv").write_text(f"episode,step,return,wall_time\n5,1000,-1,{wall}\n")
+    _log(tmp_path, "train_pendulum_td3_s3_4.log", "[pendulum/td3 seeds 3,4] step 500/1000 (25 steps/s) R_ep -1",
+         age=600)  # stopped
+    jobs = {(j.method, tuple(j.seeds)): j for j in collect(study, tmp_path)}
+    assert jobs["phrl", (3, 4)].seconds == 20.0  # phrl's 3-seed rate: no 2-seed phrl job measured
+    assert jobs["td3", (3, 4)].seconds == 500 / 25  # its own rate
+    other = tmp_path / "other.yaml"
+    other.write_text("name: t\ntasks: [pendulum]\nmethods: [td3, phrl, qdp-hrl]\nseeds: [0, 1, 2]\n"
+                     "seed_group: 3\nsteps: {pendulum: 1000}\n")
+    jobs = {j.method: j for j in collect(load_study(other), tmp_path)}
+    # qdp-hrl has no measured job: the task's median of td3 (20 steps/s) and phrl (50)
+    assert jobs["qdp-hrl"].seconds == 1000 / statistics.median([1000 / 50, 1000 / 20])
 
 
 def test_no_cluster_estimate_while_a_jobs_time_is_unknown(tmp_path):

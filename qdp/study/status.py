@@ -45,7 +45,8 @@ class Job:
 
     @property
     def whole(self) -> float | None:
-        """The job's whole time: measured if done, else its steps at its measured (or its task's median) rate."""
+        """The job's whole time: measured if done, else its steps at its measured rate (or, not started, at the median
+        rate of the most alike jobs measured: `_shapes`)."""
         if self.state == "done":
             return self.seconds
         if self.seconds is None:
@@ -116,15 +117,23 @@ def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None
                 elif log.is_file():
                     job.state = "running" if now - log.stat().st_mtime < STALE_S else "stopped"  # compiling
                 jobs.append(job)
-    by_task: dict[str, list[float]] = {}
+    measured: dict[tuple, list[float]] = {}
     for job in jobs:
         if job.rate:
-            by_task.setdefault(job.task, []).append(job.rate)
+            for key in _shapes(job):
+                measured.setdefault(key, []).append(job.rate)
     for job in jobs:
         if job.state != "done":
-            rate = job.rate or (statistics.median(by_task[job.task]) if job.task in by_task else None)
+            known = [measured[key] for key in _shapes(job) if key in measured]
+            rate = job.rate or (statistics.median(known[0]) if known else None)
             job.seconds = (job.total - job.step) / rate if rate else None
     return jobs
+
+
+def _shapes(job: Job) -> tuple[tuple, ...]:
+    """The jobs whose measured rate stands in for one not measured yet, most alike first: the same task, method and
+    seeds per job; the same task and method; the same task (medians of each)."""
+    return (job.task, job.method, len(job.seeds)), (job.task, job.method), (job.task,)
 
 
 def duration(seconds: float | None) -> str:
