@@ -41,6 +41,7 @@ def test_states_rates_and_time_left(tmp_path):
     # (10 + 50 + 100) / 2 = 80 s of work per core, but the waiting job alone needs 100 s
     assert "time left for the training jobs: ~1 min 40 s at 2 jobs" in text
     assert "pendulum/td3 seeds 1" in text and "running, ~10 s left" in text
+    assert "job-hours measured: pendulum 0.0 (1 job; 3 to come)" in text
 
 
 def test_nothing_measured_yet_says_so(tmp_path):
@@ -74,6 +75,7 @@ def test_cluster_estimate_is_the_longest_chain_of_jobs(tmp_path):
     assert "with a core per job (e.g. a SLURM array, at these per-job times): ~1 min 15 s, the longest chain " \
            "(pendulum/qdp-hrl then phrl-matched)" in text
     assert f"{(50 + 70 + 30 + 40 + 35 + 35) / 3600:.1f} core-hours in all" in text
+    assert f"job-hours measured: pendulum {(50 + 70 + 30 + 40 + 35) / 3600:.1f} (5 jobs; 1 to come)" in text
 
 
 def test_a_job_not_started_takes_the_rate_of_the_most_alike_jobs(tmp_path):

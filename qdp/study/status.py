@@ -164,6 +164,19 @@ def cluster_estimate(jobs: list[Job]) -> str | None:
             f"the longest chain ({path}); {sum(whole) / 3600:.1f} core-hours in all")
 
 
+def task_hours(jobs: list[Job]) -> str:
+    """The measured job-hours of each task's finished jobs (what a study's write-up records), with the count of
+    jobs still to come."""
+    parts = []
+    for task in dict.fromkeys(job.task for job in jobs):
+        mine = [job for job in jobs if job.task == task]
+        done = [job.seconds for job in mine if job.state == "done" and job.seconds is not None]
+        left = len(mine) - len(done)
+        jobs_done = f"{len(done)} job" + ("" if len(done) == 1 else "s")
+        parts.append(f"{task} {sum(done) / 3600:.1f} ({jobs_done}" + (f"; {left} to come)" if left else ")"))
+    return "job-hours measured: " + ", ".join(parts)
+
+
 def report(study: StudyConfig, jobs: list[Job], parallel: int) -> str:
     """The table `qdp status` prints, with the study's estimated time left at `parallel` jobs at a time."""
     counts = {state: sum(j.state == state for j in jobs) for state in ("done", "running", "stopped", "waiting")}
@@ -180,6 +193,7 @@ def report(study: StudyConfig, jobs: list[Job], parallel: int) -> str:
         else:
             state = f"{job.state}, ~{duration(job.seconds)} left"
         lines.append(f"{job.name:{width}s} {job.step:>8d}/{job.total:<8d} {rate}  {state}")
+    lines.append(task_hours(jobs))
     cluster = cluster_estimate(jobs)
     if cluster:
         lines.append(cluster)
