@@ -171,7 +171,7 @@ def test_every_row_has_the_same_columns_and_is_deterministic():
         assert {k: row[k] for k in ("id", "task", "source", "kind", "metric", "text")} == {
             k: claim[k] for k in ("id", "task", "source", "kind", "metric", "text")}
     table = judge_all(claims, spread, ["lunarlander"], 300, 7, {"lunarlander": 250})
-    assert set(table.columns) == ROW and table.iloc[-1]["verdict"] == "not run in this profile"
+    assert set(table.columns) == ROW | {"q_value"} and table.iloc[-1]["verdict"] == "not run in this profile"
     expected = judge(claims[1], spread, 300, 7, 250)
     got = table.iloc[1].to_dict()
-    assert pd.Series(got).drop("paper_value").equals(pd.Series(expected).drop("paper_value"))
+    assert pd.Series(got).drop(["paper_value", "q_value"]).equals(pd.Series(expected).drop("paper_value"))

@@ -79,6 +79,8 @@ def test_claims_of_tasks_or_methods_not_run_say_so():
               claim_of("less", "convergence", versus="phrl-matched")]
     table = judge_all(claims, metrics((1, 2, 3), (5, 6, 7)), ["lunarlander"], 200, 0)
     assert table["verdict"].tolist() == ["reproduced", "not run in this profile", "not run in this profile"]
+    # a family of one comparison: its q is its p; claims not run have none
+    assert table["q_value"][0] == pytest.approx(table["p_value"][0]) and table["q_value"][1:].isna().all()
 
 
 ROW = {"id", "task", "source", "kind", "metric", "text", "paper_value", "seeds", "ours", "ci_low", "ci_high",

@@ -33,6 +33,7 @@ def claims():
     frame["robust"] = [True, True, False, False, float("nan")]
     frame["one_seed_out"] = ["untestable at 3 seeds", "holds", "", "", ""]
     frame["p_value"] = [0.01, 0.0004, float("nan"), 0.2, float("nan")]
+    frame["q_value"] = [0.015, 0.0012, float("nan"), 0.2, float("nan")]
     frame["level"] = [0.95, 0.95, 0.90, 0.95, float("nan")]
     frame["break_even_p"] = [float("nan"), 0.0712, float("nan"), float("nan"), float("nan")]
     return frame
@@ -55,6 +56,9 @@ def test_report_order_links_and_numbers(tmp_path):
     assert "Of the <b>3</b> claims of the paper checked here, <b>1</b> reproduced, <b>1</b> did not, and " \
            "<b>1</b> could not be decided" in text
     assert "<b>2</b> of the 2 verdicts are <i>robust</i>" in text
+    assert "0.010 (q 0.015)" in text and "< 0.001 (q 0.001)" in text
+    assert "over the 3 comparisons judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% " \
+           "keeps 1 of the 1 'reproduced'" in text
     assert "<b>1</b> survive leaving out any one seed" in text and "any one seed out: untestable at 3 seeds" in text
     assert "Reproduced: pendulum_faster." in text and "Not reproduced: fewer_pendulum." in text  # the answer in words
     assert "Holds for PHRL's p above" not in text and "< 0.001" in text  # fewer_pendulum did not hold; a tiny p

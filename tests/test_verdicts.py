@@ -76,6 +76,14 @@ def test_t_and_welch_intervals_by_hand():
     assert verdicts.equivalence(0.05, 0.3, -0.1, 0.1) == "open"
 
 
+def test_benjamini_hochberg_q_by_hand():
+    # sorted 0.01, 0.03, 0.04, 0.5 of m = 4: p x m / rank = 0.04, 0.06, 0.0533, 0.5, then the running minimum from
+    # the largest down: 0.04, 0.0533, 0.0533, 0.5 (in the input's order); a NaN (no test) is not in the family
+    q = verdicts.fdr_q([0.01, 0.04, np.nan, 0.03, 0.5])
+    assert q[[0, 1, 3, 4]] == pytest.approx([0.04, 0.16 / 3, 0.16 / 3, 0.5]) and np.isnan(q[2])
+    assert np.isnan(verdicts.fdr_q([np.nan])).all()
+
+
 def _claim(kind, **extra):
     return {"id": "c", "task": "t", "source": "", "kind": kind, "metric": "advice_total", "method": "a",
             "versus": "b", "text": ""} | extra

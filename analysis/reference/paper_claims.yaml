@@ -55,6 +55,8 @@
 #   again with each seed of either method left out. "holds" where every such verdict is the same; "falls without
 #   <method> seed <s>" names the seeds that carry it; "untestable at 3 seeds" where leaving one out leaves 2 (no
 #   verdict is possible there: a 3-seed verdict rests on every seed). The summary counts verdicts that hold.
+# Many claims (claims.csv `q_value`): the Benjamini-Hochberg q of each comparison's p over every comparison in the
+#   table; a "reproduced" with q > 0.05 would not survive a 5% false-discovery-rate control (the caveats count them).
 # Rows with source "extension" are not the paper's: phrl-matched is PHRL spending QDP-HRL's advice
 # (docs/deviations.md 19), first checked to spend the same (within 10%), then compared at equal advice.
 - {id: pendulum_faster, task: pendulum, source: "Fig. 4", kind: less, metric: convergence, method: qdp-hrl, versus: td3,

@@ -321,7 +321,9 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
 def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps: int, seed: int,
               paper_episodes: dict[str, float | None] | None = None) -> pd.DataFrame:
     """Verdicts for the claims whose task and methods were run (`judge`); the others say they were not run.
-    paper_episodes: task -> the episodes the paper's figures span (what "a longer budget" is measured against)."""
+    paper_episodes: task -> the episodes the paper's figures span (what "a longer budget" is measured against).
+    `q_value`: the Benjamini-Hochberg q of each comparison's p over every comparison in the table (many claims are
+    judged at once, each at 5%: a "reproduced" with q > 0.05 would not survive a false-discovery-rate control)."""
     rows = []
     methods = set(metrics["method"])
     for claim in claims:
@@ -331,4 +333,7 @@ def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps:
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile"})
-    return pd.DataFrame(rows)
+    table = pd.DataFrame(rows)
+    if "p_value" in table:  # the comparisons judged here are one family: their false-discovery-rate q
+        table["q_value"] = verdicts.fdr_q(table["p_value"].to_numpy(float))
+    return table

@@ -149,10 +149,14 @@ def _decided_by(claim) -> str:
 
 
 def _p(claim) -> str:
-    p = claim.get("p_value")
+    """The permutation p, and beside it the family's Benjamini-Hochberg q (claims.csv q_value)."""
+    p, q = claim.get("p_value"), claim.get("q_value")
     if p is None or pd.isna(p):
         return "—"
-    return f"{p:.3f}" if p >= 0.001 else "< 0.001"
+    words = f"{p:.3f}" if p >= 0.001 else "< 0.001"
+    if q is not None and not pd.isna(q):
+        words += f" (q {q:.3f})" if q >= 0.001 else " (q < 0.001)"
+    return words
 
 
 def _break_even(claim) -> str:
@@ -298,6 +302,14 @@ def caveats(claims: pd.DataFrame) -> str:
         items.append("<b>PHRL's probability.</b> The paper does not give it; we ran p = 0.2 (docs/deviations.md). "
                      "'Fewer suggestions than PHRL' holds for any p above the break-even value at which PHRL would "
                      f"spend what QDP-HRL spent: {values}.")
+    tested = claims.dropna(subset=["q_value"]) if "q_value" in claims else claims.iloc[:0]
+    if len(tested):
+        said = tested[tested["verdict"] == "reproduced"]
+        kept = int((said["q_value"] <= 0.05).sum())
+        items.append(f"<b>Many claims.</b> Each test is at the 5% level on its own; over the {len(tested)} comparisons "
+                     f"judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% keeps {kept} of the "
+                     f"{len(said)} 'reproduced' (q beside p in the table; 'about' and 'close' claims are equivalence "
+                     f"tests, outside this count).")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
                  "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, or the first "
                  "crossing in env steps; success: median, mean). The table's verdict is the primary reading's (hover "

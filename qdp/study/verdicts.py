@@ -7,6 +7,8 @@
   the level (tests/test_verdicts.py measures it).
 - `gehan_p`: the same test on right-censored values (a seed that never converged, or was still advised, lies
   beyond its bound): Gehan's score, each pair of seeds counted only where their order is certain.
+- `fdr_q`: Benjamini-Hochberg q-values of a family of such p-values (many claims judged at once: the q of a
+  verdict is the false-discovery rate at which it would still be called).
 - `t_interval`, `welch_interval`: intervals for `value` and `close` claims, judged as equivalence tests (TOST):
   a 90% interval inside the margin is "reproduced" at the 5% level, one wholly outside it is "not reproduced".
 
@@ -99,6 +101,16 @@ def gehan_p(a, a_observed, b, b_observed, seed: int = 0) -> float:
     exact = masks.shape[0] == math.comb(values.size, len(a))
     permuted = masks.astype(float) @ scores  # a's total score under each relabelling (the pairs within a cancel)
     return float(_p_value(np.array([scores[: len(a)].sum()], float), permuted[None, :], exact)[0])
+
+
+def fdr_q(p_values) -> np.ndarray:
+    """Benjamini-Hochberg q-values of the finite entries of `p_values` (one family); NaN stays NaN."""
+    p = np.asarray(p_values, float)
+    q = np.full(p.shape, np.nan)
+    finite = np.isfinite(p)
+    if finite.any():
+        q[finite] = sps.false_discovery_control(p[finite], method="bh")
+    return q
 
 
 def t_interval(values, level: float = 0.90) -> tuple[float, float, float]:

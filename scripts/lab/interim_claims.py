@@ -47,7 +47,7 @@ def main() -> None:
     shown = ["episodes", "convergence", "convergence_first", "convergence_first_steps", "last_advice", "advice_total"]
     print(metrics.groupby("method")[shown].agg(lambda c: " ".join(f"{v:g}" for v in c)).to_string())
     print()
-    columns = [c for c in ("id", "verdict", "seeds", "censored", "estimate", "ci_low", "ci_high", "p_value",
+    columns = [c for c in ("id", "verdict", "seeds", "censored", "estimate", "ci_low", "ci_high", "p_value", "q_value",
                            "other_readings", "robust", "one_seed_out", "decided_by") if c in table]
     with pd.option_context("display.max_colwidth", 60, "display.width", 250):
         print(table[columns].to_string(index=False))
