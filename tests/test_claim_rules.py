@@ -41,14 +41,18 @@ def test_convergence_readings_use_gehans_test_on_censored_seeds():
     table = metrics((np.nan,) * 3, (np.nan,) * 3)
     table["convergence_first"] = [40, 41, 42, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan]
     table["convergence_first_steps"] = 100 * table["convergence_first"]  # td3 censored at 300 x 100 steps
+    table["convergence_eval"] = table["convergence_first"] + 5  # the agent alone passes a little later
     row = judge(claim_of("less", "convergence"), table)
     assert row["reading"] == "first crossing" and row["verdict"] == "reproduced"
     assert row["p_value"] == pytest.approx(1 / 20) and row["censored"] == 3
-    assert row["other_readings"] == (f"stays above to the end: {LACK}; first crossing, in env steps: reproduced")
+    assert row["other_readings"] == (f"stays above to the end: {LACK}; first crossing, in env steps: reproduced; "
+                                     "first evaluation above it (the agent alone): reproduced")
     assert not row["robust"]
+    unevaluated = judge(claim_of("less", "convergence"), table.assign(evaluations=0))  # eval_every = 0: no reading
+    assert "agent alone" not in unevaluated["other_readings"]
     # earlier in episodes, but in episodes so long that td3's whole run (30 000 steps) ends first: no order known
     table["convergence_first_steps"] = [40_000, 41_000, 42_000] + [np.nan] * 6
-    assert judge(claim_of("less", "convergence"), table)["other_readings"].endswith(f"in env steps: {LACK}")
+    assert f"in env steps: {LACK};" in judge(claim_of("less", "convergence"), table)["other_readings"]
     table["convergence_first_steps"] = 100 * table["convergence_first"]
     assert "env steps" not in judge(claim_of("value", "convergence", paper_value=40, tolerance=0.25), table)[
         "other_readings"]  # the paper's value is in episodes

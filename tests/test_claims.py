@@ -21,6 +21,7 @@ def metrics(qdp_conv, td3_conv, qdp_advice=(10, 12, 11), phrl_advice=(50, 55, 60
         for seed, (c, a, r) in enumerate(zip(conv, advice, success)):
             rows.append({"task": "lunarlander", "method": method, "seed": seed, "convergence": c,
                          "convergence_first": c, "convergence_first_steps": 100 * c, "steps": 100 * episodes,
+                         "convergence_eval": c, "evaluations": 1,
                          "advice_total": a, "queries_total": 2 * a, "last_advice": 5 if a else 0,
                          "monitoring_steps": 100,
                          "final_return": 100.0 + a, "final_score": 0.5, "success_rate": r,
@@ -137,20 +138,26 @@ def test_per_seed_metrics_by_hand():
         # td3: moving averages (window 2) 10, 30, 55, 65: above 50 first at episode 3, and stays; the last 10% of its
         # 4 episodes is the last one (70); its evals 30 (step 20) and 65 (step 40): the last 3 are those two (47.5)
         {"task": "lunarlander", "method": "td3", "seed": 1, "episodes": 4, "steps": 40, "convergence": 3.0,
-         "convergence_first": 3.0, "convergence_first_steps": 30.0,
+         "convergence_first": 3.0, "convergence_first_steps": 30.0, "convergence_eval": 4.0, "evaluations": 2,
          "last_advice": 0.0, "advice_total": 0, "queries_total": 4, "switches_total": 0.0,
          "success_rate": 0.5,
          "monitoring_steps": 30, "final_return": 65.0, "final_score": 0.825, "final_score_last3": 0.7375,
          "final_return_train": 70.0, "final_score_train": 0.85},  # 50 is no success: above 50 counts
         # phrl: moving averages -5, 7.5, 35.5, 70.5: above 50 first at episode 4; evals 10 and 80 (45)
         {"task": "lunarlander", "method": "phrl", "seed": 0, "episodes": 4, "steps": 40, "convergence": 4.0,
-         "convergence_first": 4.0, "convergence_first_steps": 40.0,
+         "convergence_first": 4.0, "convergence_first_steps": 40.0, "convergence_eval": 4.0, "evaluations": 2,
          "last_advice": 2.0, "advice_total": 3, "queries_total": 7, "switches_total": 2.0,
          "success_rate": 0.5,
          "monitoring_steps": 30, "final_return": 80.0, "final_score": 0.9, "final_score_last3": 0.725,
          "final_return_train": 90.0, "final_score_train": 0.95}]
     alone = per_seed_metrics(episodes, evals[evals["method"] == "phrl"], "lunarlander", 50.0, 0.0, -100.0, 100.0, 2)
     assert np.isnan(alone.loc[0, "final_return"]) and np.isnan(alone.loc[0, "final_score"])  # td3 never evaluated
+    assert np.isnan(alone.loc[0, "convergence_eval"]) and alone.loc[0, "evaluations"] == 0
+    # the agent alone: phrl's evaluation at step 20 passing 50 -> the 2 episodes trained by then (its training
+    # curve's moving average gets there at episode 4)
+    early = per_seed_metrics(episodes, evals.assign(return_raw_mean=[65.0, 30.0, 60.0, 80.0, -999.0]),
+                             "lunarlander", 50.0, 0.0, -100.0, 100.0, 2).set_index("method")
+    assert early.loc["phrl", "convergence_eval"] == 2.0 and early.loc["phrl", "convergence_first"] == 4.0
 
 
 def test_human_cost_table_by_hand():

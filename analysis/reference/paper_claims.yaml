@@ -6,7 +6,9 @@
 #                 the task's success threshold (primary: where a reader of the reward figure sees the curve
 #                 reach the level), or the first episode after which it stays above it to the end, or the first
 #                 crossing counted in env steps (is "faster" also true per sample?; not for `value` claims, whose
-#                 paper value is in episodes); none if never
+#                 paper value is in episodes), or the episodes trained when the first periodic evaluation (the
+#                 agent alone: no advice, no noise) passed it (an advised method's training returns include the
+#                 steps its expert flew); none if never
 #   last_advice   last training episode in which any advice was given (0 if none; none if the run still
 #                 gave advice in its last 10% of episodes: it had not stopped)
 #   advice_total  advice given over the whole run

@@ -14,7 +14,7 @@ MIN_SEEDS = 3
 """Fewer seeds per method than this give no verdict: an exact permutation test of 3 against 3 seeds has 20
 relabellings, so its smallest one-sided p-value is 1/20 = 0.05 (the level); 2 against 2 cannot go below 1/6."""
 CENSORED = {"convergence": "episodes", "convergence_first": "episodes", "convergence_first_steps": "steps",
-            "last_advice": "episodes"}
+            "convergence_eval": "episodes", "last_advice": "episodes"}
 """Metrics that a run's budget can cut short, with their bound: a seed without a value (never converged, or still
 advised) is right-censored at its number of episodes (env steps for a value in steps), i.e. lies beyond that."""
 LACK = "not enough budget/seeds to say"
@@ -36,15 +36,21 @@ READINGS = {
                     (f"mean of the last {LAST_EVALS} evaluations", "final_score_last3", "mean")),
     "convergence": (("first crossing", "convergence_first", "mean"),
                     ("stays above to the end", "convergence", "mean"),
-                    ("first crossing, in env steps", "convergence_first_steps", "mean")),
+                    ("first crossing, in env steps", "convergence_first_steps", "mean"),
+                    ("first evaluation above it (the agent alone)", "convergence_eval", "mean")),
     "success_rate": (("median over seeds", "success_rate", "median"),
                      ("mean over seeds", "success_rate", "mean")),
 }
 """Every reasonable reading of a metric: (name, per-seed column, statistic over seeds); the first is the primary
 one (PRIMARY_WHY says why). A metric not listed has one reading: its own column, the mean. The env-steps reading
 of convergence asks whether "faster" holds per sample as well as per episode (a method whose episodes are shorter
-could cross in fewer episodes but not in fewer steps); `value` claims, whose paper value is in episodes, skip it."""
+could cross in fewer episodes but not in fewer steps); `value` claims, whose paper value is in episodes, skip it.
+The evaluation reading asks whether the agent alone (deterministic, no advice, no exploration noise) got there
+first, since an advised method's training returns include the steps its expert flew: the episodes trained when
+the first periodic evaluation's mean return passed the threshold."""
 IN_STEPS = ("convergence_first_steps",)
+EVALUATED = ("final_score", "final_score_last3", "convergence_eval")
+"""Per-seed columns read off the periodic evaluations: runs without them (eval_every = 0) have no such reading."""
 PRIMARY_WHY = {
     "final_score": "the paper's reward figures plot the training return, not a separate evaluation",
     "convergence": "a reward figure shows where its moving average reaches the threshold; a later dip is not read",
@@ -65,11 +71,14 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
         tail = run["return_raw"].iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
         score = (lambda r: float(normalise(r, random_return, expert_return))) if scored else (lambda r: float("nan"))
         first = first_crossing(run["return_raw"].to_numpy(), success_threshold, window)
+        passed = final.loc[final["return_raw_mean"] > success_threshold, "step"]
         rows.append({
             "task": task, "method": method, "seed": seed, "episodes": len(run), "steps": int(run["step"].iloc[-1]),
             "convergence": convergence_episode(run["return_raw"].to_numpy(), success_threshold, window),
             "convergence_first": first,
             "convergence_first_steps": float(run["step"].iloc[int(first) - 1]) if np.isfinite(first) else np.nan,
+            "convergence_eval": float((run["step"] <= passed.iloc[0]).sum()) if len(passed) else np.nan,
+            "evaluations": len(final),
             "last_advice": last_advice_episode(run["episode"], run["advice"]),
             "advice_total": int(run["advice"].sum()), "queries_total": int(run["queries"].sum()),
             "switches_total": float(run["switches"].sum(min_count=1)) if "switches" in run else float("nan"),
@@ -301,8 +310,11 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     would decide it and which way it leans, the break-even p."""
     part = metrics[metrics["task"] == claim["task"]]
     out = {k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
-    episodes = part.loc[part["method"].isin([claim["method"], claim.get("versus", claim["method"])]), "episodes"]
+    involved = part[part["method"].isin([claim["method"], claim.get("versus", claim["method"])])]
+    episodes = involved["episodes"]
     listed = readings(claim)
+    if "evaluations" in involved and (involved["evaluations"] == 0).any():  # no evaluations: their readings go
+        listed = tuple(r for r in listed if r[1] not in EVALUATED) or listed
     judged = [judge_reading(claim, part, column, statistic, reps, seed) for _, column, statistic in listed]
     primary = judged[0]
     out |= {k: v for k, v in primary.items() if k != "off_floor"}

@@ -311,8 +311,9 @@ def caveats(claims: pd.DataFrame) -> str:
                      f"{len(said)} 'reproduced' (q beside p in the table; 'about' and 'close' claims are equivalence "
                      f"tests, outside this count).")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
-                 "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, or the first "
-                 "crossing in env steps; success: median, mean). The table's verdict is the primary reading's (hover "
+                 "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, the first "
+                 "crossing in env steps, or the first evaluation above the threshold (the agent alone, without the "
+                 "expert's help); success: median, mean). The table's verdict is the primary reading's (hover "
                  "for why); a verdict is robust only where all agree. Each decided verdict is judged again with any "
                  "one seed of either method left out ('any one seed out': holds, or the seeds it rests on).")
     items.append("<b>Budgets.</b> The runs are shorter than the paper's on every task but Pendulum (see each task's "
