@@ -142,3 +142,15 @@ def test_the_aggregates_name_the_tasks_left_out():
     assert "Left out: Pendulum" in words and "does not beat the random policy" in words
     assert "Left out" not in aggregates_words(table, ["lunarlander", "walker2d"])
     assert "No cross-task aggregate" in aggregates_words(table.iloc[:0], ["pendulum"])
+
+
+def test_every_per_seed_column_has_a_readable_header():
+    from qdp.study.claims import per_seed_metrics
+    from qdp.study.report import COLUMNS
+
+    episodes = pd.DataFrame({"method": "phrl", "seed": 0, "episode": [1, 2], "step": [10, 20], "length": 10,
+                             "return_raw": [1.0, 2.0], "advice": [1, 0], "queries": 1, "r_episode": 0.0,
+                             "switches": [1, 0]})
+    evals = pd.DataFrame({"method": ["phrl"], "seed": [0], "step": [20], "return_raw_mean": [2.0]})
+    columns = per_seed_metrics(episodes, evals, "lunarlander", 1.5, 0.0, -1.0, 3.0, 1).columns
+    assert [c for c in columns if c not in COLUMNS] == []

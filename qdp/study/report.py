@@ -49,12 +49,17 @@ COLUMNS = {
     "final_return": "Final eval return", "final_score": "Final score", "return_gain_vs_td3": "Return gain vs TD3",
     "gain_per_advice": "Gain per advice", "metric": "Statistic", "value": "Value", "ci_low": "95% low",
     "ci_high": "95% high", "versus": "Versus", "probability": "P(QDP-HRL better)", "step": "Budget fraction",
+    "convergence_first": "First crossing (episode)", "convergence_first_steps": "First crossing (env step)",
+    "convergence_eval": "First evaluation above (episode)", "evaluations": "Evaluations",
+    "final_score_last3": "Final score (last 3 evals)", "final_return_train": "Training return, last 10%",
+    "final_score_train": "Final score (training)", "switches_total": "Context switches",
 }
 """Readable names for the tables' columns."""
 PERCENT = {"success_rate", "success_rate_mean", "success_rate_std"}
 INTEGER = {"seeds", "seed", "episodes", "steps", "advice_total", "queries_total", "monitoring_steps",
            "advice_total_mean", "advice_total_std", "episodes_mean", "episodes_std", "convergence", "last_advice",
-           "last_advice_episode_mean", "last_advice_episode_std"}
+           "last_advice_episode_mean", "last_advice_episode_std", "convergence_first", "convergence_first_steps",
+           "convergence_eval", "evaluations", "switches_total"}
 STYLE = (
     "body{font-family:system-ui,sans-serif;max-width:1150px;margin:auto;padding:1em 1.5em;color:#222;line-height:1.4}"
     "h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
