@@ -8,9 +8,11 @@
 #   random@<rule>                        random asking matched to <rule>'s advice (rule match_advice): the comparison
 #                                        "rule beats random at equal advice" (analysis/reference/zoo_claims.yaml)
 # Pendulum first (10 seeds, the paper's 200 episodes); LunarLander is added when the replication's phase two is done
-# (one heavy job stream at a time), at phase two's 300k steps so its frontier can be read beside those runs.
-# Planned: 16 Pendulum methods x 2 jobs of 5 seeds x 40k steps; at the replication's Pendulum rate on this AMD EPYC
-# machine (not yet measured on the compiled float32 path: measure one job first, `qdp status config/zoo.yaml`).
+# (one heavy job stream at a time), at the shipped 100k steps (docs/zoo.md says why not phase two's 300k).
+# Planned (docs/zoo.md, "Plan"): 16 Pendulum methods x 2 jobs of 5 seeds x 40k steps = 6.4 M seed-steps; at ~170
+# seed-steps/s (two 5-seed compiled float32 jobs side by side on this AMD EPYC machine: docs/performance.md, phase
+# two's job shape, LunarLander's rate, a floor for Pendulum's) ~10.5 h; the first job's rate (`qdp status
+# config/zoo.yaml`) confirms it. LunarLander then at the shipped 100k steps (16 x 5 seeds, ~13 h; 300k would be ~39 h).
 # Not run yet (2026-12-17): the study's LunarLander runs hold the machine.
 name: zoo
 tasks: [pendulum]
