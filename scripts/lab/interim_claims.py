@@ -1,6 +1,7 @@
 """The verdicts of one task's claims from the cells shipped so far (a study still running): the report's own rules
 (qdp.study.claims.judge_all, the study's config) on results/<study>/<task>/<method>/seed*/, methods not yet in
-listed as "not run". A look at a study in progress, not the report; docs/replication.md quotes its output.
+listed as "not run". A look at a study in progress, not the report; docs/replication.md quotes its output. Its
+q_value is over the claims it judges (one task, or --ids), the report's over every claim of the study.
 
 Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarlander] [--ids ID ...]
 """
