@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The replication study (config/replication.yaml, docs/replication.md) from a pinned commit, task by task.
+# A study (config/replication.yaml by default, docs/replication.md; STUDY=zoo: config/zoo.yaml, docs/zoo.md) from a
+# pinned commit, task by task.
 #
 # Usage: scripts/run_replication.sh WORKTREE [TASK ...]        (from main's checkout; tasks default: all four)
 #   once:  git worktree add --detach ../replication <commit>     (the commit the study runs; never moved)
-#   JOBS=N (default 2): snakemake's -j;  METHODS="a b": only these methods' cells (default: every method).
+#   JOBS=N (default 2): snakemake's -j;  METHODS="a b": only these methods' cells (default: every method);
+#   STUDY=NAME (default replication): the study of config/NAME.yaml, its cells under results/<its name>/.
 #   Two tasks side by side, one job each, in two worktrees of the same commit:
 #     JOBS=1 scripts/run_replication.sh ../replication bipedal_hardcore &
 #     JOBS=1 METHODS=qdp-hrl scripts/run_replication.sh ../replication-2 walker2d &
@@ -13,7 +15,7 @@
 # every run's config.json records the pinned commit), qdp-hrl first (phrl-matched needs it).
 # As soon as a seed group's cells of a method are done (one training job), their episodes.csv, evals.csv,
 # config.json, the method's config.json and its matched-advice record are copied into this checkout's
-# results/replication/ and committed (only those paths), so a later session on a fresh machine keeps them and a
+# results/<study>/ and committed (only those paths), so a later session on a fresh machine keeps them and a
 # lost job costs at most one job's hours. Stopped and started again, it copies the committed cells back into the
 # worktree (a fresh machine), skips them, and resumes running cells from their checkpoints (same machine) or
 # restarts them (fresh machine). A committed cell trained at another budget than the config's `steps` is not
@@ -44,22 +46,24 @@ if [ ! -x "$worktree/.venv/bin/qdp" ]; then  # main's packages, the worktree's q
 fi
 export PATH="$worktree/.venv/bin:$PATH"
 
-profile=replication
-config=config/replication.yaml
+config=config/${STUDY:-replication}.yaml
 cd "$worktree"
+[ -f "$config" ] || { echo "run_replication: $worktree has no $config (STUDY=${STUDY:-replication})" >&2; exit 1; }
+# the study's results folder: its `name` (`profile` in code pinned before issue 31's rename)
+profile=$(python3 -c 'import sys, yaml; d = yaml.safe_load(open(sys.argv[1])); print(d.get("name") or d["profile"])' "$config")
 python -c "import qdp, sys; sys.exit(0 if qdp.__file__.startswith('$worktree/') else 1)" || {
     echo "run_replication: $worktree/.venv does not take qdp from $worktree" >&2; exit 1; }
 snakemake --unlock --configfile "$config" >/dev/null 2>&1 || true
 
 cells() {  # every per-seed episodes.csv of a task, optionally of one method, one seed group a line
-    python - "$1" "${2:-}" "$profile" <<'EOF'
+    python - "$1" "${2:-}" "$profile" "$config" <<'EOF'
 import sys, yaml
 try:
     from qdp.study.design import StudyConfig
 except ImportError:  # the code of a study pinned before 2026-12-17 (issue 31 renamed the module)
     from qdp.study.config import StudyConfig
-study = StudyConfig.from_dict(yaml.safe_load(open("config/replication.yaml")))
-task, only, profile = sys.argv[1], sys.argv[2], sys.argv[3]
+task, only, profile, config = sys.argv[1:5]
+study = StudyConfig.from_dict(yaml.safe_load(open(config)))
 for method in study.methods:
     if not only or method == only:
         for group in study.seed_groups(task):
@@ -68,15 +72,15 @@ EOF
 }
 
 stale() {  # of these committed cells (episodes.csv paths), those trained at another budget than the config's
-    (cd "$main" && python - "$@" <<'EOF'
+    (cd "$main" && python - "$config" "$@" <<'EOF'
 import json, sys, yaml
 from pathlib import Path
 try:
     from qdp.study.design import StudyConfig
 except ImportError:  # the code of a study pinned before 2026-12-17 (issue 31 renamed the module)
     from qdp.study.config import StudyConfig
-study = StudyConfig.from_dict(yaml.safe_load(open("config/replication.yaml")))
-for cell in sys.argv[1:]:
+study = StudyConfig.from_dict(yaml.safe_load(open(sys.argv[1])))
+for cell in sys.argv[2:]:
     record, task = Path(cell).with_name("config.json"), Path(cell).parts[2]
     if record.exists() and task in study.steps and json.load(open(record))["config"]["total_steps"] != study.steps[task]:
         print(cell)
@@ -118,7 +122,7 @@ commit_group() {  # copy a finished seed group's logs into main and commit only 
     done
     for attempt in 1 2 3 4 5 6; do  # main may be busy with another git command for a moment
         if git -C "$main" add -f -- "${files[@]}" &&
-           git -C "$main" commit -q -m "replication: $label $seeds runs (${#files[@]} files, trained at $commit)" \
+           git -C "$main" commit -q -m "$profile: $label $seeds runs (${#files[@]} files, trained at $commit)" \
                -- "${files[@]}"; then
             echo "run_replication: committed $label $seeds (${#files[@]} files, $(date -u +%H:%M))"
             return 0
