@@ -56,12 +56,12 @@ def test_report_order_links_and_numbers(tmp_path):
     assert "Of the <b>3</b> claims of the paper checked here, <b>1</b> reproduced, <b>1</b> did not, and " \
            "<b>1</b> could not be decided" in text
     assert "<b>2</b> of the 2 verdicts are <i>robust</i>" in text
-    assert "0.010 (q 0.015)" in text and "< 0.001 (q 0.001)" in text
+    assert "0.010<br><small>q 0.015</small>" in text and "&lt; 0.001<br><small>q 0.001</small>" in text
     assert "over the 3 comparisons judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% " \
            "keeps 1 of the 1 'reproduced'" in text
     assert "<b>1</b> survive leaving out any one seed" in text and "any one seed out: untestable at 3 seeds" in text
     assert "Reproduced: pendulum_faster." in text and "Not reproduced: fewer_pendulum." in text  # the answer in words
-    assert "Holds for PHRL's p above" not in text and "< 0.001" in text  # fewer_pendulum did not hold; a tiny p
+    assert "Holds for PHRL's p above" not in text and "&lt; 0.001" in text  # fewer_pendulum did not hold; a tiny p
     from qdp.study.report import _break_even
     assert "Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
     assert _break_even({"verdict": "not enough budget/seeds to say", "break_even_p": 0.0712}) == ""

@@ -158,10 +158,10 @@ def _p(claim) -> str:
     p, q = claim.get("p_value"), claim.get("q_value")
     if p is None or pd.isna(p):
         return "—"
-    words = f"{p:.3f}" if p >= 0.001 else "< 0.001"
-    if q is not None and not pd.isna(q):
-        words += f" (q {q:.3f})" if q >= 0.001 else " (q < 0.001)"
-    return words
+    words = f"{p:.3f}" if p >= 0.001 else "&lt; 0.001"
+    if q is not None and not pd.isna(q):  # on a line of its own: the narrow column never breaks inside a number
+        words += f"<br><small>q {q:.3f}</small>" if q >= 0.001 else "<br><small>q &lt; 0.001</small>"
+    return f"<span style='white-space:nowrap'>{words}</span>"
 
 
 def _break_even(claim) -> str:
