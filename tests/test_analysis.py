@@ -89,6 +89,20 @@ def test_figures_render(tmp_path):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
 
 
+def test_an_expert_far_above_the_curves_is_a_legend_entry_not_a_squeezed_axis(tmp_path, monkeypatch):
+    from qdp.study import figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    table = pd.concat([episodes("td3", s, [-1, 1, 1], [0, 0, 0]) for s in (0, 1)])
+    figures.plot_reward(table, "t", tmp_path / "r.png", {"expert": {"eval_mean": 4048.0},
+                                                         "subexpert": {"eval_mean": 0.5}}, window=2)
+    ax = drawn[0].axes[0]
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert "expert: 4,048 (above the axis)" in labels and "sub-optimal expert" in labels  # the one inside: a line
+    assert ax.get_ylim()[1] < 10 and not ax.texts  # the axis fits the curves; no note under the legend
+
+
 def test_summary_final_return_is_the_trailing_average_of_the_raw_return():
     """final_return = the mean raw return of the last `window` episodes: not the last episode (40), not the mean of
     all (17.5), not the shaped return (here the raw one negated)."""

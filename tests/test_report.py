@@ -65,7 +65,7 @@ def test_report_order_links_and_numbers(tmp_path):
     from qdp.study.report import _break_even
     assert "Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
     assert _break_even({"verdict": "not enough budget/seeds to say", "break_even_p": 0.0712}) == ""
-    assert "stays above to the end: reproduced" in text and "(robust)" in text
+    assert "<i>reproduced</i>: stays above to the end" in text and "(robust)" in text
     for anchor in re.findall(r"<a href='#([^']+)'>", text):  # every claim's figure link lands on a figure
         assert f"id='{anchor}'" in text, anchor
     assert "QDP-HRL" in text and "qdp-hrl</td>" not in text  # method names, not ids
@@ -154,3 +154,19 @@ def test_every_per_seed_column_has_a_readable_header():
     evals = pd.DataFrame({"method": ["phrl"], "seed": [0], "step": [20], "return_raw_mean": [2.0]})
     columns = per_seed_metrics(episodes, evals, "lunarlander", 1.5, 0.0, -1.0, 3.0, 1).columns
     assert [c for c in columns if c not in COLUMNS] == []
+
+
+def test_other_readings_are_grouped_by_verdict_and_a_seed_still_advised_is_said_so():
+    from qdp.study.report import _other_readings, table
+
+    lack = "not enough budget/seeds to say"
+    listed = (f"stays above to the end: {lack}; first crossing, in env steps: reproduced; "
+              f"first evaluation above it (the agent alone): {lack}")
+    assert _other_readings(listed) == ("<i>undecided</i>: stays above to the end; first evaluation above it "
+                                       "(the agent alone)<br><i>reproduced</i>: first crossing, in env steps")
+    assert _other_readings("") == "—" and _other_readings(float("nan")) == "—"
+    summary = pd.DataFrame({"method": ["td3", "phrl", "qdp-hrl"], "advice_total_mean": [0.0, 900.0, 700.0],
+                            "last_advice_episode_mean": [0.0, float("nan"), 36.0]})
+    cells = re.findall(r"<td[^>]*>([^<]*)</td>", table(summary))
+    assert cells[2::3] == ["0", "still advised at the end", "36"]  # NaN after advice: not a bare '—'
+    assert "still advised" not in table(summary.assign(advice_total_mean=float("nan")))

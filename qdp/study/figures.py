@@ -28,12 +28,12 @@ def _save(fig, path: Path) -> None:
 
 
 def _expert_lines(ax, experts: dict | None) -> None:
-    """The expert and sub-optimal expert levels as horizontal lines where they fall inside the axis, else as a note
-    at the axis edge (an expert far above every curve would squeeze the curves into the bottom of the plot)."""
+    """The expert and sub-optimal expert levels as horizontal lines where they fall inside the axis, else as a
+    legend entry saying where they are ("expert: 4,048 (above the axis)"): an expert far above every curve would
+    squeeze the curves into the bottom of the plot, and a note on the axes could sit under the legend."""
     if not experts:
         return
     low, high = ax.get_ylim()
-    notes = 0  # edge notes drawn so far: each further one goes one line inward, not on top of the last
     for name, style in (("expert", "-"), ("subexpert", "--")):
         if name in experts:
             label = "expert" if name == "expert" else "sub-optimal expert"
@@ -42,12 +42,7 @@ def _expert_lines(ax, experts: dict | None) -> None:
                 ax.axhline(level, color="grey", ls=style, lw=1, label=label)
             else:
                 where = "above" if level > high else "below"
-                inward = 0.06 * notes
-                notes += 1
-                ax.annotate(f"{label}: {level:,.0f} ({where} the axis)",
-                            xy=(0.99, 0.98 - inward if level > high else 0.02 + inward),
-                            xycoords="axes fraction", ha="right", va="top" if level > high else "bottom",
-                            fontsize=LEGEND, color="grey")
+                ax.plot([], [], color="grey", ls=style, lw=1, label=f"{label}: {level:,.0f} ({where} the axis)")
     ax.set_ylim(low, high)
 
 

@@ -98,7 +98,9 @@ def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[s
         cells = []
         for c in columns:
             value = row[c]
-            if c in ("method", "versus") and isinstance(value, str):
+            if c in STILL_ADVISED and _still_advised(row, c):
+                cells.append("<td class='n'>still advised at the end</td>")
+            elif c in ("method", "versus") and isinstance(value, str):
                 cells.append(f"<td>{html.escape(METHODS.get(value, value))}</td>")
             elif c == "task" and isinstance(value, str):
                 cells.append(f"<td>{html.escape(TASKS.get(value, value))}</td>")
@@ -108,6 +110,16 @@ def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[s
                 cells.append(f"<td class='n'>{number(value, c)}</td>")
         rows.append("<tr>" + "".join(cells) + "</tr>")
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+
+
+STILL_ADVISED = {"last_advice_episode_mean": "advice_total_mean", "last_advice": "advice_total"}
+"""Last-advised-episode columns -> their row's advice column: NaN there means a seed was still advised at its end."""
+
+
+def _still_advised(row, column: str) -> bool:
+    value, advice = row[column], row.get(STILL_ADVISED[column])
+    return (isinstance(value, float) and math.isnan(value) and advice is not None and not pd.isna(advice)
+            and advice > 0)
 
 
 def figure_anchor(task: str, kind: str) -> str:
@@ -164,6 +176,20 @@ def _p(claim) -> str:
     return f"<span style='white-space:nowrap'>{words}</span>"
 
 
+def _other_readings(listed) -> str:
+    """claims.csv's other_readings ("reading: verdict; ...") grouped by verdict, so that four readings that all say
+    "not enough budget/seeds to say" take one line each, not four repeats of the verdict."""
+    if not isinstance(listed, str) or not listed:
+        return "—"
+    groups: dict[str, list[str]] = {}
+    for item in listed.split("; "):
+        name, _, verdict = item.rpartition(": ")
+        groups.setdefault(verdict, []).append(name)
+    short = {LACK: "undecided"}
+    return "<br>".join(f"<i>{html.escape(short.get(v, v))}</i>: {html.escape('; '.join(names))}"
+                       for v, names in groups.items())
+
+
 def _break_even(claim) -> str:
     p = claim.get("break_even_p")
     if p is None or pd.isna(p) or claim.get("verdict") != "reproduced":
@@ -197,8 +223,7 @@ def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
         out = claim.get("one_seed_out")
         if decided and isinstance(out, str) and out:
             mark += f"<br><small>any one seed out: {html.escape(out)}</small>"
-        other = claim.get("other_readings")
-        other = html.escape(str(other)) if isinstance(other, str) and other else "—"
+        other = _other_readings(claim.get("other_readings"))
         why = claim.get("why")
         reading = html.escape(str(claim.get("reading") or claim.get("metric", "")))
         if isinstance(why, str) and why:
