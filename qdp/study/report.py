@@ -99,7 +99,8 @@ def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[s
         for c in columns:
             value = row[c]
             if c in STILL_ADVISED and _still_advised(row, c):
-                cells.append("<td class='n'>still advised at the end</td>")
+                cells.append("<td class='n' title='a seed was still advised in the last 10% of its episodes'>"
+                             "still advised</td>")
             elif c in ("method", "versus") and isinstance(value, str):
                 cells.append(f"<td>{html.escape(METHODS.get(value, value))}</td>")
             elif c == "task" and isinstance(value, str):
