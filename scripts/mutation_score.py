@@ -21,6 +21,12 @@ KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 
 
 def results() -> dict[str, str]:
+    if not MUTMUT.is_file():
+        sys.exit(f"mutation_score: no mutmut at {MUTMUT}: install it with "
+                 "`pip install -c constraints.txt -e '.[mutation]'` (`make mutants` does)")
+    if not (ROOT / "mutants").is_dir():
+        sys.exit("mutation_score: no mutants/ here (a fresh checkout): `scripts/mutation_state.sh restore` puts the "
+                 "saved pass (results/mutation/) back, or `make mutants` runs one")
     out = subprocess.run([str(MUTMUT), "results", "--all", "true"], cwd=ROOT, capture_output=True, text=True,
                          check=True).stdout
     statuses = {}
