@@ -3,7 +3,8 @@
 listed as "not run". A look at a study in progress, not the report; docs/replication.md quotes its output. Its
 q_value is over the claims it judges (one task, or --ids), the report's over every claim of the study.
 
-Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarlander] [--ids ID ...]
+Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarlander] [--ids ID ...] [--csv PATH]
+(--csv: every column of the judged rows, as the report's claims.csv has them)
 """
 
 import argparse
@@ -24,6 +25,7 @@ def main() -> None:
     parser.add_argument("--study", default="replication")
     parser.add_argument("--task", default="lunarlander")
     parser.add_argument("--ids", nargs="*", help="only these claim ids (default: every claim of the task)")
+    parser.add_argument("--csv", help="also write every column of the judged rows to this file")
     args = parser.parse_args()
     study = StudyConfig.from_dict(yaml.safe_load((ROOT / "config" / f"{args.study}.yaml").read_text()))
     card, root = get_card(args.task), ROOT / "results" / args.study / args.task
@@ -52,6 +54,8 @@ def main() -> None:
                            "other_readings", "robust", "one_seed_out", "decided_by") if c in table]
     with pd.option_context("display.max_colwidth", 60, "display.width", 250):
         print(table[columns].to_string(index=False))
+    if args.csv:
+        table.to_csv(args.csv, index=False)
 
 
 if __name__ == "__main__":
