@@ -47,6 +47,9 @@
 # ~13 h of the machine; Walker2d 5 jobs x 2 seeds x 150k at ~45 steps/s per seed (phase one's 3-seed jobs: 24-40)
 # = ~9 job-hours, ~4.5 h. Order: LunarLander QDP-HRL, TD3, PHRL; then QDP-subHRL and phrl-matched (its matched
 # record from the new QDP-HRL cells); then Walker2d's seeds 3-4. Measured hours: docs/replication.md.
+# Measured (qdp status): LunarLander 24.2 job-hours in 25 jobs (per job, beside another: TD3 48-62 min, PHRL 38-50,
+# QDP-HRL 81-86, QDP-subHRL 56-71, phrl-matched 37-50), ~12 h of the machine over sessions 15-19 (2026-12-17 to 21),
+# 328-483 episodes per seed (every seed >= 300).
 name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
