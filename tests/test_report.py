@@ -63,7 +63,7 @@ def test_report_order_links_and_numbers(tmp_path):
     assert "Reproduced: pendulum_faster." in text and "Not reproduced: fewer_pendulum." in text  # the answer in words
     assert "Holds for PHRL's p above" not in text and "&lt; 0.001" in text  # fewer_pendulum did not hold; a tiny p
     from qdp.study.report import _break_even
-    assert "Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
+    assert "<br><small>Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
     assert _break_even({"verdict": "not enough budget/seeds to say", "break_even_p": 0.0712}) == ""
     assert "<i>reproduced</i>: stays above to the end" in text and "(robust)" in text
     for anchor in re.findall(r"<a href='#([^']+)'>", text):  # every claim's figure link lands on a figure
@@ -170,3 +170,15 @@ def test_other_readings_are_grouped_by_verdict_and_a_seed_still_advised_is_said_
     cells = re.findall(r"<td[^>]*>([^<]*)</td>", table(summary))
     assert cells[2::3] == ["0", "still advised", "36"]  # NaN after advice: not a bare '—'
     assert "still advised" not in table(summary.assign(advice_total_mean=float("nan")))
+
+
+def test_the_many_claims_caveat_says_how_many_of_the_reproduced_are_extensions():
+    from qdp.study.report import caveats
+    table = pd.DataFrame({"id": ["a", "b", "c", "d"], "task": "pendulum",
+                          "source": ["Fig. 4", "Fig. 6", "extension", "extension"],
+                          "verdict": ["reproduced", "reproduced", "reproduced", "not enough budget/seeds to say"],
+                          "q_value": [0.01, 0.2, 0.03, 0.5]})
+    text = caveats(table)
+    assert "over the 4 comparisons judged here" in text
+    assert "keeps 2 of the 3 'reproduced' (2 of the paper's claims, 1 extension)" in text
+    assert "extension)" not in caveats(table[table["source"] != "extension"])

@@ -195,7 +195,7 @@ def _break_even(claim) -> str:
     p = claim.get("break_even_p")
     if p is None or pd.isna(p) or claim.get("verdict") != "reproduced":
         return ""
-    return f" Holds for PHRL's p above {p:.3f} (we ran 0.2; <a href='#caveats'>caveats</a>)."
+    return f"<br><small>Holds for PHRL's p above {p:.3f} (we ran 0.2; <a href='#caveats'>caveats</a>).</small>"
 
 
 def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
@@ -337,10 +337,13 @@ def caveats(claims: pd.DataFrame) -> str:
     if len(tested):
         said = tested[tested["verdict"] == "reproduced"]
         kept = int((said["q_value"] <= 0.05).sum())
+        extensions = int((said["source"] == "extension").sum()) if "source" in said else 0
+        split = (f" ({len(said) - extensions} of the paper's claims, {extensions} extension{'s' * (extensions > 1)})"
+                 if extensions else "")
         items.append(f"<b>Many claims.</b> Each test is at the 5% level on its own; over the {len(tested)} comparisons "
                      f"judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% keeps {kept} of the "
-                     f"{len(said)} 'reproduced' (q beside p in the table; 'about' and 'close' claims are equivalence "
-                     f"tests, outside this count).")
+                     f"{len(said)} 'reproduced'{split} (q beside p in the table; 'about' and 'close' claims are "
+                     f"equivalence tests, outside this count).")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
                  "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, the first "
                  "crossing in env steps, or the first evaluation above the threshold (the agent alone, without the "
