@@ -58,7 +58,7 @@ def test_summary_last_advice_is_unknown_while_any_seed_is_still_advised():
     table = pd.concat([episodes("phrl", 0, [1, 1, 1, 1], [5, 2, 0, 0]),
                        episodes("phrl", 1, [1, 1, 1, 1], [5, 2, 0, 1])])
     s = summary(table, window=2).set_index("method")
-    assert np.isnan(s.loc["phrl", "last_advice_episode_mean"])
+    assert np.isnan(s.loc["phrl", "last_advice_episode_mean"]) and s.loc["phrl", "still_advised_seeds"] == 1
     assert last_advice_episode(np.arange(1, 5), np.array([5, 2, 0, 0])) == 2
     assert last_advice_episode(np.arange(1, 5), np.zeros(4)) == 0
 

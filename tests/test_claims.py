@@ -169,18 +169,21 @@ def test_human_cost_table_by_hand():
                 ("pendulum", "td3", 0, 0, 0, 0.0, 100, -200.0), ("pendulum", "phrl", 0, 40, 30, np.nan, 90, -140.0)]]
     table = human_cost(pd.DataFrame(rows), fps={"walker2d": 125.0, "pendulum": 30.0})
     assert list(table.columns) == ["task", "method", "seeds", "prompts", "switches", "advice_total", "last_advice",
-                                   "monitoring_steps", "watch_min_at_render_rate", "final_return",
-                                   "return_gain_vs_td3", "gain_per_advice"]
+                                   "still_advised_seeds", "monitoring_steps", "watch_min_at_render_rate",
+                                   "final_return", "return_gain_vs_td3", "gain_per_advice"]
     assert table[["task", "method"]].values.tolist() == [["walker2d", "td3"], ["walker2d", "qdp-hrl"],
                                                          ["pendulum", "td3"], ["pendulum", "phrl"]]  # as they came
     nan = np.nan  # these rows have no switches_total (runs recorded before it): unknown
-    expected = [[2, 0.0, nan, 0.0, 0.0, 600.0, 600 / 125 / 60, 20.0, 0.0],
-                [2, 10.0, nan, 1.0, 5.0, 250.0, 250 / 125 / 60, 21.0, 1.0],
-                [1, 0.0, nan, 0.0, 0.0, 100.0, 100 / 30 / 60, -200.0, 0.0],
-                [1, 40.0, nan, 30.0, nan, 90.0, 90 / 30 / 60, -140.0, 60.0]]
+    expected = [[2, 0.0, nan, 0.0, 0.0, 0, 600.0, 600 / 125 / 60, 20.0, 0.0],
+                [2, 10.0, nan, 1.0, 5.0, 0, 250.0, 250 / 125 / 60, 21.0, 1.0],
+                [1, 0.0, nan, 0.0, 0.0, 0, 100.0, 100 / 30 / 60, -200.0, 0.0],
+                [1, 40.0, nan, 30.0, nan, 1, 90.0, 90 / 30 / 60, -140.0, 60.0]]
     np.testing.assert_allclose(table.iloc[:, 2:-1].to_numpy(float), expected)
     np.testing.assert_allclose(table["gain_per_advice"], [np.nan, 1.0, np.nan, 2.0])  # one advice: gain / 1
     assert "watch_min_at_render_rate" not in human_cost(pd.DataFrame(rows)).columns  # no fps: no minutes
+    # one seed still advised at its end: the method's last advised episode is unknown, not the other seed's 4
+    still = human_cost(pd.DataFrame(rows).assign(last_advice=[0.0, 0.0, 4.0, np.nan, 0.0, np.nan]))
+    assert np.isnan(still["last_advice"].iloc[1]) and still["still_advised_seeds"].tolist() == [0, 1, 0, 1]
     switched = human_cost(pd.DataFrame(rows).assign(switches_total=[0, 0, 3, 5, 0, 7]))
     assert switched["switches"].tolist() == [0, 4, 0, 7]  # the mean per seed
     # asked but never advised (an advisor that always abstained) and still ahead of TD3: no gain per advice

@@ -168,8 +168,10 @@ def test_other_readings_are_grouped_by_verdict_and_a_seed_still_advised_is_said_
     summary = pd.DataFrame({"method": ["td3", "phrl", "qdp-hrl"], "advice_total_mean": [0.0, 900.0, 700.0],
                             "last_advice_episode_mean": [0.0, float("nan"), 36.0]})
     cells = re.findall(r"<td[^>]*>([^<]*)</td>", table(summary))
-    assert cells[2::3] == ["0", "still advised", "36"]  # NaN after advice: not a bare '—'
+    assert cells[2::3] == ["—", "still advised", "36"]  # NaN after advice: not a bare '—'; TD3 asks nothing
     assert "still advised" not in table(summary.assign(advice_total_mean=float("nan")))
+    counted = table(summary.assign(seeds=5, still_advised_seeds=[0, 2, 0]))
+    assert re.findall(r"<td[^>]*>([^<]*)</td>", counted)[2::5] == ["—", "still advised on 2 of 5 seeds", "36"]
 
 
 def test_the_many_claims_caveat_says_how_many_of_the_reproduced_are_extensions():

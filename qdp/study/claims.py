@@ -94,7 +94,8 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
 
 
 def human_cost(metrics: pd.DataFrame, fps: dict[str, float] | None = None) -> pd.DataFrame:
-    """Per task and method: prompts, advice, last advised episode, monitoring steps (and, given each task's render
+    """Per task and method: prompts, advice, last advised episode (unknown while a seed was still advised at its end;
+    still_advised_seeds counts them), monitoring steps (and, given each task's render
     rate `fps`, the minutes a person watching in real time would spend on them), and return gained per advice vs
     TD3."""
     grouped = metrics.groupby(["task", "method"], sort=False)
@@ -103,7 +104,10 @@ def human_cost(metrics: pd.DataFrame, fps: dict[str, float] | None = None) -> pd
         grouped = metrics.groupby(["task", "method"], sort=False)
     table = grouped.agg(seeds=("seed", "size"), prompts=("queries_total", "mean"),
                         switches=("switches_total", "mean"),
-                        advice_total=("advice_total", "mean"), last_advice=("last_advice", "mean"),
+                        advice_total=("advice_total", "mean"),
+                        # a seed still advised at its end (NaN) leaves the method's last advised episode unknown
+                        last_advice=("last_advice", lambda c: c.mean(skipna=False)),
+                        still_advised_seeds=("last_advice", lambda c: int(c.isna().sum())),
                         monitoring_steps=("monitoring_steps", "mean"), final_return=("final_return", "mean"))
     table = table.reset_index()
     if fps is not None:

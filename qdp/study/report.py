@@ -99,8 +99,9 @@ def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[s
         for c in columns:
             value = row[c]
             if c in STILL_ADVISED and _still_advised(row, c):
-                cells.append("<td class='n' title='a seed was still advised in the last 10% of its episodes'>"
-                             "still advised</td>")
+                cells.append(_still_advised_cell(row))
+            elif c in STILL_ADVISED and row.get(STILL_ADVISED[c]) == 0:
+                cells.append("<td class='n' title='this method asks for no advice'>—</td>")
             elif c in ("method", "versus") and isinstance(value, str):
                 cells.append(f"<td>{html.escape(METHODS.get(value, value))}</td>")
             elif c == "task" and isinstance(value, str):
@@ -121,6 +122,15 @@ def _still_advised(row, column: str) -> bool:
     value, advice = row[column], row.get(STILL_ADVISED[column])
     return (isinstance(value, float) and math.isnan(value) and advice is not None and not pd.isna(advice)
             and advice > 0)
+
+
+def _still_advised_cell(row) -> str:
+    """'still advised', and on a method's row how many of its seeds were."""
+    still, seeds = row.get("still_advised_seeds"), row.get("seeds")
+    words = "still advised"
+    if still is not None and not pd.isna(still) and seeds is not None and not pd.isna(seeds):
+        words = f"still advised on {int(still)} of {int(seeds)} seeds"
+    return f"<td class='n' title='advised in the last 10% of its episodes: not stopped'>{words}</td>"
 
 
 def figure_anchor(task: str, kind: str) -> str:

@@ -90,7 +90,8 @@ def last_advice_episode(episode: np.ndarray, advice: np.ndarray) -> float:
 def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
     """One row per method: final moving-average return, success rate, advice totals (mean and std over seeds).
 
-    last_advice_episode follows `last_advice_episode`: NaN when any seed was still being advised.
+    last_advice_episode follows `last_advice_episode`: NaN when any seed was still being advised;
+    still_advised_seeds counts those seeds.
     """
     rows = []
     for method, part in table.groupby("method", sort=False):
@@ -111,6 +112,7 @@ def summary(table: pd.DataFrame, window: int = 10) -> pd.DataFrame:
             # skipna=False: one seed still advising makes the method's last advised episode unknown
             row[f"{col}_mean"] = frame[col].mean(skipna=False)
             row[f"{col}_std"] = frame[col].std(ddof=1, skipna=False) if len(frame) > 1 else 0.0
+        row["still_advised_seeds"] = int(frame["last_advice_episode"].isna().sum())
         rows.append(row)
     return pd.DataFrame(rows)
 
