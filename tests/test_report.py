@@ -184,3 +184,14 @@ def test_the_many_claims_caveat_says_how_many_of_the_reproduced_are_extensions()
     assert "over the 4 comparisons judged here" in text
     assert "keeps 2 of the 3 'reproduced' (2 of the paper's claims, 1 extension)" in text
     assert "extension)" not in caveats(table[table["source"] != "extension"])
+
+
+def test_provenance_says_what_a_cell_computed_with_not_what_it_asked_for():
+    from qdp.study.report import provenance
+    asked = {"td3": {"hidden_dtype": "bfloat16", "compile": True}, "total_steps": 1000}
+    fell_back = {"config": asked, "git": "abc", "versions": {"cpu_capability": "AVX2"},
+                 "effective": {"td3.hidden_dtype": "float32", "td3.compile": False}}  # bf16 fell back, no compiler
+    old = {"config": asked, "git": "abc"}  # a record from before `effective` was written: its config
+    cells = re.findall(r"<td[^>]*>([^<]*)</td>", provenance({"pendulum": {"td3": [fell_back], "phrl": [old]}}, {}))
+    assert cells[:8] == ["Pendulum", "TD3", "1", "abc", "AVX2", "float32", "False", "1,000"]
+    assert cells[8:] == ["Pendulum", "PHRL", "1", "abc", "not recorded", "bfloat16", "True", "1,000"]

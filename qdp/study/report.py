@@ -409,8 +409,9 @@ def _cell_record(record: dict) -> dict[str, str]:
     git = str(record.get("git", "not recorded"))
     return {"commit": git[:12] + ("-dirty" if git.endswith("-dirty") else ""),
             "cpu": str(record.get("versions", {}).get("cpu_capability", "not recorded")),
-            "dtype": str(effective.get("hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
-            "compile": str(effective.get("compile", config.get("td3", {}).get("compile", False))),
+            # what the run computed with (`effective`: a bf16 request on a CPU without it runs float32), else its config
+            "dtype": str(effective.get("td3.hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
+            "compile": str(effective.get("td3.compile", config.get("td3", {}).get("compile", False))),
             "steps": f"{config.get('total_steps', 0):,}"}
 
 
