@@ -137,7 +137,8 @@ rule compute_statistics:
         final_scores=[f"{REPORTS}/figures/{t}_final_score.png" for t in STUDY.tasks],
         frontiers=[f"{REPORTS}/figures/{t}_frontier.png" for t in STUDY.tasks],
     params:
-        gates={m: get_method_config(m).advice.gate for m in STUDY.methods},
+        gates={m: query_family(get_method_config(m).advice.gate, get_method_config(m).advice.advisor)
+               for m in STUDY.methods},
         tasks=STUDY.tasks,
         methods=STUDY.methods,
         seeds={t: list(STUDY.seeds_of(t)) for t in STUDY.tasks},

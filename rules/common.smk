@@ -6,7 +6,7 @@ from qdp.config import METHODS, make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
 from qdp.study.design import StudyConfig
-from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS, STUDY_TABLES, seed_tag, train_rule
+from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS, STUDY_TABLES, query_family, seed_tag, train_rule
 
 STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
 STUDY_NAME = STUDY.name  # the study's name: results/<name>/, reports/<name>/, logs/<name>/

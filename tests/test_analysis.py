@@ -103,6 +103,25 @@ def test_an_expert_far_above_the_curves_is_a_legend_entry_not_a_squeezed_axis(tm
     assert ax.get_ylim()[1] < 10 and not ax.texts  # the axis fits the curves; no note under the legend
 
 
+def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_path, monkeypatch):
+    from qdp.study import figures
+    from qdp.study.layout import query_family
+
+    assert query_family("qdp", "expert") == "qdp" and query_family("qdp", "subexpert") == "qdp, sub-optimal expert"
+    assert query_family("bernoulli", "scripted") == "bernoulli, scripted"
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    per_seed = pd.DataFrame({"method": ["qdp-hrl", "qdp-hrl", "qdp-subhrl", "phrl", "phrl-matched"],
+                             "advice_total": [10.0, 12.0, 11.0, 30.0, 11.0], "final_score": [0.5, 0.7, 0.2, 0.4, 0.5]})
+    gates = {"qdp-hrl": "qdp", "qdp-subhrl": "qdp, sub-optimal expert", "phrl": "bernoulli",
+             "phrl-matched": "bernoulli"}
+    figures.plot_frontier(per_seed, "t", tmp_path / "f.png", gates)
+    ax = drawn[0].axes[0]
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert labels == ["qdp (QDP-HRL)", "qdp, sub-optimal expert (QDP-subHRL)", "bernoulli (PHRL (matched), PHRL)"]
+    assert [len(line.get_xdata()) for line in ax.get_lines()] == [1, 1, 2]  # only the two budgets of one rule joined
+
+
 def test_summary_final_return_is_the_trailing_average_of_the_raw_return():
     """final_return = the mean raw return of the last `window` episodes: not the last episode (40), not the mean of
     all (17.5), not the shaped return (here the raw one negated)."""

@@ -204,8 +204,8 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
 
 def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
     """The advice-efficiency frontier: final score (the training-curve reading) against advice spent, one small
-    point per seed and a large one per method (its means), the methods of one query rule (`gates`: method ->
-    advice.gate) joined in order of advice spent, so each rule is a curve across its budgets."""
+    point per seed and a large one per method (its means), the methods of one family (`gates`: method ->
+    `layout.query_family`) joined in order of advice spent, so each rule is a curve across its budgets."""
     fig, ax = plt.subplots(figsize=(6, 4))
     column = "final_score_train" if "final_score_train" in per_seed else "final_score"
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()

@@ -23,3 +23,13 @@ def seed_tag(seeds) -> str:
 def train_rule(seeds) -> str:
     """The Snakemake rule that trains one seed group of any (task, method): `train_method_s0_1_2`."""
     return f"train_method_s{seed_tag(seeds)}"
+
+
+ADVISOR_WORDS = {"subexpert": "sub-optimal expert", "human": "a person"}
+
+
+def query_family(gate: str, advisor: str) -> str:
+    """The frontier curve a method is drawn on: its query rule, and its advisor where that is not the expert (the
+    sub-optimal expert's QDP-HRL is not another budget of the expert's: joined, the line would show the expert's
+    effect as a budget's)."""
+    return gate if advisor == "expert" else f"{gate}, {ADVISOR_WORDS.get(advisor, advisor)}"
