@@ -2,9 +2,9 @@
 shipped log bit for bit (issue 15). Slow: a few minutes of a 5-seed run per cell.
 
 Bit for bit holds on the kind of CPU that ran the cell, which the test checks first and otherwise skips, saying
-so: the Pendulum cells ran the bfloat16 fast path on a CPU with native bf16 (AMX; elsewhere the engine falls back
-to float32, which rounds differently); the LunarLander cells ran the eager float32 path on an AVX2-only CPU
-(docs/deviations.md row 29; float32 kernels for AVX-512 round differently)."""
+so: the Pendulum cells ran the bfloat16 fast path on a CPU with AMX (elsewhere the engine falls back to float32, or
+runs AVX512-BF16 kernels, and either rounds differently); the LunarLander cells (phase two, `c055989`) ran the
+compiled float32 path, QDP-HRL's all on an AVX2-only CPU (float32 kernels for AVX-512 round differently)."""
 
 import json
 from pathlib import Path
@@ -33,11 +33,25 @@ def flat(d: dict, prefix: str = "") -> dict:
     return out
 
 
+def cpu_flags() -> set[str]:
+    """The CPU's feature flags (Linux /proc/cpuinfo; empty where it cannot be read)."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return set()
+    return {flag for line in text.splitlines() if line.startswith("flags") for flag in line.split(":", 1)[1].split()}
+
+
 def cpu_mismatch(task: str, record: dict) -> str | None:
     """Why this CPU cannot reproduce the task's shipped cells bit for bit, or None."""
     if record["config"]["td3"]["hidden_dtype"] == "bfloat16" and not native_bf16("cpu"):
         return (f"the shipped {task} cells ran bfloat16 on a CPU with native bf16; this CPU has none, so its "
                 "float32 fallback rounds differently (the check needs the study's kind of CPU)")
+    if record["config"]["td3"]["hidden_dtype"] == "bfloat16" and "amx_bf16" not in cpu_flags():
+        # measured 2026-12-21 on an AVX512-BF16 CPU without AMX: the first episode's return agreed to 3e-4, the
+        # later ones not at all (oneDNN's bf16 kernels there are not AMX's)
+        return (f"the shipped {task} cells ran bfloat16 on an AMX CPU; this one has native bf16 without AMX, "
+                "whose bf16 kernels round differently")
     if task == "lunarlander" and torch.backends.cpu.get_cpu_capability() != "AVX2":
         return (f"the shipped {task} cells ran float32 on an AVX2 CPU; this one is "
                 f"{torch.backends.cpu.get_cpu_capability()}, whose kernels round differently")
