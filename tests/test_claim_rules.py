@@ -1,12 +1,28 @@
 """The verdict rules of claims.csv on hand-made per-seed metrics: permutation and Gehan tests for less/more,
-equivalence tests for value/close, the readings of each metric, remedies, leanings and the break-even p."""
+equivalence tests for value/close, the readings of each metric, remedies, leanings and the break-even p; then one
+reading's verdict (judge_reading) branch by branch, on per-seed values whose intervals and p-values are worked out
+here: censored and uncensored `value` claims, `close` claims, floors, too few seeds, the median's coarse test."""
+
+import math
 
 import numpy as np
 import pandas as pd
 import pytest
 from test_claims import ROW, claim_of, metrics, pair
 
-from qdp.study.claims import LACK, judge, judge_all
+from qdp.study import verdicts
+from qdp.study.claims import (
+    LACK,
+    MIN_SEEDS,
+    POWER,
+    SEED_CAP,
+    break_even_p,
+    decided_by,
+    judge,
+    judge_all,
+    judge_reading,
+    readings,
+)
 
 
 def test_first_crossing_and_staying_above_are_two_readings_of_convergence():
@@ -179,3 +195,187 @@ def test_every_row_has_the_same_columns_and_is_deterministic():
     expected = judge(claims[1], spread, 300, 7, 250)
     got = table.iloc[1].to_dict()
     assert pd.Series(got).drop(["paper_value", "q_value"]).equals(pd.Series(expected).drop("paper_value"))
+
+
+T95_2 = 2.919986  # t(0.95, 2 dof): the 90% interval of three seeds
+
+
+def _part(column, mine, versus=(), episodes=300, **other_columns):
+    """Per-seed values of `column` for qdp-hrl (`mine`) and td3 (`versus`), with each seed's episode count."""
+    rows = [{"method": method, "seed": seed, column: value, "episodes": episodes, "steps": 100 * episodes}
+            for method, values in (("qdp-hrl", mine), ("td3", versus)) for seed, value in enumerate(values)]
+    table = pd.DataFrame(rows)
+    for name, values in other_columns.items():
+        table[name] = values
+    return table
+
+
+def value_claim(paper_value, tolerance, metric="convergence_first"):
+    return {"kind": "value", "method": "qdp-hrl", "metric": metric, "paper_value": paper_value,
+            "tolerance": tolerance}
+
+
+def seeds_for(seeds, half, distance):
+    return max(seeds, math.ceil(seeds * (POWER * half / distance) ** 2))
+
+
+def test_a_value_claim_inside_its_margin_counts_seeds_from_the_nearer_end():
+    # 45, 50, 55 against 50 +- 10%: mean 50 on the margin's centre, sd 5, interval 50 +- 8.43 leaves it: open
+    row = judge_reading(value_claim(50, 0.1), _part("convergence_first", (45.0, 50.0, 55.0)), "convergence_first",
+                        "mean")
+    half = T95_2 * 5 / math.sqrt(3)
+    assert row["verdict"] == LACK and row["leans"] == "reproduced" and row["censored"] == 0 and row["level"] == 0.90
+    assert (row["ours"], row["ci_low"], row["ci_high"]) == (50.0, pytest.approx(50 - half), pytest.approx(50 + half))
+    assert row["seeds_to_decide"] == seeds_for(3, half, 5.0)  # 5 episodes to either end of [45, 55]
+
+
+def test_a_value_claim_outside_its_margin_counts_seeds_from_the_farther_end():
+    # 50, 60, 70: mean 60, 5 beyond the upper end 55 and 15 beyond the lower end 45; sd 10: open
+    row = judge_reading(value_claim(50, 0.1), _part("convergence_first", (50.0, 60.0, 70.0)), "convergence_first",
+                        "mean")
+    half = T95_2 * 10 / math.sqrt(3)
+    assert row["verdict"] == LACK and row["leans"] == "not"
+    assert row["seeds_to_decide"] == seeds_for(3, half, 5.0)
+
+
+def test_a_mean_on_either_end_of_the_margin_leans_reproduced():
+    for values in ((44.0, 45.0, 46.0), (54.0, 55.0, 56.0)):  # means 45 and 55: the margin's ends
+        assert judge_reading(value_claim(50, 0.1), _part("convergence_first", values), "convergence_first",
+                             "mean")["leans"] == "reproduced"
+
+
+def test_a_censored_value_claim_can_only_be_late():
+    claim = value_claim(50, 0.1)
+    # one seed never crossed (censored at its 60 episodes), two at 60: the bounds' mean 60 sits past the upper end
+    # 55 with no spread, so the interval [60, 60] lies beyond it: later than the paper, whatever the censored seed
+    late = judge_reading(claim, _part("convergence_first", (np.nan, 60.0, 60.0), episodes=60), "convergence_first",
+                         "mean")
+    assert (late["verdict"], late["leans"], late["censored"]) == ("not reproduced", "not", 1)
+    # bounds exactly at the upper end: not beyond it, and the censored seed may lie anywhere above: no lean
+    edge = judge_reading(claim, _part("convergence_first", (np.nan, 55.0, 55.0), episodes=55), "convergence_first",
+                         "mean")
+    assert (edge["verdict"], edge["leans"], edge["ours"]) == (LACK, "", 55.0)
+    # bounds inside the margin: a censored seed still leaves only "later" provable: undecided, no lean
+    early = judge_reading(claim, _part("convergence_first", (np.nan, 48.0, 50.0), episodes=52), "convergence_first",
+                          "mean")
+    assert (early["verdict"], early["leans"]) == (LACK, "")
+    assert math.isnan(early["seeds_to_decide"])  # a budget, not seeds, decides it
+
+
+def test_fewer_than_min_seeds_give_no_numbers_at_all():
+    assert MIN_SEEDS == 3
+    few = judge_reading(value_claim(50, 0.1), _part("convergence_first", (50.0, 51.0)), "convergence_first", "mean")
+    assert few["verdict"] == LACK and few["seeds"] == 2 and math.isnan(few["ours"]) and math.isnan(few["level"])
+    claim = {"kind": "more", "method": "qdp-hrl", "versus": "td3", "metric": "final_score"}
+    pair = judge_reading(claim, _part("final_score", (0.9, 0.8), (0.1, 0.2)), "final_score", "mean")
+    assert pair["verdict"] == LACK and pair["seeds"] == 2 and math.isnan(pair["ours"])
+    assert math.isnan(pair["p_value"])
+    # three seeds each, but td3's values unknown (no evaluations): nothing to test
+    unknown = judge_reading(claim, _part("final_score", (0.9, 0.8, 0.7), (np.nan,) * 3), "final_score", "mean")
+    assert unknown["verdict"] == LACK and math.isnan(unknown["p_value"]) and math.isnan(unknown["ours"])
+
+
+def test_a_close_claim_at_exactly_its_tolerance_is_reproduced():
+    claim = {"kind": "close", "method": "qdp-hrl", "versus": "td3", "metric": "final_score", "tolerance": 1.0}
+    # no spread: the difference td3 - qdp-hrl is -1 exactly, its interval [-1, -1] inside [-1, 1] (closed)
+    row = judge_reading(claim, _part("final_score", (11.0, 11.0, 11.0), (10.0, 10.0, 10.0)), "final_score", "mean")
+    assert (row["verdict"], row["leans"], row["ours"], row["level"]) == ("reproduced", "reproduced", -1.0, 0.90)
+    assert math.isnan(row["seeds_to_decide"])  # decided: no remedy
+    far = judge_reading(claim, _part("final_score", (13.0, 11.0, 12.0), (10.0, 10.0, 10.0)), "final_score", "mean")
+    # difference -2, Welch interval with td3's variance 0: -2 +- t(0.95, 2) x 1 / sqrt(3) = [-3.69, -0.31]: open
+    half = T95_2 / math.sqrt(3)
+    assert (far["verdict"], far["leans"]) == (LACK, "not")
+    assert (far["ci_low"], far["ci_high"]) == (pytest.approx(-2 - half), pytest.approx(-2 + half))
+    assert far["seeds_to_decide"] == seeds_for(3, half, 1.0)  # |tolerance - |difference|| = 1
+
+
+def test_a_success_rate_at_its_floor_everywhere_compares_nothing():
+    claim = {"kind": "more", "method": "qdp-hrl", "versus": "td3", "metric": "success_rate"}
+    row = judge_reading(claim, _part("success_rate", (0.0,) * 3, (0.0,) * 3), "success_rate", "median")
+    assert row["verdict"] == LACK and row["off_floor"] == 0 and math.isnan(row["p_value"])
+    assert (row["ours"], row["ci_low"], row["ci_high"], row["level"]) == (0.0, 0.0, 0.0, 0.95)
+    # one seed off the floor: that is a comparison (mean reading: +0.1 / 3)
+    one = judge_reading(claim, _part("success_rate", (0.0, 0.0, 0.1), (0.0,) * 3), "success_rate", "mean")
+    assert one["off_floor"] == 1 and one["ours"] == pytest.approx(0.1 / 3) and one["p_value"] == pytest.approx(0.5)
+
+
+def test_the_median_reading_needs_its_own_test_in_both_directions():
+    # qdp-hrl 0, 0, 0 against td3 1, 1, 1 on "more": every bootstrap median difference is -1 (interval [-1, -1]),
+    # but the median's permutation test ties: splits with two of the 1s on a side also give medians 1 and 0, so
+    # P(median difference >= 1) = (3 x 3 + 1) / 20 = 0.5 and "less" is not shown either: undecided, leaning not
+    claim = {"kind": "more", "method": "qdp-hrl", "versus": "td3", "metric": "success_rate"}
+    low = judge_reading(claim, _part("success_rate", (0.0,) * 3, (1.0,) * 3), "success_rate", "median")
+    assert (low["verdict"], low["leans"], low["ours"], low["ci_high"]) == (LACK, "not", -1.0, -1.0)
+    high = judge_reading(claim, _part("success_rate", (1.0,) * 3, (0.0,) * 3), "success_rate", "median")
+    assert (high["verdict"], high["leans"], high["p_value"]) == (LACK, "reproduced", 0.5)
+    # the mean's test separates them: 1 / 20
+    mean = judge_reading(claim, _part("success_rate", (1.0,) * 3, (0.0,) * 3), "success_rate", "mean")
+    assert (mean["verdict"], mean["p_value"]) == ("reproduced", pytest.approx(0.05))
+
+
+def test_a_difference_below_one_still_leans_and_a_shown_negative_one_is_not_reproduced():
+    claim = {"kind": "more", "method": "qdp-hrl", "versus": "td3", "metric": "final_score"}
+    small = judge_reading(claim, _part("final_score", (0.5, 0.6, 0.7), (0.45, 0.5, 0.65)), "final_score", "mean")
+    assert small["ours"] == pytest.approx(0.2 / 3) and small["leans"] == "reproduced" and small["verdict"] == LACK
+    worse = judge_reading(claim, _part("final_score", (0.1, 0.2, 0.3), (2.1, 2.2, 2.3)), "final_score", "mean")
+    assert worse["verdict"] == "not reproduced" and worse["ci_high"] < 0 and worse["p_value"] == 1.0
+
+
+def test_the_seed_reaches_every_test_and_interval():
+    # ten seeds a side: C(20, 10) relabellings are sampled, so the p-value depends on the seed given
+    rng = np.random.default_rng(0)
+    mine, versus = rng.normal(0.6, 0.2, 10), rng.normal(0.5, 0.2, 10)
+    claim = {"kind": "more", "method": "qdp-hrl", "versus": "td3", "metric": "final_score"}
+    row = judge_reading(claim, _part("final_score", mine, versus), "final_score", "mean", seed=3)
+    assert row["p_value"] == verdicts.permutation_p(mine, versus, "mean", 3)
+    censored = {"kind": "less", "method": "qdp-hrl", "versus": "td3", "metric": "convergence_first"}
+    rows = _part("convergence_first", mine * 100, versus * 100 + 20)
+    got = judge_reading(censored, rows, "convergence_first", "mean", seed=3)
+    assert got["p_value"] == verdicts.gehan_p(versus * 100 + 20, [True] * 10, mine * 100, [True] * 10, 3)
+    # the median's bootstrap interval too
+    a = judge_reading(claim, _part("final_score", mine, versus), "final_score", "median", reps=500, seed=3)
+    b = judge_reading(claim, _part("final_score", mine, versus), "final_score", "median", reps=500, seed=4)
+    again = judge_reading(claim, _part("final_score", mine, versus), "final_score", "median", reps=500, seed=3)
+    assert a["ci_low"] != b["ci_low"] and (a["ci_low"], a["ci_high"]) == (again["ci_low"], again["ci_high"])
+
+
+def test_remedies_in_words():
+    assert decided_by({"verdict": "reproduced"}, np.array([300]), None) == ""
+    assert decided_by({"verdict": LACK, "seeds": 2}, np.array([300]), None) == f"≥ {MIN_SEEDS} seeds"
+    # a row without a seed count was judged on enough of them; one without seeds_to_decide names no number
+    assert decided_by({"verdict": LACK, "ours": 1.0}, np.array([300]), None) == f"≥ {MIN_SEEDS} seeds"
+    assert decided_by({"verdict": LACK, "ours": 1.0, "seeds_to_decide": 40.0}, np.array([300]), None) == "~40 seeds"
+    # off the floor on fewer seeds than a test needs: budget, not seeds; on MIN_SEEDS seeds: seeds
+    floor = {"verdict": LACK, "ours": 0.1, "seeds": 3, "seeds_to_decide": 12.0}
+    assert decided_by(floor | {"off_floor": MIN_SEEDS - 1}, np.array([300]), None) == "a longer budget"
+    assert decided_by(floor | {"off_floor": MIN_SEEDS}, np.array([300]), None) == "~12 seeds"
+    assert decided_by(floor | {"off_floor": np.nan}, np.array([300]), None) == "~12 seeds"
+    assert decided_by(floor | {"seeds_to_decide": float(SEED_CAP)}, np.array([300]), None) == f"~{SEED_CAP} seeds"
+    assert decided_by(floor | {"seeds_to_decide": SEED_CAP + 1.0}, np.array([300]), None).startswith("> 1000")
+    assert decided_by({"verdict": LACK, "censored": 1}, np.array([300, 400]), 350) == "a longer budget"
+    assert decided_by({"verdict": LACK, "censored": 1}, np.array([350, 400]), 350) == \
+        "undecidable at the paper's budget"
+
+
+def test_the_break_even_p_reads_phrls_own_gate_open_steps():
+    claim = {"kind": "less", "method": "qdp-hrl", "versus": "phrl", "metric": "advice_total"}
+    table = pd.DataFrame({"method": ["qdp-hrl", "qdp-hrl", "phrl", "phrl", "td3"],
+                          "advice_total": [10, 20, 90, 110, 0], "monitoring_steps": [1000, 1000, 100, 200, 5000]})
+    assert break_even_p(claim, table) == pytest.approx(15 / 150)
+    # PHRL watched less than one step on average: still a rate
+    small = table.assign(monitoring_steps=[1000, 1000, 1, 0, 5000])
+    assert break_even_p(claim, small) == pytest.approx(15 / 0.5)
+    assert math.isnan(break_even_p(claim, table.assign(monitoring_steps=[1000, 1000, 0, 0, 5000])))
+
+
+def test_single_readings_are_named_in_words_and_value_claims_drop_the_steps_reading():
+    advice = readings({"kind": "less", "metric": "advice_total"})
+    assert advice == (("advice over the run, mean over seeds", "advice_total", "mean"),)
+    assert readings({"kind": "value", "metric": "last_advice"}) == (
+        ("last advised episode, mean", "last_advice", "mean"),)
+    assert readings({"kind": "less", "metric": "monitoring_steps"}) == (
+        ("monitoring_steps", "monitoring_steps", "mean"),)
+    value = [column for _, column, _ in readings({"kind": "value", "metric": "convergence"})]
+    assert "convergence_first_steps" not in value and value[0] == "convergence_first"
+    success = readings({"kind": "value", "metric": "success_rate"})
+    assert [statistic for _, _, statistic in success] == ["mean"]  # equivalence tests compare means

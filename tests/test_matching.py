@@ -28,5 +28,16 @@ def test_match_advice_rounds_half_up_and_caps_p_at_one():
 
 
 def test_match_advice_needs_runs():
-    with pytest.raises(ValueError, match="no runs"):
+    with pytest.raises(ValueError, match="^no runs to match$"):
         match_advice([], threshold=0.0)
+
+
+def test_match_advice_record_and_rounding():
+    # 1 advice over 3 gated steps: p = 1/3 to six digits; a one-step gated run still has a rate
+    record = match_advice([run([3], [-5.0], [1])], threshold=0.0)
+    assert record["set"] == {"advice.bernoulli_p": 0.333333, "advice.advice_budget": 1}
+    assert (record["mean_gate_open_steps"], record["return_gate"]) == (3.0, 0.0)
+    assert match_advice([run([1], [-5.0], [1])], threshold=0.0)["set"]["advice.bernoulli_p"] == 1.0
+    # runs that logged no episode were never gated: nothing to spend, p 0 (not a division by zero)
+    empty = match_advice([run([], [], [])], threshold=0.0)
+    assert empty["set"] == {"advice.bernoulli_p": 0.0, "advice.advice_budget": 0}

@@ -53,3 +53,80 @@ def test_a_task_whose_expert_does_not_beat_random_is_left_out_of_the_normalised_
                      methods, [], window=3, reps=50, seed=0)
     assert result["aggregates"].empty and result["improvement"].empty and result["efficiency"].empty
     assert result["profile"][1] == {}
+
+
+def test_sample_efficiency_reads_each_seeds_last_evaluation_up_to_each_fraction_of_the_budget():
+    from qdp.study.tables import sample_efficiency
+
+    # one task of 1000 steps, random 0 and expert 100; evaluations at 500 and 1000 steps (and one past the budget)
+    rows = [{"task": "t", "method": m, "seed": s, "step": step, "return_raw_mean": value}
+            for m, values in (("a", (50.0, 100.0)), ("b", (20.0, 40.0))) for s in range(4)
+            for step, value in zip((500, 1000), values)]
+    rows += [{"task": "other", "method": "a", "seed": 0, "step": 500, "return_raw_mean": -1e6}]  # not in totals
+    table = sample_efficiency(pd.DataFrame(rows), {"t": 1000}, {"t": (0.0, 100.0), "other": (0.0, 1.0)}, ["a", "b"],
+                              reps=50, seed=0, points=2)
+    assert list(table.columns) == ["method", "step", "value", "ci_low", "ci_high"]
+    got = {(r.method, r.step): (r.value, r.ci_low, r.ci_high) for r in table.itertuples()}
+    # every seed alike: IQM and its interval are the value itself
+    assert got == {("a", 0.5): (0.5, 0.5, 0.5), ("b", 0.5): (0.2, 0.2, 0.2),
+                   ("a", 1.0): (1.0, 1.0, 1.0), ("b", 1.0): (0.4, 0.4, 0.4)}
+    # an evaluation at exactly a fraction's step counts; at 10 points the first fraction (100 steps) has none:
+    # no row there, the later fractions still come
+    ten = sample_efficiency(pd.DataFrame(rows), {"t": 1000}, {"t": (0.0, 100.0)}, ["a", "b"], reps=50, seed=0)
+    assert sorted(set(ten["step"].round(3))) == [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    assert ten[(ten["method"] == "b") & (ten["step"].round(3) == 0.9)]["value"].item() == 0.2
+    # a method never evaluated: no fraction has both methods' scores
+    only_a = pd.DataFrame([r for r in rows if r["method"] == "a"])
+    assert sample_efficiency(only_a, {"t": 1000}, {"t": (0.0, 100.0)}, ["a", "b"], reps=50, seed=0).empty
+    empty = sample_efficiency(pd.DataFrame(rows), {}, {}, ["a", "b"], reps=50, seed=0)
+    assert empty.empty and list(empty.columns) == ["method", "step", "value", "ci_low", "ci_high"]
+
+
+def test_compute_builds_every_table_from_the_same_per_seed_rows():
+    from qdp.study.cost import render_fps
+    from qdp.study.tables import compute
+    from qdp.tasks import get_card
+
+    tasks, methods, seeds = ["lunarlander", "pendulum"], ["td3", "phrl"], [0, 1, 2]
+    episodes, evals = _runs(tasks, methods, seeds, {"pendulum": {"td3": -1000.0, "phrl": -500.0},
+                                                    "lunarlander": {"td3": -100.0, "phrl": 100.0}})
+    experts = {"pendulum": {"expert": {"eval_mean": -150.0}}, "lunarlander": {"expert": {"eval_mean": 200.0}}}
+    randoms = {"pendulum": {"mean": -1300.0}, "lunarlander": {"mean": -200.0}}
+    cards = {t: get_card(t) for t in tasks}
+    claim = {"id": "c", "task": "lunarlander", "source": "", "kind": "more", "metric": "final_score",
+             "method": "phrl", "versus": "td3", "text": ""}
+    result = compute(episodes, evals, cards, experts, randoms, {t: 200 for t in tasks}, methods, [claim],
+                     window=3, reps=50, seed=0)
+    per_seed = result["per_seed"]
+    assert len(per_seed) == 12 and list(per_seed.index) == list(range(12))
+    # each task's own episodes, gate and threshold: lunarlander's td3 seed 2 returns -98 on every episode
+    row = per_seed.set_index(["task", "method", "seed"]).loc[("lunarlander", "td3", 2)]
+    assert row["final_return"] == -98.0 and row["episodes"] == 20 and row["monitoring_steps"] == 200
+    assert set(result["aggregates"]["tasks"]) == {"lunarlander pendulum"}
+    # no qdp-hrl among the methods: the first one is the target of P(improvement)
+    assert set(result["improvement"]["method"]) == {"td3"} and set(result["improvement"]["versus"]) == {"phrl"}
+    taus, profile = result["profile"]
+    np.testing.assert_allclose(taus, np.linspace(-0.5, 1.5, 81))
+    assert set(profile) == set(methods) and profile["td3"].shape == (81,)
+    assert set(result["efficiency"]["method"]) == set(methods) and result["efficiency"]["step"].max() == 1.0
+    cost = result["human_cost"].set_index(["task", "method"])
+    fps = render_fps(cards["pendulum"])
+    watched = cost.loc[("pendulum", "phrl"), "monitoring_steps"]
+    assert watched > 0 and cost.loc[("pendulum", "phrl"), "watch_min_at_render_rate"] == watched / fps / 60.0
+    claims = result["claims"]
+    assert list(claims["id"]) == ["c"] and claims["verdict"].item() == "reproduced"  # 100 vs -100, 3 seeds each
+    # the seed given reaches every bootstrap
+    other = compute(episodes, evals, cards, experts, randoms, {t: 200 for t in tasks}, methods, [claim],
+                    window=3, reps=50, seed=1)
+    spread = episodes.assign(return_raw=episodes["return_raw"] + 30.0 * (episodes["seed"] % 2))
+    a = compute(spread, evals.assign(return_raw_mean=evals["return_raw_mean"] * (1 + 0.1 * evals["seed"])), cards,
+                experts, randoms, {t: 200 for t in tasks}, methods, [claim], window=3, reps=50, seed=0)
+    b = compute(spread, evals.assign(return_raw_mean=evals["return_raw_mean"] * (1 + 0.1 * evals["seed"])), cards,
+                experts, randoms, {t: 200 for t in tasks}, methods, [claim], window=3, reps=50, seed=1)
+    assert not a["aggregates"].equals(b["aggregates"]) and not a["efficiency"].equals(b["efficiency"])
+    close_episodes, close_evals = _runs(tasks, methods, seeds, {"pendulum": {"td3": -1000.0, "phrl": -999.0},
+                                                                "lunarlander": {"td3": 0.0, "phrl": 1.0}})
+    c, d = (compute(close_episodes, close_evals, cards, experts, randoms, {t: 200 for t in tasks}, methods, [],
+                    window=3, reps=50, seed=seed)["improvement"] for seed in (0, 1))
+    assert 0 < c["probability"].item() < 1 and not c.equals(d)  # seeds overlap: the interval is drawn
+    assert other["per_seed"].equals(result["per_seed"])

@@ -172,3 +172,31 @@ def test_the_rule_finds_a_real_difference():
     assert power[(3, 2.0)] >= 0.25 and power[(5, 1.5)] >= 0.45 and power[(10, 1.0)] >= 0.45, power
     # and the wrong direction is almost never called reproduced
     assert _less_rates("normal", 5, -1.5)[0] <= 0.01
+
+
+def test_the_monte_carlo_tests_draw_from_their_seed_and_default_to_seed_0():
+    a, b = np.arange(10) + 1.5, np.arange(10.0)  # C(20, 10) relabellings: sampled
+    p = {seed: verdicts.permutation_p(a, b, seed=seed) for seed in (0, 1, 2)}
+    assert len(set(p.values())) > 1 and verdicts.permutation_p(a, b) == p[0]
+    observed = [True] * 10
+    g = {seed: verdicts.gehan_p(a, observed, b, observed, seed=seed) for seed in (0, 1, 2)}
+    assert len(set(g.values())) > 1 and verdicts.gehan_p(a, observed, b, observed) == g[0]
+
+
+def test_a_censored_bound_equal_to_an_observed_value_is_certainly_above_it():
+    # i lies beyond 5 (censored), j was observed at 5: i > j is certain; two observed 5s are a tie either way
+    order = verdicts._gehan_matrix(np.array([5.0, 5.0, 5.0]), np.array([False, True, True]))
+    np.testing.assert_array_equal(order, [[0, 1, 1], [-1, 0, 0], [-1, 0, 0]])
+
+
+def test_a_t_interval_of_two_values_has_width_and_the_default_level_is_90_percent():
+    mean, low, high = verdicts.t_interval([1.0, 3.0])
+    half = 6.313752 * math.sqrt(2) / math.sqrt(2)  # t(0.95, 1 dof) x sd sqrt(2) / sqrt(2)
+    assert (mean, low, high) == (2.0, pytest.approx(2 - half, abs=1e-5), pytest.approx(2 + half, abs=1e-5))
+    assert verdicts.t_interval([7.0]) == (7.0, 7.0, 7.0)
+
+
+def test_an_interval_touching_the_margin_is_inside_and_one_touching_it_from_outside_is_open():
+    assert verdicts.equivalence(-0.1, 0.1, -0.1, 0.1) == "inside"  # closed margin: its ends are inside
+    assert verdicts.equivalence(0.1, 0.3, -0.1, 0.1) == "open"     # shares the upper end: not wholly outside
+    assert verdicts.equivalence(-0.3, -0.1, -0.1, 0.1) == "open"   # shares the lower end
