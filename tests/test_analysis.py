@@ -135,5 +135,79 @@ def test_summary_final_return_is_the_trailing_average_of_the_raw_return():
 def test_a_log_that_is_not_text_is_named(tmp_path):
     path = tmp_path / "episodes.csv"
     path.write_bytes(b"\xff\xfe\x00\x81garbage\n")
-    with pytest.raises(LogError, match="episodes.csv is not a readable CSV file"):
+    with pytest.raises(LogError, match=r"episodes.csv is not a readable CSV file \(UnicodeDecodeError\): damaged\?$"):
         read_episodes(path, "td3", 0)
+
+
+def test_a_log_names_every_missing_column_and_an_empty_one_says_so(tmp_path):
+    from qdp.engine.runlog import EVAL_COLUMNS
+
+    bad = tmp_path / "episodes.csv"
+    bad.write_text("episode,step,return\n1,10,0.0\n")
+    with pytest.raises(LogError, match=r"lacks columns: length, return_raw,"):
+        read_episodes(bad, "td3", 0)
+    empty = tmp_path / "empty.csv"
+    empty.write_text(",".join(c for c in EPISODE_COLUMNS if c != "switches") + "\n")
+    with pytest.raises(LogError, match=r"^log .*empty.csv has no episodes$"):
+        read_episodes(empty, "td3", 0)
+    # a log recorded before `switches` existed reads it as unknown; evals never get it; method and seed are added
+    old = tmp_path / "old.csv"
+    episodes("td3", 0, [1.0], [0]).drop(columns=["switches", "method", "seed"]).to_csv(old, index=False)
+    table = read_episodes(old, "phrl", 7)
+    assert table["switches"].isna().all() and (table["method"] == "phrl").all() and (table["seed"] == 7).all()
+    evals = tmp_path / "evals.csv"
+    pd.DataFrame({c: [1] for c in EVAL_COLUMNS}).to_csv(evals, index=False)
+    assert "switches" not in read_episodes(evals, "td3", 0, EVAL_COLUMNS).columns
+
+
+def test_mean_ci_uses_the_sample_sd_of_three_seeds():
+    mean, lo, hi = mean_ci(np.array([[1.0, 2.0, 6.0]]))
+    half = 1.96 * np.std([1.0, 2.0, 6.0], ddof=1) / np.sqrt(3)
+    np.testing.assert_allclose([mean[0], lo[0], hi[0]], [3.0, 3.0 - half, 3.0 + half])
+
+
+def test_advice_exactly_at_the_still_advising_line_has_stopped():
+    # ten episodes: advice in episode 9 (= 0.9 x 10) has stopped by the end; in episode 10 it has not
+    assert last_advice_episode(np.arange(1, 11), np.eye(10, dtype=int)[8]) == 9.0
+    assert np.isnan(last_advice_episode(np.arange(1, 11), np.eye(10, dtype=int)[9]))
+
+
+def test_summary_keeps_the_methods_order_and_the_sample_sd_over_seeds():
+    # 12 episodes a seed: the default window is the last 10
+    returns = {0: [0.0] * 2 + [1.0] * 10, 1: [0.0] * 2 + [3.0] * 10, 2: [9.0] * 2 + [5.0] * 10}
+    table = pd.concat([episodes("td3", s, returns[s], [0] * 12) for s in (0, 1, 2)]
+                      + [episodes("phrl", 0, [1.0] * 12, [1] + [0] * 11)])
+    s = summary(table)
+    assert list(s["method"]) == ["td3", "phrl"]  # as the table lists them, not sorted
+    td3 = s.set_index("method").loc["td3"]
+    assert td3["final_return_mean"] == 3.0 and td3["final_return_std"] == 2.0  # sd of 1, 3, 5 (ddof 1)
+    assert s.set_index("method").loc["phrl", "final_return_std"] == 0.0  # one seed: no spread to show
+    # one seed still advised: its std is unknown, like its mean
+    advised = pd.concat([episodes("phrl", 0, [1.0] * 10, [1] + [0] * 9),
+                         episodes("phrl", 1, [1.0] * 10, [0] * 9 + [1])])
+    row = summary(advised).iloc[0]
+    assert np.isnan(row["last_advice_episode_mean"]) and np.isnan(row["last_advice_episode_std"])
+
+
+def test_logs_are_cut_by_task_in_the_order_the_dag_lists_them():
+    from qdp.study.runs import split_by_task
+
+    paths = ["p0", "p1", "w0", "w1", "w2", "w3"]
+    assert split_by_task(paths, ["pendulum", "walker2d"], ["td3"], {"pendulum": [0, 1], "walker2d": [0, 1, 2, 3]}) \
+        == [("pendulum", ["p0", "p1"]), ("walker2d", ["w0", "w1", "w2", "w3"])]
+    assert split_by_task(paths, ["pendulum", "walker2d"], ["td3", "phrl"], {"pendulum": [0], "walker2d": [0, 1]}) \
+        == [("pendulum", ["p0", "p1"]), ("walker2d", ["w0", "w1", "w2", "w3"])]
+    with pytest.raises(LogError, match=r"expected 4 logs for tasks \['pendulum', 'walker2d'\], got 6"):
+        split_by_task(paths, ["pendulum", "walker2d"], ["td3"], {"pendulum": [0], "walker2d": [0, 1, 2]})
+
+
+def test_a_seed_matrix_is_episodes_by_seeds():
+    from qdp.study.runs import seed_matrix
+
+    table = pd.concat([episodes("td3", 0, [1.0, 2.0], [0, 0]), episodes("td3", 3, [5.0, 6.0, 7.0], [0, 0, 0])])
+    matrix = seed_matrix(table, "return_raw")
+    assert list(matrix.columns) == [0, 3] and list(matrix.index) == [1, 2, 3]
+    assert matrix.loc[3, 3] == 7.0 and np.isnan(matrix.loc[3, 0])
+    # an episode logged twice (a run resumed from a checkpoint before its last log line): the later line counts
+    again = pd.concat([table, episodes("td3", 0, [1.0, 4.0], [0, 0]).iloc[[1]]])
+    assert seed_matrix(again, "return_raw").loc[2, 0] == 4.0
