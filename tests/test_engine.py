@@ -391,3 +391,25 @@ def test_evaluation_scores_the_raw_return_and_success_on_it():
     assert (result["return"] == 3.0).all() and (result["return_raw"] == 30.0).all() and (result["length"] == 3).all()
     rows = eval_rows(result, step=7, success_threshold=20.0, wall=0.0)
     assert [(r["return_mean"], r["return_raw_mean"], r["success_rate"]) for r in rows] == [(3.0, 30.0, 1.0)] * 2
+
+
+def test_the_random_policys_return_is_the_envs_own_or_the_shaped_one():
+    """The normalisation's random-policy return (expert records, scores): on the hardcore walker with reset seeds 13
+    and 14 (actions drawn from seed 13) both random episodes fall within ~100 steps: -100 in the env's reward, -1 in
+    the training reward, the rest alike."""
+    from qdp.engine.evaluate import RECORD_EVAL_SEED, eval_reset_seeds, random_policy_return
+
+    card = get_card("bipedal_hardcore")
+    raw_mean, raw_std = random_policy_return(card, episodes=2, seed=13)
+    shaped_mean, shaped_std = random_policy_return(card, episodes=2, seed=13, reward="shaped")
+    assert raw_mean - shaped_mean == pytest.approx(-99.0, abs=1e-3) and raw_std == pytest.approx(shaped_std, abs=1e-4)
+    assert raw_std > 0.5  # the std over two different episodes, not over one
+    assert random_policy_return(card, episodes=1, seed=13)[0] != pytest.approx(raw_mean)
+    assert random_policy_return(card, episodes=2, seed=12)[0] != pytest.approx(raw_mean)
+    # the records' defaults: 20 episodes from reset seed RECORD_EVAL_SEED
+    pendulum = get_card("pendulum")
+    assert RECORD_EVAL_SEED == 100_000
+    assert random_policy_return(pendulum) == random_policy_return(pendulum, episodes=20, seed=100_000, reward="raw")
+    np.testing.assert_array_equal(eval_reset_seeds(7, 3), [[7, 8, 9]])
+    np.testing.assert_array_equal(eval_reset_seeds(7, 2, rows=2), [[7, 8], [7, 8]])
+    assert eval_reset_seeds(7, 2).dtype == np.int64
