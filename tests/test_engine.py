@@ -131,6 +131,21 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
             pd.testing.assert_frame_equal(a, b)
 
 
+def test_a_sigterm_checkpoints_and_stops_the_run_at_the_next_step(tmp_path):
+    import signal
+
+    from qdp.engine.train import Interrupted
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 900, **TINY})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+    trainer.on_episode = lambda t, k, row: signal.raise_signal(signal.SIGTERM)  # as `kill` would, mid-run
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(Interrupted, match="interrupted at step 200; checkpoint in"):
+        trainer.run()
+    trainer.close()
+    assert signal.getsignal(signal.SIGTERM) is before and any(trainer.partial.iterdir())
+
+
 def test_a_hardcore_run_resumes_to_the_uninterrupted_runs_logs(tmp_path):
     # BipedalWalker's Box2D world carried its history across episodes, so replaying the current episode on a new
     # env missed and later episodes drifted (the study's hardcore checkpoints would not resume); FreshWorld gives
