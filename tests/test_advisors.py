@@ -254,6 +254,42 @@ def test_every_noise_model_hands_the_agent_action_the_question_and_the_step_to_i
         assert seen_agent is agent and seen_ask is ask and seen_step == 17
 
 
+class TakeOver(Advisor):
+    """A person who may take over: remembers every call with its `may` mask and every episode end."""
+
+    takes_over = True
+
+    def __init__(self):
+        self.calls, self.ends = [], []
+
+    def __call__(self, obs, agent, ask, step, may=None):
+        self.calls.append((obs.clone(), agent, ask, step, may))
+        return torch.zeros(obs.shape[0], 1), torch.ones(obs.shape[0], dtype=torch.bool)
+
+    def end_episodes(self, done, returns=None):
+        self.ends.append((done, returns))
+
+
+def test_every_noise_model_hands_a_take_over_advisor_its_may_mask_and_the_episodes_returns():
+    obs, agent, ask, may = torch.ones(2, 3), torch.full((2, 1), 0.25), torch.tensor([True, False]), \
+        torch.tensor([False, True])
+    returns = torch.tensor([3.0, -1.0])
+    for wrap in (lambda r: GaussianNoise(r, 0.1, Scripted([[0.0], [0.0]])),
+                 lambda r: EpsilonRandom(r, 0.5, Scripted([0.9, 0.9]), Scripted([[0.0], [0.0]])),
+                 lambda r: Abstain(r, 0.5, Scripted([0.9, 0.9])),
+                 lambda r: Delay(r, 1, 2, 3, CPU)):
+        person = TakeOver()
+        wrapped = wrap(person)
+        assert wrapped.takes_over
+        wrapped(obs, agent, ask, 17, may)
+        seen_obs, seen_agent, seen_ask, seen_step, seen_may = person.calls[0]
+        assert seen_agent is agent and seen_ask is ask and seen_step == 17 and seen_may is may
+        assert seen_obs.shape == obs.shape
+        wrapped.end_episodes([1], returns)
+        wrapped.end_episodes([0])
+        assert person.ends == [([1], returns), ([0], None)]
+
+
 def test_the_delay_model_keeps_its_state_on_the_runs_device_and_passes_episode_ends_on():
     meta = Delay(Echo(), 3, 2, 4, torch.device("meta"))
     assert meta.history.device.type == "meta" and meta.age.device.type == "meta"

@@ -188,3 +188,44 @@ def test_thresholds_at_several_rates_are_each_rate_s_threshold():
     assert [t.tolist() for t in both] == [gates.window_threshold(window, r).tolist() for r in (0.25, 0.75)]
     # k = round(rate x (filled + 1)): 1 and 3 of row 0's 3 filled values, 1 and 4 of row 1's 4
     assert both[0].tolist() == [5.0, 8.0] and both[1].tolist() == [1.0, 2.0]
+
+
+def test_novelty_and_hysteresis_read_the_size_of_the_disagreement_not_its_sign():
+    # the same scores as above with the twins swapped (Q1 - Q2 negative): |Q1 - Q2| asks alike
+    advice, critic = advice_for("novelty", target_rate=0.25, rule_window=4), Critic()
+    asks = [step(advice, critic, [[0.0, d], [0.0, 1.0]]) for d in (1.0, 3.0, 2.0, 4.0, 2.5)]
+    assert [a[0] for a in asks] == [True, True, False, True, False]
+    assert advice.window[0].tolist() == [3.0, 2.0, 4.0, 2.5]
+    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([12.5, 5.0]))
+    sequence = [1.0, 9.0, 6.0, 6.5, 6.0, 1.0, 1.2]
+    advice, critic = advice_for("hysteresis", seeds=1, target_rate=0.2, stop_rate=0.6, rule_window=5), Critic()
+    assert [step(advice, critic, [[0.0, d]])[0] for d in sequence] == [True, True, True, True, True, False, False]
+    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([sum(sequence)]))
+
+
+def test_risk_logs_the_signed_disagreement_like_qdp():
+    advice, critic = advice_for("risk", target_rate=0.25, rule_window=4), Critic()
+    for q in (5.0, 1.0, 3.0, 0.5):
+        step(advice, critic, [[q, q + 1.0], [2.0, 0.5]])
+    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([-4.0, 6.0]))  # Q1 - Q2: -1 and +1.5, 4 steps
+
+
+def test_a_window_with_one_score_has_it_as_every_rates_threshold():
+    # one filled slot: k = round(0.9 x 2) = 2 is capped at the one filled value (not the empty slot's -inf)
+    window = torch.tensor([[INF, INF, INF, 3.0]])
+    assert [t.item() for t in gates.window_thresholds(window, (0.1, 0.9))] == [3.0, 3.0]
+    assert gates.window_threshold(window, 0.9).item() == 3.0
+
+
+def test_who_was_prompted_last_survives_a_checkpoint():
+    # a resumed run must not count a context switch for a seed that was already being prompted when it stopped
+    advice = advice_for("qdp")
+    advice.prompted = torch.tensor([True, False])
+    again = advice_for("qdp")
+    again.load_state_dict(advice.state_dict())
+    assert again.prompted.tolist() == [True, False]
+    old = advice.state_dict()
+    del old["prompted"]  # a checkpoint from before context switches were counted: nobody was prompted
+    fresh = advice_for("qdp")
+    fresh.load_state_dict(old)
+    assert fresh.prompted.tolist() == [False, False]
