@@ -379,3 +379,62 @@ def test_single_readings_are_named_in_words_and_value_claims_drop_the_steps_read
     assert "convergence_first_steps" not in value and value[0] == "convergence_first"
     success = readings({"kind": "value", "metric": "success_rate"})
     assert [statistic for _, _, statistic in success] == ["mean"]  # equivalence tests compare means
+
+
+def test_the_seed_and_the_reps_reach_every_test_and_interval(monkeypatch):
+    from qdp.study import claims as claims_module
+
+    seen = []
+    permutation, gehan, difference = verdicts.permutation_p, verdicts.gehan_p, claims_module._difference_ci
+    monkeypatch.setattr(verdicts, "permutation_p", lambda a, b, statistic="mean", seed=0:
+                        seen.append(("permutation", seed)) or permutation(a, b, statistic, seed))
+    monkeypatch.setattr(verdicts, "gehan_p", lambda a, a_seen, b, b_seen, seed=0:
+                        seen.append(("gehan", seed)) or gehan(a, a_seen, b, b_seen, seed))
+    monkeypatch.setattr(claims_module, "_difference_ci", lambda a, b, statistic, reps, seed:
+                        seen.append(("interval", reps, seed)) or difference(a, b, statistic, reps, seed))
+    spread = metrics((1, 5, 2), (3, 1, 4), qdp_success=(0.1, 0.5, 0.2), td3_success=(0.3, 0.1, 0.4))
+    judge_all([claim_of("more", "success_rate"), claim_of("less", "convergence")], spread, ["lunarlander"], 123, 7)
+    # a decided verdict is judged again without each seed (one_seed_out): those judgements get the seed too
+    decided = judge_all([claim_of("less", "advice_total")], pair((10, 11, 12, 13, 14), (50, 51, 52, 53, 54)),
+                        ["lunarlander"], 123, 7)
+    assert decided["one_seed_out"].item() == "holds"
+    assert {kind for kind, *_ in seen} == {"permutation", "gehan", "interval"} and len(seen) > 20
+    assert {entry[-1] for entry in seen} == {7} and {entry[1] for entry in seen if entry[0] == "interval"} == {123}
+
+
+def test_the_papers_budget_and_both_methods_episodes_decide_what_a_budget_can_do():
+    # qdp-hrl still advised on one seed, td3 on two: undecided, censored. td3 ran 200 episodes, qdp-hrl 300
+    table = pair((np.nan, 40, 42), (np.nan, np.nan, 30), "last_advice")
+    table.loc[table["method"] == "td3", "episodes"] = 200
+    claim = claim_of("less", "last_advice")
+    at = judge_all([claim], table, ["lunarlander"], 200, 0, {"lunarlander": 200})
+    assert at["verdict"].item() == LACK and at["decided_by"].item() == "undecidable at the paper's budget"
+    # the paper's figures span 250 episodes: td3's 200 fall short of them, so a longer budget could still decide it
+    short = judge_all([claim], table, ["lunarlander"], 200, 0, {"lunarlander": 250})
+    assert short["decided_by"].item() == "a longer budget"
+    assert judge_all([claim], table, ["lunarlander"], 200, 0)["decided_by"].item() == "a longer budget"
+
+
+def test_a_claim_on_one_method_is_judged_where_that_method_ran_and_others_say_they_did_not_run():
+    value = {k: v for k, v in claim_of("value", "advice_total", paper_value=11, tolerance=0.5).items()
+             if k != "versus"}
+    without_td3 = metrics((1, 5, 2), (3, 1, 4)).query("method != 'td3'")
+    table = judge_all([value, claim_of("less", "advice_total", id="d")], without_td3, ["lunarlander"], 100, 0)
+    assert table.iloc[0]["verdict"] == "reproduced" and table.iloc[0]["seeds"] == 3
+    missing = table.iloc[1]
+    assert (missing["id"], missing["task"], missing["verdict"]) == ("d", "lunarlander", "not run in this profile")
+    assert (missing["seeds"], missing["censored"]) == (0, 0)
+
+
+def test_a_run_without_evaluations_is_read_off_its_training_curve_and_single_readings_give_no_why():
+    table = pair((0.2, 0.3, 0.4), (0.5, 0.6, 0.7), "final_score_train")
+    table["final_score"] = table["final_score_last3"] = np.nan
+    table["evaluations"] = 0
+    row = judge(claim_of("more", "final_score"), table)
+    assert row["reading"] == "last 10% of training episodes" and row["other_readings"] == ""
+    assert row["why"] == ""  # one reading left: nothing to choose between
+    assert judge(claim_of("less", "advice_total"), pair((1, 2, 3), (4, 5, 6)))["why"] == ""
+    # a value claim on success rates keeps the mean reading alone: no why either
+    success = judge(claim_of("value", "success_rate", paper_value=0.5, tolerance=0.5),
+                    pair((0.4, 0.5, 0.6), (0.0, 0.0, 0.0), "success_rate"))
+    assert success["reading"] == "mean over seeds" and success["why"] == ""
