@@ -193,3 +193,21 @@ def test_human_cost_table_by_hand():
     assert np.isnan(table.loc[("walker2d", "qdp-subhrl"), "gain_per_advice"])
 
 
+
+
+def test_the_training_tail_is_the_last_tenth_and_an_evaluation_at_the_threshold_has_not_passed_it():
+    from qdp.study.claims import per_seed_metrics
+
+    # 20 episodes: the last 10% are episodes 19 and 20 (returns 30 and 50: mean 40), not the last one alone
+    returns = [0.0] * 18 + [30.0, 50.0]
+    episodes = pd.DataFrame({"method": "td3", "seed": 0, "episode": range(1, 21), "step": range(10, 210, 10),
+                             "length": 10, "return_raw": returns, "advice": 0, "queries": 0, "r_episode": 0.0,
+                             "switches": 0})
+    evals = pd.DataFrame({"method": "td3", "seed": 0, "step": [100, 200], "return_raw_mean": [50.0, 60.0]})
+    row = per_seed_metrics(episodes, evals, "lunarlander", 50.0, 0.0, -100.0, 100.0, 2).iloc[0]
+    assert row["final_return_train"] == 40.0 and row["final_score_train"] == 0.7
+    # the evaluation at step 100 scored exactly 50, the threshold: not above it; the one at 200 is (20 episodes)
+    assert row["convergence_eval"] == 20.0
+    # a one-episode run's switches are its one episode's
+    one = episodes.iloc[:1].assign(switches=3)
+    assert per_seed_metrics(one, evals, "lunarlander", 50.0, 0.0, -100.0, 100.0, 2).iloc[0]["switches_total"] == 3.0
