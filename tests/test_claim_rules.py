@@ -438,3 +438,11 @@ def test_a_run_without_evaluations_is_read_off_its_training_curve_and_single_rea
     success = judge(claim_of("value", "success_rate", paper_value=0.5, tolerance=0.5),
                     pair((0.4, 0.5, 0.6), (0.0, 0.0, 0.0), "success_rate"))
     assert success["reading"] == "mean over seeds" and success["why"] == ""
+
+
+def test_one_seed_out_checks_a_not_reproduced_verdict_too_and_lists_every_seed_it_rests_on():
+    claim = claim_of("less", "advice_total")
+    wrong = judge(claim, pair((50, 51, 52, 53, 54), (10, 11, 12, 13, 14)), reps=100)
+    assert wrong["verdict"] == "not reproduced" and wrong["one_seed_out"] == "holds"
+    two = judge(claim, pair((10, 11, 12, 13, 14), (12.5, 14.5, 16, 17, 18)), reps=100)
+    assert two["verdict"] == "reproduced" and two["one_seed_out"] == "falls without td3 seed 2, td3 seed 3"
