@@ -260,3 +260,50 @@ def test_the_critic_objective_by_hand(critics):
     assert (raw[0].abs() > 0.02).any() and (raw[0].abs() < 0.02).any()  # the clamp bites on some pairs, not all
     assert torch.allclose(per_seed, td) and not per_seed.requires_grad
     assert torch.allclose(loss, td.sum() - 0.7 * advantage[0], atol=1e-6)  # seed 1's B_h is not full: no term
+
+
+def test_a_missing_compiler_names_what_inductor_tried(monkeypatch):
+    from torch._inductor import config as inductor_config
+    from torch._inductor import cpp_builder
+
+    from qdp.engine.compiled_update import missing_compiler
+
+    def no_compiler():
+        raise RuntimeError("InvalidCxxCompiler")
+
+    monkeypatch.setattr(cpp_builder, "get_cpp_compiler", no_compiler)
+    monkeypatch.setattr(inductor_config.cpp, "cxx", (None, "g++-none", "clang++-none"))
+    assert missing_compiler() == "tried g++-none, clang++-none"  # inductor's candidates, the unset one left out
+    monkeypatch.setattr(inductor_config.cpp, "cxx", "cc-none")
+    assert missing_compiler() == "tried cc-none"
+    monkeypatch.setattr(cpp_builder, "get_cpp_compiler", lambda: "g++")
+    assert missing_compiler() is None
+
+
+def test_the_compiled_update_chunks_seeds_on_cpu_only():
+    from qdp.engine.compiled_update import chunk_size
+
+    assert chunk_size(5, "cuda", "bfloat16") == 5 and chunk_size(5, "cuda", "float32", 2) == 2  # all at once
+    assert [chunk_size(n, "cpu", "bfloat16") for n in (1, 4, 5, 6, 8)] == [1, 4, 3, 3, 4]  # even calls of <= 4
+    assert [chunk_size(n, "cpu", "float32") for n in (1, 2, 3, 5)] == [1, 2, 2, 2]
+    assert chunk_size(5, "cpu", "float32", chunk=5) == 5
+
+
+def test_the_compiled_update_refuses_any_adam_but_the_plain_one():
+    from qdp.engine.compiled_update import adam_state
+
+    def opt(**kw):
+        return torch.optim.Adam([torch.zeros(2, requires_grad=True)], lr=1e-3, **kw)
+
+    for kw in ({"weight_decay": 0.1}, {"amsgrad": True}, {"maximize": True}):
+        with pytest.raises(ValueError, match="^the compiled update implements plain Adam only$"):
+            adam_state(opt(**kw), [])
+    two = torch.optim.Adam([{"params": [torch.zeros(1, requires_grad=True)]},
+                            {"params": [torch.zeros(1, requires_grad=True)]}])
+    with pytest.raises(ValueError, match="plain Adam only"):
+        adam_state(two, [])
+    plain = opt()
+    p = plain.param_groups[0]["params"][0]
+    exp_avg, exp_avg_sq, steps = adam_state(plain, [p])
+    assert steps[0].item() == 0.0 and steps[0].device.type == "cpu" and exp_avg[0].shape == exp_avg_sq[0].shape == (2,)
+    assert plain.state[p]["exp_avg"] is exp_avg[0]  # the optimiser's own tensors: a checkpoint saves them
