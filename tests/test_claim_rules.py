@@ -446,3 +446,11 @@ def test_one_seed_out_checks_a_not_reproduced_verdict_too_and_lists_every_seed_i
     assert wrong["verdict"] == "not reproduced" and wrong["one_seed_out"] == "holds"
     two = judge(claim, pair((10, 11, 12, 13, 14), (12.5, 14.5, 16, 17, 18)), reps=100)
     assert two["verdict"] == "reproduced" and two["one_seed_out"] == "falls without td3 seed 2, td3 seed 3"
+
+
+def test_a_row_without_numbers_asks_for_budget_and_an_unknown_distance_for_no_seed_count():
+    from qdp.study.claims import _seeds_needed
+
+    assert decided_by({"verdict": LACK, "seeds": 3}, np.array([300]), None) == "a longer budget"  # nothing measured
+    assert np.isnan(_seeds_needed(3, 1.0, np.nan)) and np.isnan(_seeds_needed(3, np.nan, 1.0))
+    assert _seeds_needed(3, 1.0, 0.0) == np.inf and _seeds_needed(3, 0.1, 10.0) == 3.0
