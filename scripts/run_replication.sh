@@ -28,8 +28,9 @@ shift
 tasks=("$@")
 [ ${#tasks[@]} -gt 0 ] || tasks=(pendulum lunarlander bipedal_hardcore walker2d)
 commit=$(git -C "$worktree" rev-parse HEAD)
-if [ -n "$(git -C "$worktree" status --porcelain --untracked-files=no)" ]; then
-    echo "run_replication: $worktree has uncommitted changes; the study runs a pinned commit only" >&2
+# (its results/ is the study's own output: a trainer rewrites a method's config.json there, and a rerun must start)
+if [ -n "$(git -C "$worktree" status --porcelain --untracked-files=no -- . ':!results')" ]; then
+    echo "run_replication: $worktree has uncommitted changes to its code; the study runs a pinned commit only" >&2
     exit 1
 fi
 if [ ! -x "$worktree/.venv/bin/qdp" ]; then  # main's packages, the worktree's qdp (no pip, no download)
