@@ -272,10 +272,10 @@ def test_a_missing_compiler_names_what_inductor_tried(monkeypatch):
         raise RuntimeError("InvalidCxxCompiler")
 
     monkeypatch.setattr(cpp_builder, "get_cpp_compiler", no_compiler)
-    monkeypatch.setattr(inductor_config.cpp, "cxx", (None, "g++-none", "clang++-none"))
-    assert missing_compiler() == "tried g++-none, clang++-none"  # inductor's candidates, the unset one left out
-    monkeypatch.setattr(inductor_config.cpp, "cxx", "cc-none")
-    assert missing_compiler() == "tried cc-none"
+    with inductor_config.patch({"cpp.cxx": (None, "g++-none", "clang++-none")}):
+        assert missing_compiler() == "tried g++-none, clang++-none"  # inductor's candidates, the unset one left out
+    with inductor_config.patch({"cpp.cxx": "cc-none"}):
+        assert missing_compiler() == "tried cc-none"
     monkeypatch.setattr(cpp_builder, "get_cpp_compiler", lambda: "g++")
     assert missing_compiler() is None
 
