@@ -307,3 +307,29 @@ def test_the_compiled_update_refuses_any_adam_but_the_plain_one():
     exp_avg, exp_avg_sq, steps = adam_state(plain, [p])
     assert steps[0].item() == 0.0 and steps[0].device.type == "cpu" and exp_avg[0].shape == exp_avg_sq[0].shape == (2,)
     assert plain.state[p]["exp_avg"] is exp_avg[0]  # the optimiser's own tensors: a checkpoint saves them
+
+
+def test_the_compiled_update_asks_torch_compile_for_one_static_graph_and_cpu_kernels_behind_the_cpp_wrapper(
+        monkeypatch):
+    """The settings docs/performance.md measured (torch.compile is stubbed: compiling takes ~40 s): by default the
+    step is compiled whole (a graph break fails loudly) for static shapes, on CPU through inductor's C++ wrapper, and
+    dynamo may keep 64 graphs (several learners in one process)."""
+    from qdp.engine import compiled_update
+
+    asked = []
+    monkeypatch.setattr(torch, "compile", lambda fn, **kw: asked.append((fn, kw)) or fn)
+    monkeypatch.setattr(torch._dynamo.config, "recompile_limit", 8)
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "td3.hidden": 8, "td3.compile": False})
+    learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
+    update = compiled_update.CompiledUpdate(learner)
+    (fn, kw), = asked
+    assert fn == update._step and kw == {"dynamic": False, "fullgraph": True, "options": {"cpp_wrapper": True}}
+    assert torch._dynamo.config.recompile_limit == 64
+    monkeypatch.setattr(torch._dynamo.config, "recompile_limit", 100)
+    compiled_update.CompiledUpdate(learner)
+    assert torch._dynamo.config.recompile_limit == 100  # never lowered
+    eager = compiled_update.CompiledUpdate(learner, compile=False)
+    assert eager._fn == eager._step and len(asked) == 2  # the functional step as it is, nothing compiled
+    elsewhere = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("meta"))
+    compiled_update.CompiledUpdate(elsewhere)
+    assert asked[-1][1]["options"] is None  # off the CPU: inductor's own wrapper
