@@ -155,6 +155,7 @@ def test_a_log_names_every_missing_column_and_an_empty_one_says_so(tmp_path):
     episodes("td3", 0, [1.0], [0]).drop(columns=["switches", "method", "seed"]).to_csv(old, index=False)
     table = read_episodes(old, "phrl", 7)
     assert table["switches"].isna().all() and (table["method"] == "phrl").all() and (table["seed"] == 7).all()
+    assert table["switches"].dtype == float  # a number column (sums and means over seeds), not one of None
     evals = tmp_path / "evals.csv"
     pd.DataFrame({c: [1] for c in EVAL_COLUMNS}).to_csv(evals, index=False)
     assert "switches" not in read_episodes(evals, "td3", 0, EVAL_COLUMNS).columns
@@ -184,9 +185,11 @@ def test_summary_keeps_the_methods_order_and_the_sample_sd_over_seeds():
     assert s.set_index("method").loc["phrl", "final_return_std"] == 0.0  # one seed: no spread to show
     # one seed still advised: its std is unknown, like its mean
     advised = pd.concat([episodes("phrl", 0, [1.0] * 10, [1] + [0] * 9),
-                         episodes("phrl", 1, [1.0] * 10, [0] * 9 + [1])])
+                         episodes("phrl", 1, [1.0] * 10, [0, 1] + [0] * 8),
+                         episodes("phrl", 2, [1.0] * 10, [0] * 9 + [1])])
     row = summary(advised).iloc[0]
     assert np.isnan(row["last_advice_episode_mean"]) and np.isnan(row["last_advice_episode_std"])
+    assert summary(advised[advised["seed"] < 2]).iloc[0]["last_advice_episode_std"] == np.std([1, 2], ddof=1)
 
 
 def test_logs_are_cut_by_task_in_the_order_the_dag_lists_them():
@@ -211,3 +214,25 @@ def test_a_seed_matrix_is_episodes_by_seeds():
     # an episode logged twice (a run resumed from a checkpoint before its last log line): the later line counts
     again = pd.concat([table, episodes("td3", 0, [1.0, 4.0], [0, 0]).iloc[[1]]])
     assert seed_matrix(again, "return_raw").loc[2, 0] == 4.0
+
+
+def test_logs_are_read_method_major_and_seed_minor(tmp_path):
+    from qdp.engine.runlog import EVAL_COLUMNS
+
+    paths = []
+    for method in ("td3", "phrl"):
+        for seed in (0, 3):
+            path = tmp_path / f"{method}{seed}.csv"
+            episodes("x", 0, [float(seed)], [0]).drop(columns=["method", "seed"]).to_csv(path, index=False)
+            paths.append(str(path))
+    table = read_runs(paths, ["td3", "phrl"], [0, 3])
+    assert list(zip(table["method"], table["seed"], table["return_raw"])) == [
+        ("td3", 0, 0.0), ("td3", 3, 3.0), ("phrl", 0, 0.0), ("phrl", 3, 3.0)]
+    assert list(table.index) == [0, 1, 2, 3]
+    with pytest.raises(LogError, match=r"^expected 4 logs for methods \['td3', 'phrl'\] x seeds \[0, 3\], got 3$"):
+        read_runs(paths[:3], ["td3", "phrl"], [0, 3])
+    evals = tmp_path / "evals.csv"
+    pd.DataFrame({c: [1.0] for c in EVAL_COLUMNS}).to_csv(evals, index=False)
+    assert list(read_runs([str(evals)], ["td3"], [5], kind="evals")["seed"]) == [5]
+    with pytest.raises(LogError, match="lacks columns"):  # an evals.csv is not an episodes log
+        read_runs([str(evals)], ["td3"], [5])
