@@ -333,3 +333,23 @@ def test_the_compiled_update_asks_torch_compile_for_one_static_graph_and_cpu_ker
     elsewhere = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("meta"))
     compiled_update.CompiledUpdate(elsewhere)
     assert asked[-1][1]["options"] is None  # off the CPU: inductor's own wrapper
+
+
+def test_the_functional_adams_bias_corrections_are_torchs_to_the_last_bit():
+    """torch.optim.Adam computes 1 - beta^t in Python floats (double): the functional update keeps the betas and
+    the step counts in float64 on the device, counts critic steps every update and actor steps on the delayed
+    ones, and rounds the corrections to float32 only at the end."""
+    from qdp.engine.compiled_update import CompiledUpdate
+
+    learner = _learner(**{"td3.policy_delay": 2, "td3.batch_size": 8})
+    learner.critic_opt.param_groups[0]["betas"] = learner.actor_opt.param_groups[0]["betas"] = (0.9, 0.999)
+    update = learner.compiled = CompiledUpdate(learner, compile=False)
+    g = torch.Generator().manual_seed(0)
+    for _ in range(4):  # a critic step every update, an actor step every second one
+        batch = (torch.randn(1, 8, 3, generator=g), torch.rand(1, 8, 1, generator=g) * 2 - 1,
+                 torch.randn(1, 8, generator=g), torch.randn(1, 8, 3, generator=g), torch.zeros(1, 8))
+        learner.update(batch, torch.zeros(1, 8, 1), None)
+    assert update._counts.tolist() == [4.0, 2.0]
+    corrections = (1 - update._betas ** update._counts.unsqueeze(1)).float()
+    expected = torch.tensor([[1 - 0.9 ** 4, 1 - 0.999 ** 4], [1 - 0.9 ** 2, 1 - 0.999 ** 2]]).float()
+    assert torch.equal(corrections, expected)
