@@ -408,6 +408,41 @@ def test_evaluation_scores_the_raw_return_and_success_on_it():
     assert [(r["return_mean"], r["return_raw_mean"], r["success_rate"]) for r in rows] == [(3.0, 30.0, 1.0)] * 2
 
 
+def test_the_random_policy_acts_uniformly_in_the_action_box_from_consecutive_reset_seeds(monkeypatch):
+    """random_policy_return on a recording env (10 steps an episode, shaped reward 1, the env's own 10): reset seeds
+    seed, seed + 1, ...; float32 actions uniform in [-1, 1]; each episode's return summed from 0."""
+    import gymnasium as gym
+
+    from qdp.engine import evaluate
+
+    class Recording(gym.Env):
+        observation_space = gym.spaces.Box(-1, 1, (1,))
+        action_space = gym.spaces.Box(-1, 1, (2,))
+        seeds, actions, closed = [], [], False
+
+        def reset(self, seed=None, options=None):
+            self.seeds.append(seed)
+            self.t = 0
+            return np.zeros(1, dtype=np.float32), {}
+
+        def step(self, action):
+            self.actions.append(action)
+            self.t += 1
+            return np.zeros(1, dtype=np.float32), 1.0, self.t == 10, False, {"reward_raw": 10.0}
+
+        def close(self):
+            self.closed = True
+
+    env = Recording()
+    monkeypatch.setattr(evaluate, "make_env", lambda card: env)
+    assert evaluate.random_policy_return(get_card("pendulum"), episodes=3, seed=7) == (100.0, 0.0)
+    assert env.seeds == [7, 8, 9] and env.closed
+    actions = np.stack(env.actions)
+    assert actions.dtype == np.float32 and actions.shape == (30, 2)
+    assert actions.min() >= -1 and actions.max() <= 1 and actions.min() < -0.8 and actions.max() > 0.8
+    assert evaluate.random_policy_return(get_card("pendulum"), episodes=1, seed=7, reward="shaped") == (10.0, 0.0)
+
+
 def test_the_random_policys_return_is_the_envs_own_or_the_shaped_one():
     """The normalisation's random-policy return (expert records, scores): on the hardcore walker with reset seeds 13
     and 14 (actions drawn from seed 13) both random episodes fall within ~100 steps: -100 in the env's reward, -1 in
