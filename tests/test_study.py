@@ -2,6 +2,7 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from qdp.study.tables import score_matrices
 
@@ -52,6 +53,7 @@ def test_a_task_whose_expert_does_not_beat_random_is_left_out_of_the_normalised_
     result = compute(episodes, evals, {t: get_card(t) for t in tasks}, experts, randoms, {t: 200 for t in tasks},
                      methods, [], window=3, reps=50, seed=0)
     assert result["aggregates"].empty and result["improvement"].empty and result["efficiency"].empty
+    assert list(result["aggregates"].columns) == ["method", "metric", "value", "ci_low", "ci_high", "tasks"]
     assert result["profile"][1] == {}
 
 
@@ -102,6 +104,7 @@ def test_compute_builds_every_table_from_the_same_per_seed_rows():
     # each task's own episodes, gate and threshold: lunarlander's td3 seed 2 returns -98 on every episode
     row = per_seed.set_index(["task", "method", "seed"]).loc[("lunarlander", "td3", 2)]
     assert row["final_return"] == -98.0 and row["episodes"] == 20 and row["monitoring_steps"] == 200
+    assert row["final_return_train"] == -98.0  # its own task's training episodes, not the other task's
     assert set(result["aggregates"]["tasks"]) == {"lunarlander pendulum"}
     # no qdp-hrl among the methods: the first one is the target of P(improvement)
     assert set(result["improvement"]["method"]) == {"td3"} and set(result["improvement"]["versus"]) == {"phrl"}
@@ -130,3 +133,31 @@ def test_compute_builds_every_table_from_the_same_per_seed_rows():
                     window=3, reps=50, seed=seed)["improvement"] for seed in (0, 1))
     assert 0 < c["probability"].item() < 1 and not c.equals(d)  # seeds overlap: the interval is drawn
     assert other["per_seed"].equals(result["per_seed"])
+
+
+def test_compute_is_deterministic_in_its_seed_and_judges_claims_at_each_tasks_paper_budget():
+    import dataclasses
+
+    from qdp.study.tables import compute
+    from qdp.tasks import get_card
+
+    tasks, methods, seeds = ["lunarlander", "pendulum"], ["td3", "phrl"], [0, 1, 2]
+    episodes, evals = _runs(tasks, methods, seeds, {"pendulum": {"td3": -1000.0, "phrl": -150.0},
+                                                    "lunarlander": {"td3": 0.0, "phrl": 1.0}})
+    episodes["return_raw"] += np.where(episodes["episode"] % 3 == 0, -400.0, 0.0)  # a third of episodes fail
+    experts = {"pendulum": {"expert": {"eval_mean": -150.0}}, "lunarlander": {"expert": {"eval_mean": 200.0}}}
+    randoms = {"pendulum": {"mean": -1300.0}, "lunarlander": {"mean": -200.0}}
+    # the paper's figures span 10 episodes here: a claim still open after the runs' 20 cannot be decided by budget
+    cards = {t: dataclasses.replace(get_card(t), paper_episodes=10) for t in tasks}
+    claims = [{"id": "s", "task": "pendulum", "source": "", "kind": "more", "metric": "success_rate",
+               "method": "phrl", "versus": "td3", "text": ""},
+              {"id": "c", "task": "lunarlander", "source": "", "kind": "less", "metric": "convergence",
+               "method": "phrl", "versus": "td3", "text": ""}]
+    first, again = (compute(episodes, evals, cards, experts, randoms, {t: 200 for t in tasks}, methods, claims,
+                            window=3, reps=60, seed=5) for _ in range(2))
+    for key in ("aggregates", "improvement", "efficiency", "claims"):
+        assert first[key].equals(again[key]), key
+    claims_table = first["claims"].set_index("id")
+    # success rates 0.7 (phrl's pendulum episodes that did not fail: 14 of 20) against 0: the median's bootstrap ran
+    assert claims_table.loc["s", "ours"] == pytest.approx(0.7) and claims_table.loc["s", "ci_low"] > 0
+    assert claims_table.loc["c", "decided_by"] == "undecidable at the paper's budget"  # neither ever converged
