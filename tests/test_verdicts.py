@@ -200,3 +200,9 @@ def test_an_interval_touching_the_margin_is_inside_and_one_touching_it_from_outs
     assert verdicts.equivalence(-0.1, 0.1, -0.1, 0.1) == "inside"  # closed margin: its ends are inside
     assert verdicts.equivalence(0.1, 0.3, -0.1, 0.1) == "open"     # shares the upper end: not wholly outside
     assert verdicts.equivalence(-0.3, -0.1, -0.1, 0.1) == "open"   # shares the lower end
+
+
+def test_gehan_reads_observed_masks_of_zeros_and_ones_as_booleans():
+    # the same censoring as the hand-checked case above, its masks given as 0/1 (a CSV column, say)
+    assert verdicts.gehan_p([5, 10], [1, 0], [7, 3], [1, 0]) == pytest.approx(4 / 6)
+    assert verdicts.gehan_p([10, 10, 10], [0, 0, 0], [1, 2, 3], [1, 1, 1]) == pytest.approx(1 / 20)
