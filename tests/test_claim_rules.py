@@ -266,6 +266,7 @@ def test_fewer_than_min_seeds_give_no_numbers_at_all():
     assert MIN_SEEDS == 3
     few = judge_reading(value_claim(50, 0.1), _part("convergence_first", (50.0, 51.0)), "convergence_first", "mean")
     assert few["verdict"] == LACK and few["seeds"] == 2 and math.isnan(few["ours"]) and math.isnan(few["level"])
+    assert few["leans"] == "" and few["censored"] == 0  # nothing measured: no side to lean to
     claim = {"kind": "more", "method": "qdp-hrl", "versus": "td3", "metric": "final_score"}
     pair = judge_reading(claim, _part("final_score", (0.9, 0.8), (0.1, 0.2)), "final_score", "mean")
     assert pair["verdict"] == LACK and pair["seeds"] == 2 and math.isnan(pair["ours"])
@@ -319,6 +320,10 @@ def test_a_difference_below_one_still_leans_and_a_shown_negative_one_is_not_repr
     assert small["ours"] == pytest.approx(0.2 / 3) and small["leans"] == "reproduced" and small["verdict"] == LACK
     worse = judge_reading(claim, _part("final_score", (0.1, 0.2, 0.3), (2.1, 2.2, 2.3)), "final_score", "mean")
     assert worse["verdict"] == "not reproduced" and worse["ci_high"] < 0 and worse["p_value"] == 1.0
+    assert math.isnan(worse["seeds_to_decide"])  # decided: no seeds to ask for
+    # fully separated (the exact test's 1/20 the other way) but spread: Welch's interval reaches past 0, below 1
+    wide = judge_reading(claim, _part("final_score", (0.0, 1.0, 2.0), (2.1, 3.0, 4.0)), "final_score", "mean")
+    assert wide["verdict"] == LACK and wide["leans"] == "not" and 0 < wide["ci_high"] < 1
 
 
 def test_the_seed_reaches_every_test_and_interval():
@@ -454,3 +459,12 @@ def test_a_row_without_numbers_asks_for_budget_and_an_unknown_distance_for_no_se
     assert decided_by({"verdict": LACK, "seeds": 3}, np.array([300]), None) == "a longer budget"  # nothing measured
     assert np.isnan(_seeds_needed(3, 1.0, np.nan)) and np.isnan(_seeds_needed(3, np.nan, 1.0))
     assert _seeds_needed(3, 1.0, 0.0) == np.inf and _seeds_needed(3, 0.1, 10.0) == 3.0
+
+
+def test_a_value_claims_seed_count_is_measured_to_the_nearer_end_of_its_margin_on_either_side():
+    # 45, 47, 49 against 50 +- 10%: mean 47, 2 from the lower end 45 and 8 from the upper; 51, 53, 55 the mirror
+    half = T95_2 * 2 / math.sqrt(3)
+    for values in ((45.0, 47.0, 49.0), (51.0, 53.0, 55.0)):
+        row = judge_reading(value_claim(50, 0.1), _part("convergence_first", values), "convergence_first", "mean")
+        assert row["verdict"] == LACK and row["leans"] == "reproduced"
+        assert row["seeds_to_decide"] == seeds_for(3, half, 2.0), values

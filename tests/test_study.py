@@ -161,3 +161,25 @@ def test_compute_is_deterministic_in_its_seed_and_judges_claims_at_each_tasks_pa
     # success rates 0.7 (phrl's pendulum episodes that did not fail: 14 of 20) against 0: the median's bootstrap ran
     assert claims_table.loc["s", "ours"] == pytest.approx(0.7) and claims_table.loc["s", "ci_low"] > 0
     assert claims_table.loc["c", "decided_by"] == "undecidable at the paper's budget"  # neither ever converged
+
+
+def test_sample_efficiency_joins_tasks_by_seed_and_draws_its_intervals_from_its_seed():
+    from qdp.study.tables import sample_efficiency
+
+    # task t ran seeds 0-3, task u seeds 2-5: only seeds 2 and 3 ran both, and a seed's scores pair by its number
+    rows = [{"task": "t", "method": "a", "seed": s, "step": 1000, "return_raw_mean": 10.0 * s} for s in range(4)]
+    rows += [{"task": "u", "method": "a", "seed": s, "step": 1000, "return_raw_mean": 100.0 * s} for s in range(2, 6)]
+    table = sample_efficiency(pd.DataFrame(rows), {"t": 1000, "u": 1000}, {"t": (0.0, 100.0), "u": (0.0, 1000.0)},
+                              ["a"], reps=50, seed=0, points=1)
+    # seeds 2, 3: scores (0.2, 0.2) and (0.3, 0.3); IQM of the four = 0.25
+    assert table["value"].item() == pytest.approx(0.25)
+    # an evaluation one step past a fraction's budget belongs to the next fraction
+    late = pd.DataFrame([{"task": "t", "method": "a", "seed": s, "step": 101, "return_raw_mean": 50.0}
+                         for s in range(4)])
+    ten = sample_efficiency(late, {"t": 1000}, {"t": (0.0, 100.0)}, ["a"], reps=50, seed=0)
+    assert ten["step"].min() == pytest.approx(0.2)
+    spread = pd.DataFrame([{"task": "t", "method": "a", "seed": s, "step": 1000, "return_raw_mean": v}
+                           for s, v in enumerate((10.0, 35.0, 20.0, 80.0, 55.0))])
+    once, twice = (sample_efficiency(spread, {"t": 1000}, {"t": (0.0, 100.0)}, ["a"], reps=50, seed=3, points=1)
+                   for _ in range(2))
+    assert once.equals(twice) and once["ci_low"].item() < once["value"].item() < once["ci_high"].item()
