@@ -388,3 +388,19 @@ def test_the_advisor_chain_is_said_in_words():
     noisy = make_config({"method": "qdp-hrl", "advice.advisor_delay": 3, "advice.advisor_abstain": 0.2}).advice
     assert describe_advisor(noisy) == "expert; answers 3 steps late (abstains in an episode's first 3), " \
         "abstains with probability 0.2"
+
+
+def test_a_noise_model_calls_an_older_advisors_one_argument_episode_hook():
+    class Older(Advisor):  # written before end_episodes took the episodes' returns
+        def __init__(self):
+            self.ended = []
+
+        def __call__(self, obs, agent, ask, step):
+            return torch.zeros(obs.shape[0], 1), torch.ones(obs.shape[0], dtype=torch.bool)
+
+        def end_episodes(self, done):
+            self.ended.append(done)
+
+    older = Older()
+    GaussianNoise(older, 0.1, Scripted([[0.0], [0.0]])).end_episodes([1])
+    assert older.ended == [[1]]

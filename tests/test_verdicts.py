@@ -206,3 +206,10 @@ def test_gehan_reads_observed_masks_of_zeros_and_ones_as_booleans():
     # the same censoring as the hand-checked case above, its masks given as 0/1 (a CSV column, say)
     assert verdicts.gehan_p([5, 10], [1, 0], [7, 3], [1, 0]) == pytest.approx(4 / 6)
     assert verdicts.gehan_p([10, 10, 10], [0, 0, 0], [1, 2, 3], [1, 1, 1]) == pytest.approx(1 / 20)
+
+
+def test_permutation_p_of_several_studies_at_once_is_each_studys_own():
+    a = np.array([[4.0, 5.0, 6.0], [1.0, 2.0, 3.0], [0.0, 9.0, 1.0]])
+    b = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [2.0, 2.0, 2.5]])
+    batched = verdicts.permutation_p(a, b)
+    assert batched.tolist() == [verdicts.permutation_p(x, y) for x, y in zip(a, b)]
