@@ -314,20 +314,22 @@ def test_the_compiled_update_asks_torch_compile_for_one_static_graph_and_cpu_ker
     """The settings docs/performance.md measured (torch.compile is stubbed: compiling takes ~40 s): by default the
     step is compiled whole (a graph break fails loudly) for static shapes, on CPU through inductor's C++ wrapper, and
     dynamo may keep 64 graphs (several learners in one process)."""
+    import torch._dynamo
+
     from qdp.engine import compiled_update
 
     asked = []
     monkeypatch.setattr(torch, "compile", lambda fn, **kw: asked.append((fn, kw)) or fn)
-    monkeypatch.setattr(torch._dynamo.config, "recompile_limit", 8)
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "td3.hidden": 8, "td3.compile": False})
     learner = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("cpu"))
-    update = compiled_update.CompiledUpdate(learner)
+    with torch._dynamo.config.patch(recompile_limit=8):  # (dynamo's config restores itself after)
+        update = compiled_update.CompiledUpdate(learner)
+        assert torch._dynamo.config.recompile_limit == 64
     (fn, kw), = asked
     assert fn == update._step and kw == {"dynamic": False, "fullgraph": True, "options": {"cpp_wrapper": True}}
-    assert torch._dynamo.config.recompile_limit == 64
-    monkeypatch.setattr(torch._dynamo.config, "recompile_limit", 100)
-    compiled_update.CompiledUpdate(learner)
-    assert torch._dynamo.config.recompile_limit == 100  # never lowered
+    with torch._dynamo.config.patch(recompile_limit=100):
+        compiled_update.CompiledUpdate(learner)
+        assert torch._dynamo.config.recompile_limit == 100  # never lowered
     eager = compiled_update.CompiledUpdate(learner, compile=False)
     assert eager._fn == eager._step and len(asked) == 2  # the functional step as it is, nothing compiled
     elsewhere = TD3Learner(config, obs_dim=3, act_dim=1, device=torch.device("meta"))
