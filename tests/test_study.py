@@ -141,10 +141,11 @@ def test_compute_is_deterministic_in_its_seed_and_judges_claims_at_each_tasks_pa
     from qdp.study.tables import compute
     from qdp.tasks import get_card
 
-    tasks, methods, seeds = ["lunarlander", "pendulum"], ["td3", "phrl"], [0, 1, 2]
+    tasks, methods, seeds = ["lunarlander", "pendulum"], ["td3", "phrl"], [0, 1, 2, 3, 4]
     episodes, evals = _runs(tasks, methods, seeds, {"pendulum": {"td3": -1000.0, "phrl": -150.0},
                                                     "lunarlander": {"td3": 0.0, "phrl": 1.0}})
-    episodes["return_raw"] += np.where(episodes["episode"] % 3 == 0, -400.0, 0.0)  # a third of episodes fail
+    # every (3 + seed)-th episode fails: success rates differ by seed (0.7 to 0.9), so intervals are drawn
+    episodes["return_raw"] += np.where(episodes["episode"] % (3 + episodes["seed"]) == 0, -400.0, 0.0)
     experts = {"pendulum": {"expert": {"eval_mean": -150.0}}, "lunarlander": {"expert": {"eval_mean": 200.0}}}
     randoms = {"pendulum": {"mean": -1300.0}, "lunarlander": {"mean": -200.0}}
     # the paper's figures span 10 episodes here: a claim still open after the runs' 20 cannot be decided by budget
@@ -158,8 +159,9 @@ def test_compute_is_deterministic_in_its_seed_and_judges_claims_at_each_tasks_pa
     for key in ("aggregates", "improvement", "efficiency", "claims"):
         assert first[key].equals(again[key]), key
     claims_table = first["claims"].set_index("id")
-    # success rates 0.7 (phrl's pendulum episodes that did not fail: 14 of 20) against 0: the median's bootstrap ran
-    assert claims_table.loc["s", "ours"] == pytest.approx(0.7) and claims_table.loc["s", "ci_low"] > 0
+    # phrl's pendulum success rates 0.7, 0.75, 0.8, 0.85, 0.9 (median 0.8) against td3's 0: the median's bootstrap ran
+    assert claims_table.loc["s", "ours"] == pytest.approx(0.8) and claims_table.loc["s", "ci_low"] > 0
+    assert claims_table.loc["s", "ci_low"] < claims_table.loc["s", "ci_high"]
     assert claims_table.loc["c", "decided_by"] == "undecidable at the paper's budget"  # neither ever converged
 
 
@@ -167,8 +169,12 @@ def test_sample_efficiency_joins_tasks_by_seed_and_draws_its_intervals_from_its_
     from qdp.study.tables import sample_efficiency
 
     # task t ran seeds 0-3, task u seeds 2-5: only seeds 2 and 3 ran both, and a seed's scores pair by its number
-    rows = [{"task": "t", "method": "a", "seed": s, "step": 1000, "return_raw_mean": 10.0 * s} for s in range(4)]
-    rows += [{"task": "u", "method": "a", "seed": s, "step": 1000, "return_raw_mean": 100.0 * s} for s in range(2, 6)]
+    # (paired by position instead, the 0.9s of t's seeds 0-1 and u's seeds 4-5 would lift the IQM to 0.6)
+    t_scores, u_scores = {0: 0.9, 1: 0.9, 2: 0.2, 3: 0.3}, {2: 0.2, 3: 0.3, 4: 0.9, 5: 0.9}
+    rows = [{"task": "t", "method": "a", "seed": s, "step": 1000, "return_raw_mean": 100.0 * v}
+            for s, v in t_scores.items()]
+    rows += [{"task": "u", "method": "a", "seed": s, "step": 1000, "return_raw_mean": 1000.0 * v}
+             for s, v in u_scores.items()]
     table = sample_efficiency(pd.DataFrame(rows), {"t": 1000, "u": 1000}, {"t": (0.0, 100.0), "u": (0.0, 1000.0)},
                               ["a"], reps=50, seed=0, points=1)
     # seeds 2, 3: scores (0.2, 0.2) and (0.3, 0.3); IQM of the four = 0.25
