@@ -50,6 +50,8 @@
 # Measured (qdp status): LunarLander 24.2 job-hours in 25 jobs (per job, beside another: TD3 48-62 min, PHRL 38-50,
 # QDP-HRL 81-86, QDP-subHRL 56-71, phrl-matched 37-50), ~12 h of the machine over sessions 15-19 (2026-12-17 to 21),
 # 328-483 episodes per seed (every seed >= 300).
+# Walker2d seeds 3-4 (one 2-seed job per method, beside another job): TD3 62 min, PHRL 63, QDP-HRL 87,
+# QDP-subHRL 87, phrl-matched 74 = 6.2 job-hours (planned ~9), sessions 19-20 (2026-12-21); 619-1139 episodes per seed.
 name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
