@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from qdp.config import flat_keys, make_config
+from qdp.config import ALIASES, flat_keys, make_config
 from qdp.errors import ConfigError
 from qdp.overrides import parse_sets
 
@@ -190,6 +190,8 @@ def cmd_keys(args) -> int:
         for part in key.split("."):
             value = getattr(value, part)
         print(f"{key:30s} {value!s:12s} {documentation.get(key, '')}")
+    for alias, key in ALIASES.items():
+        print(f"{alias:30s} {'':12s} another name for {key}")
     return 0
 
 

@@ -218,13 +218,23 @@ def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
     return out
 
 
+# Other names of a key (the issue that added the query-rule zoo called advice.gate `advice.rule`); a record names the key
+ALIASES = {"advice.rule": "advice.gate"}
+
+
 def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
     """Resolve a RunConfig: defaults, then the method's delta, then the user's overrides.
 
-    `overrides` maps dotted keys (``advice.queue_prefill``) to values, either typed or strings.
-    Unknown keys, wrong types and invalid choices raise ConfigError naming the key.
+    `overrides` maps dotted keys (``advice.queue_prefill``) to values, either typed or strings; an alias
+    (`ALIASES`) stands for its key. Unknown keys, wrong types and invalid choices raise ConfigError naming the key.
     """
     overrides = dict(overrides or {})
+    for alias, key in ALIASES.items():
+        if alias in overrides:
+            if key in overrides:
+                raise ConfigError(f"'{alias}' is another name for '{key}', and both are given "
+                                  f"({overrides[alias]} and {overrides[key]}); give one")
+            overrides[key] = overrides.pop(alias)
     known = flat_keys()
     for key in overrides:
         if key not in known:

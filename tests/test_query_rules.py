@@ -151,6 +151,21 @@ def test_each_rule_is_a_set_away_and_its_keys_are_checked():
                      "advice.stop_rate": 0.3})
 
 
+def test_advice_rule_is_another_name_for_the_gate():
+    """The issue's `--set advice.rule=<name>`: the same config as advice.gate, recorded under advice.gate."""
+    from qdp.config import to_dict
+    from qdp.overrides import parse_sets
+
+    for rule in QUERY_RULES:
+        by_alias = make_config({"method": "qdp-hrl", **parse_sets([f"advice.rule={rule}"])})
+        assert by_alias == make_config({"method": "qdp-hrl", "advice.gate": rule})
+        assert "rule" not in to_dict(by_alias)["advice"]
+    with pytest.raises(ConfigError, match="'advice.rule' is another name for 'advice.gate'.*give one"):
+        make_config({"advice.rule": "risk", "advice.gate": "novelty"})
+    with pytest.raises(ConfigError, match="'advice.gate' must be one of"):
+        make_config({"advice.rule": "noveltyy"})
+
+
 def test_context_switches_count_prompts_after_a_step_without_one():
     advice, critic = advice_for("novelty", seeds=1, target_rate=0.25, rule_window=4), Critic()
     for d in (1.0, 3.0, 2.0, 4.0, 5.0, 0.5):  # asks: yes (empty window), yes, no, yes, yes, no
