@@ -218,7 +218,7 @@ def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
     return out
 
 
-# Other names of a key (the issue that added the query-rule zoo called advice.gate `advice.rule`); a record names the key
+# Other names of a key (the issue that added the query-rule zoo called advice.gate `advice.rule`); records name the key
 ALIASES = {"advice.rule": "advice.gate"}
 
 
