@@ -468,3 +468,17 @@ def test_a_value_claims_seed_count_is_measured_to_the_nearer_end_of_its_margin_o
         row = judge_reading(value_claim(50, 0.1), _part("convergence_first", values), "convergence_first", "mean")
         assert row["verdict"] == LACK and row["leans"] == "reproduced"
         assert row["seeds_to_decide"] == seeds_for(3, half, 2.0), values
+
+
+def test_the_median_interval_is_a_percentile_bootstrap_within_each_side():
+    from qdp.study.claims import _difference_ci
+
+    # each side's seeds resampled on their own; the 2.5th and 97.5th percentiles of the differences of medians
+    a, b = np.array([0.3, 1.1, 1.7, 2.2, 2.9, 3.4]), np.array([0.1, 0.4, 0.9, 1.6, 2.8, 3.3])
+    diff, low, high = _difference_ci(a, b, "median", reps=400, seed=3)
+    rng = np.random.default_rng(3)
+    diffs = np.median(rng.choice(a, (400, 6)), 1) - np.median(rng.choice(b, (400, 6)), 1)
+    assert (diff, low, high) == (pytest.approx(1.95 - 1.25), *np.percentile(diffs, [2.5, 97.5]))
+    # a constant side adds no width, but the other side's resamples still do
+    _, low, high = _difference_ci(np.ones(4), b[:4], "median", reps=400, seed=3)
+    assert low < high

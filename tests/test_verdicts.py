@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats as scipy_stats
 
 from qdp.study import verdicts
 from qdp.study.claims import judge
@@ -74,6 +75,42 @@ def test_t_and_welch_intervals_by_hand():
     assert verdicts.equivalence(-0.05, 0.05, -0.1, 0.1) == "inside"
     assert verdicts.equivalence(0.11, 0.3, -0.1, 0.1) == "outside"
     assert verdicts.equivalence(0.05, 0.3, -0.1, 0.1) == "open"
+
+
+def test_a_welch_interval_with_one_or_two_values_on_a_side_by_hand():
+    # one value: that side adds no variance; the other's 1/3 (variance 1, 3 values) is the whole se, with its 2 dof
+    half = 4.302653 * math.sqrt(1 / 3)  # t(0.975, 2)
+    assert verdicts.welch_interval([5.0], [1.0, 2.0, 3.0], level=0.95) == (
+        3.0, pytest.approx(3 - half, abs=1e-5), pytest.approx(3 + half, abs=1e-5))
+    assert verdicts.welch_interval([1.0, 2.0, 3.0], [5.0], level=0.95) == (
+        -3.0, pytest.approx(-3 - half, abs=1e-5), pytest.approx(-3 + half, abs=1e-5))
+    # two values (variance 2, so 2/2 = 1) against three (1/3): se^2 = 4/3, dof = (4/3)^2 / (1^2/1 + (1/3)^2/2) = 32/19
+    half = scipy_stats.t.ppf(0.975, 32 / 19) * math.sqrt(4 / 3)
+    assert verdicts.welch_interval([1.0, 3.0], [1.0, 2.0, 3.0], level=0.95) == (
+        0.0, pytest.approx(-half), pytest.approx(half))
+    assert verdicts.welch_interval([1.0, 2.0, 3.0], [1.0, 3.0], level=0.95) == (
+        0.0, pytest.approx(-half), pytest.approx(half))
+    # the default level is the equivalence tests' 90%
+    assert verdicts.welch_interval([1.0, 2.0, 4.0], [0.0, 1.0]) == verdicts.welch_interval(
+        [1.0, 2.0, 4.0], [0.0, 1.0], level=0.90)
+
+
+def test_the_tie_tolerance_is_relative_to_the_observed_difference():
+    # a fully separated 3 against 3 is 1 of 20 at any scale: at 1e6 the relabelling's float sums and the observed
+    # means differ by rounding (~1e-10), which the tolerance (1e-9 x |observed|) absorbs
+    assert verdicts.permutation_p([1e6 + 0.1, 1e6 + 0.7, 1e6 + 0.3], [0.2, 0.6, 0.9]) == pytest.approx(1 / 20)
+    # below 1 the tolerance is 1e-9: a split 1.5e-9 below the observed one is not a tie (half of the 6 splits put
+    # the 1.5e-9 on a's side and reach the observed 0.75e-9; the others are at -0.75e-9)
+    assert verdicts.permutation_p([1.5e-9, 0.0], [0.0, 0.0]) == 0.5
+
+
+def test_the_monte_carlo_p_counts_the_observed_split_once():
+    # 10 against 10 is drawn (C(20, 10) > EXACT_LIMIT); fully separated, only draws of the observed split itself reach
+    # it, so p = (those draws + 1) / (MC_DRAWS + 1): the +1 on both sides
+    a, b = np.arange(10) + 100.0, np.arange(10.0)
+    masks = verdicts._splits(10, 10, 1)
+    observed_draws = int((masks == (np.arange(20) < 10)).all(axis=1).sum())
+    assert verdicts.permutation_p(a, b, seed=1) == (observed_draws + 1) / (verdicts.MC_DRAWS + 1)
 
 
 def test_benjamini_hochberg_q_by_hand():
@@ -213,3 +250,5 @@ def test_permutation_p_of_several_studies_at_once_is_each_studys_own():
     b = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [2.0, 2.0, 2.5]])
     batched = verdicts.permutation_p(a, b)
     assert batched.tolist() == [verdicts.permutation_p(x, y) for x, y in zip(a, b)]
+    medians = verdicts.permutation_p(a, b, "median")  # each study's medians, not the medians over all of them
+    assert medians.tolist() == [verdicts.permutation_p(x, y, "median") for x, y in zip(a, b)]
