@@ -388,6 +388,9 @@ def test_the_advisor_chain_is_said_in_words():
     noisy = make_config({"method": "qdp-hrl", "advice.advisor_delay": 3, "advice.advisor_abstain": 0.2}).advice
     assert describe_advisor(noisy) == "expert; answers 3 steps late (abstains in an episode's first 3), " \
         "abstains with probability 0.2"
+    noisy = make_config({"method": "qdp-hrl", "advice.advisor_noise": 0.1, "advice.advisor_epsilon": 0.05}).advice
+    assert describe_advisor(noisy) == \
+        "expert; Gaussian noise sigma 0.1, a uniformly random action with probability 0.05"
 
 
 def test_a_noise_model_calls_an_older_advisors_one_argument_episode_hook():

@@ -129,6 +129,8 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
             a = pd.read_csv(full / f"seed{seed}" / name).drop(columns="wall_time")
             b = pd.read_csv(out / f"seed{seed}" / name).drop(columns="wall_time")
             pd.testing.assert_frame_equal(a, b)
+        # each evaluation is logged at the step it ran (the sample-efficiency curves read it)
+        assert pd.read_csv(full / f"seed{seed}" / "evals.csv")["step"].tolist() == [300, 600, 900]
 
 
 def test_a_sigterm_checkpoints_and_stops_the_run_at_the_next_step(tmp_path):
@@ -406,6 +408,33 @@ def test_evaluation_scores_the_raw_return_and_success_on_it():
     assert (result["return"] == 3.0).all() and (result["return_raw"] == 30.0).all() and (result["length"] == 3).all()
     rows = eval_rows(result, step=7, success_threshold=20.0, wall=0.0)
     assert [(r["return_mean"], r["return_raw_mean"], r["success_rate"]) for r in rows] == [(3.0, 30.0, 1.0)] * 2
+
+
+def test_evaluation_feeds_float64_observations_to_a_float32_actor():
+    """MuJoCo's Walker2d observes in float64; the actor's weights are float32: the evaluator casts (2 steps)."""
+    import gymnasium as gym
+
+    from qdp.engine.evaluate import Evaluator
+    from qdp.engine.networks import Actor
+
+    class Float64(gym.Env):
+        observation_space = gym.spaces.Box(-1, 1, (3,), dtype=np.float64)
+        action_space = gym.spaces.Box(-1, 1, (1,))
+
+        def reset(self, seed=None, options=None):
+            self.t = 0
+            return np.full(3, 0.5), {}
+
+        def step(self, action):
+            self.t += 1
+            return np.full(3, 0.5), 1.0, self.t == 2, False, {"reward_raw": 1.0}
+
+    evaluator = Evaluator(get_card("pendulum"), 2, torch.device("cpu"))
+    evaluator.close()
+    evaluator.envs = [Float64(), Float64()]
+    actor = Actor(3, 1, 4, [torch.Generator().manual_seed(s) for s in (0, 1)])
+    result = evaluator.run(actor, np.zeros((2, 1), dtype=np.int64))
+    assert (result["length"] == 2).all() and (result["return_raw"] == 2.0).all()
 
 
 def test_the_random_policy_acts_uniformly_in_the_action_box_from_consecutive_reset_seeds(monkeypatch):
