@@ -408,6 +408,9 @@ def test_evaluation_scores_the_raw_return_and_success_on_it():
     assert (result["return"] == 3.0).all() and (result["return_raw"] == 30.0).all() and (result["length"] == 3).all()
     rows = eval_rows(result, step=7, success_threshold=20.0, wall=0.0)
     assert [(r["return_mean"], r["return_raw_mean"], r["success_rate"]) for r in rows] == [(3.0, 30.0, 1.0)] * 2
+    # success is strictly above the threshold (a raw 30 at a threshold of 30 is not one); wall time in ms
+    rows = eval_rows(result, step=7, success_threshold=30.0, wall=1.23456)
+    assert [(r["step"], r["success_rate"], r["wall_time"]) for r in rows] == [(7, 0.0, 1.235)] * 2
 
 
 def test_evaluation_feeds_float64_observations_to_a_float32_actor():
