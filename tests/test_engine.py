@@ -438,6 +438,10 @@ def test_evaluation_feeds_float64_observations_to_a_float32_actor():
     actor = Actor(3, 1, 4, [torch.Generator().manual_seed(s) for s in (0, 1)])
     result = evaluator.run(actor, np.zeros((2, 1), dtype=np.int64))
     assert (result["length"] == 2).all() and (result["return_raw"] == 2.0).all()
+    # a one-group actor (an expert) plays every env at once: its one weight set over the envs as its batch
+    expert = Actor(3, 1, 4, [torch.Generator().manual_seed(0)])
+    evaluator.envs = [Float64(), Float64()]
+    assert (evaluator.run(expert, np.zeros((2, 1), dtype=np.int64))["length"] == 2).all()
 
 
 def test_the_random_policy_acts_uniformly_in_the_action_box_from_consecutive_reset_seeds(monkeypatch):
