@@ -260,8 +260,24 @@ def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
     for _ in range(150):  # updates start at step 50
         trainer.step_once()
     trainer.learner.td_loss = torch.tensor([0.5, float("nan")])  # as if seed 4's last update diverged
-    with pytest.raises(NonFinite, match=r"seed 4, step 150: critic TD loss is nan"):
+    with pytest.raises(NonFinite, match=r"seed 4, step 150: critic TD loss is nan; the last good checkpoint is in "
+                                         r".*\.partial"):
         trainer.end_episodes([0, 1], 0.4, 1.0)
+
+
+def test_the_episode_hook_gets_each_seeds_logged_rows(tmp_path):
+    """on_episode(trainer, k, row) (the pretrainer's target watcher): k is the seed's place, row its logged row."""
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
+    seen = []
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "hook",
+                      on_episode=lambda t, k, row: seen.append((k, row["episode"], row["return"])))
+    trainer.run()
+    trainer.close()
+    for k, seed in enumerate((3, 4)):
+        logged = pd.read_csv(tmp_path / "hook" / f"seed{seed}" / "episodes.csv")
+        hooked = [(episode, ret) for place, episode, ret in seen if place == k]
+        assert [e for e, _ in hooked] == logged["episode"].tolist() == [1, 2, 3]
+        assert [r for _, r in hooked] == pytest.approx(logged["return"].tolist())
 
 
 def test_diverged_networks_are_named_not_blamed_on_the_env(tmp_path):
