@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numpy as np
 import pytest
 import torch
 from test_advisors import Fixed
@@ -244,3 +245,19 @@ def test_who_was_prompted_last_survives_a_checkpoint():
     fresh = advice_for("qdp")
     fresh.load_state_dict(old)
     assert fresh.prompted.tolist() == [False, False]
+
+
+def test_an_ended_episode_forgets_only_its_seeds_prompt_and_hands_the_returns_to_the_advisor():
+    class Recording(Fixed):
+        def end_episodes(self, done, returns=None):
+            self.got = (list(done), returns)
+
+    advisor = Recording([[0.5]] * 2)
+    advice = Advice(dataclasses.replace(AdviceConfig(), gate="qdp"), 0.0, 2, gates.empty_queue(2, 2), advisor, None,
+                    None, CPU)
+    advice.prompted = torch.tensor([True, True])
+    returns = np.array([-120.0, -80.0])
+    advice.end_episodes([0], advice.episode_counts(), returns)
+    # seed 0's next prompt is a new switch; seed 1, still in its episode, is still being prompted
+    assert advice.prompted.tolist() == [False, True]
+    assert advisor.got[0] == [0] and advisor.got[1] is returns  # noise models and people see the episodes' returns
