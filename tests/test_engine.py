@@ -131,6 +131,34 @@ def test_interrupt_and_resume_gives_identical_logs(tmp_path, policy_file):
             pd.testing.assert_frame_equal(a, b)
         # each evaluation is logged at the step it ran (the sample-efficiency curves read it)
         assert pd.read_csv(full / f"seed{seed}" / "evals.csv")["step"].tolist() == [300, 600, 900]
+        # the resumed run's clock goes on from the checkpoint's
+        assert pd.read_csv(out / f"seed{seed}" / "episodes.csv")["wall_time"].is_monotonic_increasing
+
+
+def test_the_progress_line_names_the_run_and_episodes_log_the_wall_time_since_it_began(tmp_path, monkeypatch):
+    """The progress line's label is what `qdp status` reads ("[pendulum/td3 seeds 3,4] step ..."); wall_time is the
+    seconds since the run began, never more than it has run."""
+    import time
+
+    from qdp.engine import train as train_module
+
+    made = []
+
+    class Recorder(train_module.Progress):
+        def __init__(self, total, start, label, every_s=30.0):
+            made.append((total, start, label))
+            super().__init__(total, start, label, every_s)
+
+    monkeypatch.setattr(train_module, "Progress", Recorder)
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
+    began = time.monotonic()
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+    trainer.run()
+    trainer.close()
+    elapsed = time.monotonic() - began
+    assert made == [(600, 0, "pendulum/td3 seeds 3,4")]
+    wall = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")["wall_time"]
+    assert (wall >= 0).all() and (wall <= elapsed).all() and wall.is_monotonic_increasing
 
 
 def test_a_sigterm_checkpoints_and_stops_the_run_at_the_next_step(tmp_path):
