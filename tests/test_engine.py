@@ -293,6 +293,21 @@ def test_non_finite_loss_stops_the_run_naming_the_quantity(tmp_path):
         trainer.end_episodes([0, 1], 0.4, 1.0)
 
 
+def test_a_non_finite_action_stops_the_run_naming_the_seed_the_step_and_the_checkpoint(tmp_path):
+    from qdp.engine.health import NonFinite
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "nan")
+    trainer.prepare()
+    for _ in range(5):
+        trainer.step_once()
+    act = trainer.act
+    trainer.act = lambda obs, sigma: act(obs, sigma) * torch.tensor([[1.0], [float("nan")]])  # seed 4's actor diverged
+    with pytest.raises(NonFinite, match=r"seed\(s\) \[4\], step 6: non-finite action .* checkpoint is in .*\.partial"):
+        trainer.step_once()
+    trainer.close()
+
+
 def test_the_episode_hook_gets_each_seeds_logged_rows(tmp_path):
     """on_episode(trainer, k, row) (the pretrainer's target watcher): k is the seed's place, row its logged row."""
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
