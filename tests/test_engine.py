@@ -142,12 +142,16 @@ def test_the_progress_line_names_the_run_and_episodes_log_the_wall_time_since_it
 
     from qdp.engine import train as train_module
 
-    made = []
+    made, shown = [], []
 
     class Recorder(train_module.Progress):
         def __init__(self, total, start, label, every_s=30.0):
             made.append((total, start, label))
             super().__init__(total, start, label, every_s)
+
+        def update(self, step, info):
+            shown.append((step, info()))  # what the line would say at this step
+            super().update(step, info)
 
     monkeypatch.setattr(train_module, "Progress", Recorder)
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
@@ -157,6 +161,7 @@ def test_the_progress_line_names_the_run_and_episodes_log_the_wall_time_since_it
     trainer.close()
     elapsed = time.monotonic() - began
     assert made == [(600, 0, "pendulum/td3 seeds 3,4")]
+    assert [step for step, _ in shown] == list(range(1, 601)) and shown[-1][1].startswith("R_ep ")
     wall = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")["wall_time"]
     assert (wall >= 0).all() and (wall <= elapsed).all() and wall.is_monotonic_increasing
 
@@ -306,6 +311,35 @@ def test_a_non_finite_action_stops_the_run_naming_the_seed_the_step_and_the_chec
     with pytest.raises(NonFinite, match=r"seed\(s\) \[4\], step 6: non-finite action .* checkpoint is in .*\.partial"):
         trainer.step_once()
     trainer.close()
+
+
+def test_checkpoints_come_every_checkpoint_every_steps_after_a_parameter_check(tmp_path, monkeypatch):
+    """A run checkpoints at each multiple of checkpoint_every before its end (the end publishes the run instead), each
+    after checking the networks; a diverged network stops it naming the seed, the step and the checkpoint."""
+    from qdp.engine import health
+    from qdp.engine.health import NonFinite
+
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 4), "total_steps": 600, **TINY})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", checkpoint_every=200)
+    saved, checked = [], []
+    save = trainer.save_checkpoint
+    trainer.save_checkpoint = lambda: (saved.append(trainer.step), save())
+    check = health.check_parameters
+    monkeypatch.setattr(health, "check_parameters",
+                        lambda learner, seeds, step, partial: (checked.append((seeds, step, partial)),
+                                                               check(learner, seeds, step, partial)))
+    trainer.run()
+    trainer.close()
+    assert saved == [200, 400]
+    assert checked == [((3, 4), 200, trainer.partial), ((3, 4), 400, trainer.partial), ((3, 4), 600, trainer.partial)]
+    broken = Trainer(config, get_card("pendulum"), tmp_path / "broken", checkpoint_every=200)
+    broken.prepare()
+    with torch.no_grad():
+        next(broken.learner.critic.parameters())[2].fill_(float("nan"))  # critic group 2: seed 4's first critic
+    with pytest.raises(NonFinite, match=r"seed\(s\) \[4\], step 0: non-finite critic parameters; the last good "
+                                         r"checkpoint is in .*\.partial"):
+        health.check_parameters(broken.learner, config.seeds, broken.step, broken.partial)
+    broken.close()
 
 
 def test_the_episode_hook_gets_each_seeds_logged_rows(tmp_path):
