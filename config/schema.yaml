@@ -104,10 +104,14 @@ properties:
       properties:
         method: {type: string, enum: [td3, phrl, qdp-hrl, qdp-subhrl]}
         set: {type: object}
+        task_set:
+          type: object
+          additionalProperties: {type: object}
+          description: Per-task overrides of this variant (task id -> {key - value}), applied after its `set` (e.g. an advice budget that suits each task).
         match_advice:
           type: string
           description: A study method whose finished runs of the task fix this variant's advice.bernoulli_p and advice.advice_budget (the same mean advice total; rule match_advice).
-    description: Named method variants for ablations - name -> {method, set, match_advice}; the set overrides go to qdp train.
+    description: Named method variants for ablations - name -> {method, set, task_set, match_advice}; the set overrides go to qdp train.
     default: {}
   claims:
     type: string

@@ -39,9 +39,9 @@ def get_base_method(method):
 
 
 def get_method_sets(method, task=None):
-    """The --set overrides of a study method on a task: the study's `set`, the task's `task_set`, then the
-    variant's own."""
-    return {**STUDY.set, **STUDY.task_set.get(task, {}), **STUDY.variants.get(method, {}).get("set", {})}
+    """The --set overrides of a study method on a task (StudyConfig.method_sets: `set`, `task_set`, the variant's
+    `set`, its `task_set`)."""
+    return STUDY.method_sets(method, task)
 
 
 def get_method_config(method, task=None):
@@ -131,6 +131,12 @@ for _where, _sets in [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in ST
     for _key in sorted(set(_sets) & set(_DEFINING)):
         raise ValueError(f"config: `{_where}` gives {_key}, which changes what every method is (the methods differ "
                          f"in {', '.join(_DEFINING)}); give it in a variant's own `set` instead")
+for _name, _variant in STUDY.variants.items():  # one method is one rule on every task: only budgets differ per task
+    for _task, _sets in _variant.get("task_set", {}).items():
+        for _key in sorted(set(_sets) & set(_DEFINING)):
+            raise ValueError(f"config: `variants.{_name}.task_set.{_task}` gives {_key}, which would make "
+                             f"'{_name}' another method on {_task}; give it in the variant's `set`, or make "
+                             f"another variant")
 for _method in STUDY.methods:
     if _method not in METHODS and _method not in STUDY.variants:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")

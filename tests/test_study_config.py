@@ -74,3 +74,21 @@ def test_the_old_name_key_is_accepted_with_a_notice(capsys):
     assert StudyConfig.from_dict({"profile": "old", "name": "default"}).name == "old"  # the schema's filled default
     with pytest.raises(ConfigError, match="both `name: new` and its old name `profile: old`"):
         StudyConfig.from_dict({"profile": "old", "name": "new"})
+
+
+def test_method_sets_layer_study_task_variant_then_the_variants_task_entry():
+    study = StudyConfig.from_dict({
+        "tasks": ["pendulum", "lunarlander"], "set": {"td3.hidden": 64, "advice.advice_budget": 1},
+        "task_set": {"lunarlander": {"td3.hidden": 32, "advice.advice_budget": 2}},
+        "variants": {"cap": {"method": "qdp-hrl", "set": {"advice.advice_budget": 3},
+                             "task_set": {"lunarlander": {"advice.advice_budget": 2400}}}}})
+    assert study.method_sets("cap", "pendulum") == {"td3.hidden": 64, "advice.advice_budget": 3}
+    assert study.method_sets("cap", "lunarlander") == {"td3.hidden": 32, "advice.advice_budget": 2400}
+    assert study.method_sets("qdp-hrl", "lunarlander") == {"td3.hidden": 32, "advice.advice_budget": 2}
+    assert study.method_sets("qdp-hrl") == {"td3.hidden": 64, "advice.advice_budget": 1}
+
+
+def test_a_variants_task_set_for_a_task_not_studied_is_named():
+    with pytest.raises(ConfigError, match=r"variants\.cap\.task_set names task.*lunarlander"):
+        StudyConfig.from_dict({"tasks": ["pendulum"], "variants": {
+            "cap": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_budget": 2400}}}}})

@@ -67,6 +67,8 @@ def test_unknown_task_in_config_is_named(tmp_path):
     ("seeds: [0, 0, 1]\n", ["seeds", "non-unique"]),
     ("seeds: [0]\nset: {advice.gate: bernoulli}\n", ["`set` gives advice.gate", "in a variant's own `set`"]),
     ("seeds: [0]\ntask_set: {pendulum: {advice.advantage_loss: true}}\n", ["`task_set.pendulum` gives"]),
+    ("seeds: [0]\nvariants: {v: {method: qdp-hrl, task_set: {pendulum: {advice.gate: bernoulli}}}}\n",
+     ["`variants.v.task_set.pendulum` gives advice.gate", "another method on pendulum"]),
     ("seeds: [0]\nset: {td3.hidden: 0}\n", ["td3.hidden", "must be > 0"]),
     ("seeds: [0]\nset: {td3.actor_lr: -1}\n", ["td3.actor_lr"]),
 ])
@@ -123,6 +125,14 @@ def test_variant_with_mistyped_key_fails_before_any_job(tmp_path):
                    "variants: {v1: {method: qdp-hrl, set: {advice.advantage_wieght: 1.0}}}\n")
     result = dry_run(f"--configfile={bad}", "reports/all")
     assert result.returncode != 0 and "advice.advantage_wieght" in result.text
+
+
+def test_zoo_caps_take_their_task_budget():
+    result = dry_run("--configfile=config/zoo.yaml", "-p", "--force", "--",
+                     "results/zoo/pendulum/qdp-cap-low/seed0/episodes.csv",
+                     "results/zoo/pendulum/qdp-cap-high/seed5/episodes.csv")
+    assert result.returncode == 0, result.text
+    assert "advice.advice_budget=200" in result.text and "advice.advice_budget=400" in result.text
 
 
 def test_ablation_variants_pass_their_overrides():

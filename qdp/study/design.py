@@ -77,11 +77,21 @@ class StudyConfig:
         for key, size in groups.items():
             if not isinstance(size, int) or isinstance(size, bool) or size < 1:
                 raise ConfigError(f"study config key '{key}' must be an integer >= 1 (seeds per job), got {size!r}")
-        for key in ("task_seeds", "task_seed_group", "task_set"):
-            stray = sorted(set(getattr(study, key)) - set(study.tasks))
+        per_task = {key: getattr(study, key) for key in ("task_seeds", "task_seed_group", "task_set")}
+        per_task |= {f"variants.{name}.task_set": variant.get("task_set", {})
+                     for name, variant in study.variants.items()}
+        for key, entries in per_task.items():
+            stray = sorted(set(entries) - set(study.tasks))
             if stray:
                 raise ConfigError(f"{key} names task(s) not in `tasks`: {', '.join(stray)}")
         return study
+
+    def method_sets(self, method: str, task: str | None = None) -> dict:
+        """The --set overrides of a study method on a task, a later one winning: the study's `set`, the task's
+        `task_set`, a variant's `set`, then the variant's `task_set` entry for the task (a budget per task)."""
+        variant = self.variants.get(method, {})
+        return {**self.set, **self.task_set.get(task, {}), **variant.get("set", {}),
+                **variant.get("task_set", {}).get(task, {})}
 
     def steps_of(self, task: str) -> int:
         """Env steps per seed of a task: its `steps` entry, else its card's budget `budget`."""
