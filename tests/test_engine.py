@@ -386,38 +386,6 @@ def test_a_run_completed_meanwhile_is_not_trained_again(tmp_path):
     assert (out / "seed0" / "episodes.csv").read_bytes() == published
 
 
-def test_a_completed_run_is_trained_again_unless_asked_to_skip(tmp_path):
-    """The default (pretraining's, a bench's) trains a completed folder again; only skip_if_complete refuses it."""
-    from qdp.engine.rundir import AlreadyComplete
-
-    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 200, **TINY})
-    out = tmp_path / "run"
-    for _ in range(2):
-        trainer = Trainer(config, get_card("pendulum"), out)
-        trainer.run()
-        trainer.close()
-    assert len(pd.read_csv(out / "seed0" / "episodes.csv")) == 1
-    skipping = Trainer(config, get_card("pendulum"), out, skip_if_complete=True)
-    with pytest.raises(AlreadyComplete):
-        skipping.run()
-    skipping.close()
-
-
-def test_periodic_evaluations_reset_on_the_shipped_runs_episode_seeds(tmp_path):
-    """Each run seed evaluates on its own consecutive reset seeds below 2**31, the same at every evaluation: the
-    values every shipped evals.csv was made with (another derivation would not recompute them)."""
-    from qdp.engine.evaluate import periodic_eval_seeds
-
-    seeds = periodic_eval_seeds((0, 3), 3)
-    assert seeds.dtype == np.int64
-    assert seeds.tolist() == [[1195938075, 1195938076, 1195938077], [1927759930, 1927759931, 1927759932]]
-    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 0), "total_steps": 200, **TINY,
-                          "eval_episodes": 2})
-    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
-    trainer.close()
-    assert trainer.eval_reset.tolist() == [[1927759930, 1927759931], [1195938075, 1195938076]]
-
-
 def test_exploration_sigma_decay_and_learning_start_by_hand(tmp_path):
     config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 300, **TINY,
                           "td3.exploration_sigma": 0.4, "td3.exploration_decay": 0.5,

@@ -116,3 +116,19 @@ def test_a_publish_stopped_before_its_journal_resumes_training_from_the_checkpoi
     assert not (out / ".partial-s0-1" / "publish.json").exists() and (out / ".partial-s0-1" / "state.pt").exists()
     _run(out)
     assert _published(out) == _published(whole)
+
+
+def test_a_completed_run_is_trained_again_unless_asked_to_skip(tmp_path):
+    """The default (pretraining's, a bench's) trains a completed folder again; only skip_if_complete (the CLI
+    without --force) refuses it."""
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (0,), "total_steps": 200, **TINY})
+    out = tmp_path / "run"
+    for _ in range(2):
+        trainer = Trainer(config, CARD, out)
+        trainer.run()
+        trainer.close()
+    assert len(pd.read_csv(out / "seed0" / "episodes.csv")) == 1
+    skipping = Trainer(config, CARD, out, skip_if_complete=True)
+    with pytest.raises(AlreadyComplete):
+        skipping.run()
+    skipping.close()

@@ -9,10 +9,12 @@ compiled float32 path, QDP-HRL's all on an AVX2-only CPU (float32 kernels for AV
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import torch
 
+from conftest import TINY
 from qdp.config import make_config
 from qdp.engine.train import Trainer
 from qdp.engine.update import native_bf16
@@ -93,3 +95,19 @@ def test_a_prefix_of_a_shipped_cell_is_reproduced_bit_for_bit(tmp_path, task):
         ours_evals = pd.read_csv(tmp_path / "prefix" / f"seed{seed}" / "evals.csv").drop(columns="wall_time")
         periodic = shipped_evals[shipped_evals["step"] <= ours["step"].iloc[-1]].reset_index(drop=True)
         pd.testing.assert_frame_equal(ours_evals.iloc[:len(periodic)], periodic, check_exact=True)
+
+
+def test_periodic_evaluations_reset_on_the_shipped_runs_episode_seeds(tmp_path):
+    """Each run seed evaluates on its own consecutive reset seeds below 2**31, the same at every evaluation: the
+    values every shipped evals.csv was made with (another derivation would not reproduce them). Fast; in this file
+    rather than test_engine.py so that mutmut's saved pass keeps test_engine's verdicts (docs/testing.md)."""
+    from qdp.engine.evaluate import periodic_eval_seeds
+
+    seeds = periodic_eval_seeds((0, 3), 3)
+    assert seeds.dtype == np.int64
+    assert seeds.tolist() == [[1195938075, 1195938076, 1195938077], [1927759930, 1927759931, 1927759932]]
+    config = make_config({"task": "pendulum", "method": "td3", "seeds": (3, 0), "total_steps": 200, **TINY,
+                          "eval_episodes": 2})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
+    trainer.close()
+    assert trainer.eval_reset.tolist() == [[1927759930, 1927759931], [1195938075, 1195938076]]
