@@ -81,6 +81,20 @@ def test_the_replay_of_a_persons_log_reproduces_the_run_bit_for_bit(human_run, t
     _replays_bit_for_bit(out, human_config(), tmp_path)
 
 
+def test_only_a_persons_run_and_its_replay_render_the_env(human_run, tmp_path):
+    """Rendering costs time at every step and adds particles to LunarLander's world: a run renders its envs exactly
+    where a person sees them (the human advisor) or where its replay must step the same world (replay)."""
+    out, trainer = human_run
+    replay = Trainer(human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME)}),
+                     get_card("pendulum"), tmp_path / "replay")
+    expert = Trainer(human_config(**{"advice.advisor": "expert"}), get_card("pendulum"), tmp_path / "expert",
+                     expert=EXPERT)
+    modes = [run.env_group.envs[0].render_mode for run in (trainer, replay, expert)]
+    replay.close()
+    expert.close()
+    assert modes == ["rgb_array", "rgb_array", None]
+
+
 def test_a_replay_with_another_seed_says_it_is_another_run(human_run, tmp_path):
     out, _ = human_run
     config = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME),
