@@ -178,6 +178,17 @@ def test_the_window_shows_banner_picture_bars_legend_and_status_without_a_dead_s
     env.close()
 
 
+def test_a_person_watches_the_env_at_its_own_frame_rate_and_sees_the_runs_length(display, tmp_path):
+    """Without advice.human_fps the window runs at the env's render rate (LunarLander's 50 fps, not Pendulum's 30),
+    and its status line counts toward the run's total steps."""
+    config = make_config({"task": "lunarlander", "method": "qdp-hrl", "seeds": (0,), "total_steps": 400, **TINY,
+                          "advice.advisor": "human"})
+    trainer = Trainer(config, get_card("lunarlander"), tmp_path / "run")
+    person = trainer.advice.advisor
+    trainer.close()
+    assert (person.fps, person.total_steps) == (50.0, 400)
+
+
 def test_lunarlanders_rest_action_reads_off(display):
     import pygame
 
