@@ -195,3 +195,27 @@ def test_provenance_says_what_a_cell_computed_with_not_what_it_asked_for():
     cells = re.findall(r"<td[^>]*>([^<]*)</td>", provenance({"pendulum": {"td3": [fell_back], "phrl": [old]}}, {}))
     assert cells[:8] == ["Pendulum", "TD3", "1", "abc", "AVX2", "float32", "False", "1,000"]
     assert cells[8:] == ["Pendulum", "PHRL", "1", "abc", "not recorded", "bfloat16", "True", "1,000"]
+
+
+def test_the_reports_claims_are_judged_with_the_studys_bootstrap_seed_and_reps(monkeypatch):
+    """compute() hands judge_all the study's `bootstrap_seed` and `bootstrap_reps` (an unseeded judgement would give
+    other intervals and Monte Carlo p values on every build: the report would not recompute from its logs)."""
+    from test_study import _runs
+
+    from qdp.study import tables
+    from qdp.tasks import get_card
+
+    seen, judge_all = [], tables.judge_all
+
+    def recording(claims, per_seed, tasks, reps, seed, budgets):
+        seen.append((reps, seed))
+        return judge_all(claims, per_seed, tasks, reps, seed, budgets)
+
+    monkeypatch.setattr(tables, "judge_all", recording)
+    tasks, methods = ["pendulum"], ["td3", "phrl"]
+    episodes, evals = _runs(tasks, methods, [0, 1, 2], {"pendulum": {"td3": -1000.0, "phrl": -150.0}})
+    claims = [{"id": "s", "task": "pendulum", "source": "", "kind": "more", "metric": "final_score",
+               "method": "phrl", "versus": "td3", "text": ""}]
+    tables.compute(episodes, evals, {"pendulum": get_card("pendulum")}, {"pendulum": {"expert": {"eval_mean": -150.0}}},
+                   {"pendulum": {"mean": -1300.0}}, {"pendulum": 200}, methods, claims, window=3, reps=40, seed=7)
+    assert seen == [(40, 7)]
