@@ -40,3 +40,21 @@ def test_nothing_to_save_or_restore_says_so(tmp_path):
     assert empty.returncode == 1 and "nothing to save" in empty.stderr
     assert "mutmut starts a new pass" in _run(tmp_path, "restore").stdout
     assert _run(tmp_path, "load").returncode == 2
+
+
+def test_the_score_counts_named_equivalents_out_and_hand_kills_in(tmp_path):
+    import importlib.util
+    from collections import Counter
+
+    spec = importlib.util.spec_from_file_location("mutation_score", SCRIPT.parent / "mutation_score.py")
+    score = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(score)
+    doc = tmp_path / "testing.md"
+    doc.write_text("- `qdp.a.x_f__mutmut_1`: equivalent (a reason)\n"
+                   "- `qdp.a.x_f__mutmut_2`: killed by `tests/test_human.py::test_window` (outside the selection)\n"
+                   "  - `qdp.a.x_f__mutmut_3`: killed by `tests/t.py::x` (indented: not a name line)\n")
+    assert score.equivalent_named(doc) == {"qdp.a.x_f__mutmut_1"}
+    assert score.killed_by_hand(doc) == {"qdp.a.x_f__mutmut_2": "tests/test_human.py::test_window"}
+    # 10 mutants: 6 killed, 1 timeout, 1 by hand, 1 equivalent, 1 survivor -> (6 + 1 + 1) / (10 - 1)
+    line = score.row("m.py", Counter({"killed": 6, "timeout": 1, "by hand": 1, "equivalent": 1, "survived": 1}))
+    assert line == "| m.py | 10 | 7 | 1 | 1 | 1 | 0 | 0 | 88.9% |"
