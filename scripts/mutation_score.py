@@ -1,7 +1,8 @@
 """The mutation score per module from mutmut's results (run `make mutants` first; docs/testing.md).
 
 Reads `mutmut results --all true` (one line per mutant: name and status) and prints a Markdown table: per
-module the mutants, killed, killed by hand, survived, without a test, and the score (killed + by hand) / (all - equivalent),
+module the mutants, killed, killed by hand, survived, without a test, and the score
+(killed + by hand) / (all - equivalent),
 where the equivalent mutants are those named in docs/testing.md's list (a line `- name: equivalent ...`).
 A survivor that a test outside mutmut's selection kills (a slow or display-driven file, or one added while a pass
 ran: editing a selected file resets every function it covers) is named with its test (a line
