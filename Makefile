@@ -22,6 +22,7 @@ test-fast: $(STAMP)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check qdp tests analysis scripts
+	$(VENV)/bin/snakemake --lint  # its rule/def regexes also match comments and messages in rules/*.smk
 
 # the rules call `qdp`, so the venv's bin goes first on PATH
 reports: $(STAMP)

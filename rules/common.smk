@@ -127,16 +127,15 @@ def refuse_partial_experts(wildcards):
 for _task in STUDY.tasks:
     get_card(_task)
 _DEFINING = sorted({key for delta in METHODS.values() for key in delta} | {"method"})  # what makes a method itself
-for _where, _sets in [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]:
+_REFUSED = [(f"`{w}`", s, "which changes what every method is (the methods differ in " + ", ".join(_DEFINING) + "); "
+             "give it in a variant's own `set` instead")
+            for w, s in [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]]
+_REFUSED += [(f"`variants.{n}.task_set.{t}`", s, f"which would make '{n}' another method on {t}; give it in the "
+              "variant's `set`, or make another variant")  # a variant is the same method on every task
+             for n, v in STUDY.variants.items() for t, s in v.get("task_set", {}).items()]
+for _where, _sets, _why in _REFUSED:
     for _key in sorted(set(_sets) & set(_DEFINING)):
-        raise ValueError(f"config: `{_where}` gives {_key}, which changes what every method is (the methods differ "
-                         f"in {', '.join(_DEFINING)}); give it in a variant's own `set` instead")
-for _name, _variant in STUDY.variants.items():  # one method is one rule on every task: only budgets differ per task
-    for _task, _sets in _variant.get("task_set", {}).items():
-        for _key in sorted(set(_sets) & set(_DEFINING)):
-            raise ValueError(f"config: `variants.{_name}.task_set.{_task}` gives {_key}, which would make "
-                             f"'{_name}' another method on {_task}; give it in the variant's `set`, or make "
-                             f"another variant")
+        raise ValueError(f"config: {_where} gives {_key}, {_why}")
 for _method in STUDY.methods:
     if _method not in METHODS and _method not in STUDY.variants:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")
