@@ -1,0 +1,59 @@
+"""Per cell of a study still running: the seeds committed so far, advice per seed, context switches and the
+training return at the end (moving average of the last --window episodes' raw return, as qdp.study.runs.summary).
+A look at the cells, not the report's final score (the last periodic evaluation) and no comparison; docs/zoo.md
+quotes its output.
+
+Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10]
+"""
+
+import argparse
+import subprocess
+from pathlib import Path
+
+import pandas as pd
+
+from qdp.files import ROOT
+from qdp.study.runs import moving_average, read_episodes
+
+
+def committed_logs(study: str, task: str) -> list[Path]:
+    """The episodes.csv of every committed seed of the task (git ls-files: a running job's files are not)."""
+    pattern = f"results/{study}/{task}/*/seed*/episodes.csv"
+    listed = subprocess.run(["git", "ls-files", "--", pattern], cwd=ROOT, capture_output=True, text=True, check=True)
+    return [ROOT / line for line in listed.stdout.split()]
+
+
+def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
+    """One row per (method, seed): advised steps, switches, the moving-average raw return at the last episode."""
+    rows = []
+    for log in logs:
+        method, seed = log.parts[-3], int(log.parts[-2].removeprefix("seed"))
+        run = read_episodes(log, method, seed).sort_values("episode")
+        rows.append({"method": method, "seed": seed, "advice": int(run["advice"].sum()),
+                     "switches": int(run["switches"].sum()),
+                     "final_return": moving_average(run["return_raw"].to_numpy(), window)[-1]})
+    return pd.DataFrame(rows)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--study", default="zoo")
+    parser.add_argument("--task", default="pendulum")
+    parser.add_argument("--window", type=int, default=10)
+    args = parser.parse_args()
+    logs = committed_logs(args.study, args.task)
+    if not logs:
+        raise SystemExit(f"no committed cells under results/{args.study}/{args.task}/")
+    cells = per_seed(logs, args.window).groupby("method")
+
+    def span(column: str) -> pd.Series:
+        return cells[column].agg(lambda v: f"{v.min():.0f} … {v.max():.0f}")
+
+    print(pd.DataFrame({"seeds": cells["seed"].agg(lambda s: ",".join(map(str, sorted(s)))),
+                        "advice per seed": span("advice"), "switches (median)": cells["switches"].median(),
+                        "final return (median)": cells["final_return"].median().round(0),
+                        "final return (range)": span("final_return")}).to_string())
+
+
+if __name__ == "__main__":
+    main()
