@@ -20,18 +20,14 @@ from qdp.study.design import StudyConfig
 from qdp.tasks import get_card
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--study", default="replication")
-    parser.add_argument("--task", default="lunarlander")
-    parser.add_argument("--ids", nargs="*", help="only these claim ids (default: every claim of the task)")
-    parser.add_argument("--csv", help="also write every column of the judged rows to this file")
-    args = parser.parse_args()
-    study = StudyConfig.from_dict(yaml.safe_load((ROOT / "config" / f"{args.study}.yaml").read_text()))
-    card, root = get_card(args.task), ROOT / "results" / args.study / args.task
+def committed_metrics(study_name: str, task: str) -> tuple[StudyConfig, pd.DataFrame]:
+    """The study's config and the report's per-seed metrics (qdp.study.claims.per_seed_metrics) of the task's cells
+    shipped so far under results/<study>/<task>/."""
+    study = StudyConfig.from_dict(yaml.safe_load((ROOT / "config" / f"{study_name}.yaml").read_text()))
+    card, root = get_card(task), ROOT / "results" / study_name / task
     frames = {"episodes": [], "evals": []}
     for method in study.methods:
-        for seed in study.seeds_of(args.task):
+        for seed in study.seeds_of(task):
             folder = root / method / f"seed{seed}"
             if (folder / "episodes.csv").is_file():
                 for kind in frames:
@@ -39,10 +35,25 @@ def main() -> None:
     if not frames["episodes"]:
         sys.exit(f"no shipped cell under {root}")
     episodes, evals = (pd.concat(frames[k], ignore_index=True) for k in ("episodes", "evals"))
-    random = json.loads((ROOT / "results" / args.study / "baselines" / f"{args.task}_random.json").read_text())
-    expert = json.loads((ROOT / "experts" / args.task / "expert.json").read_text())
-    metrics = per_seed_metrics(episodes, evals, args.task, card.success_threshold, card.return_gate, random["mean"],
-                               expert["expert"]["eval_mean"], study.smoothing_window)
+    baseline = ROOT / "results" / study_name / "baselines" / f"{task}_random.json"
+    if not baseline.is_file():
+        sys.exit(f"{baseline} is missing: snakemake -j1 --configfile config/{study_name}.yaml -- "
+                 f"{baseline.relative_to(ROOT)}")
+    random = json.loads(baseline.read_text())
+    expert = json.loads((ROOT / "experts" / task / "expert.json").read_text())
+    return study, per_seed_metrics(episodes, evals, task, card.success_threshold, card.return_gate, random["mean"],
+                                   expert["expert"]["eval_mean"], study.smoothing_window)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--study", default="replication")
+    parser.add_argument("--task", default="lunarlander")
+    parser.add_argument("--ids", nargs="*", help="only these claim ids (default: every claim of the task)")
+    parser.add_argument("--csv", help="also write every column of the judged rows to this file")
+    args = parser.parse_args()
+    study, metrics = committed_metrics(args.study, args.task)
+    card = get_card(args.task)
     claims = [c for c in load_claims(ROOT / study.claims) if c["task"] == args.task
               and (not args.ids or c["id"] in args.ids)]
     table = judge_all(claims, metrics, [args.task], study.bootstrap_reps, study.bootstrap_seed,

@@ -1,0 +1,71 @@
+"""How much of a per-seed metric's spread the seed itself sets: every method of a study runs seed s on the same reset
+seeds (training and evaluation) from the same initial weights, so two methods' values on one seed are paired. Per
+pair of methods (each claim's method/versus, and each method against td3), over the seeds both have: the Spearman
+correlation of their per-seed values, the mean difference with the report's unpaired 95% Welch interval
+(qdp.study.verdicts.welch_interval, what the verdict rules see) and a 95% t interval on the per-seed differences
+(the paired reading, which the verdict rules do not use). A correlation near 1 and a paired interval much narrower
+than the unpaired one say the seeds' shared episodes, not the methods, make most of the spread.
+
+Usage: python scripts/lab/seed_pairing.py [--study zoo] [--task pendulum] [--column final_score_train]
+(--column: a column of the report's per_seed.csv; default the primary reading of final_score)
+"""
+
+import argparse
+
+import pandas as pd
+from interim_claims import committed_metrics
+
+from qdp.files import ROOT
+from qdp.study.claims import READINGS, load_claims
+from qdp.study.verdicts import t_interval, welch_interval
+
+
+def pairs(study, task: str, methods: set[str]) -> list[tuple[str, str]]:
+    """(method, versus) of the task's two-method claims, then each method against td3; both must have cells."""
+    listed = [(c["method"], c["versus"]) for c in load_claims(ROOT / study.claims) if c["task"] == task
+              and c.get("versus")]
+    listed += [(m, "td3") for m in study.methods if m != "td3"]
+    seen, out = set(), []
+    for a, b in listed:
+        if a in methods and b in methods and frozenset((a, b)) not in seen:
+            seen.add(frozenset((a, b)))
+            out.append((a, b))
+    return out
+
+
+def pairing_table(metrics: pd.DataFrame, pairs_: list[tuple[str, str]], column: str) -> pd.DataFrame:
+    """One row per pair: seeds in common, Spearman rho, mean difference, the unpaired and the paired 95% interval."""
+    wide = metrics.pivot_table(index="seed", columns="method", values=column)
+    rows = []
+    for a, b in pairs_:
+        both = wide[[a, b]].dropna()
+        if len(both) < 3:
+            continue
+        diff, low, high = welch_interval(both[a], both[b], level=0.95)
+        _, plow, phigh = t_interval(both[a] - both[b], level=0.95)
+        ratio = (high - low) / (phigh - plow) if phigh > plow else float("inf")
+        rows.append({"method": a, "versus": b, "seeds": len(both), "rho": both[a].corr(both[b], method="spearman"),
+                     "difference": diff, "unpaired_low": low, "unpaired_high": high, "paired_low": plow,
+                     "paired_high": phigh, "width_ratio": ratio, "seed_spread": both.mean(axis=1).std(ddof=1)})
+    return pd.DataFrame(rows)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--study", default="replication")
+    parser.add_argument("--task", default="pendulum")
+    parser.add_argument("--column", default=READINGS["final_score"][0][1])
+    args = parser.parse_args()
+    study, metrics = committed_metrics(args.study, args.task)
+    if args.column not in metrics:
+        raise SystemExit(f"--column {args.column!r} is not a per-seed metric; one of: {', '.join(metrics.columns)}")
+    table = pairing_table(metrics, pairs(study, args.task, set(metrics["method"])), args.column)
+    if table.empty:
+        raise SystemExit(f"no pair of methods with 3 or more seeds in common under results/{args.study}/{args.task}")
+    print(f"{args.study} / {args.task} / {args.column}: seed_spread is the std over seeds of the pair's per-seed mean")
+    with pd.option_context("display.width", 250, "display.float_format", "{:.4g}".format):
+        print(table.to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()
