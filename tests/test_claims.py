@@ -110,13 +110,20 @@ def test_the_claims_file_is_checked_entry_by_entry(tmp_path):
              (good | {"kind": "more"}, "claim a in .*kind 'more' takes no censored metric"),
              (good | {"kind": "more", "metric": "last_advice"}, "kind 'more' takes no censored metric \\(use 'less'")]
     cases.append(({k: v for k, v in good.items() if k != "id"}, r"claim \{.*'text': 'faster'.* missing \['id'\]"))
+    paired = r"claim a in .*'paired' is true or false, and only for a 'less' or 'more' claim"
+    cases += [(good | {"paried": True}, r"claim a in .*unknown key\(s\) \['paried'\]; a claim's keys are \['factor'"),
+              (good | {"kind": "close", "tolerance": 0.1, "metric": "advice_total", "paired": True},
+               paired + r" \(got True on a 'close' claim\)"),
+              (good | {"paired": "yes"}, paired + r" \(got 'yes' on a 'less' claim\)")]
     for entry, message in cases:
         path = tmp_path / "claims.yaml"
         path.write_text(yaml.safe_dump([good, entry]))
         with pytest.raises(ValueError, match=message):
             load_claims(path)
-    path.write_text(yaml.safe_dump([good, good | {"id": "b", "kind": "more", "metric": "success_rate"}]))
-    assert [c["id"] for c in load_claims(path)] == ["a", "b"]
+    path.write_text(yaml.safe_dump([good, good | {"id": "b", "kind": "more", "metric": "success_rate"},
+                                    good | {"id": "c", "metric": "final_score", "paired": True},
+                                    good | {"id": "d", "paired": True}]))
+    assert [c["id"] for c in load_claims(path)] == ["a", "b", "c", "d"]
 
 
 def test_per_seed_metrics_by_hand():

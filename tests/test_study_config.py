@@ -33,7 +33,7 @@ def test_schema_and_dataclass_have_the_same_keys_and_defaults():
     assert a.variants is not b.variants  # a mutable default is a fresh copy each time
 
 
-@pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage", "zoo"])
+@pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage", "zoo", "confirm"])
 def test_every_profile_loads(profile):
     data = yaml.safe_load((ROOT / "config" / f"{profile}.yaml").read_text())
     study = StudyConfig.from_dict(data)

@@ -252,3 +252,111 @@ def test_permutation_p_of_several_studies_at_once_is_each_studys_own():
     assert batched.tolist() == [verdicts.permutation_p(x, y) for x, y in zip(a, b)]
     medians = verdicts.permutation_p(a, b, "median")  # each study's medians, not the medians over all of them
     assert medians.tolist() == [verdicts.permutation_p(x, y, "median") for x, y in zip(a, b)]
+
+
+def test_sign_flip_p_by_hand():
+    # five positive differences: only the observed pattern of the 2^5 = 32 reaches their mean
+    assert verdicts.sign_flip_p([1, 2, 3, 4, 5]) == pytest.approx(1 / 32)
+    assert verdicts.sign_flip_p([-1, -2, -3, -4, -5]) == 1.0
+    # 3, -1, 2 (mean 4/3): of the 8 sign patterns' sums 6, 4 (the observed), 2, 0, 0, -2, -4, -6 two reach 4
+    assert verdicts.sign_flip_p([3, -1, 2]) == pytest.approx(2 / 8)
+    assert verdicts.sign_flip_p([1, -1]) == pytest.approx(3 / 4)  # sums 2, 0, 0, -2: three reach 0
+    assert verdicts.sign_flip_p([0, 0, 0]) == 1.0  # no difference: every pattern ties
+    # 20 seeds: 2^20 > EXACT_LIMIT, so MC_DRAWS random patterns, seeded, the observed one counted once
+    d = np.arange(1.0, 21.0)
+    assert verdicts.sign_flip_p(d, seed=1) == pytest.approx(1 / (verdicts.MC_DRAWS + 1))
+    wobbly = d - 9.0  # mean 1.5 of values -8 .. 11: neither extreme
+    p = {s: verdicts.sign_flip_p(wobbly, seed=s) for s in (0, 1)}
+    assert p[0] != p[1] and verdicts.sign_flip_p(wobbly) == p[0] and 0.1 < p[0] < 0.5
+
+
+def _paired_studies(n, shift, trials, seed_spread=1.0, noise=0.1):
+    """Studies whose seeds set most of the value (as on Pendulum): a seed effect shared by both methods plus
+    small per-run noise; b shifted by `shift` noise standard deviations."""
+    rng = np.random.default_rng(7000 + n)
+    base = rng.normal(0.0, seed_spread, (trials, n))
+    return base + rng.normal(0, noise, (trials, n)), base + rng.normal(shift * noise, noise, (trials, n))
+
+
+def _paired_table(a, b, seeds_b=None):
+    """Per-seed final scores (every reading of one: the training tail, the last and the last 3 evaluations)."""
+    rows = [{"task": "t", "method": m, "seed": s, "final_score_train": v, "final_score": v, "final_score_last3": v,
+             "evaluations": 1, "episodes": 100, "monitoring_steps": 1}
+            for m, values, seeds in (("a", a, range(len(a))), ("b", b, seeds_b or range(len(b))))
+            for s, v in zip(seeds, values)]
+    return pd.DataFrame(rows)
+
+
+def _rule(p_yes, p_no, low, high):
+    return ("reproduced" if p_yes <= verdicts.ALPHA and low > 0 else
+            "not reproduced" if p_no <= verdicts.ALPHA and high < 0 else "not enough budget/seeds to say")
+
+
+def _paired_verdict(x, y):
+    """judge_reading's rule for a paired "a less than b" (x: a's seeds, y: b's, seed by seed)."""
+    return _rule(verdicts.sign_flip_p(y - x), verdicts.sign_flip_p(x - y), *verdicts.t_interval(y - x, 0.95)[1:])
+
+
+def _unpaired_verdict(x, y):
+    return _rule(verdicts.permutation_p(y, x), verdicts.permutation_p(x, y), *verdicts.welch_interval(y, x, 0.95)[1:])
+
+
+def test_the_paired_simulation_applies_the_rule_judge_applies():
+    claim = _claim("less", metric="final_score", paired=True)
+    for shift in (0.0, 2.0):
+        a, b = _paired_studies(5, shift, 15)
+        for trial, (x, y) in enumerate(zip(a, b)):
+            row = judge(claim, _paired_table(x, y), reps=50)
+            assert row["verdict"] == _paired_verdict(x, y), (shift, trial)
+            assert row["p_value"] == pytest.approx(verdicts.sign_flip_p(y - x))
+
+
+@pytest.mark.parametrize("n", [5, 10])
+def test_a_paired_claim_is_rarely_wrong_on_null_data_and_sees_what_the_unpaired_rule_cannot(n):
+    trials = 400
+    null, shifted = _paired_studies(n, 0.0, trials), _paired_studies(n, 2.0, trials)
+    false = np.mean([_paired_verdict(x, y) == "reproduced" for x, y in zip(*null)])
+    power = {name: np.mean([rule(x, y) == "reproduced" for x, y in zip(*shifted)])
+             for name, rule in (("paired", _paired_verdict), ("unpaired", _unpaired_verdict))}
+    print(f"\nn = {n}: paired claim's false 'reproduced' {false:.3f}; power at 2 noise sd (seed sd 10x the noise): "
+          f"paired {power['paired']:.2f}, unpaired {power['unpaired']:.2f}")
+    assert false <= 0.05 + 2 * math.sqrt(0.05 * 0.95 / trials)
+    assert power["paired"] >= 0.5 and power["unpaired"] <= 0.1
+
+
+def test_a_paired_claim_pairs_by_seed_not_by_row_and_on_the_seeds_both_have():
+    base = np.array([0.0, 10.0, 20.0, 30.0, 40.0, 50.0])  # the seed sets the value; b is 1 above a on each seed
+    a, b = base, base[::-1][:5] + 1.0  # b's rows run seed 5 .. 1 (its seed 0 is missing)
+    row = judge(_claim("less", metric="final_score", paired=True), _paired_table(a, b, seeds_b=[5, 4, 3, 2, 1]))
+    assert row["seeds"] == 5 and row["verdict"] == "reproduced" and row["p_value"] == pytest.approx(1 / 32)
+    assert row["ours"] == pytest.approx(1.0) and row["ci_low"] == row["ci_high"] == pytest.approx(1.0)
+    assert row["reading"] == "last 10% of training episodes, paired by seed" and row["robust"]
+    assert row["one_seed_out"] == "untestable at 5 seeds"  # 4 left cannot reach 0.05: the verdict rests on all 5
+    six = judge(_claim("less", metric="final_score", paired=True), _paired_table(base, base + 1.0))
+    assert six["verdict"] == "reproduced" and six["one_seed_out"] == "holds"  # 5 left: each still 1/32
+    unpaired = judge(_claim("less", metric="final_score"), _paired_table(a, b, seeds_b=[5, 4, 3, 2, 1]))
+    assert unpaired["verdict"].startswith("not enough") and unpaired["reading"] == "last 10% of training episodes"
+    # four seeds in common: the sign-flip test cannot reach 0.05 (1/16), and it asks for the 5 that could
+    four = judge(_claim("less", metric="final_score", paired=True),
+                 _paired_table(a[:4], a[:4] + [1.0, 1.1, 0.9, 1.2]))
+    assert four["verdict"].startswith("not enough") and four["p_value"] == pytest.approx(1 / 16)
+    assert four["seeds_to_decide"] == 5
+    # more: a above b, the other side
+    more = judge(_claim("more", metric="final_score", paired=True), _paired_table(base + 1.0, base))
+    assert more["verdict"] == "reproduced" and more["ours"] == pytest.approx(1.0)
+    assert judge(_claim("more", metric="final_score", paired=True),
+                 _paired_table(base, base + 1.0))["verdict"] == "not reproduced"
+
+
+def test_a_paired_claim_on_a_censored_metric_gives_no_verdict_where_a_seed_was_censored():
+    def table(a, b):
+        return pd.DataFrame([{"task": "t", "method": m, "seed": s, "convergence_first": v, "convergence": v,
+                              "convergence_first_steps": 100 * v, "convergence_eval": v, "evaluations": 1,
+                              "episodes": 200, "steps": 20000, "monitoring_steps": 1}
+                             for m, values in (("a", a), ("b", b)) for s, v in enumerate(values)])
+    claim = _claim("less", metric="convergence", paired=True)
+    first = [40.0, 50.0, 60.0, 70.0, 80.0]
+    row = judge(claim, table(first, [v + 3 for v in first]))
+    assert row["verdict"] == "reproduced" and row["p_value"] == pytest.approx(1 / 32) and row["censored"] == 0
+    censored = judge(claim, table(first, [43.0, 53.0, 63.0, 73.0, np.nan]))
+    assert censored["verdict"].startswith("not enough") and censored["censored"] == 1

@@ -30,6 +30,11 @@
 #           score that counts, for each pair of seeds, only an order that is certain (a censored seed is later
 #           than an observed one below its bound). `factor` (fewer than half: 0.5) scales `versus`'s values.
 #           The 95% interval: Welch-t of the difference of means; a percentile bootstrap for medians.
+#           `paired: true` (the zoo's "beats random" claims, the confirmation study's): the same rule on the seeds
+#           both methods have, seed by seed: an exact sign-flip test of the mean per-seed difference (every one of
+#           the 2^n sign patterns; Monte Carlo beyond 50000) and the 95% Student-t interval of the differences;
+#           means only, 5 seeds in common at least (1/2^5 = 0.031; 4 cannot reach 0.05), and no verdict from a
+#           reading on which a seed was censored (no bound stands in for a paired value).
 #   value   an equivalence test: the 90% Student-t interval of the mean (two one-sided 5% tests) inside the
 #           paper's value +- tolerance x value is reproduced, wholly outside it not reproduced, otherwise not
 #           enough to say. With censored seeds the interval (of the bounds) is a lower bound: only "not

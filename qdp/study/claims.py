@@ -17,6 +17,9 @@ CENSORED = {"convergence": "episodes", "convergence_first": "episodes", "converg
             "convergence_eval": "episodes", "last_advice": "episodes"}
 """Metrics that a run's budget can cut short, with their bound: a seed without a value (never converged, or still
 advised) is right-censored at its number of episodes (env steps for a value in steps), i.e. lies beyond that."""
+PAIRED_MIN_SEEDS = 5
+"""The fewest seeds in common at which a `paired` claim's sign-flip test can reach the level: its smallest one-sided
+p-value is 1/2^n (5 seeds: 1/32 = 0.031; 4 seeds: 1/16 = 0.0625)."""
 LACK = "not enough budget/seeds to say"
 FLOOR = {"success_rate": 0.0}
 """A metric's floor: where every seed of both methods sits at it (no training episode passed the success
@@ -120,8 +123,13 @@ def human_cost(metrics: pd.DataFrame, fps: dict[str, float] | None = None) -> pd
     return table
 
 
+CLAIM_KEYS = {"id", "task", "source", "kind", "metric", "method", "text", "versus", "paper_value", "tolerance",
+              "relative", "factor", "paired"}
+"""Every key a claim may have (paper_claims.yaml's header says what each means); any other is a typo."""
+
+
 def load_claims(path) -> list[dict]:
-    """The claims file, with each entry checked for the keys its kind needs."""
+    """The claims file, with each entry checked for the keys its kind needs and for keys no claim has."""
     claims = yaml.safe_load(open(path))
     needs = {"value": {"paper_value", "tolerance"}, "less": {"versus"}, "more": {"versus"},
              "close": {"versus", "tolerance"}}
@@ -130,9 +138,16 @@ def load_claims(path) -> list[dict]:
         missing = (base | needs.get(claim.get("kind"), set())) - set(claim)
         if claim.get("kind") not in needs or missing:
             raise ValueError(f"claim {claim.get('id', claim)} in {path}: unknown kind or missing {sorted(missing)}")
+        unknown = set(claim) - CLAIM_KEYS
+        if unknown:
+            raise ValueError(f"claim {claim['id']} in {path}: unknown key(s) {sorted(unknown)}; a claim's keys are "
+                             f"{sorted(CLAIM_KEYS)}")
         if claim["kind"] in ("more", "close") and claim["metric"] in CENSORED:  # a bound decides only "later"
             raise ValueError(f"claim {claim['id']} in {path}: kind '{claim['kind']}' takes no censored metric "
                              f"(use 'less', or 'value' against the paper's number)")
+        if "paired" in claim and (claim["paired"] not in (True, False) or claim["kind"] not in ("less", "more")):
+            raise ValueError(f"claim {claim['id']} in {path}: 'paired' is true or false, and only for a 'less' or "
+                             f"'more' claim (got {claim['paired']!r} on a '{claim['kind']}' claim)")
     return claims
 
 
@@ -146,13 +161,20 @@ def _values(part: pd.DataFrame, method: str, column: str) -> tuple[np.ndarray, n
     return values, np.where(np.isfinite(values), values, rows[CENSORED[column]].to_numpy(float))
 
 
+def _paired(part: pd.DataFrame, method: str, versus: str, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """The two methods' values on the seeds both have, in seed order (a `paired` claim's pairs)."""
+    a, b = (part[part["method"] == m].set_index("seed")[column] for m in (method, versus))
+    common = a.index.intersection(b.index).sort_values()
+    return a.loc[common].to_numpy(float), b.loc[common].to_numpy(float)
+
+
 def readings(claim: dict) -> tuple[tuple[str, str, str], ...]:
     """The readings a claim is judged under, (name, per-seed column, statistic), the primary one first. `close`
-    and `value` claims are judged by t-based equivalence tests, which compare means: their median readings are
-    left out."""
+    and `value` claims are judged by t-based equivalence tests, and `paired` ones by a test of the mean per-seed
+    difference, which compare means: their median readings are left out."""
     single = {"advice_total": "advice over the run, mean over seeds", "last_advice": "last advised episode, mean"}
     listed = READINGS.get(claim["metric"], ((single.get(claim["metric"], claim["metric"]), claim["metric"], "mean"),))
-    if claim["kind"] in ("close", "value"):
+    if claim["kind"] in ("close", "value") or claim.get("paired"):
         listed = tuple(r for r in listed if r[2] == "mean")
     if claim["kind"] == "value":
         listed = tuple(r for r in listed if r[1] not in IN_STEPS)
@@ -212,6 +234,9 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
             out["seeds_to_decide"] = _seeds_needed(values.size, (high - low) / 2, distance)
         return out
     other, other_bounds = _values(part, claim["versus"], column)
+    if claim.get("paired"):  # a censored seed (no value) leaves the reading undecided: no bound stands in for it
+        values, other = _paired(part, claim["method"], claim["versus"], column)
+        bounds, other_bounds, observed = values, other, np.isfinite(values)
     other_observed = np.isfinite(other)
     n = min(values.size, other.size)
     out |= {"seeds": int(n), "censored": int((~observed).sum() + (~other_observed).sum())}
@@ -237,13 +262,17 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
         big, big_seen, small, small_seen = factor * other_bounds, other_observed, bounds, observed
     else:  # more: method > versus
         big, big_seen, small, small_seen = bounds, observed, other_bounds, other_observed
-    if column in CENSORED:
+    if claim.get("paired"):  # per seed: the sign-flip test and the t interval of the differences
+        p_yes, p_no = verdicts.sign_flip_p(big - small, seed), verdicts.sign_flip_p(small - big, seed)
+        diff, low, high = verdicts.t_interval(big - small, level=0.95)
+    elif column in CENSORED:
         p_yes = verdicts.gehan_p(big, big_seen, small, small_seen, seed)
         p_no = verdicts.gehan_p(small, small_seen, big, big_seen, seed)
+        diff, low, high = _difference_ci(big, small, statistic, reps, seed)
     else:
         p_yes = verdicts.permutation_p(big, small, statistic, seed)
         p_no = verdicts.permutation_p(small, big, statistic, seed)
-    diff, low, high = _difference_ci(big, small, statistic, reps, seed)
+        diff, low, high = _difference_ci(big, small, statistic, reps, seed)
     # decided where the exact test and the interval shown agree (neither says more than the other; a rejection of
     # the test alone is already at most ALPHA likely under the null)
     verdict = ("reproduced" if p_yes <= verdicts.ALPHA and low > 0 else
@@ -252,6 +281,8 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
             "verdict": verdict, "leans": "reproduced" if diff > 0 else ("not" if diff < 0 else "")}
     if verdict == LACK and not out["censored"]:
         out["seeds_to_decide"] = _seeds_needed(n, (high - low) / 2, abs(diff))
+        if claim.get("paired"):
+            out["seeds_to_decide"] = max(out["seeds_to_decide"], PAIRED_MIN_SEEDS)
     return out
 
 
@@ -297,7 +328,7 @@ def one_seed_out(claim: dict, part: pd.DataFrame, column: str, statistic: str, v
         return ""
     methods = list(dict.fromkeys([claim["method"]] + ([claim["versus"]] if claim["kind"] != "value" else [])))
     sizes = [int((part["method"] == m).sum()) for m in methods]
-    if min(sizes) - 1 < MIN_SEEDS:
+    if min(sizes) - 1 < (PAIRED_MIN_SEEDS if claim.get("paired") else MIN_SEEDS):  # no verdict is possible then
         return f"untestable at {min(sizes)} seeds"
     falls, part = [], part.reset_index(drop=True)  # row labels unique whatever frames `part` was joined from
     for method in methods:
@@ -322,7 +353,7 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     judged = [judge_reading(claim, part, column, statistic, reps, seed) for _, column, statistic in listed]
     primary = judged[0]
     out |= {k: v for k, v in primary.items() if k != "off_floor"}
-    out["reading"] = listed[0][0]
+    out["reading"] = listed[0][0] + (", paired by seed" if claim.get("paired") else "")
     out["why"] = PRIMARY_WHY.get(claim["metric"], "") if len(listed) > 1 else ""
     out["other_readings"] = "; ".join(f"{name}: {row['verdict']}" for (name, _, _), row in zip(listed[1:], judged[1:]))
     out["robust"] = all(row["verdict"] == primary["verdict"] for row in judged)

@@ -5,6 +5,9 @@
   with the (1 + k) / (1 + R) correction. Exact under the null that both methods' seeds come from one
   distribution, at any n and any shape (normal, skewed, zero-inflated): its false-"reproduced" rate is at most
   the level (tests/test_verdicts.py measures it).
+- `sign_flip_p`: the paired version (two methods' values on the same seeds, `paired: true` claims): the one-sided
+  p-value of the mean per-seed difference over every sign pattern of the differences (2^n; Monte Carlo beyond
+  `EXACT_LIMIT`). Exact under the null that each seed's two values are exchangeable.
 - `gehan_p`: the same test on right-censored values (a seed that never converged, or was still advised, lies
   beyond its bound): Gehan's score, each pair of seeds counted only where their order is certain.
 - `fdr_q`: Benjamini-Hochberg q-values of a family of such p-values (many claims judged at once: the q of a
@@ -77,6 +80,27 @@ def permutation_p(a, b, statistic: str = "mean", seed: int = 0):
         observed = np.median(a, axis=1) - np.median(b, axis=1)
     p = _p_value(observed, permuted, exact)
     return float(p[0]) if one else p
+
+
+@functools.lru_cache(maxsize=32)
+def _signs(n: int, seed: int) -> np.ndarray:
+    """(R, n) patterns of +1 / -1: all 2^n when at most EXACT_LIMIT, else MC_DRAWS random ones. Read-only (cached)."""
+    if 2**n <= EXACT_LIMIT:
+        signs = 1.0 - 2.0 * ((np.arange(2**n)[:, None] >> np.arange(n)) & 1)
+    else:
+        signs = np.where(np.random.default_rng(seed).random((MC_DRAWS, n)) < 0.5, -1.0, 1.0)
+    signs.flags.writeable = False
+    return signs
+
+
+def sign_flip_p(differences, seed: int = 0) -> float:
+    """One-sided p-value of mean(differences) > 0, the differences being paired (one per seed: a's value minus
+    b's on that seed): the share of sign patterns whose mean is at least the observed one. Under the null each
+    seed's two values are exchangeable, so each difference is as likely negated."""
+    d = np.asarray(differences, float)
+    signs = _signs(d.size, seed)
+    exact = signs.shape[0] == 2**d.size
+    return float(_p_value(np.array([d.mean()]), (signs @ d / d.size)[None, :], exact)[0])
 
 
 def _gehan_matrix(values: np.ndarray, observed: np.ndarray) -> np.ndarray:

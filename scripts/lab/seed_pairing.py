@@ -8,16 +8,20 @@ than the unpaired one say the seeds' shared episodes, not the methods, make most
 
 Usage: python scripts/lab/seed_pairing.py [--study zoo] [--task pendulum] [--column final_score_train]
 (--column: a column of the report's per_seed.csv; default the primary reading of final_score)
+       python scripts/lab/seed_pairing.py --power MEAN SD SEEDS [--round]
+(the paired rule's power: the share of 2000 simulated studies of SEEDS normal per-seed differences, rounded to
+integers with --round as episode counts are, that it calls "reproduced")
 """
 
 import argparse
 
+import numpy as np
 import pandas as pd
 from interim_claims import committed_metrics
 
 from qdp.files import ROOT
 from qdp.study.claims import READINGS, load_claims
-from qdp.study.verdicts import t_interval, welch_interval
+from qdp.study.verdicts import ALPHA, sign_flip_p, t_interval, welch_interval
 
 
 def pairs(study, task: str, methods: set[str]) -> list[tuple[str, str]]:
@@ -50,12 +54,30 @@ def pairing_table(metrics: pd.DataFrame, pairs_: list[tuple[str, str]], column: 
     return pd.DataFrame(rows)
 
 
+def paired_power(mean: float, sd: float, seeds: int, rounded: bool, studies: int = 2000) -> float:
+    """Share of simulated studies in which judge_reading's paired rule (sign-flip p <= ALPHA and the 95% t
+    interval above 0) calls a positive mean difference reproduced."""
+    rng = np.random.default_rng(0)
+    hits = 0
+    for _ in range(studies):
+        d = rng.normal(mean, sd, seeds)
+        d = np.round(d) if rounded else d
+        hits += sign_flip_p(d) <= ALPHA and t_interval(d, level=0.95)[1] > 0
+    return hits / studies
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", default="replication")
     parser.add_argument("--task", default="pendulum")
     parser.add_argument("--column", default=READINGS["final_score"][0][1])
+    parser.add_argument("--power", nargs=3, type=float, metavar=("MEAN", "SD", "SEEDS"))
+    parser.add_argument("--round", action="store_true", help="with --power: differences rounded to integers")
     args = parser.parse_args()
+    if args.power:
+        mean, sd, seeds = args.power
+        print(f"power {paired_power(mean, sd, int(seeds), args.round):.3f} (2000 studies, seed 0)")
+        return
     study, metrics = committed_metrics(args.study, args.task)
     if args.column not in metrics:
         raise SystemExit(f"--column {args.column!r} is not a per-seed metric; one of: {', '.join(metrics.columns)}")

@@ -1,0 +1,20 @@
+# A confirmation of the paper's central claim on Pendulum, pre-registered (docs/replication.md, "A confirmation on
+# fresh seeds"): "QDP-HRL converges faster than TD3" (Fig. 4), judged paired by seed on seeds 10-19, which no study
+# has run. The replication's seeds 0-9 found QDP-HRL's first crossing 4.1 episodes earlier than TD3's, undecided
+# by the unpaired rule (p = 0.095, ~43 seeds to decide) but p = 0.006 paired [1.4, 6.8] episodes: a reading chosen
+# after seeing those data, so it decides nothing there; this study tests it on data not yet seen, with the
+# replication's settings (its Pendulum cells: eager float32, 40k steps = the paper's 200 episodes, 10 seeds).
+# One claim, the one decided here (analysis/reference/confirm_claims.yaml): no multiplicity to correct.
+name: confirm
+tasks: [pendulum]
+methods: [td3, qdp-hrl]
+seeds: [10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
+seed_group: 5
+steps: {pendulum: 40000}
+eval_every: 10000
+eval_episodes: 10
+checkpoint_every: 25000
+experts_dir: experts
+smoothing_window: 10
+claims: analysis/reference/confirm_claims.yaml
+set: {td3.hidden_dtype: float32, td3.compile: false}   # the replication's Pendulum cells' path (config/replication.yaml)
