@@ -3,7 +3,12 @@
 # has run. The replication's seeds 0-9 found QDP-HRL's first crossing 4.1 episodes earlier than TD3's, undecided
 # by the unpaired rule (p = 0.095, ~43 seeds to decide) but p = 0.006 paired [1.4, 6.8] episodes: a reading chosen
 # after seeing those data, so it decides nothing there; this study tests it on data not yet seen, with the
-# replication's settings (its Pendulum cells: eager float32, 40k steps = the paper's 200 episodes, 10 seeds).
+# replication's Pendulum settings (40k steps = the paper's 200 episodes, 10 seeds, the default compiled path).
+# Numeric path: the replication's Pendulum cells ran the default compiled bfloat16 on an AMX CPU; on a CPU without
+# native bf16 (this project's machines now) the default falls back to compiled float32, which `set` names so that
+# every cell runs it, as the zoo's do. (Amended 2026-12-21 20:20, before any cell of this study had finished: the
+# first version, commit 7dd347b, said eager float32, which is what the replication's later tasks ran, not its
+# Pendulum; its TD3 job stepped at 14 env steps/s against the compiled path's ~35 and was stopped at 12k steps.)
 # One claim, the one decided here (analysis/reference/confirm_claims.yaml): no multiplicity to correct.
 name: confirm
 tasks: [pendulum]
@@ -17,4 +22,4 @@ checkpoint_every: 25000
 experts_dir: experts
 smoothing_window: 10
 claims: analysis/reference/confirm_claims.yaml
-set: {td3.hidden_dtype: float32, td3.compile: false}   # the replication's Pendulum cells' path (config/replication.yaml)
+set: {td3.hidden_dtype: float32}           # compiled float32 (the default's fallback without native bf16)
