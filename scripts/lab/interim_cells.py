@@ -1,7 +1,7 @@
 """Per cell of a study still running: the seeds committed so far, advice per seed, context switches and the
 training return at the end (moving average of the last --window episodes' raw return, as qdp.study.runs.summary).
-A look at the cells, not the report's final score (the last periodic evaluation) and no comparison; docs/zoo.md
-quotes its output.
+A look at the cells, not the report's final score (the last 10% of training episodes, expert-normalised) and no
+comparison; docs/zoo.md quotes its output.
 
 Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10]
 """
