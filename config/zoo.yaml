@@ -10,17 +10,19 @@
 #   always                               every gate-open step: the upper bound of advice
 #   random@<rule>                        random asking matched to <rule>'s advice (rule match_advice): the comparison
 #                                        "rule beats random at equal advice" (analysis/reference/zoo_claims.yaml)
-# Pendulum first (10 seeds, the paper's 200 episodes), then LunarLander at the shipped 100k steps (docs/zoo.md says
-# why not phase two's 300k): `tasks` gets lunarlander, and each cap variant its lunarlander task_set line.
+# Pendulum first (10 seeds, the paper's 200 episodes; its cells trained at 239e670 and fa0bf4d, before lunarlander
+# was added here), then LunarLander at the shipped 100k steps and 5 seeds (docs/zoo.md says why not phase two's 300k;
+# its cells run from the commit that added it, which changed no code).
 # Measured (docs/zoo.md, status): a 5-seed Pendulum job trains 41.5 min beside another (~160 seed-steps/s for the
 # machine), so Pendulum's 32 jobs are ~11 h here and LunarLander's 16 methods x 5 seeds x 100k ~14 h.
 name: zoo
-tasks: [pendulum]
+tasks: [pendulum, lunarlander]
 methods: [td3, qdp-hrl, qdp-cap-low, qdp-cap-high, random-p02, random-p07, random-p20, novelty, risk, hysteresis, always,
           random@qdp-hrl, random@novelty, random@risk, random@hysteresis, random@always]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+task_seeds: {lunarlander: [0, 1, 2, 3, 4]}
 seed_group: 5
-steps: {pendulum: 40000}
+steps: {pendulum: 40000, lunarlander: 100000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000
@@ -29,8 +31,8 @@ smoothing_window: 10
 claims: analysis/reference/zoo_claims.yaml
 set: {td3.hidden_dtype: float32}           # compiled float32 (the default's fallback on a CPU without bf16, said once)
 variants:
-  qdp-cap-low: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 200}}}      # lunarlander: 2400
-  qdp-cap-high: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 400}}}     # lunarlander: 4800
+  qdp-cap-low: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 200}, lunarlander: {advice.advice_budget: 2400}}}
+  qdp-cap-high: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 400}, lunarlander: {advice.advice_budget: 4800}}}
   random-p02: {method: qdp-hrl, set: {advice.gate: bernoulli, advice.bernoulli_p: 0.02}}
   random-p07: {method: qdp-hrl, set: {advice.gate: bernoulli, advice.bernoulli_p: 0.07}}
   random-p20: {method: qdp-hrl, set: {advice.gate: bernoulli, advice.bernoulli_p: 0.2}}
