@@ -130,9 +130,15 @@ def test_variant_with_mistyped_key_fails_before_any_job(tmp_path):
 def test_zoo_caps_take_their_task_budget():
     result = dry_run("--configfile=config/zoo.yaml", "-p", "--force", "--",
                      "results/zoo/pendulum/qdp-cap-low/seed0/episodes.csv",
-                     "results/zoo/pendulum/qdp-cap-high/seed5/episodes.csv")
+                     "results/zoo/pendulum/qdp-cap-high/seed5/episodes.csv",
+                     "results/zoo/lunarlander/qdp-cap-low/seed0/episodes.csv",
+                     "results/zoo/lunarlander/qdp-cap-high/seed4/episodes.csv")
     assert result.returncode == 0, result.text
     assert "advice.advice_budget=200" in result.text and "advice.advice_budget=400" in result.text
+    lunar = [line for line in result.text.splitlines() if "qdp train --task lunarlander" in line]
+    assert len(lunar) == 2 and all("--seeds 0 1 2 3 4 --total-steps 100000" in line for line in lunar)
+    assert any("advice.advice_budget=2400" in line for line in lunar)
+    assert any("advice.advice_budget=4800" in line for line in lunar)
 
 
 def test_ablation_variants_pass_their_overrides():
