@@ -134,6 +134,19 @@ def test_number_formats():
     assert number(35.333, "last_advice") == "35"
 
 
+def test_a_difference_keeps_the_sign_of_a_bound_near_zero():
+    from qdp.study.report import _measured
+
+    def cell(kind, metric, ours, low, high):
+        return _measured(pd.Series({"kind": kind, "metric": metric, "ours": ours, "ci_low": low, "ci_high": high,
+                                    "level": 0.95, "verdict": "not enough budget/seeds to say", "censored": 0}))
+
+    assert cell("less", "convergence", 5.5, -0.43, 11.43) == "Δ 5.5 [-0.4, 11.4] (95%)"  # not "6 [-0, 11]"
+    assert cell("more", "success_rate", 0.021, -0.004, 0.05) == "Δ 2.1% [-0.4%, 5.0%] (95%)"
+    assert cell("less", "advice_total", 1234.0, 900.0, 1500.0) == "Δ 1,234 [900, 1,500] (95%)"
+    assert cell("value", "convergence", 151.0, 140.0, 160.0) == "151 [140, 160] (95%)"  # a value: as `number`
+
+
 def test_the_aggregates_name_the_tasks_left_out():
     from qdp.study.report import aggregates_words
 

@@ -151,13 +151,27 @@ def claim_figure(claim: pd.Series) -> tuple[str, str]:
     return source, figure_anchor(task, kind)
 
 
+def _difference(value, unit: str) -> str:
+    """A difference or one of its bounds: as `number`, but a tenth finer in episodes, steps and percentages, so that
+    a bound near zero keeps its sign and size (a mean gap of 5.5 episodes [-0.43, 11.4] is not '6 [-0, 11]')."""
+    if value is None or pd.isna(value):
+        return "—"
+    value = float(value)
+    if unit in PERCENT:
+        return f"{100 * value:.1f}%"
+    if unit in INTEGER and abs(value) < 100:
+        return f"{value:.1f}"
+    return number(value, unit)
+
+
 def _measured(claim: pd.Series) -> str:
     """'ours [low, high]' in the claim's unit; '≥' where censored seeds make it a lower bound."""
     metric = claim.get("metric", "")
     if claim.get("verdict") == "not run in this profile" or pd.isna(claim.get("ours")):
         return "—"
     unit = metric if metric in PERCENT | INTEGER else ""
-    ours, low, high = (number(claim[k], unit) for k in ("ours", "ci_low", "ci_high"))
+    shown = number if claim.get("kind") == "value" else _difference
+    ours, low, high = (shown(claim[k], unit) for k in ("ours", "ci_low", "ci_high"))
     bound = "≥ " if claim.get("kind") == "value" and claim.get("censored", 0) else ""
     prefix = "" if claim.get("kind") == "value" else "Δ "
     level = claim.get("level")
