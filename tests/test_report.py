@@ -147,6 +147,19 @@ def test_a_difference_keeps_the_sign_of_a_bound_near_zero():
     assert cell("value", "convergence", 151.0, 140.0, 160.0) == "151 [140, 160] (95%)"  # a value: as `number`
 
 
+def test_a_claim_paired_by_seed_has_its_test_said_and_the_others_do_not(tmp_path):
+    page = tmp_path / "index.html"
+    said = "<b>Paired by seed.</b>"
+    for paired in (False, True):
+        frame = claims()
+        if paired:
+            frame.loc[0, "reading"] = "first crossing, paired by seed"  # claims.py's PAIRED_READING suffix
+        build(page, "confirm", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"})
+        text = page.read_text()
+        assert (said in text) is paired
+        assert ("(for a claim paired by seed, the sign-flip test's)" in text) is paired
+
+
 def test_the_aggregates_name_the_tasks_left_out():
     from qdp.study.report import aggregates_words
 

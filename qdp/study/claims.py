@@ -18,6 +18,7 @@ CENSORED = {"convergence": "episodes", "convergence_first": "episodes", "converg
 """Metrics that a run's budget can cut short, with their bound: a seed without a value (never converged, or still
 advised) is right-censored at its number of episodes (env steps for a value in steps), i.e. lies beyond that."""
 PAIRED_MIN_SEEDS = 5
+PAIRED_READING = ", paired by seed"  # the reading's suffix of a `paired: true` claim (the report says what it means)
 """The fewest seeds in common at which a `paired` claim's sign-flip test can reach the level: its smallest one-sided
 p-value is 1/2^n (5 seeds: 1/32 = 0.031; 4 seeds: 1/16 = 0.0625)."""
 LACK = "not enough budget/seeds to say"
@@ -353,7 +354,7 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     judged = [judge_reading(claim, part, column, statistic, reps, seed) for _, column, statistic in listed]
     primary = judged[0]
     out |= {k: v for k, v in primary.items() if k != "off_floor"}
-    out["reading"] = listed[0][0] + (", paired by seed" if claim.get("paired") else "")
+    out["reading"] = listed[0][0] + (PAIRED_READING if claim.get("paired") else "")
     out["why"] = PRIMARY_WHY.get(claim["metric"], "") if len(listed) > 1 else ""
     out["other_readings"] = "; ".join(f"{name}: {row['verdict']}" for (name, _, _), row in zip(listed[1:], judged[1:]))
     out["robust"] = all(row["verdict"] == primary["verdict"] for row in judged)

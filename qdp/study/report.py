@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
-from qdp.study.claims import LACK
+from qdp.study.claims import LACK, PAIRED_READING
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.tasks import get_card
@@ -346,11 +346,23 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) ->
     return "".join(lines) + f"<ul>{''.join(items)}</ul>" + tail
 
 
+def _paired(claims: pd.DataFrame) -> pd.Series:
+    """Which claims were judged paired by seed (their reading says so: claims.py's PAIRED_READING)."""
+    if "reading" not in claims:
+        return pd.Series(False, index=claims.index)
+    return claims["reading"].astype(str).str.endswith(PAIRED_READING)
+
+
 def caveats(claims: pd.DataFrame) -> str:
     """The caveats a reader needs before trusting a verdict, as one short list."""
     items = ["<b>Seeds.</b> Verdicts come from exact permutation tests over seeds (equivalence tests for 'about' "
              "and 'close' claims), each at the 5% level; with 3 seeds per method a comparison is 'reproduced' only "
              "if every seed of one method lies beyond every seed of the other, and a median needs 4 seeds at all."]
+    if _paired(claims).any():
+        items.append("<b>Paired by seed.</b> Every method runs seed s from the same initial weights on the same "
+                     "reset seeds, so a claim read 'paired by seed' compares the two methods seed by seed: an exact "
+                     "sign-flip test of the mean per-seed difference and the 95% t interval of the differences, on the "
+                     "seeds both ran; it is decided only where the two agree, and a censored seed leaves it undecided.")
     breaks = claims.dropna(subset=["break_even_p"]) if "break_even_p" in claims else claims.iloc[:0]
     if len(breaks):
         values = ", ".join(f"{TASKS.get(t, t)} {p:.3f}" for t, p in zip(breaks["task"], breaks["break_even_p"]))
@@ -538,6 +550,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     ]
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
+        sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
         parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed")), caveats(claims[ran]),
                   "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                   "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
@@ -547,8 +560,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                   "<h2 id='claims'>The claims, measured</h2>",
                   "<p>Each row links to the figure it is read from. Δ is the difference the claim is about "
                   "(for “A below B”: B − A), with its interval (95%, or 90% for the equivalence tests of 'about' "
-                  "and 'close' claims); p is the one-sided permutation test's. Hover a reading for why it is the "
-                  "primary one.</p>", claims_table(claims[ran], anchors)]
+                  f"and 'close' claims); p is the one-sided permutation test's{sign_flip}. "
+                  "Hover a reading for why it is the primary one.</p>", claims_table(claims[ran], anchors)]
         if not ran.all():
             parts += ["<details><summary>Claims on tasks or methods this profile did not run</summary>",
                       claims_table(claims[~ran], anchors), "</details>"]
