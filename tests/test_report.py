@@ -160,6 +160,14 @@ def test_a_claim_paired_by_seed_has_its_test_said_and_the_others_do_not(tmp_path
         assert ("(for a claim paired by seed, the sign-flip test's)" in text) is paired
 
 
+def test_a_study_of_one_undecided_claim_is_summed_up_without_empty_counts(tmp_path):
+    page = tmp_path / "index.html"
+    frame = claims().iloc[[2]]  # one claim, undecided: no count of verdicts that are not there
+    build(page, "confirm", ["lunarlander"], {}, {}, {"claims": frame}, {}, {"git": "x"})
+    text = page.read_text()
+    assert "Of the <b>1</b> claim of the paper checked here" in text and "of the 0 verdicts" not in text
+
+
 def test_the_aggregates_name_the_tasks_left_out():
     from qdp.study.report import aggregates_words
 

@@ -310,12 +310,13 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) ->
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
     p_yes, p_no, p_open = _counts(paper)
-    lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claims of the paper checked here, <b>{p_yes}</b> "
-             f"reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with this study's "
-             f"budget and seeds. <b>{_robust(paper)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every "
-             f"reading of the claim (other final-score, convergence or success-rate measures) gives the same "
-             f"verdict; <b>{_holds(paper)}</b> survive leaving out any one seed of either method (a verdict "
-             f"from 3 seeds per method rests on every seed and cannot be tested so).</p>"]
+    robust = (f" <b>{_robust(paper)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every reading of the "
+              f"claim (other final-score, convergence or success-rate measures) gives the same verdict; "
+              f"<b>{_holds(paper)}</b> survive leaving out any one seed of either method (a verdict from 3 seeds per "
+              f"method rests on every seed and cannot be tested so)." if p_yes + p_no else "")
+    lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claim{'s' * (len(paper) != 1)} of the paper checked "
+             f"here, <b>{p_yes}</b> reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with "
+             f"this study's budget and seeds.{robust}</p>"]
     if p_open:
         wants = paper.loc[paper["verdict"] == LACK, "decided_by"].astype(str)
         budget = int(wants.eq("a longer budget").sum())
