@@ -18,9 +18,10 @@ CENSORED = {"convergence": "episodes", "convergence_first": "episodes", "converg
 """Metrics that a run's budget can cut short, with their bound: a seed without a value (never converged, or still
 advised) is right-censored at its number of episodes (env steps for a value in steps), i.e. lies beyond that."""
 PAIRED_MIN_SEEDS = 5
-PAIRED_READING = ", paired by seed"  # the reading's suffix of a `paired: true` claim (the report says what it means)
 """The fewest seeds in common at which a `paired` claim's sign-flip test can reach the level: its smallest one-sided
 p-value is 1/2^n (5 seeds: 1/32 = 0.031; 4 seeds: 1/16 = 0.0625)."""
+PAIRED_READING = ", paired by seed"
+"""The reading's suffix of a `paired: true` claim in claims.csv (the report finds such claims by it)."""
 LACK = "not enough budget/seeds to say"
 FLOOR = {"success_rate": 0.0}
 """A metric's floor: where every seed of both methods sits at it (no training episode passed the success
