@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 from qdp.errors import ConfigError
+from qdp.study.claims import load_claims
 from qdp.study.design import StudyConfig
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,11 +34,32 @@ def test_schema_and_dataclass_have_the_same_keys_and_defaults():
     assert a.variants is not b.variants  # a mutable default is a fresh copy each time
 
 
-@pytest.mark.parametrize("profile", ["config", "ci", "paper", "replication", "ablation_advantage", "zoo", "confirm"])
-def test_every_profile_loads(profile):
-    data = yaml.safe_load((ROOT / "config" / f"{profile}.yaml").read_text())
-    study = StudyConfig.from_dict(data)
+PROFILES = sorted(path.stem for path in (ROOT / "config").glob("*.yaml") if path.stem != "schema")
+
+
+def load(profile: str) -> StudyConfig:
+    return StudyConfig.from_dict(yaml.safe_load((ROOT / "config" / f"{profile}.yaml").read_text()))
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_every_profile_loads_with_its_claims(profile):
+    study = load(profile)
     assert study.tasks and study.seeds
+    if not study.claims:
+        return
+    claims = load_claims(ROOT / study.claims)  # it exists and every claim is well formed
+    if Path(study.claims).name != "paper_claims.yaml":  # a study's own claims (the paper's span every profile's):
+        for claim in claims:  # each on a task and methods it runs, or it would be "not run in this profile"
+            assert claim["task"] in study.tasks, (profile, claim["id"])
+            assert {claim["method"], claim.get("versus", claim["method"])} <= set(study.methods), claim["id"]
+
+
+def test_the_confirmations_run_seeds_no_other_pendulum_study_ran():
+    # a pre-registered confirmation is judged on data not seen when it was designed (docs/replication.md)
+    ran = {name: set(load(name).seeds_of("pendulum")) for name in PROFILES if "pendulum" in load(name).tasks}
+    for confirmation in ("confirm", "confirm2"):
+        others = set().union(*(seeds for name, seeds in ran.items() if name != confirmation))
+        assert not ran[confirmation] & others, confirmation
 
 
 def test_unknown_key_named():
