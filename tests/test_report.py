@@ -168,6 +168,20 @@ def test_a_study_of_one_undecided_claim_is_summed_up_without_empty_counts(tmp_pa
     assert "Of the <b>1</b> claim of the paper checked here" in text and "of the 0 verdicts" not in text
 
 
+def test_the_seeds_caveat_says_how_many_seeds_this_study_judged_on(tmp_path):
+    page = tmp_path / "index.html"
+    frame = claims()
+    frame["seeds"] = [10, 5, 5, 10, 5]  # the replication's shape: 10 on Pendulum, 5 elsewhere
+    build(page, "replication", ["pendulum", "lunarlander"], {}, {}, {"claims": frame}, {}, {"git": "x"})
+    text = page.read_text()
+    assert "at the 5% level, on 5 seeds per method (10 on Pendulum)" in text
+    assert "a verdict from 3 seeds per method rests on every seed" not in text  # no claim was judged on 3
+    assert "Study <code>replication</code>" in text
+    build(page, "ci", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "x"})
+    text = page.read_text()
+    assert "on 3 seeds per method;" in text and "a verdict from 3 seeds per method rests on every seed" in text
+
+
 def test_the_aggregates_name_the_tasks_left_out():
     from qdp.study.report import aggregates_words
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
-from qdp.study.claims import LACK, PAIRED_READING
+from qdp.study.claims import LACK, MIN_SEEDS, PAIRED_READING
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.tasks import get_card
@@ -310,10 +310,12 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) ->
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
     p_yes, p_no, p_open = _counts(paper)
+    thin = (f" (a verdict from {MIN_SEEDS} seeds per method rests on every seed and cannot be tested so)"
+            if "seeds" in paper and paper["seeds"].eq(MIN_SEEDS).any() else "")
     robust = (f" <b>{_robust(paper)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every reading of the "
               f"claim (other final-score, convergence or success-rate measures) gives the same verdict; "
-              f"<b>{_holds(paper)}</b> survive leaving out any one seed of either method (a verdict from 3 seeds per "
-              f"method rests on every seed and cannot be tested so)." if p_yes + p_no else "")
+              f"<b>{_holds(paper)}</b> survive leaving out any one seed of either method{thin}."
+              if p_yes + p_no else "")
     lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claim{'s' * (len(paper) != 1)} of the paper checked "
              f"here, <b>{p_yes}</b> reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with "
              f"this study's budget and seeds.{robust}</p>"]
@@ -354,11 +356,23 @@ def _paired(claims: pd.DataFrame) -> pd.Series:
     return claims["reading"].astype(str).str.endswith(PAIRED_READING)
 
 
+def _seed_counts(claims: pd.DataFrame) -> str:
+    """', on N seeds per method (M on <task>)': each task's seed count (the most any of its claims was judged on),
+    the count most tasks share first."""
+    if "seeds" not in claims or claims.empty:
+        return ""
+    per_task = claims.groupby("task", sort=False)["seeds"].max().astype(int)
+    common = int(per_task.mode().min())
+    rest = ", ".join(f"{n} on {html.escape(TASKS.get(t, t))}" for t, n in per_task[per_task != common].items())
+    return f", on {common} seeds per method{f' ({rest})' if rest else ''}"
+
+
 def caveats(claims: pd.DataFrame) -> str:
     """The caveats a reader needs before trusting a verdict, as one short list."""
     items = ["<b>Seeds.</b> Verdicts come from exact permutation tests over seeds (equivalence tests for 'about' "
-             "and 'close' claims), each at the 5% level; with 3 seeds per method a comparison is 'reproduced' only "
-             "if every seed of one method lies beyond every seed of the other, and a median needs 4 seeds at all."]
+             f"and 'close' claims), each at the 5% level{_seed_counts(claims)}; with 3 seeds per method a comparison "
+             "is 'reproduced' only if every seed of one method lies beyond every seed of the other, and a median "
+             "needs 4 seeds at all."]
     if _paired(claims).any():
         items.append("<b>Paired by seed.</b> Every method runs seed s from the same initial weights on the same "
                      "reset seeds, so a claim read 'paired by seed' compares the two methods seed by seed: an exact "
@@ -546,7 +560,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>QDP-HRL replication — {html.escape(profile)}</title><style>{STYLE}</style></head><body>",
-        f"<h1>Does QDP-HRL replicate? Profile <code>{html.escape(profile)}</code></h1>",
+        f"<h1>Does QDP-HRL replicate? Study <code>{html.escape(profile)}</code></h1>",
         modified_tree_warning(meta, cells),
     ]
     if claims is not None:
