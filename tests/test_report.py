@@ -153,7 +153,8 @@ def test_a_claim_paired_by_seed_has_its_test_said_and_the_others_do_not(tmp_path
     for paired in (False, True):
         frame = claims()
         if paired:
-            frame.loc[0, "reading"] = "first crossing, paired by seed"  # claims.py's PAIRED_READING suffix
+            frame.loc[0, "reading"] = "first crossing, paired by seed"
+        frame["paired"] = [paired, False, False, False, False]
         build(page, "confirm", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"})
         text = page.read_text()
         assert (said in text) is paired

@@ -330,12 +330,13 @@ def test_a_paired_claim_pairs_by_seed_not_by_row_and_on_the_seeds_both_have():
     row = judge(_claim("less", metric="final_score", paired=True), _paired_table(a, b, seeds_b=[5, 4, 3, 2, 1]))
     assert row["seeds"] == 5 and row["verdict"] == "reproduced" and row["p_value"] == pytest.approx(1 / 32)
     assert row["ours"] == pytest.approx(1.0) and row["ci_low"] == row["ci_high"] == pytest.approx(1.0)
-    assert row["reading"] == "last 10% of training episodes, paired by seed" and row["robust"]
+    assert row["reading"] == "last 10% of training episodes, paired by seed" and row["robust"] and row["paired"]
     assert row["one_seed_out"] == "untestable at 5 seeds"  # 4 left cannot reach 0.05: the verdict rests on all 5
     six = judge(_claim("less", metric="final_score", paired=True), _paired_table(base, base + 1.0))
     assert six["verdict"] == "reproduced" and six["one_seed_out"] == "holds"  # 5 left: each still 1/32
     unpaired = judge(_claim("less", metric="final_score"), _paired_table(a, b, seeds_b=[5, 4, 3, 2, 1]))
-    assert unpaired["verdict"].startswith("not enough") and unpaired["reading"] == "last 10% of training episodes"
+    assert unpaired["verdict"].startswith("not enough") and unpaired["reading"] == "last 10% of training episodes" \
+        and not unpaired["paired"]
     # four seeds in common: the sign-flip test cannot reach 0.05 (1/16), and it asks for the 5 that could
     four = judge(_claim("less", metric="final_score", paired=True),
                  _paired_table(a[:4], a[:4] + [1.0, 1.1, 0.9, 1.2]))

@@ -21,7 +21,7 @@ PAIRED_MIN_SEEDS = 5
 """The fewest seeds in common at which a `paired` claim's sign-flip test can reach the level: its smallest one-sided
 p-value is 1/2^n (5 seeds: 1/32 = 0.031; 4 seeds: 1/16 = 0.0625)."""
 PAIRED_READING = ", paired by seed"
-"""The reading's suffix of a `paired: true` claim in claims.csv (the report finds such claims by it)."""
+"""The reading's suffix of a `paired: true` claim in claims.csv (whose `paired` column says so too)."""
 LACK = "not enough budget/seeds to say"
 FLOOR = {"success_rate": 0.0}
 """A metric's floor: where every seed of both methods sits at it (no training episode passed the success
@@ -355,7 +355,8 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     judged = [judge_reading(claim, part, column, statistic, reps, seed) for _, column, statistic in listed]
     primary = judged[0]
     out |= {k: v for k, v in primary.items() if k != "off_floor"}
-    out["reading"] = listed[0][0] + (PAIRED_READING if claim.get("paired") else "")
+    out["paired"] = bool(claim.get("paired"))
+    out["reading"] = listed[0][0] + (PAIRED_READING if out["paired"] else "")
     out["why"] = PRIMARY_WHY.get(claim["metric"], "") if len(listed) > 1 else ""
     out["other_readings"] = "; ".join(f"{name}: {row['verdict']}" for (name, _, _), row in zip(listed[1:], judged[1:]))
     out["robust"] = all(row["verdict"] == primary["verdict"] for row in judged)
@@ -381,7 +382,8 @@ def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps:
             rows.append(judge(claim, metrics, reps, seed, (paper_episodes or {}).get(claim["task"])))
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
-                        | {"seeds": 0, "censored": 0, "verdict": "not run in this profile"})
+                        | {"seeds": 0, "censored": 0, "verdict": "not run in this profile",
+                           "paired": bool(claim.get("paired"))})
     table = pd.DataFrame(rows)
     if "p_value" in table:  # the comparisons judged here are one family: their false-discovery-rate q
         table["q_value"] = verdicts.fdr_q(table["p_value"].to_numpy(float))

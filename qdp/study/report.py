@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
-from qdp.study.claims import LACK, MIN_SEEDS, PAIRED_READING
+from qdp.study.claims import LACK, MIN_SEEDS
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.tasks import get_card
@@ -350,10 +350,10 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) ->
 
 
 def _paired(claims: pd.DataFrame) -> pd.Series:
-    """Which claims were judged paired by seed (their reading says so: claims.py's PAIRED_READING)."""
-    if "reading" not in claims:
+    """Which claims were judged paired by seed (claims.csv's `paired` column)."""
+    if "paired" not in claims:
         return pd.Series(False, index=claims.index)
-    return claims["reading"].astype(str).str.endswith(PAIRED_READING)
+    return claims["paired"].fillna(False).astype(bool)
 
 
 def _seed_counts(claims: pd.DataFrame) -> str:
