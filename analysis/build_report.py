@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp.provenance import git_revision, package_versions
-from qdp.study.report import build
+from qdp.study.report import build, follow_up_rows
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821
@@ -22,5 +22,8 @@ meta = {"config": dict(sm.params.config), "versions": package_versions(),
 # provenance from each cell's own config.json (written beside its logs; not a DAG input: a cell's logs are)
 cells = {t: {m: [json.load(open(p)) if Path(p).is_file() else {} for p in paths] for m, paths in methods.items()}
          for t, methods in dict(sm.params.cells).items()}
+# the later studies that re-tested a claim of this one (config follow_ups): their own claims tables
+later = follow_up_rows(dict(sm.params.follow_ups), tables.get("claims"),
+                       {Path(p).parts[-3]: pd.read_csv(p) for p in sm.input.follow_ups})
 build(Path(sm.output[0]), sm.params.profile, list(sm.params.tasks), figures, captions, tables, experts, meta, randoms,
-      cells)
+      cells, later)

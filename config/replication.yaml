@@ -73,3 +73,7 @@ task_set:
   lunarlander: {td3.compile: true}                     # phase two: compiled float32 (see 2026-12-17 above)
 variants:
   phrl-matched: {method: phrl, match_advice: qdp-hrl}
+# The pre-registered confirmations of Fig. 4 on fresh Pendulum seeds (config/confirm.yaml, confirm2.yaml): their own
+# reports; this one shows their verdicts beside its own (which stay judged on its seeds 0-9).
+follow_ups:
+  pendulum_faster: [confirm/pendulum_faster_confirm, confirm2/pendulum_faster_confirm2]

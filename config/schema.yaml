@@ -117,6 +117,14 @@ properties:
     type: string
     description: The claims file the report judges (the paper's; the query-rule zoo's is zoo_claims.yaml beside it).
     default: analysis/reference/paper_claims.yaml
+  follow_ups:
+    type: object
+    additionalProperties:
+      type: array
+      minItems: 1
+      items: {type: string, pattern: "^[A-Za-z0-9_.-]+/[A-Za-z0-9_.-]+$"}
+    description: Later studies that re-test a claim of this one on fresh seeds - claim id -> [<study>/<claim id>, ...]; the report shows each one's verdict beside this study's own (read from reports/<study>/tables/claims.csv, which must be built) and keeps its own verdicts.
+    default: {}
   smoothing_window:
     type: integer
     minimum: 1

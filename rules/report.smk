@@ -7,12 +7,14 @@ rule build_report:
         tables=get_report_tables(),
         experts=expand(rules.pretrain_expert.output.record, task=STUDY.tasks),
         randoms=expand(rules.measure_random_policy.output[0], task=STUDY.tasks),
+        follow_ups=STUDY.follow_up_tables(),  # later studies' own reports (built by their own config)
     output:
         f"{REPORTS}/index.html",
     params:
         profile=STUDY_NAME,
         tasks=STUDY.tasks,
         config=config,
+        follow_ups=STUDY.follow_ups,
         captions="rules/captions",
         cells={t: {m: get_run_logs(t, [m], name="config.json") for m in STUDY.methods} for t in STUDY.tasks},
     log:

@@ -268,3 +268,42 @@ def test_the_reports_claims_are_judged_with_the_studys_bootstrap_seed_and_reps(m
     tables.compute(episodes, evals, {"pendulum": get_card("pendulum")}, {"pendulum": {"expert": {"eval_mean": -150.0}}},
                    {"pendulum": {"mean": -1300.0}}, {"pendulum": 200}, methods, claims, window=3, reps=40, seed=7)
     assert seen == [(40, 7)]
+
+
+def _later_claims():
+    frame = claims().iloc[[0]].copy()
+    frame["id"], frame["text"], frame["seeds"] = "pendulum_faster_confirm2", "faster, fresh seeds 20-49", 30
+    frame["ours"], frame["ci_low"], frame["ci_high"], frame["paired"] = 9.6, 6.2, 13.0, True
+    return frame
+
+
+def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys_own(tmp_path):
+    from qdp.study.report import follow_up_rows
+
+    page, frame = tmp_path / "index.html", claims()
+    frame.loc[0, "verdict"] = "not enough budget/seeds to say"
+    later = follow_up_rows({"pendulum_faster": ["confirm2/pendulum_faster_confirm2"]}, frame,
+                           {"confirm2": _later_claims()})
+    build(page, "replication", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"}, later=later)
+    text = page.read_text()
+    said = ("<a href='../confirm2/index.html#claims' title='faster, fresh seeds 20-49'>confirm2</a>: reproduced "
+            "on 30 seeds, paired by seed: Δ 9.6 [6.2, 13.0] (95%)")
+    assert f"<li>pendulum_faster: undecided here; {said}.</li>" in text  # the summary's paragraph
+    assert f"<small>re-tested in {said}</small>" in text  # and the claims table's row
+    assert "Of the <b>3</b> claims of the paper checked here, <b>0</b> reproduced" in text  # its own counts stay
+    build(page, "replication", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"})
+    assert "re-tested" not in page.read_text().lower()
+
+
+def test_a_follow_up_that_points_at_nothing_is_named():
+    import pytest
+
+    from qdp.study.report import follow_up_rows
+
+    later = {"confirm2": _later_claims()}
+    with pytest.raises(ValueError, match="this study has no claim 'pendulum_fastr'"):
+        follow_up_rows({"pendulum_fastr": ["confirm2/pendulum_faster_confirm2"]}, claims(), later)
+    with pytest.raises(ValueError, match="reports/confirm3/tables/claims.csv was not read"):
+        follow_up_rows({"pendulum_faster": ["confirm3/pendulum_faster_confirm2"]}, claims(), later)
+    with pytest.raises(ValueError, match="no claim 'pendulum_faster_confirm' .its claims: pendulum_faster_confirm2"):
+        follow_up_rows({"pendulum_faster": ["confirm2/pendulum_faster_confirm"]}, claims(), later)

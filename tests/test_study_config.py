@@ -114,3 +114,15 @@ def test_a_variants_task_set_for_a_task_not_studied_is_named():
     with pytest.raises(ConfigError, match=r"variants\.cap\.task_set names task.*lunarlander"):
         StudyConfig.from_dict({"tasks": ["pendulum"], "variants": {
             "cap": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_budget": 2400}}}}})
+
+
+def test_follow_ups_name_later_studies_tables_once_and_never_the_study_itself():
+    study = load("replication")
+    assert study.follow_ups == {"pendulum_faster": ["confirm/pendulum_faster_confirm",
+                                                    "confirm2/pendulum_faster_confirm2"]}
+    assert study.follow_up_tables() == ["reports/confirm/tables/claims.csv", "reports/confirm2/tables/claims.csv"]
+    assert all((ROOT / path).is_file() for path in study.follow_up_tables())  # shipped: a fresh clone builds it
+    twice = StudyConfig.from_dict({"name": "r", "follow_ups": {"a": ["c/x"], "b": ["c/y"]}})
+    assert twice.follow_up_tables() == ["reports/c/tables/claims.csv"]
+    with pytest.raises(ConfigError, match="follow_ups name this study .r. itself: r/x"):
+        StudyConfig.from_dict({"name": "r", "follow_ups": {"a": ["r/x"]}})

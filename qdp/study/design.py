@@ -49,6 +49,7 @@ class StudyConfig:
     task_set: dict = field(default_factory=lambda: _default("task_set"))
     variants: dict = field(default_factory=lambda: _default("variants"))
     claims: str = _default("claims")
+    follow_ups: dict = field(default_factory=lambda: _default("follow_ups"))
     smoothing_window: int = _default("smoothing_window")
     random_episodes: int = _default("random_episodes")
     bootstrap_reps: int = _default("bootstrap_reps")
@@ -84,7 +85,16 @@ class StudyConfig:
             stray = sorted(set(entries) - set(study.tasks))
             if stray:
                 raise ConfigError(f"{key} names task(s) not in `tasks`: {', '.join(stray)}")
+        own = sorted(ref for refs in study.follow_ups.values() for ref in refs if ref.split("/")[0] == study.name)
+        if own:
+            raise ConfigError(f"follow_ups name this study ({study.name}) itself: {', '.join(own)}; a follow-up is a "
+                              f"later study's claim (<study>/<claim id>)")
         return study
+
+    def follow_up_tables(self) -> list[str]:
+        """The claims tables of the studies in `follow_ups` (reports/<study>/tables/claims.csv), each once."""
+        studies = dict.fromkeys(ref.split("/")[0] for refs in self.follow_ups.values() for ref in refs)
+        return [f"reports/{name}/tables/claims.csv" for name in studies]
 
     def method_sets(self, method: str, task: str | None = None) -> dict:
         """The --set overrides of a study method on a task, a later one winning: the study's `set`, the task's

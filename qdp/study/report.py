@@ -222,7 +222,58 @@ def _break_even(claim) -> str:
     return f"<br><small>Holds for PHRL's p above {p:.3f} (we ran 0.2; <a href='#caveats'>caveats</a>).</small>"
 
 
-def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
+Later = dict[str, list[tuple[str, pd.Series]]]
+"""A claim id of this study -> [(later study, its claims.csv row), ...]: the follow-ups that re-tested it."""
+
+
+def follow_up_rows(mapping: dict[str, list[str]], claims: pd.DataFrame | None,
+                   tables: dict[str, pd.DataFrame]) -> Later:
+    """The rows of the config's `follow_ups` (claim id -> ['<study>/<claim id>', ...]) from the later studies'
+    claims tables (`tables`: study -> its claims.csv); a claim this study lacks, a study whose table was not read,
+    or an id that table lacks is a ValueError naming it (a pointer to nothing would read as a verdict)."""
+    own = set() if claims is None else set(claims["id"])
+    later: Later = {}
+    for claim_id, refs in mapping.items():
+        if claim_id not in own:
+            raise ValueError(f"follow_ups: this study has no claim '{claim_id}' (its claims: {', '.join(sorted(own))})")
+        for ref in refs:
+            study, _, other = ref.partition("/")
+            if study not in tables:
+                raise ValueError(f"follow_ups.{claim_id}: reports/{study}/tables/claims.csv was not read")
+            rows = tables[study][tables[study]["id"] == other]
+            if rows.empty:
+                raise ValueError(f"follow_ups.{claim_id}: reports/{study}/tables/claims.csv has no claim '{other}' "
+                                 f"(its claims: {', '.join(tables[study]['id'].astype(str))})")
+            later.setdefault(claim_id, []).append((study, rows.iloc[0]))
+    return later
+
+
+def _follow_up(study: str, row: pd.Series) -> str:
+    """One follow-up's verdict, linked to its report (its claim's words on hover): 'confirm2: reproduced on 30 seeds,
+    paired by seed: Δ 9.6 [6.2, 13.0] (95%)'."""
+    paired = ", paired by seed" if str(row.get("paired")) == "True" else ""
+    measured = _measured(row)
+    measured = f": {html.escape(measured)}" if measured != "—" else ""
+    return (f"<a href='../{html.escape(study)}/index.html#claims' title='{html.escape(str(row.get('text')))}'>"
+            f"{html.escape(study)}</a>: {html.escape(str(row.get('verdict')))} on "
+            f"{number(row.get('seeds'), 'seeds')} seeds{paired}{measured}")
+
+
+def follow_up_words(claims: pd.DataFrame, later: Later) -> str:
+    """The summary's paragraph on the claims later studies re-tested: this study's verdict, then each one's."""
+    if not later:
+        return ""
+    items = []
+    for claim_id, rows in later.items():
+        claim = claims[claims["id"] == claim_id].iloc[0]
+        here = "undecided" if claim["verdict"] == LACK else str(claim["verdict"])
+        items.append(f"<li>{html.escape(str(claim['text']))}: {html.escape(here)} here; "
+                     + "; ".join(_follow_up(study, row) for study, row in rows) + ".</li>")
+    return ("<p><b>Re-tested since</b> by later studies on fresh seeds, each with its own report (the counts above "
+            f"and the claims table are this study's own):</p><ul>{''.join(items)}</ul>")
+
+
+def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = None) -> str:
     """The claims with their figure linked where the report shows it (`anchors`), the primary reading's numbers,
     the permutation p, the other readings' verdicts and what would decide an undecided one."""
     head = ("<tr><th>Claim</th><th>Figure</th><th>Paper</th><th>Reading (primary)</th>"
@@ -248,6 +299,8 @@ def claims_table(claims: pd.DataFrame, anchors: set[str]) -> str:
         out = claim.get("one_seed_out")
         if decided and isinstance(out, str) and out:
             mark += f"<br><small>any one seed out: {html.escape(out)}</small>"
+        for study, row in (later or {}).get(claim["id"], []):
+            mark += f"<br><small>re-tested in {_follow_up(study, row)}</small>"
         other = _other_readings(claim.get("other_readings"))
         why = claim.get("why")
         reading = html.escape(str(claim.get("reading") or claim.get("metric", "")))
@@ -547,14 +600,16 @@ def config_table(config: dict) -> str:
 
 def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], captions: dict[str, str],
           tables: dict[str, pd.DataFrame], experts: dict[str, dict], meta: dict,
-          randoms: dict[str, dict] | None = None, cells: dict[str, dict[str, list[dict]]] | None = None) -> None:
+          randoms: dict[str, dict] | None = None, cells: dict[str, dict[str, list[dict]]] | None = None,
+          later: Later | None = None) -> None:
     """Write the report to `out`.
 
     figures: figure stem ('pendulum_reward', 'performance_profile') -> png; captions: kind -> caption;
     tables: stem of each tables/*.csv -> frame; experts, randoms: task -> expert.json / random-policy record;
-    cells: task -> method -> the config.json record of each of its seeds (provenance).
+    cells: task -> method -> the config.json record of each of its seeds (provenance); later: the follow-up
+    studies' rows of this study's claims (`follow_up_rows`).
     """
-    cells = cells or {}
+    cells, later = cells or {}, later or {}
     claims = tables.get("claims")
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
@@ -566,7 +621,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
         sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
-        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed")), caveats(claims[ran]),
+        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed")), follow_up_words(claims, later),
+                  caveats(claims[ran]),
                   "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                   "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
                   "its budget ended is <i>censored</i>: its value is known only to lie beyond its episode count. "
@@ -576,7 +632,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                   "<p>Each row links to the figure it is read from. Δ is the difference the claim is about "
                   "(for “A below B”: B − A), with its interval (95%, or 90% for the equivalence tests of 'about' "
                   f"and 'close' claims); p is the one-sided permutation test's{sign_flip}. "
-                  "Hover a reading for why it is the primary one.</p>", claims_table(claims[ran], anchors)]
+                  "Hover a reading for why it is the primary one.</p>", claims_table(claims[ran], anchors, later)]
         if not ran.all():
             parts += ["<details><summary>Claims on tasks or methods this profile did not run</summary>",
                       claims_table(claims[~ran], anchors), "</details>"]
