@@ -259,18 +259,20 @@ def _follow_up(study: str, row: pd.Series) -> str:
             f"{number(row.get('seeds'), 'seeds')} seeds{paired}{measured}")
 
 
-def follow_up_words(claims: pd.DataFrame, later: Later) -> str:
-    """The summary's paragraph on the claims later studies re-tested: this study's verdict, then each one's."""
-    if not later:
-        return ""
-    items = []
+def follow_up_words(claims: pd.DataFrame, later: Later, task: str) -> str:
+    """The summary's words on a task's claims that later studies re-tested: this study's verdict, then each one's."""
+    said = []
     for claim_id, rows in later.items():
         claim = claims[claims["id"] == claim_id].iloc[0]
+        if claim["task"] != task:
+            continue
         here = "undecided" if claim["verdict"] == LACK else str(claim["verdict"])
-        items.append(f"<li>{html.escape(str(claim['text']))}: {html.escape(here)} here; "
-                     + "; ".join(_follow_up(study, row) for study, row in rows) + ".</li>")
-    return ("<p><b>Re-tested since</b> by later studies on fresh seeds, each with its own report (the counts above "
-            f"and the claims table are this study's own):</p><ul>{''.join(items)}</ul>")
+        said.append(f"{html.escape(str(claim['text']))} ({html.escape(here)} here): "
+                    + "; ".join(_follow_up(study, row) for study, row in rows) + ".")
+    if not said:
+        return ""
+    return (" <i>Re-tested since</i> by later studies on fresh seeds, each with its own report (the counts are this "
+            "study's): " + " ".join(said))
 
 
 def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = None) -> str:
@@ -357,9 +359,9 @@ def budget_words(task: str, per_seed: pd.DataFrame | None) -> str:
     return words
 
 
-def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) -> str:
+def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, later: Later | None = None) -> str:
     """The answer in words: counts overall (robust ones apart), then per task what replicated, what did not, what
-    stays open, and the budget against the paper's."""
+    stays open, the budget against the paper's, and what later studies found of its claims (`later`)."""
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
     p_yes, p_no, p_open = _counts(paper)
@@ -396,7 +398,7 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) ->
             said.append(f"Reproduced: {_listing(part[part['verdict'] == 'reproduced'])}.")
         if t_no:
             said.append(f"Not reproduced: {_listing(part[part['verdict'] == 'not reproduced'])}.")
-        items.append(f"<li>{' '.join(said)}</li>")
+        items.append(f"<li>{' '.join(said)}{follow_up_words(claims, later or {}, task)}</li>")
     not_run = len(claims) - len(ran)
     tail = f"<p>{not_run} claims concern tasks or methods this profile did not run.</p>" if not_run else ""
     return "".join(lines) + f"<ul>{''.join(items)}</ul>" + tail
@@ -621,8 +623,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
         sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
-        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed")), follow_up_words(claims, later),
-                  caveats(claims[ran]),
+        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later), caveats(claims[ran]),
                   "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                   "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
                   "its budget ended is <i>censored</i>: its value is known only to lie beyond its episode count. "
