@@ -289,7 +289,7 @@ def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys
     said = ("<a href='../confirm2/index.html#claims' title='faster, fresh seeds 20-49'>confirm2</a>: reproduced "
             "on 30 seeds, paired by seed: Δ 9.6 [6.2, 13.0] (95%)")
     assert f"<i>Re-tested since</i> by later studies on fresh seeds, each with its own report (the counts are this " \
-           f"study's): pendulum_faster (undecided here): {said}.</li>" in text  # the summary's Pendulum item
+           f"study's): pendulum_faster: undecided here; {said}.</li>" in text  # the summary's Pendulum item
     assert f"<small>re-tested in {said}</small>" in text  # and the claims table's row
     assert "Of the <b>3</b> claims of the paper checked here, <b>0</b> reproduced" in text  # its own counts stay
     build(page, "replication", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"})

@@ -267,7 +267,7 @@ def follow_up_words(claims: pd.DataFrame, later: Later, task: str) -> str:
         if claim["task"] != task:
             continue
         here = "undecided" if claim["verdict"] == LACK else str(claim["verdict"])
-        said.append(f"{html.escape(str(claim['text']))} ({html.escape(here)} here): "
+        said.append(f"{html.escape(str(claim['text']))}: {html.escape(here)} here; "
                     + "; ".join(_follow_up(study, row) for study, row in rows) + ".")
     if not said:
         return ""
