@@ -308,3 +308,23 @@ def test_a_follow_up_that_points_at_nothing_is_named():
         follow_up_rows({"pendulum_faster": ["confirm3/pendulum_faster_confirm2"]}, claims(), later)
     with pytest.raises(ValueError, match="no claim 'pendulum_faster_confirm' .its claims: pendulum_faster_confirm2"):
         follow_up_rows({"pendulum_faster": ["confirm2/pendulum_faster_confirm"]}, claims(), later)
+
+
+def test_the_frontier_in_numbers_gives_intervals_and_the_difference_from_td3_seed_by_seed(tmp_path):
+    from qdp.study.report import frontier_numbers
+
+    per_seed = pd.DataFrame({
+        "task": "pendulum", "seed": [0, 1, 2] * 3, "method": ["td3"] * 3 + ["qdp-hrl"] * 3 + ["risk"] * 3,
+        "advice_total": [0, 0, 0, 10, 20, 30, 5, 5, 5], "switches_total": [0, 0, 0, 4, 5, 6, 1, 2, 3],
+        "final_score_train": [0.5, 0.6, 0.7, 0.6, 0.8, 1.0, 0.6, 0.7, 0.8]})
+    text = frontier_numbers(per_seed, "pendulum")
+    # qdp-hrl: differences 0.1, 0.2, 0.3 (sd 0.1): t(0.975, 2) = 4.303 gives ±0.248; advice 20 ± 24.8
+    assert ("<tr><td>QDP-HRL</td><td class='n'>3</td><td>20 [-5, 45]</td><td>5</td><td>0.800 [0.303, 1.297]</td>"
+            "<td>+0.200 [-0.048, +0.448]</td></tr>") in text
+    # risk: the same 0.1 above TD3 on every seed, no spread: no interval to give
+    assert "<td>5</td><td>2</td><td>0.700 [0.452, 0.948]</td><td>+0.100</td></tr>" in text
+    assert "<tr><td>TD3</td><td class='n'>3</td><td>0</td><td>0</td><td>0.600 [0.352, 0.848]</td><td>—</td>" in text
+    assert frontier_numbers(per_seed, "lunarlander") == "" and frontier_numbers(None, "pendulum") == ""
+    page = tmp_path / "index.html"
+    build(page, "zoo", ["pendulum"], {}, {}, {"claims": claims(), "per_seed": per_seed}, {}, {"git": "x"})
+    assert "<summary>The frontier in numbers</summary>" in page.read_text()

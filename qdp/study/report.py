@@ -20,6 +20,7 @@ from qdp import files
 from qdp.study.claims import LACK, MIN_SEEDS
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
+from qdp.study.verdicts import t_interval
 from qdp.tasks import get_card
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
@@ -550,6 +551,47 @@ def _figure(path: Path, caption: str, anchor: str = "") -> str:
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
+def _mean_interval(values, digits: int, signed: bool = False) -> str:
+    """'mean [low, high]' of a 95% t interval over seeds (with a sign where `signed`); the mean alone where the
+    interval has no width at the digits shown (one value, no spread)."""
+    values = pd.Series(values, dtype=float).dropna()
+    if values.empty:
+        return "—"
+    mean, low, high = t_interval(values.to_numpy(), level=0.95)
+    sign = "+" if signed else ""
+    shown = lambda v: f"{v:{sign},.{digits}f}"  # noqa: E731
+    return shown(mean) if shown(low) == shown(high) else f"{shown(mean)} [{shown(low)}, {shown(high)}]"
+
+
+def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
+    """The frontier figure in numbers, one row per method: advice spent, context switches and the final score
+    (training-curve reading) with 95% t intervals over seeds, and the score's difference from TD3's paired by seed
+    (every method runs seed s from TD3's initial weights and reset seeds: the seed sets much of a score, so the
+    paired interval is the one that can tell methods apart). '' without the columns or the task's rows."""
+    if per_seed is None or not {"advice_total", "final_score_train"} <= set(per_seed):
+        return ""
+    part = per_seed[per_seed["task"] == task]
+    if part.empty:
+        return ""
+    td3 = part[part["method"] == "td3"].set_index("seed")["final_score_train"]
+    rows = []
+    for method, runs in part.groupby("method", sort=False):
+        score = runs.set_index("seed")["final_score_train"]
+        common = score.index.intersection(td3.index)
+        paired = "—" if method == "td3" or common.empty else _mean_interval(score[common] - td3[common], 3, signed=True)
+        switches = runs["switches_total"].mean() if "switches_total" in runs else float("nan")
+        rows.append({"method": method, "seeds": len(runs), "advice": _mean_interval(runs["advice_total"], 0),
+                     "switches": "—" if pd.isna(switches) else f"{switches:,.0f}",
+                     "score": _mean_interval(runs["final_score_train"], 3), "paired": paired})
+    headers = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
+               "switches": "Context switches per seed", "score": "Final score [95%]",
+               "paired": "Final score − TD3's, paired by seed [95%]"}
+    return ("<details><summary>The frontier in numbers</summary><p>Means over seeds with 95% t intervals; the final "
+            "score is the frontier's (last 10% of training episodes, expert-normalised); its difference from TD3's "
+            "is taken seed by seed (same initial weights and reset seeds), which removes what the seed sets.</p>"
+            + table(pd.DataFrame(rows), headers=headers) + "</details>")
+
+
 def aggregates_words(aggregates: pd.DataFrame, tasks: list[str]) -> str:
     """What the cross-task aggregates cover, naming any task left out because its expert does not beat the random
     policy (its `tasks` column: the tasks aggregated, space-separated; absent in tables of older runs)."""
@@ -655,6 +697,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
             _figure(path, task_caption(captions.get(kind, CAPTIONS.get(kind, kind.replace("_", " "))), task, kind),
                     figure_anchor(task, kind))
             for kind, path in shown) + "</div>")
+        parts.append(frontier_numbers(tables.get("per_seed"), task))
     parts.append("<h2>Across tasks</h2>")
     if "aggregates" in tables:
         parts += [aggregates_words(tables["aggregates"], tasks), table(tables["aggregates"].drop(columns="tasks",
