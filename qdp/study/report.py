@@ -563,16 +563,20 @@ def _mean_interval(values, digits: int, signed: bool = False) -> str:
     return shown(mean) if shown(low) == shown(high) else f"{shown(mean)} [{shown(low)}, {shown(high)}]"
 
 
-def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
-    """The frontier figure in numbers, one row per method: advice spent, context switches and the final score
-    (training-curve reading) with 95% t intervals over seeds, and the score's difference from TD3's paired by seed
-    (every method runs seed s from TD3's initial weights and reset seeds: the seed sets much of a score, so the
-    paired interval is the one that can tell methods apart). '' without the columns or the task's rows."""
+FRONTIER_HEADERS = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
+                    "switches": "Context switches per seed", "score": "Final score [95%]",
+                    "paired": "Final score − TD3's, paired by seed [95%]"}
+"""The frontier-in-numbers table's columns (`frontier_frame`) and their headers."""
+
+
+def frontier_frame(per_seed: pd.DataFrame | None, task: str) -> pd.DataFrame:
+    """The frontier figure in numbers, one row per method (cells as text): advice spent, context switches and the
+    final score (training-curve reading) with 95% t intervals over seeds, and the score's difference from TD3's
+    paired by seed (every method runs seed s from TD3's initial weights and reset seeds: the seed sets much of a
+    score, so the paired interval is the one that can tell methods apart). Empty without the columns or the task."""
     if per_seed is None or not {"advice_total", "final_score_train"} <= set(per_seed):
-        return ""
+        return pd.DataFrame(columns=list(FRONTIER_HEADERS))
     part = per_seed[per_seed["task"] == task]
-    if part.empty:
-        return ""
     td3 = part[part["method"] == "td3"].set_index("seed")["final_score_train"]
     rows = []
     for method, runs in part.groupby("method", sort=False):
@@ -583,13 +587,18 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
         rows.append({"method": method, "seeds": len(runs), "advice": _mean_interval(runs["advice_total"], 0),
                      "switches": "—" if pd.isna(switches) else f"{switches:,.0f}",
                      "score": _mean_interval(runs["final_score_train"], 3), "paired": paired})
-    headers = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
-               "switches": "Context switches per seed", "score": "Final score [95%]",
-               "paired": "Final score − TD3's, paired by seed [95%]"}
+    return pd.DataFrame(rows, columns=list(FRONTIER_HEADERS))
+
+
+def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
+    """`frontier_frame` as the task section's folded table; '' where it has no rows."""
+    frame = frontier_frame(per_seed, task)
+    if frame.empty:
+        return ""
     return ("<details><summary>The frontier in numbers</summary><p>Means over seeds with 95% t intervals; the final "
             "score is the frontier's (last 10% of training episodes, expert-normalised); its difference from TD3's "
             "is taken seed by seed (same initial weights and reset seeds), which removes what the seed sets.</p>"
-            + table(pd.DataFrame(rows), headers=headers) + "</details>")
+            + table(frame, headers=FRONTIER_HEADERS) + "</details>")
 
 
 def aggregates_words(aggregates: pd.DataFrame, tasks: list[str]) -> str:

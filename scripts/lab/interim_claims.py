@@ -4,7 +4,9 @@ listed as "not run". A look at a study in progress, not the report; docs/replica
 q_value is over the claims it judges (one task, or --ids), the report's over every claim of the study.
 
 Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarlander] [--ids ID ...] [--csv PATH]
-(--csv: every column of the judged rows, as the report's claims.csv has them)
+       [--frontier]
+(--csv: every column of the judged rows, as the report's claims.csv has them; --frontier: also the report's frontier
+in numbers, qdp.study.report.frontier_frame, of the cells shipped so far)
 """
 
 import argparse
@@ -17,6 +19,7 @@ import yaml
 from qdp.files import ROOT
 from qdp.study.claims import judge_all, load_claims, per_seed_metrics
 from qdp.study.design import StudyConfig
+from qdp.study.report import FRONTIER_HEADERS, frontier_frame
 from qdp.tasks import get_card
 
 
@@ -51,6 +54,7 @@ def main() -> None:
     parser.add_argument("--task", default="lunarlander")
     parser.add_argument("--ids", nargs="*", help="only these claim ids (default: every claim of the task)")
     parser.add_argument("--csv", help="also write every column of the judged rows to this file")
+    parser.add_argument("--frontier", action="store_true", help="also print the frontier in numbers")
     args = parser.parse_args()
     study, metrics = committed_metrics(args.study, args.task)
     card = get_card(args.task)
@@ -67,6 +71,9 @@ def main() -> None:
         print(table[columns].to_string(index=False))
     if args.csv:
         table.to_csv(args.csv, index=False)
+    if args.frontier:
+        print()
+        print(frontier_frame(metrics, args.task).rename(columns=FRONTIER_HEADERS).to_string(index=False))
 
 
 if __name__ == "__main__":
