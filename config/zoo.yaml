@@ -9,16 +9,20 @@
 #   novelty, risk, hysteresis            ThriftyDAgger / LazyDAgger-style rules at a 7% target ask rate
 #   always                               every gate-open step: the upper bound of advice
 #   random@<rule>                        random asking matched to <rule>'s advice (rule match_advice): the comparison
-#                                        "rule beats random at equal advice" (analysis/reference/zoo_claims.yaml)
+#                                        "rule beats random at equal advice" (analysis/reference/zoo_claims.yaml); not
+#                                        for `always`, whose match would ask on every gate-open step too (p = 1): it
+#                                        was dropped on 2026-12-22 before either had run (docs/zoo.md)
 # Pendulum first (10 seeds, the paper's 200 episodes; its cells trained at 239e670 and fa0bf4d, before lunarlander
 # was added here), then LunarLander at the shipped 100k steps and 5 seeds (docs/zoo.md says why not phase two's 300k;
 # its cells run from the commit that added it, which changed no code).
 # Measured (docs/zoo.md, status): a 5-seed Pendulum job trains 41.5 min beside another (~160 seed-steps/s for the
-# machine), so Pendulum's 32 jobs are ~11 h here and LunarLander's 16 methods x 5 seeds x 100k ~14 h.
+# machine), so Pendulum's 32 jobs are ~11 h here and LunarLander's 16 methods x 5 seeds x 100k ~14 h (30 and 15
+# since random@always left; on 2026-12-22's host an advised 5-seed Pendulum job ran at 6-8 env steps/s beside
+# another, about half the earlier sessions' rate: docs/zoo.md).
 name: zoo
 tasks: [pendulum, lunarlander]
 methods: [td3, qdp-hrl, qdp-cap-low, qdp-cap-high, random-p02, random-p07, random-p20, novelty, risk, hysteresis, always,
-          random@qdp-hrl, random@novelty, random@risk, random@hysteresis, random@always]
+          random@qdp-hrl, random@novelty, random@risk, random@hysteresis]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 task_seeds: {lunarlander: [0, 1, 2, 3, 4]}
 seed_group: 5
@@ -44,4 +48,3 @@ variants:
   random@novelty: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: novelty}
   random@risk: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: risk}
   random@hysteresis: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: hysteresis}
-  random@always: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: always}

@@ -4,6 +4,9 @@
 # score (read first off the training curve), paired by seed (`paired: true`: every method runs seed s from the same
 # initial weights on the same reset seeds, and on Pendulum the seed sets most of a final score; pre-registered
 # 2026-12-21 before any random@ cell was read, docs/zoo.md). Tasks not in a profile say "not run".
+# `always` has no pair (removed 2026-12-22, before any `always` cell had run): random asking matched to it gets
+# p = A / G = 1 (it asks on every gate-open step, so its advice A is its gate-open steps G, qdp/study/matching.py)
+# and is `always` capped at always's mean advice, not random timing: a comparison null by construction.
 
 - {id: pendulum_qdp_hrl_spends, task: pendulum, source: extension, kind: close, metric: advice_total, method: random@qdp-hrl, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "random@qdp-hrl spends qdp-hrl's advice, within 10% (pendulum)"}
@@ -21,10 +24,6 @@
    text: "random@hysteresis spends hysteresis's advice, within 10% (pendulum)"}
 - {id: pendulum_hysteresis_beats_random, task: pendulum, source: extension, kind: more, metric: final_score, paired: true, method: hysteresis, versus: random@hysteresis,
    text: "At equal advice, hysteresis ends with a higher score than random asking (pendulum)"}
-- {id: pendulum_always_spends, task: pendulum, source: extension, kind: close, metric: advice_total, method: random@always, versus: always, tolerance: 0.1, relative: true,
-   text: "random@always spends always's advice, within 10% (pendulum)"}
-- {id: pendulum_always_beats_random, task: pendulum, source: extension, kind: more, metric: final_score, paired: true, method: always, versus: random@always,
-   text: "At equal advice, always ends with a higher score than random asking (pendulum)"}
 - {id: lunarlander_qdp_hrl_spends, task: lunarlander, source: extension, kind: close, metric: advice_total, method: random@qdp-hrl, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "random@qdp-hrl spends qdp-hrl's advice, within 10% (lunarlander)"}
 - {id: lunarlander_qdp_hrl_beats_random, task: lunarlander, source: extension, kind: more, metric: final_score, paired: true, method: qdp-hrl, versus: random@qdp-hrl,
@@ -41,7 +40,3 @@
    text: "random@hysteresis spends hysteresis's advice, within 10% (lunarlander)"}
 - {id: lunarlander_hysteresis_beats_random, task: lunarlander, source: extension, kind: more, metric: final_score, paired: true, method: hysteresis, versus: random@hysteresis,
    text: "At equal advice, hysteresis ends with a higher score than random asking (lunarlander)"}
-- {id: lunarlander_always_spends, task: lunarlander, source: extension, kind: close, metric: advice_total, method: random@always, versus: always, tolerance: 0.1, relative: true,
-   text: "random@always spends always's advice, within 10% (lunarlander)"}
-- {id: lunarlander_always_beats_random, task: lunarlander, source: extension, kind: more, metric: final_score, paired: true, method: always, versus: random@always,
-   text: "At equal advice, always ends with a higher score than random asking (lunarlander)"}
