@@ -26,6 +26,11 @@ methods: [td3, qdp-hrl, qdp-cap-low, qdp-cap-high, random-p02, random-p07, rando
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 task_seeds: {lunarlander: [0, 1, 2, 3, 4]}
 seed_group: 5
+# LunarLander: one seed per job (2026-12-22, before any LunarLander cell ran), as the replication's phase two: two
+# such jobs side by side gave 163 seed-steps/s on this CPU, and one 5-seed job alone 88.5 (docs/performance.md,
+# "Phase two's job shape": two at most ~177), and a job is ~20-40 min instead of ~1.5-3 h, so one always fits a 3-hour session (a
+# cut job restarts from zero on a fresh machine). Every LunarLander cell has this shape; Pendulum's stay 5-seed.
+task_seed_group: {lunarlander: 1}
 steps: {pendulum: 40000, lunarlander: 100000}
 eval_every: 10000
 eval_episodes: 10
