@@ -136,9 +136,9 @@ def test_zoo_caps_take_their_task_budget():
     assert result.returncode == 0, result.text
     assert "advice.advice_budget=200" in result.text and "advice.advice_budget=400" in result.text
     lunar = [line for line in result.text.splitlines() if "qdp train --task lunarlander" in line]
-    assert len(lunar) == 2 and all("--seeds 0 1 2 3 4 --total-steps 100000" in line for line in lunar)
-    assert any("advice.advice_budget=2400" in line for line in lunar)
-    assert any("advice.advice_budget=4800" in line for line in lunar)
+    assert len(lunar) == 2 and all("--total-steps 100000" in line for line in lunar)  # one seed per job there
+    assert any("--seeds 0 --" in line and "advice.advice_budget=2400" in line for line in lunar)
+    assert any("--seeds 4 --" in line and "advice.advice_budget=4800" in line for line in lunar)
 
 
 def test_ablation_variants_pass_their_overrides():
