@@ -12,9 +12,9 @@
 #                                        "rule beats random at equal advice" (analysis/reference/zoo_claims.yaml); not
 #                                        for `always`, whose match would ask on every gate-open step too (p = 1): it
 #                                        was dropped on 2026-12-22 before either had run (docs/zoo.md)
-# Pendulum first (10 seeds, the paper's 200 episodes; its cells trained at 239e670 and fa0bf4d, before lunarlander
-# was added here), then LunarLander at the shipped 100k steps and 5 seeds (docs/zoo.md says why not phase two's 300k;
-# its cells run from the commit that added it, which changed no code).
+# Pendulum first (10 seeds, the paper's 200 episodes; its cells trained at fa0bf4d and 239e670, before lunarlander
+# was added here, and the rest from c3b8375), then LunarLander at the shipped 100k steps and 5 seeds (docs/zoo.md says
+# why not phase two's 300k), from c3b8375; these commits differ in config only (the same qdp/engine).
 # Measured (docs/zoo.md, status): a 5-seed Pendulum job trains 41.5 min beside another (~160 seed-steps/s for the
 # machine), so Pendulum's 32 jobs are ~11 h here and LunarLander's 16 methods x 5 seeds x 100k ~14 h (30 and 15
 # since random@always left; on 2026-12-22's host an advised 5-seed Pendulum job ran at 6-8 env steps/s beside
