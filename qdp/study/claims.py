@@ -163,7 +163,7 @@ def _values(part: pd.DataFrame, method: str, column: str) -> tuple[np.ndarray, n
     return values, np.where(np.isfinite(values), values, rows[CENSORED[column]].to_numpy(float))
 
 
-def _paired(part: pd.DataFrame, method: str, versus: str, column: str) -> tuple[np.ndarray, np.ndarray]:
+def paired_values(part: pd.DataFrame, method: str, versus: str, column: str) -> tuple[np.ndarray, np.ndarray]:
     """The two methods' values on the seeds both have, in seed order (a `paired` claim's pairs)."""
     a, b = (part[part["method"] == m].set_index("seed")[column] for m in (method, versus))
     common = a.index.intersection(b.index).sort_values()
@@ -237,7 +237,7 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
         return out
     other, other_bounds = _values(part, claim["versus"], column)
     if claim.get("paired"):  # a censored seed (no value) leaves the reading undecided: no bound stands in for it
-        values, other = _paired(part, claim["method"], claim["versus"], column)
+        values, other = paired_values(part, claim["method"], claim["versus"], column)
         bounds, other_bounds, observed = values, other, np.isfinite(values)
     other_observed = np.isfinite(other)
     n = min(values.size, other.size)

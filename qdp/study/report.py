@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
-from qdp.study.claims import LACK, MIN_SEEDS
+from qdp.study.claims import LACK, MIN_SEEDS, paired_values
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.study.verdicts import t_interval
@@ -577,12 +577,10 @@ def frontier_frame(per_seed: pd.DataFrame | None, task: str) -> pd.DataFrame:
     if per_seed is None or not {"advice_total", "final_score_train"} <= set(per_seed):
         return pd.DataFrame(columns=list(FRONTIER_HEADERS))
     part = per_seed[per_seed["task"] == task]
-    td3 = part[part["method"] == "td3"].set_index("seed")["final_score_train"]
     rows = []
     for method, runs in part.groupby("method", sort=False):
-        score = runs.set_index("seed")["final_score_train"]
-        common = score.index.intersection(td3.index)
-        paired = "—" if method == "td3" or common.empty else _mean_interval(score[common] - td3[common], 3, signed=True)
+        ours, td3 = paired_values(part, method, "td3", "final_score_train")
+        paired = "—" if method == "td3" or not ours.size else _mean_interval(ours - td3, 3, signed=True)
         switches = runs["switches_total"].mean() if "switches_total" in runs else float("nan")
         rows.append({"method": method, "seeds": len(runs), "advice": _mean_interval(runs["advice_total"], 0),
                      "switches": "—" if pd.isna(switches) else f"{switches:,.0f}",
