@@ -319,11 +319,14 @@ def test_the_frontier_in_numbers_gives_intervals_and_the_difference_from_td3_see
         "final_score_train": [0.5, 0.6, 0.7, 0.6, 0.8, 1.0, 0.6, 0.7, 0.8]})
     text = frontier_numbers(per_seed, "pendulum")
     # qdp-hrl: differences 0.1, 0.2, 0.3 (sd 0.1): t(0.975, 2) = 4.303 gives ±0.248; advice 20 ± 24.8
-    assert ("<tr><td>QDP-HRL</td><td class='n'>3</td><td>20 [-5, 45]</td><td>5</td><td>0.800 [0.303, 1.297]</td>"
-            "<td>+0.200 [-0.048, +0.448]</td></tr>") in text
+    # (every column but the method's aligns as numbers)
+    assert ("<tr><td>QDP-HRL</td><td class='n'>3</td><td class='n'>20 [-5, 45]</td><td class='n'>5</td>"
+            "<td class='n'>0.800 [0.303, 1.297]</td><td class='n'>+0.200 [-0.048, +0.448]</td></tr>") in text
     # risk: the same 0.1 above TD3 on every seed, no spread: no interval to give
-    assert "<td>5</td><td>2</td><td>0.700 [0.452, 0.948]</td><td>+0.100</td></tr>" in text
-    assert "<tr><td>TD3</td><td class='n'>3</td><td>0</td><td>0</td><td>0.600 [0.352, 0.848]</td><td>—</td>" in text
+    assert ("<td class='n'>5</td><td class='n'>2</td><td class='n'>0.700 [0.452, 0.948]</td>"
+            "<td class='n'>+0.100</td></tr>") in text
+    assert ("<tr><td>TD3</td><td class='n'>3</td><td class='n'>0</td><td class='n'>0</td>"
+            "<td class='n'>0.600 [0.352, 0.848]</td><td class='n'>—</td>") in text
     assert frontier_numbers(per_seed, "lunarlander") == "" and frontier_numbers(None, "pendulum") == ""
     page = tmp_path / "index.html"
     build(page, "zoo", ["pendulum"], {}, {}, {"claims": claims(), "per_seed": per_seed}, {}, {"git": "x"})

@@ -89,8 +89,10 @@ def number(value, column: str = "") -> str:
     return f"{value:.2f}"
 
 
-def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[str, str] | None = None) -> str:
-    """An HTML table with readable headers (`headers`, else COLUMNS), method and task names, formatted numbers."""
+def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[str, str] | None = None,
+          numeric: frozenset[str] = frozenset()) -> str:
+    """An HTML table with readable headers (`headers`, else COLUMNS), method and task names, formatted numbers;
+    text cells of the `numeric` columns (numbers already written out, e.g. with an interval) align as numbers."""
     columns = [c for c in (columns or list(frame.columns)) if c in frame.columns]
     headers = headers or COLUMNS
     head = "".join(f"<th>{html.escape(headers.get(c, c))}</th>" for c in columns)
@@ -108,7 +110,8 @@ def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[s
             elif c == "task" and isinstance(value, str):
                 cells.append(f"<td>{html.escape(TASKS.get(value, value))}</td>")
             elif isinstance(value, str):
-                cells.append(f"<td>{html.escape(value)}</td>")
+                aligned = " class='n'" if c in numeric else ""
+                cells.append(f"<td{aligned}>{html.escape(value)}</td>")
             else:
                 cells.append(f"<td class='n'>{number(value, c)}</td>")
         rows.append("<tr>" + "".join(cells) + "</tr>")
@@ -596,7 +599,8 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
     return ("<details><summary>The frontier in numbers</summary><p>Means over seeds with 95% t intervals; the final "
             "score is the frontier's (last 10% of training episodes, expert-normalised); its difference from TD3's "
             "is taken seed by seed (same initial weights and reset seeds), which removes what the seed sets.</p>"
-            + table(frame, headers=FRONTIER_HEADERS) + "</details>")
+            + table(frame, headers=FRONTIER_HEADERS, numeric=frozenset(FRONTIER_HEADERS) - {"method"})
+            + "</details>")
 
 
 def aggregates_words(aggregates: pd.DataFrame, tasks: list[str]) -> str:
