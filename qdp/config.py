@@ -110,6 +110,13 @@ class AdviceConfig:
     (>= target_rate)."""
     rule_window: int = 1000
     """`novelty`, `risk`, `hysteresis`: how many recent steps' scores set the threshold."""
+    novelty_ensemble: int = 0
+    """`novelty`, `hysteresis`: 0 scores a state by the twin critics' |Q1 - Q2|; K >= 2 by the action variance of K
+    small policies per seed fitted to B_h by behaviour cloning (ThriftyDAgger's ensemble; needs advantage_loss,
+    which keeps B_h). qdp.engine.advice.ensemble."""
+    ensemble_hidden: int = 64
+    """With `novelty_ensemble`: the members' width (two hidden layers); they learn at td3.actor_lr on td3.batch_size
+    pairs per update."""
     queue_len: int = 15
     """Length n of the sliding window Que of recent disagreements (Table I)."""
     queue_prefill: int = 0

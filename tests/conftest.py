@@ -28,3 +28,24 @@ def make_policy_file(path: Path, task: str, seed: int = 123, hidden: int = 32) -
 @pytest.fixture
 def policy_file(tmp_path):
     return lambda task: make_policy_file(tmp_path / f"{task}_advisor.pt", task)
+
+
+def full_and_resumed(root: Path, config, card, stop: int, expert: Path | None = None) -> tuple[Path, Path]:
+    """Train `config` on `card` under root/full, and under root/cut stopped (checkpointed) at the first episode end
+    at or past step `stop`, then resumed to the end: the two run folders, whose logs a resume must make equal."""
+    from qdp.engine.train import Interrupted, Trainer
+
+    def run(out, stop=None):
+        trainer = Trainer(config, card, root / out, expert=expert)
+        if stop is not None:
+            trainer.on_episode = lambda t, k, row: setattr(t, "_stop", t.step >= stop)
+        try:
+            trainer.run()
+        finally:
+            trainer.close()
+
+    run("full")
+    with pytest.raises(Interrupted):
+        run("cut", stop=stop)
+    run("cut")
+    return root / "full", root / "cut"

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 import torch
 
-from conftest import TINY
+from conftest import TINY, full_and_resumed
 from qdp.config import make_config
 from qdp.engine.runlog import EPISODE_COLUMNS
 from qdp.engine.train import Trainer
@@ -187,26 +187,11 @@ def test_a_hardcore_run_resumes_to_the_uninterrupted_runs_logs(tmp_path):
     # every episode a new world. 100-step episodes: enough of them for the history to matter (tests/test_wrappers.py)
     import dataclasses
 
-    from qdp.engine.train import Interrupted
-
     card = dataclasses.replace(get_card("bipedal_hardcore"), max_episode_steps=100)
     config = make_config({"task": "bipedal_hardcore", "method": "td3", "seeds": (0,), "total_steps": 1200, **TINY})
-
-    def run(out, stop=None):
-        trainer = Trainer(config, card, tmp_path / out)
-        if stop is not None:
-            trainer.on_episode = lambda t, k, row: setattr(t, "_stop", t.step >= stop)
-        try:
-            trainer.run()
-        finally:
-            trainer.close()
-
-    run("full")
-    with pytest.raises(Interrupted):
-        run("cut", stop=700)
-    run("cut")
-    a = pd.read_csv(tmp_path / "full" / "seed0" / "episodes.csv").drop(columns="wall_time")
-    b = pd.read_csv(tmp_path / "cut" / "seed0" / "episodes.csv").drop(columns="wall_time")
+    full, cut = full_and_resumed(tmp_path, config, card, stop=700)
+    a = pd.read_csv(full / "seed0" / "episodes.csv").drop(columns="wall_time")
+    b = pd.read_csv(cut / "seed0" / "episodes.csv").drop(columns="wall_time")
     assert len(a) >= 12
     pd.testing.assert_frame_equal(a, b)
 

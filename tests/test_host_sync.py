@@ -66,3 +66,23 @@ def test_steps_read_back_only_the_action(tmp_path, policy_file, count_reads, met
         trainer.step_once()
     trainer.close()
     assert dict(calls) == {"cpu": steps, "numpy": steps}, dict(calls)  # action.cpu().numpy(), once a step
+
+
+def test_the_novelty_ensemble_adds_no_read_back(tmp_path, policy_file, count_reads):
+    """The ensemble's score, its rescoring of the window (at step 101) and its update stay on the device."""
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 400, **TINY,
+                          "td3.compile": False, "advice.gate": "novelty", "advice.novelty_ensemble": 3})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
+    trainer.prepare()
+    for _ in range(80):  # past learning start (50 steps): the members' Adam states exist
+        trainer.step_once()
+    calls, skip = count_reads
+    for opt in (trainer.learner.actor_opt, trainer.learner.critic_opt, trainer.advice.ensemble.opt):
+        skip.update(id(state["step"]) for state in opt.state.values())
+    calls.clear()
+    steps = 40  # steps 81-120: the window is rescored before step 101's score
+    for _ in range(steps):
+        trainer.step_once()
+    trainer.close()
+    assert trainer.advice.ensemble.seen == 120
+    assert dict(calls) == {"cpu": steps, "numpy": steps}, dict(calls)

@@ -99,6 +99,7 @@ class Trainer(RunLifecycle):
             self.end_episodes(done, sigma, self._wall())
         if self.step >= self.learning_starts:  # one TD3 update per seed (qdp.engine.update)
             self.learner.learn(self.buffer, self.advice.human, self.streams)
+            self.advice.learn()
 
     def end_episodes(self, done: list[int], sigma: float, wall: float) -> None:
         """Log the episodes that ended (seeds `done`), fold them into the advice totals, reset those envs."""

@@ -13,6 +13,7 @@ import torch
 
 from qdp.engine.advice import gates
 from qdp.engine.advice.backends import load_advisor
+from qdp.engine.advice.ensemble import ActorEnsemble
 from qdp.engine.advice.rules import QUERY_RULES
 from qdp.engine.buffers import AdviceBuffer
 
@@ -33,6 +34,8 @@ class Advice:
         self.advisor, self.human, self.ask_stream = advisor, human, ask_stream
         self.expert_path = None
         """The policy file the advisor came from (set by `for_run`)."""
+        self.ensemble: ActorEnsemble | None = None
+        """`advice.novelty_ensemble`'s members (set by `for_run`; None: novelty is the twin critics')."""
         self.rule = QUERY_RULES.get(config.gate)
         self.queue = queue
         self.window = gates.empty_window(seeds, config.rule_window, device)  # novelty/risk/hysteresis scores
@@ -65,6 +68,13 @@ class Advice:
         queue = gates.empty_queue(E, advice.queue_len, advice.queue_prefill, device)
         out = cls(advice, threshold, E, queue, advisor, human, streams["ask"], device)
         out.expert_path = path
+        if advice.novelty_ensemble:
+            members = advice.novelty_ensemble
+            streams["novelty_ensemble"] = ActorEnsemble.batch_stream(seeds, members, config.td3.batch_size,
+                                                                     config.rng_chunk, device)
+            out.ensemble = ActorEnsemble(seeds, members, obs_dim, act_dim, advice.ensemble_hidden,
+                                         config.td3.actor_lr, streams["novelty_ensemble"], device,
+                                         window=advice.rule_window)
         return out
 
     def sync(self) -> None:
@@ -104,6 +114,11 @@ class Advice:
         if self.human is not None:
             self.human.add(obs, advised_action, use)
         return torch.where(use.unsqueeze(1), advised_action, agent)
+
+    def learn(self) -> None:
+        """The advice path's own learning, beside each TD3 update: the novelty ensemble's step on B_h (if any)."""
+        if self.ensemble is not None:
+            self.ensemble.learn(self.human)
 
     def episode_counts(self) -> dict[str, np.ndarray]:
         """This episode's counters on the host (one sync, at an episode's end); copies: on a CPU device
@@ -151,6 +166,7 @@ class Advice:
                 "advice_total": self.advice_total.copy(), "queries_total": self.queries_total.copy(),
                 "counters": {n: c.clone() for n, c in self.counters.items()},
                 "human": None if self.human is None else self.human.state_dict(),
+                "ensemble": None if self.ensemble is None else self.ensemble.state_dict(),
                 "advisor": {} if self.advisor is None else self.advisor.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
@@ -164,6 +180,8 @@ class Advice:
         self.prompted = state.get("prompted", self.prompted).clone()
         if self.human is not None:
             self.human.load_state_dict(state["human"])
+        if self.ensemble is not None:  # (a checkpoint of another ensemble setting is refused by its config check)
+            self.ensemble.load_state_dict(state["ensemble"])
         if self.advisor is not None:  # checkpoints before the advisor protocol (2026-12-16) hold no advisor state
             self.advisor.load_state_dict(state.get("advisor", {}))
         self.sync()

@@ -46,13 +46,24 @@ def _above_window(advice: Advice, score: torch.Tensor, rate: float) -> torch.Ten
     return passed
 
 
-def _ask_novelty(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
-    """ThriftyDAgger's novelty with the twin critics as the ensemble: |Q1 - Q2| in the top `target_rate` of the last
-    `rule_window` steps, under the return gate."""
+def _novelty(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """(E,): the novelty score, the twin critics' |Q1 - Q2| or, with `advice.novelty_ensemble`, the actor
+    ensemble's action variance (qdp.engine.advice.ensemble); the episode log's disagreement is |Q1 - Q2| either way."""
     i_s = gates.disagreement(_twin_q(critic, obs, agent), absolute=True)
     advice.counters["dis_sum"] += i_s
-    return _above_window(advice, i_s, advice.config.target_rate) & gates.return_gate(advice.r_episode_t,
-                                                                                      advice.threshold)
+    if advice.ensemble is None:
+        return i_s
+    if advice.ensemble.due():  # the window's scores under the members as they are now
+        advice.window = advice.ensemble.rescore(advice.window)
+    return advice.ensemble.score(obs)
+
+
+def _ask_novelty(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
+    """ThriftyDAgger's novelty: an ensemble's disagreement (the twin critics, or K small actors) in the top
+    `target_rate` of the last `rule_window` steps, under the return gate."""
+    score = _novelty(advice, obs, agent, critic)
+    return _above_window(advice, score, advice.config.target_rate) & gates.return_gate(advice.r_episode_t,
+                                                                                        advice.threshold)
 
 
 def _ask_risk(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
@@ -67,8 +78,7 @@ def _ask_risk(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) ->
 def _ask_hysteresis(advice: Advice, obs: torch.Tensor, agent: torch.Tensor, critic) -> torch.Tensor:
     """LazyDAgger's switch on novelty: start asking above the top-`target_rate` threshold, stop below the
     top-`stop_rate` one (fewer context switches for a person)."""
-    i_s = gates.disagreement(_twin_q(critic, obs, agent), absolute=True)
-    advice.counters["dis_sum"] += i_s
+    i_s = _novelty(advice, obs, agent, critic)
     config = advice.config
     start, stop = gates.window_thresholds(advice.window, (config.target_rate, config.stop_rate))
     advice.window = gates.push(advice.window, i_s)
