@@ -328,6 +328,9 @@ def test_the_frontier_in_numbers_gives_intervals_and_the_difference_from_td3_see
     assert ("<tr><td>TD3</td><td class='n'>3</td><td class='n'>0</td><td class='n'>0</td>"
             "<td class='n'>0.600 [0.352, 0.848]</td><td class='n'>—</td>") in text
     assert frontier_numbers(per_seed, "lunarlander") == "" and frontier_numbers(None, "pendulum") == ""
+    # a paired difference that rounds to zero has no sign (not "-0.000"), nor a bound that does
+    near = per_seed.assign(final_score_train=[0.5, 0.6, 0.7, 0.4996, 0.6, 0.7, 0.5, 0.6, 0.7])
+    assert "<td class='n'>0.000 [-0.001, 0.000]</td></tr>" in frontier_numbers(near, "pendulum")
     page = tmp_path / "index.html"
     build(page, "zoo", ["pendulum"], {}, {}, {"claims": claims(), "per_seed": per_seed}, {}, {"git": "x"})
     assert "<summary>The frontier in numbers</summary>" in page.read_text()

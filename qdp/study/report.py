@@ -555,14 +555,18 @@ def _figure(path: Path, caption: str, anchor: str = "") -> str:
 
 
 def _mean_interval(values, digits: int, signed: bool = False) -> str:
-    """'mean [low, high]' of a 95% t interval over seeds (with a sign where `signed`); the mean alone where the
-    interval has no width at the digits shown (one value, no spread)."""
+    """'mean [low, high]' of a 95% t interval over seeds (with a sign where `signed`, none on a value that rounds to
+    zero: "0.000", not "-0.000"); the mean alone where the interval has no width at the digits shown (one value, no
+    spread)."""
     values = pd.Series(values, dtype=float).dropna()
     if values.empty:
         return "—"
     mean, low, high = t_interval(values.to_numpy(), level=0.95)
-    sign = "+" if signed else ""
-    shown = lambda v: f"{v:{sign},.{digits}f}"  # noqa: E731
+
+    def shown(value: float) -> str:
+        text = f"{value:z,.{digits}f}"
+        return f"+{text}" if signed and not text.startswith("-") and float(text.replace(",", "")) != 0 else text
+
     return shown(mean) if shown(low) == shown(high) else f"{shown(mean)} [{shown(low)}, {shown(high)}]"
 
 
