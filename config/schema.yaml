@@ -113,6 +113,14 @@ properties:
           description: A study method whose finished runs of the task fix this variant's advice.bernoulli_p and advice.advice_budget (the same mean advice total; rule match_advice).
     description: Named method variants for ablations - name -> {method, set, task_set, match_advice}; the set overrides go to qdp train.
     default: {}
+  title:
+    type: string
+    description: The question the report answers, its heading ('<title> Study <name>'); a study of its own claims, such as the query-rule zoo, asks its own.
+    default: Does QDP-HRL replicate?
+  extensions:
+    type: string
+    description: What the claims file's rows marked `extension` (beyond the paper) test, in the words of the report's summary.
+    default: random asking with QDP-HRL's advice budget
   claims:
     type: string
     description: The claims file the report judges (the paper's; the query-rule zoo's is zoo_claims.yaml beside it).

@@ -38,6 +38,8 @@ checkpoint_every: 25000
 experts_dir: experts
 smoothing_window: 10
 claims: analysis/reference/zoo_claims.yaml
+title: "Which rule for when to ask buys the most learning per piece of advice?"
+extensions: "each query rule against random asking that spends its advice"
 set: {td3.hidden_dtype: float32}           # compiled float32 (the default's fallback on a CPU without bf16, said once)
 variants:
   qdp-cap-low: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 200}, lunarlander: {advice.advice_budget: 2400}}}

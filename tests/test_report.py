@@ -147,6 +147,55 @@ def test_a_difference_keeps_the_sign_of_a_bound_near_zero():
     assert cell("value", "convergence", 151.0, 140.0, 160.0) == "151 [140, 160] (95%)"  # a value: as `number`
 
 
+def test_a_small_score_difference_shows_two_digits_of_its_intervals_width():
+    from qdp.study.report import _measured
+
+    def cell(ours, low, high):
+        return _measured(pd.Series({"kind": "more", "metric": "final_score", "ours": ours, "ci_low": low,
+                                    "ci_high": high, "level": 0.95, "verdict": "not reproduced", "censored": 0}))
+
+    assert cell(-0.0028, -0.0049, -0.0006) == "Δ -0.0028 [-0.0049, -0.0006] (95%)"  # not "-0.00 [-0.00, -0.00]"
+    assert cell(0.0084, -0.0142, 0.0310) == "Δ 0.008 [-0.014, 0.031] (95%)"  # width 0.045: 3 decimals
+    assert cell(-0.00002, -0.0001, 0.00006) == "Δ 0.0000 [-0.0001, 0.0001] (95%)"  # at most 4, no "-0.0000"
+    assert cell(0.05, -0.02, 0.12) == "Δ 0.05 [-0.02, 0.12] (95%)"  # a wide interval: as before
+    assert cell(0.05, float("nan"), float("nan")) == "Δ 0.05 [—, —] (95%)"
+
+
+def test_a_study_of_its_own_claims_only_is_summed_up_by_them_under_its_own_question(tmp_path):
+    page = tmp_path / "index.html"
+    frame = claims()
+    frame["source"] = "extension"
+    frame = frame[frame["task"] == "pendulum"]  # 1 holds, 1 does not, 1 undecided
+    config = {"title": "Which rule buys the most?", "extensions": "each rule against random asking"}
+    build(page, "zoo", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x", "config": config})
+    text = page.read_text()
+    assert "<h1>Which rule buys the most? Study <code>zoo</code></h1>" in text
+    assert "<title>Which rule buys the most? — zoo</title>" in text
+    assert "claims of the paper checked here" not in text and "Beyond the paper" not in text
+    assert ("This study checks none of the paper's claims: its <b>3</b> claims are its own (marked "
+            "<i>extension</i>: each rule against random asking). <b>1</b> hold, <b>1</b> do not, and <b>1</b> could "
+            "not be decided") in text
+    assert ": 1 hold, 1 do not, 1 undecided. Hold: pendulum_faster. Do not hold: fewer_pendulum." in text
+    assert "Of the undecided, 0 wait on a longer budget" in text and "and 1 wait on more seeds" in text
+    # the replication keeps its question and its words for the extension rows
+    build(page, "replication", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "x", "config": {}})
+    text = page.read_text()
+    assert "<h1>Does QDP-HRL replicate? Study" in text
+    assert "rows marked <i>extension</i>: random asking with QDP-HRL's advice budget): 0 hold" in text
+    assert "Claims on tasks or methods this study did not run" in text and "this profile" not in text
+
+
+def test_the_aggregates_show_three_decimals_and_name_their_reading():
+    from qdp.study.report import aggregates_table, aggregates_words
+
+    frame = pd.DataFrame({"method": ["td3", "qdp-hrl"], "metric": "IQM", "value": [1.0091, 1.0149],
+                          "ci_low": [0.9958, 0.9986], "ci_high": [1.0280, 1.0295], "tasks": "pendulum"})
+    text = aggregates_table(frame)
+    assert "<td class='n'>1.009</td><td class='n'>0.996</td><td class='n'>1.028</td>" in text
+    assert "<td class='n'>1.015</td>" in text and "pendulum</td>" not in text
+    assert "each seed's last evaluation" in aggregates_words(frame, ["pendulum"])
+
+
 def test_a_claim_paired_by_seed_has_its_test_said_and_the_others_do_not(tmp_path):
     page = tmp_path / "index.html"
     said = "<b>Paired by seed.</b>"
@@ -233,6 +282,8 @@ def test_the_many_claims_caveat_says_how_many_of_the_reproduced_are_extensions()
     assert "over the 4 comparisons judged here" in text
     assert "keeps 2 of the 3 'reproduced' (2 of the paper's claims, 1 extension)" in text
     assert "extension)" not in caveats(table[table["source"] != "extension"])
+    none = caveats(table.assign(verdict="not enough budget/seeds to say"))
+    assert "control of the false-discovery rate at 5% has no 'reproduced' to keep or drop" in none
 
 
 def test_provenance_says_what_a_cell_computed_with_not_what_it_asked_for():

@@ -48,6 +48,8 @@ class StudyConfig:
     set: dict = field(default_factory=lambda: _default("set"))
     task_set: dict = field(default_factory=lambda: _default("task_set"))
     variants: dict = field(default_factory=lambda: _default("variants"))
+    title: str = _default("title")
+    extensions: str = _default("extensions")
     claims: str = _default("claims")
     follow_ups: dict = field(default_factory=lambda: _default("follow_ups"))
     smoothing_window: int = _default("smoothing_window")

@@ -18,6 +18,7 @@ import pandas as pd
 
 from qdp import files
 from qdp.study.claims import LACK, MIN_SEEDS, paired_values
+from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.study.verdicts import t_interval
@@ -25,6 +26,7 @@ from qdp.tasks import get_card
 
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
          "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
+TITLE, EXTENSIONS = StudyConfig.title, StudyConfig.extensions  # config/schema.yaml's defaults: the replication's
 PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hardcore": (12, 13, 14),
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
@@ -155,9 +157,11 @@ def claim_figure(claim: pd.Series) -> tuple[str, str]:
     return source, figure_anchor(task, kind)
 
 
-def _difference(value, unit: str) -> str:
+def _difference(value, unit: str, width: float | None = None) -> str:
     """A difference or one of its bounds: as `number`, but a tenth finer in episodes, steps and percentages, so that
-    a bound near zero keeps its sign and size (a mean gap of 5.5 episodes [-0.43, 11.4] is not '6 [-0, 11]')."""
+    a bound near zero keeps its sign and size (a mean gap of 5.5 episodes [-0.43, 11.4] is not '6 [-0, 11]'); a score
+    whose interval is narrower than 0.1 (`width`) with two significant digits of that width, up to 4 decimals (a paired
+    gap of -0.0028 [-0.0049, -0.0006] is not '-0.00 [-0.00, -0.00]')."""
     if value is None or pd.isna(value):
         return "—"
     value = float(value)
@@ -165,6 +169,8 @@ def _difference(value, unit: str) -> str:
         return f"{100 * value:.1f}%"
     if unit in INTEGER and abs(value) < 100:
         return f"{value:.1f}"
+    if not unit and width is not None and 0 < width < 0.1 and abs(value) < 10:
+        return f"{value:z.{min(4, 1 - math.floor(math.log10(width)))}f}"
     return number(value, unit)
 
 
@@ -174,7 +180,10 @@ def _measured(claim: pd.Series) -> str:
     if claim.get("verdict") == "not run in this profile" or pd.isna(claim.get("ours")):
         return "—"
     unit = metric if metric in PERCENT | INTEGER else ""
-    shown = number if claim.get("kind") == "value" else _difference
+    bounds = [claim.get(k) for k in ("ci_low", "ci_high")]
+    width = (abs(bounds[1] - bounds[0]) if all(isinstance(b, (int, float)) and not pd.isna(b) for b in bounds)
+             else None)
+    shown = number if claim.get("kind") == "value" else lambda value, unit: _difference(value, unit, width)
     ours, low, high = (shown(claim[k], unit) for k in ("ours", "ci_low", "ci_high"))
     bound = "≥ " if claim.get("kind") == "value" and claim.get("censored", 0) else ""
     prefix = "" if claim.get("kind") == "value" else "Δ "
@@ -293,6 +302,7 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
         paper = "—" if paper is None or pd.isna(paper) else number(paper, claim.get("metric", ""))
         verdict = str(claim["verdict"])
         colour = VERDICTS.get(verdict, "#fff")
+        shown = "not run in this study" if verdict == "not run in this profile" else verdict  # claims.csv's old word
         censored = claim.get("censored", 0)
         seeds = number(claim.get("seeds"), "seeds")
         if censored and claim.get("kind") == "value":
@@ -316,7 +326,7 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
             f"<tr><td>{html.escape(str(claim['text']))}{_break_even(claim)}</td><td>{link}</td>"
             f"<td class='n'>{paper}</td><td>{reading}</td><td class='n'>{html.escape(_measured(claim))}</td>"
             f"<td class='n'>{_p(claim)}</td><td class='n'>{seeds}</td>"
-            f"<td><span class='badge' style='background:{colour}'>{html.escape(verdict)}</span>{mark}</td>"
+            f"<td><span class='badge' style='background:{colour}'>{html.escape(shown)}</span>{mark}</td>"
             f"<td>{other}</td><td>{html.escape(_decided_by(claim))}</td></tr>")
     return f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
@@ -363,23 +373,35 @@ def budget_words(task: str, per_seed: pd.DataFrame | None) -> str:
     return words
 
 
-def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, later: Later | None = None) -> str:
+def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, later: Later | None = None,
+                  extensions: str = EXTENSIONS) -> str:
     """The answer in words: counts overall (robust ones apart), then per task what replicated, what did not, what
-    stays open, the budget against the paper's, and what later studies found of its claims (`later`)."""
+    stays open, the budget against the paper's, and what later studies found of its claims (`later`). A study that
+    checks none of the paper's claims (the query-rule zoo: only rows marked extension, which test `extensions`) is
+    summed up by its own claims: which hold, which do not."""
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
-    p_yes, p_no, p_open = _counts(paper)
+    own = paper.empty and not ran.empty
+    judged = ran if own else paper
+    p_yes, p_no, p_open = _counts(judged)
     thin = (f" (a verdict from {MIN_SEEDS} seeds per method rests on every seed and cannot be tested so)"
-            if "seeds" in paper and paper["seeds"].eq(MIN_SEEDS).any() else "")
-    robust = (f" <b>{_robust(paper)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every reading of the "
+            if "seeds" in judged and judged["seeds"].eq(MIN_SEEDS).any() else "")
+    robust = (f" <b>{_robust(judged)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every reading of the "
               f"claim (other final-score, convergence or success-rate measures) gives the same verdict; "
-              f"<b>{_holds(paper)}</b> survive leaving out any one seed of either method{thin}."
+              f"<b>{_holds(judged)}</b> survive leaving out any one seed of either method{thin}."
               if p_yes + p_no else "")
-    lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claim{'s' * (len(paper) != 1)} of the paper checked "
-             f"here, <b>{p_yes}</b> reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be decided with "
-             f"this study's budget and seeds.{robust}</p>"]
+    tested = html.escape(extensions, quote=False)
+    if own:
+        lines = [f"<p class='summary'>This study checks none of the paper's claims: its <b>{len(ran)}</b> "
+                 f"claim{'s' * (len(ran) != 1)} are its own (marked <i>extension</i>: {tested}). "
+                 f"<b>{p_yes}</b> hold, <b>{p_no}</b> do not, and <b>{p_open}</b> could not be decided with this "
+                 f"study's budget and seeds.{robust}</p>"]
+    else:
+        lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claim{'s' * (len(paper) != 1)} of the paper "
+                 f"checked here, <b>{p_yes}</b> reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be "
+                 f"decided with this study's budget and seeds.{robust}</p>"]
     if p_open:
-        wants = paper.loc[paper["verdict"] == LACK, "decided_by"].astype(str)
+        wants = judged.loc[judged["verdict"] == LACK, "decided_by"].astype(str)
         budget = int(wants.eq("a longer budget").sum())
         never = int(wants.eq("undecidable at the paper's budget").sum())
         none = int(wants.str.startswith(">").sum())
@@ -388,23 +410,25 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
                      f"{none} show no difference that any affordable number of seeds could find, and "
                      f"{p_open - budget - never - none} wait on more seeds (the claims table's last column says "
                      f"how many, and which way each leans).</p>")
-    if len(ran) > len(paper):
+    if len(ran) > len(paper) and not own:
         e_yes, e_no, e_open = _counts(ran[ran["source"] == "extension"])
-        lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: random asking "
-                     f"with QDP-HRL's advice budget): {e_yes} hold, {e_no} do not, {e_open} undecided.</p>")
+        lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: "
+                     f"{tested}): {e_yes} hold, {e_no} do not, {e_open} undecided.</p>")
+    yes, no = ("hold", "do not") if own else ("reproduced", "not")
     items = []
     for task in dict.fromkeys(ran["task"]):
-        part = paper[paper["task"] == task]
+        part = judged[judged["task"] == task]
         t_yes, t_no, t_open = _counts(part)
         said = [f"<b>{html.escape(TASKS.get(task, task))}</b> ({budget_words(task, per_seed) or 'budget unknown'}): "
-                f"{t_yes} reproduced, {t_no} not, {t_open} undecided."]
+                f"{t_yes} {yes}, {t_no} {no}, {t_open} undecided."]
         if t_yes:
-            said.append(f"Reproduced: {_listing(part[part['verdict'] == 'reproduced'])}.")
+            said.append(f"{'Hold' if own else 'Reproduced'}: {_listing(part[part['verdict'] == 'reproduced'])}.")
         if t_no:
-            said.append(f"Not reproduced: {_listing(part[part['verdict'] == 'not reproduced'])}.")
+            said.append(f"{'Do not hold' if own else 'Not reproduced'}: "
+                        f"{_listing(part[part['verdict'] == 'not reproduced'])}.")
         items.append(f"<li>{' '.join(said)}{follow_up_words(claims, later or {}, task)}</li>")
     not_run = len(claims) - len(ran)
-    tail = f"<p>{not_run} claims concern tasks or methods this profile did not run.</p>" if not_run else ""
+    tail = f"<p>{not_run} claims concern tasks or methods this study did not run.</p>" if not_run else ""
     return "".join(lines) + f"<ul>{''.join(items)}</ul>" + tail
 
 
@@ -450,10 +474,11 @@ def caveats(claims: pd.DataFrame) -> str:
         extensions = int((said["source"] == "extension").sum()) if "source" in said else 0
         split = (f" ({len(said) - extensions} of the paper's claims, {extensions} extension{'s' * (extensions > 1)})"
                  if extensions else "")
+        kept = (f"keeps {kept} of the {len(said)} 'reproduced'{split}" if len(said) else
+                "has no 'reproduced' to keep or drop")
         items.append(f"<b>Many claims.</b> Each test is at the 5% level on its own; over the {len(tested)} comparisons "
-                     f"judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% keeps {kept} of the "
-                     f"{len(said)} 'reproduced'{split} (q beside p in the table; 'about' and 'close' claims are "
-                     f"equivalence tests, outside this count).")
+                     f"judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% {kept} (q beside "
+                     f"p in the table; 'about' and 'close' claims are equivalence tests, outside this count).")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
                  "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, the first "
                  "crossing in env steps, or the first evaluation above the threshold (the agent alone, without the "
@@ -607,17 +632,29 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
             + "</details>")
 
 
+def aggregates_table(aggregates: pd.DataFrame) -> str:
+    """The rliable aggregates with three decimals (normalised scores near the expert's differ in the third)."""
+    shown = aggregates.drop(columns="tasks", errors="ignore")
+    scores = [c for c in ("value", "ci_low", "ci_high") if c in shown]
+    shown = shown.assign(**{c: shown[c].map(lambda v: "—" if pd.isna(v) else f"{v:z.3f}") for c in scores})
+    return table(shown, numeric=frozenset(scores))
+
+
+AGGREGATED = ("Final expert-normalised scores (each seed's last evaluation) over the seeds that ran on every task "
+              "(rliable)")
+
+
 def aggregates_words(aggregates: pd.DataFrame, tasks: list[str]) -> str:
     """What the cross-task aggregates cover, naming any task left out because its expert does not beat the random
     policy (its `tasks` column: the tasks aggregated, space-separated; absent in tables of older runs)."""
     if "tasks" not in aggregates.columns:
-        return "<p>Final expert-normalised scores over the seeds that ran on every task (rliable).</p>"
+        return f"<p>{AGGREGATED}.</p>"
     if aggregates.empty:
         return ("<p><b>No cross-task aggregate</b>: no task has both an expert that beats the random policy (see "
                 "Experts) and seeds that ran on every such task.</p>")
     covered = str(aggregates["tasks"].iloc[0]).split()
     left = [html.escape(TASKS.get(t, t)) for t in tasks if t not in covered]
-    words = "<p>Final expert-normalised scores over the seeds that ran on every task (rliable)"
+    words = f"<p>{AGGREGATED}"
     if left:
         words += (f". <b>Left out: {', '.join(left)}</b>: the expert does not beat the random policy there (see "
                   "Experts), so no expert-normalised score is defined")
@@ -670,17 +707,20 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     """
     cells, later = cells or {}, later or {}
     claims = tables.get("claims")
+    title = meta.get("config", {}).get("title") or TITLE
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
-        f"<title>QDP-HRL replication — {html.escape(profile)}</title><style>{STYLE}</style></head><body>",
-        f"<h1>Does QDP-HRL replicate? Study <code>{html.escape(profile)}</code></h1>",
+        f"<title>{html.escape(title, quote=False)} — {html.escape(profile)}</title><style>{STYLE}</style></head><body>",
+        f"<h1>{html.escape(title, quote=False)} Study <code>{html.escape(profile)}</code></h1>",
         modified_tree_warning(meta, cells),
     ]
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
         sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
-        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later), caveats(claims[ran]),
+        extensions = meta.get("config", {}).get("extensions") or EXTENSIONS
+        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later, extensions),
+                  caveats(claims[ran]),
                   "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                   "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
                   "its budget ended is <i>censored</i>: its value is known only to lie beyond its episode count. "
@@ -692,7 +732,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                   f"and 'close' claims); p is the one-sided permutation test's{sign_flip}. "
                   "Hover a reading for why it is the primary one.</p>", claims_table(claims[ran], anchors, later)]
         if not ran.all():
-            parts += ["<details><summary>Claims on tasks or methods this profile did not run</summary>",
+            parts += ["<details><summary>Claims on tasks or methods this study did not run</summary>",
                       claims_table(claims[~ran], anchors), "</details>"]
     summary = tables.get("summary")
     for task in tasks:
@@ -715,8 +755,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         parts.append(frontier_numbers(tables.get("per_seed"), task))
     parts.append("<h2>Across tasks</h2>")
     if "aggregates" in tables:
-        parts += [aggregates_words(tables["aggregates"], tasks), table(tables["aggregates"].drop(columns="tasks",
-                                                                                              errors="ignore"))]
+        parts += [aggregates_words(tables["aggregates"], tasks), aggregates_table(tables["aggregates"])]
     if "probability_of_improvement" in tables:
         parts += ["<h3>Probability of improvement</h3>", table(tables["probability_of_improvement"])]
     parts.append("<div class='grid'>" + "".join(
