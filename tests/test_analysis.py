@@ -120,6 +120,10 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     labels = [text.get_text() for text in ax.get_legend().get_texts()]
     assert labels == ["qdp (QDP-HRL)", "qdp, sub-optimal expert (QDP-subHRL)", "bernoulli (PHRL (matched), PHRL)"]
     assert [len(line.get_xdata()) for line in ax.get_lines()] == [1, 1, 2]  # only the two budgets of one rule joined
+    assert sorted(text.get_text() for text in ax.texts) == ["PHRL", "PHRL (matched)"]  # a curve's points named
+    # two budgets at one point: their names take different places, not one over the other
+    figures.plot_frontier(per_seed.assign(advice_total=11.0, final_score=0.5), "t", tmp_path / "g.png", gates)
+    assert len({text.xyann for text in drawn[1].axes[0].texts}) == 2
 
 
 def test_summary_final_return_is_the_trailing_average_of_the_raw_return():

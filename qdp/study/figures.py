@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -9,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib import patheffects  # noqa: E402
 
 from qdp import files
 from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
@@ -202,25 +204,52 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
     _save(fig, path)
 
 
+LABEL_SLOTS = ((0, -9), (0, 6), (0, -17), (0, 14))
+"""Where a point's name goes (points from it): under, over, and one step further each way."""
+
+
+def _name_points(ax, named: list[tuple[str, float, float, str]], width: float = 40, height: float = 7) -> None:
+    """Name each (method, x, y, colour) point in small outlined text, in the first of LABEL_SLOTS whose box
+    (`width` x `height` points, at 72 per inch) clears the names already placed, else under it."""
+    ax.autoscale_view()
+    scale = ax.figure.dpi / 72
+    placed = []
+    for method, x, y, colour in named:
+        px, py = ax.transData.transform((x, y)) / scale
+        slots = [(px + dx, py + dy, (dx, dy)) for dx, dy in LABEL_SLOTS]
+        free = [s for s in slots if all(abs(s[0] - qx) > width or abs(s[1] - qy) > height for qx, qy in placed)]
+        sx, sy, offset = (free or slots)[0]
+        placed.append((sx, sy))
+        ax.annotate(METHOD_LABELS.get(method, method), (x, y), xytext=offset, textcoords="offset points",
+                    ha="center", fontsize=5.5, color=colour, zorder=4,
+                    path_effects=[patheffects.withStroke(linewidth=2, foreground="white")])
+
+
 def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
     """The advice-efficiency frontier: final score (the training-curve reading) against advice spent, one small
     point per seed and a large one per method (its means), the methods of one family (`gates`: method ->
-    `layout.query_family`) joined in order of advice spent, so each rule is a curve across its budgets."""
+    `layout.query_family`) joined in order of advice spent, so each rule is a curve across its budgets; each point
+    of a curve is named under it, and the legend (wrapped) sits beside the axes, off the points."""
     fig, ax = plt.subplots(figsize=(6, 4))
     column = "final_score_train" if "final_score_train" in per_seed else "final_score"
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
     families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
+    named = []
     for j, family in enumerate(families):
         members = [m for m in means.index if gates.get(m, m) == family]
         colour = f"C{j}"
         for method in members:
             part = per_seed[per_seed["method"] == method]
-            ax.scatter(part["advice_total"], part[column], s=10, color=colour, alpha=0.5)
+            ax.scatter(part["advice_total"], part[column], s=10, color=colour, alpha=0.35, linewidths=0)
         curve = means.loc[members].sort_values("advice_total")
-        ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour,
-                label=f"{family} ({', '.join(METHOD_LABELS.get(m, m) for m in curve.index)})")
+        label = f"{family} ({', '.join(METHOD_LABELS.get(m, m) for m in curve.index)})"
+        ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour, zorder=3,
+                label=textwrap.fill(label, 38, subsequent_indent="  "))
+        if len(curve) > 1:  # which budget is which point: a curve's members are named beside their means
+            named += [(method, x, y, colour) for method, (x, y) in curve[["advice_total", column]].iterrows()]
+    _name_points(ax, named)
     ax.set_xlabel("advice spent per seed (advised steps)")
     ax.set_ylabel("final score (last 10% of training, expert-normalised)")
     ax.set_title(f"{task}: score against advice, by query rule", fontsize=10)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     _save(fig, path)

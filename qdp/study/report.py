@@ -35,7 +35,8 @@ CAPTIONS = {"final_score": "Final expert-normalised score of every seed under ea
                            "the last 3 evaluations (crosses); bars are means. The final-score claims are read here.",
             "frontier": "Final score (training-curve reading) against advice spent: small points are seeds, large "
                         "ones a method's means; the methods of one query rule (and advisor) are joined in order "
-                        "of advice, so a rule is a curve across its budgets (the advice-efficiency frontier).",
+                        "of advice, each named by its mean, so a rule is a curve across its budgets (the "
+                        "advice-efficiency frontier).",
             "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
