@@ -8,8 +8,10 @@ a `paired: true` claim). A correlation near 1 and a paired interval much narrowe
 seeds' shared episodes, not the methods, make most of the spread.
 
 Usage: python scripts/lab/seed_pairing.py [--study zoo] [--task pendulum] [--column final_score_train] [--per-seed]
+       [--pair METHOD VERSUS ...]
 (--column: a column of the report's per_seed.csv; default the primary reading of final_score; --per-seed: also
-each pair's difference seed by seed)
+each pair's difference seed by seed; --pair, repeatable: only these pairs, e.g. two rules' points of a frontier at
+about the same advice)
        python scripts/lab/seed_pairing.py --power MEAN SD SEEDS [--round]
 (the paired rule's power: the share of 2000 simulated studies of SEEDS normal per-seed differences, rounded to
 integers with --round as episode counts are, that it calls "reproduced")
@@ -86,6 +88,8 @@ def main() -> None:
     parser.add_argument("--power", nargs=3, type=float, metavar=("MEAN", "SD", "SEEDS"))
     parser.add_argument("--round", action="store_true", help="with --power: differences rounded to integers")
     parser.add_argument("--per-seed", action="store_true", help="also each pair's difference seed by seed")
+    parser.add_argument("--pair", nargs=2, action="append", metavar=("METHOD", "VERSUS"),
+                        help="only this pair (repeatable); default: each claim's pair and each method against td3")
     args = parser.parse_args()
     if args.power:
         mean, sd, seeds = args.power
@@ -94,7 +98,15 @@ def main() -> None:
     study, metrics = committed_metrics(args.study, args.task)
     if args.column not in metrics:
         raise SystemExit(f"--column {args.column!r} is not a per-seed metric; one of: {', '.join(metrics.columns)}")
-    listed = pairs(study, args.task, set(metrics["method"]))
+    have = set(metrics["method"])
+    if args.pair:
+        unknown = sorted({m for pair in args.pair for m in pair} - have)
+        if unknown:
+            raise SystemExit(f"--pair names {unknown}, which have no committed cells under results/{args.study}/"
+                             f"{args.task}; those with cells: {', '.join(sorted(have))}")
+        listed = [tuple(pair) for pair in args.pair]
+    else:
+        listed = pairs(study, args.task, have)
     table = pairing_table(metrics, listed, args.column)
     if table.empty:
         raise SystemExit(f"no pair of methods with 3 or more seeds in common under results/{args.study}/{args.task}")
