@@ -5,6 +5,7 @@
 # Usage: scripts/run_replication.sh WORKTREE [TASK ...]        (from main's checkout; tasks default: all four)
 #   once:  git worktree add --detach ../replication <commit>     (the commit the study runs; never moved)
 #   JOBS=N (default 2): snakemake's -j;  METHODS="a b": only these methods' cells (default: every method);
+#   FIRST="a b" (default qdp-hrl): these methods' cells are scheduled first (e.g. one whose checkpoints wait here);
 #   STUDY=NAME (default replication): the study of config/NAME.yaml, its cells under results/<its name>/.
 #   Two tasks side by side, one job each, in two worktrees of the same commit:
 #     JOBS=1 scripts/run_replication.sh ../replication bipedal_hardcore &
@@ -185,12 +186,13 @@ for task in "${tasks[@]}"; do
         done < <(cells "$task" "$method")
     done
     first=()  # QDP-HRL first where it is to run (phrl-matched waits for it); --prioritize also adds its files to the DAG
-    if [[ " $wanted " == *" qdp-hrl "* ]]; then
+    for method in ${FIRST:-qdp-hrl}; do
+        [[ " $wanted " == *" $method "* ]] || continue
         for cell in "${targets[@]}"; do
-            [[ $cell == */qdp-hrl/* ]] && first+=("$cell")
+            [[ $cell == */$method/* ]] && first+=("$cell")
         done
-        [ ${#first[@]} -gt 0 ] && first=(--prioritize "${first[@]}")
-    fi
+    done
+    [ ${#first[@]} -gt 0 ] && first=(--prioritize "${first[@]}")
     echo "run_replication: $task: ${#targets[@]} cells to run from $commit ($(date -u +%H:%M))"
     if [ ${#targets[@]} -eq 0 ]; then  # (snakemake without targets would build the default target: the whole study)
         commit_finished "$task"
