@@ -126,6 +126,37 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     assert len({text.xyann for text in drawn[1].axes[0].texts}) == 2
 
 
+def test_a_segment_crosses_a_box_only_where_it_passes_through_it():
+    from qdp.study.figures import _crosses
+
+    box = (0, 0, 10, 10)
+    assert _crosses(box, (-5, 5), (15, 5)) and _crosses(box, (5, 5), (5, 5))  # straight through; a point inside
+    assert _crosses(box, (-5, 8), (8, -5))  # cuts the lower left corner (through (0, 3) and (3, 0))
+    assert not _crosses(box, (-5, 4), (4, -5))  # passes the corner outside it (x + y = -1)
+    assert not _crosses(box, (-5, -5), (-1, 20)) and not _crosses(box, (11, 11), (20, 20))  # beside it; beyond its end
+    assert not _crosses(box, (12, 5), (12, 5)) and _crosses(box, (10, 10), (10, 10))  # a point outside; on a corner
+
+
+def test_a_point_s_name_moves_off_a_curve_that_runs_under_it(monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from qdp.study import figures
+
+    def name_with(curves):
+        fig, ax = plt.subplots(figsize=(4, 4))
+        ax.set_xlim(-1, 1)
+        ax.set_ylim(-1, 1)
+        scale = fig.dpi / 72  # a line 5 points under the point, where its name would go
+        below = ax.transData.inverted().transform(ax.transData.transform((0, 0)) - (0, 5 * scale))[1]
+        figures._name_points(ax, [("qdp-hrl", 0.0, 0.0, "C0")], [[(-1, below), (1, below)]] if curves else [])
+        (text,) = ax.texts
+        plt.close(fig)
+        return text.get_text(), text.xyann
+
+    assert name_with(curves=False) == ("QDP-HRL", (0, -9))  # under the point, the first slot
+    assert name_with(curves=True) == ("QDP-HRL", (0, 6))  # over it, clear of the line
+
+
 def test_summary_final_return_is_the_trailing_average_of_the_raw_return():
     """final_return = the mean raw return of the last `window` episodes: not the last episode (40), not the mean of
     all (17.5), not the shaped return (here the raw one negated)."""

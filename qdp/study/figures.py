@@ -204,37 +204,74 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
     _save(fig, path)
 
 
-LABEL_SLOTS = ((0, -9), (0, 6), (0, -17), (0, 14))
-"""Where a point's name goes (points from it): under, over, and one step further each way."""
+LABEL_SLOTS = ((0, -9), (0, 6), (0, -17), (0, 14), (0, -25), (0, 22), ("right", -2), ("left", -2))
+"""Where a point's name goes (its baseline's centre, in points from the point): under, over, a step and two further
+each way, then beside it on the right and on the left."""
 
 
-def _name_points(ax, named: list[tuple[str, float, float, str]], width: float = 40, height: float = 7) -> None:
-    """Name each (method, x, y, colour) point in small outlined text, in the first of LABEL_SLOTS whose box
-    (`width` x `height` points, at 72 per inch) clears the names already placed, else under it."""
+def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
+    """Does the segment from `start` to `end` (x, y) meet the box (left, bottom, right, top)? (Liang-Barsky: the
+    part of the segment's parameter range [0, 1] inside each of the box's four half-planes must overlap.)"""
+    (x0, y0), (x1, y1) = start, end
+    low, high = 0.0, 1.0
+    for p, q in ((x0 - x1, x0 - box[0]), (x1 - x0, box[2] - x0), (y0 - y1, y0 - box[1]), (y1 - y0, box[3] - y0)):
+        if p == 0:
+            if q < 0:  # parallel to this side and outside it
+                return False
+        elif p < 0:
+            low = max(low, q / p)
+        else:
+            high = min(high, q / p)
+    return low <= high
+
+
+def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), char: float = 3.1, height: float = 6,
+                 marker: float = 3) -> None:
+    """Name each (method, x, y, colour) point in small outlined text, in the first of LABEL_SLOTS whose box (`char`
+    points a character wide and `height` high, at 72 per inch) overlaps the fewest names already placed, then
+    covers the fewest segments of `curves` (each a sequence of (x, y) in data units) and of their points but the
+    one named (these grown by `marker` points)."""
     ax.autoscale_view()
     scale = ax.figure.dpi / 72
+    segments, markers = [], []
+    for curve in curves:
+        points = [tuple(ax.transData.transform(point) / scale) for point in curve]
+        segments += list(zip(points, points[1:]))
+        markers += points
     placed = []
     for method, x, y, colour in named:
+        name = METHOD_LABELS.get(method, method)
         px, py = ax.transData.transform((x, y)) / scale
-        slots = [(px + dx, py + dy, (dx, dy)) for dx, dy in LABEL_SLOTS]
-        free = [s for s in slots if all(abs(s[0] - qx) > width or abs(s[1] - qy) > height for qx, qy in placed)]
-        sx, sy, offset = (free or slots)[0]
-        placed.append((sx, sy))
-        ax.annotate(METHOD_LABELS.get(method, method), (x, y), xytext=offset, textcoords="offset points",
-                    ha="center", fontsize=5.5, color=colour, zorder=4,
-                    path_effects=[patheffects.withStroke(linewidth=2, foreground="white")])
+        half = char * len(name) / 2 + 1
+        sides = {"right": half + 5, "left": -half - 5}
+        offsets = [(sides.get(dx, dx), dy) for dx, dy in LABEL_SLOTS]
+        boxes = {(ox, oy): (px + ox - half, py + oy - 1, px + ox + half, py + oy + height) for ox, oy in offsets}
+        others = [point for point in markers if point != (px, py)]
+        offset = min(boxes, key=lambda o: _covered(boxes[o], placed, segments, others, marker))  # first of equals
+        placed.append(boxes[offset])
+        ax.annotate(name, (x, y), xytext=offset, textcoords="offset points", ha="center", fontsize=5.5,
+                    color=colour, zorder=4, path_effects=[patheffects.withStroke(linewidth=2, foreground="white")])
+
+
+def _covered(box, placed, segments, markers, marker: float) -> tuple[int, int]:
+    """What a name's box would hide: (how many of the `placed` boxes it overlaps, how many of the `segments` it
+    meets plus how many of the `markers` lie within `marker` of it)."""
+    names = sum(box[0] < q[2] and q[0] < box[2] and box[1] < q[3] and q[1] < box[3] for q in placed)
+    grown = (box[0] - marker, box[1] - marker, box[2] + marker, box[3] + marker)
+    return names, sum(_crosses(box, *segment) for segment in segments) + sum(_crosses(grown, p, p) for p in markers)
 
 
 def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
     """The advice-efficiency frontier: final score (the training-curve reading) against advice spent, one small
     point per seed and a large one per method (its means), the methods of one family (`gates`: method ->
     `layout.query_family`) joined in order of advice spent, so each rule is a curve across its budgets; each point
-    of a curve is named under it, and the legend (wrapped) sits beside the axes, off the points."""
+    of a curve is named beside it, off the other names, means and curves, and the legend (wrapped) sits beside the
+    axes, off the points."""
     fig, ax = plt.subplots(figsize=(6, 4))
     column = "final_score_train" if "final_score_train" in per_seed else "final_score"
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
     families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
-    named = []
+    named, curves = [], []
     for j, family in enumerate(families):
         members = [m for m in means.index if gates.get(m, m) == family]
         colour = f"C{j}"
@@ -245,9 +282,10 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
         label = f"{family} ({', '.join(METHOD_LABELS.get(m, m) for m in curve.index)})"
         ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour, zorder=3,
                 label=textwrap.fill(label, 38, subsequent_indent="  "))
+        curves.append(curve[["advice_total", column]].to_numpy())
         if len(curve) > 1:  # which budget is which point: a curve's members are named beside their means
             named += [(method, x, y, colour) for method, (x, y) in curve[["advice_total", column]].iterrows()]
-    _name_points(ax, named)
+    _name_points(ax, named, curves)
     ax.set_xlabel("advice spent per seed (advised steps)")
     ax.set_ylabel("final score (last 10% of training, expert-normalised)")
     ax.set_title(f"{task}: score against advice, by query rule", fontsize=10)
