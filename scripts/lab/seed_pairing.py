@@ -111,6 +111,10 @@ def main() -> None:
     if table.empty:
         raise SystemExit(f"no pair of methods with 3 or more seeds in common under results/{args.study}/{args.task}")
     print(f"{args.study} / {args.task} / {args.column}: seed_spread is the std over seeds of the pair's per-seed mean")
+    kept = set(zip(table["method"], table["versus"]))
+    left = [f"{a} vs {b}" for a, b in listed if (a, b) not in kept]
+    if left:
+        print(f"left out, fewer than 3 seeds in common: {', '.join(left)}")
     with pd.option_context("display.width", 250, "display.float_format", "{:.4g}".format):
         print(table.to_string(index=False))
         if args.per_seed:
