@@ -185,8 +185,12 @@ for task in "${tasks[@]}"; do
             committed "${group[@]}" || targets+=("${group[@]}")
         done < <(cells "$task" "$method")
     done
-    first=()  # QDP-HRL first where it is to run (phrl-matched waits for it); --prioritize also adds its files to the DAG
-    for method in ${FIRST:-qdp-hrl}; do
+    first=()  # QDP-HRL first where it is to run (phrl-matched waits for it), or FIRST's methods; --prioritize also adds
+    for method in ${FIRST:-qdp-hrl}; do  # their files to the DAG
+        if [[ " $(METHODS='' methods) " != *" $method "* ]]; then
+            echo "run_replication: FIRST names '$method', not one of the study's methods: $(METHODS='' methods)" >&2
+            exit 1
+        fi
         [[ " $wanted " == *" $method "* ]] || continue
         for cell in "${targets[@]}"; do
             [[ $cell == */$method/* ]] && first+=("$cell")
