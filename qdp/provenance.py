@@ -22,27 +22,41 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+# What a training run writes but never reads: changes there do not make its code a modified tree (the trainers
+# rewrite tracked method-level config.json files under results/; scripts/run_replication.sh ignores results/ too).
+RUN_OUTPUTS = ("results", "logs", "reports")
+
+
+def git_changes(ignore: tuple[str, ...] = ()) -> list[str] | None:
+    """Tracked paths modified outside the `ignore` folders (None where git cannot say)."""
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no", "--", ".",
+                              *(f":(exclude){path}" for path in ignore)],
+                             capture_output=True, text=True, timeout=10, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return [line[3:] for line in out.splitlines() if line.strip()]
+
+
 def git_revision(ignore: tuple[str, ...] = ()) -> str:
     """The project's git revision (with '-dirty' when the tree has changes outside the `ignore` paths), or
     'unknown'."""
-    root = ROOT
     try:
-        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+        rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True,
                              timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", ".",
-                                *(f":(exclude){path}" for path in ignore)],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return rev + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+    return rev + ("-dirty" if git_changes(ignore) else "")
 
 
 def run_record(config: dict, card, expert: Path | None, effective: dict) -> dict:
     """What a run's config.json records besides the logs: config, what it effectively ran with (fallbacks), the
-    task card, versions and CPU, revision, advisor file."""
+    task card, versions and CPU, revision (and the modified code paths where it is '-dirty'), advisor file."""
     import torch
 
     versions = package_versions() | {"cpu_capability": torch.backends.cpu.get_cpu_capability()}
+    changes = git_changes(RUN_OUTPUTS) or []
     return {"config": config, "effective": effective, "task_card": card.__dict__, "versions": versions,
-            "git": git_revision(), "expert": str(expert) if expert else None,
+            "git": git_revision(RUN_OUTPUTS), "git_changes": changes[:20] + (["…"] if len(changes) > 20 else []),
+            "expert": str(expert) if expert else None,
             "expert_sha256": file_sha256(expert) if expert else None}

@@ -561,9 +561,16 @@ def provenance(cells: dict[str, dict[str, list[dict]]], meta: dict) -> str:
 
 
 def modified_tree_warning(meta: dict, cells: dict) -> str:
-    """A first-lines warning where the report or any cell was built from a modified tree ('-dirty')."""
-    dirty = [f"{task}/{method}" for task, methods in cells.items() for method, records in methods.items()
-             if any(str(r.get("git", "")).endswith("-dirty") for r in records)]
+    """A first-lines warning where the report or any cell was built from a modified tree ('-dirty'), with the
+    modified paths where the cells' records name them (`git_changes`; older records do not)."""
+    dirty = []
+    for task, methods in cells.items():
+        for method, records in methods.items():
+            modified = [r for r in records if str(r.get("git", "")).endswith("-dirty")]
+            if modified:
+                paths = sorted({p for r in modified for p in r.get("git_changes") or []})
+                said_paths = ", ".join(paths) if paths else "which paths not recorded"
+                dirty.append(f"{task}/{method} ({said_paths})")
     said = []
     if str(meta.get("git", "")).endswith("-dirty"):
         said.append("this report was <b>built from a modified tree</b> (uncommitted changes: its tables may not "

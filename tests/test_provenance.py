@@ -1,0 +1,42 @@
+"""qdp/provenance.py: a run's revision is '-dirty' only for changed code, not for what runs write (results/,
+logs/, reports/), and its record names the changed paths."""
+
+import subprocess
+from types import SimpleNamespace
+
+import qdp.provenance as provenance
+
+
+def _git(repo, *args):
+    subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True)
+
+
+def _repo(tmp_path):
+    (tmp_path / "qdp").mkdir()
+    (tmp_path / "results" / "zoo").mkdir(parents=True)
+    (tmp_path / "qdp" / "rule.py").write_text("x = 1\n")
+    (tmp_path / "results" / "zoo" / "config.json").write_text("{}\n")
+    _git(tmp_path, "init", "-q")
+    _git(tmp_path, "add", ".")
+    _git(tmp_path, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "start")
+    return tmp_path
+
+
+def test_a_rewritten_result_is_not_a_modified_tree_but_changed_code_is(tmp_path, monkeypatch):
+    repo = _repo(tmp_path)
+    monkeypatch.setattr(provenance, "ROOT", repo)
+    record = lambda: provenance.run_record({}, SimpleNamespace(name="pendulum"), None, {})  # noqa: E731
+    assert not record()["git"].endswith("-dirty") and record()["git_changes"] == []
+
+    (repo / "results" / "zoo" / "config.json").write_text('{"seeds": [0]}\n')  # what a trainer rewrites
+    (repo / "qdp" / "untracked.py").write_text("y = 2\n")  # untracked: not part of any commit's tree
+    assert not record()["git"].endswith("-dirty") and record()["git_changes"] == []
+    assert provenance.git_revision().endswith("-dirty")  # without the run-output exclusions it would say so
+
+    (repo / "qdp" / "rule.py").write_text("x = 2\n")
+    assert record()["git"].endswith("-dirty") and record()["git_changes"] == ["qdp/rule.py"]
+
+
+def test_outside_a_git_tree_the_revision_is_unknown(tmp_path, monkeypatch):
+    monkeypatch.setattr(provenance, "ROOT", tmp_path)
+    assert provenance.git_revision() == "unknown"
