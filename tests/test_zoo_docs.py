@@ -1,6 +1,8 @@
-"""docs/zoo.md's Pendulum tables agree with the committed cells' own logs (advice, switches, training return), so
-a number quoted there recomputes from results/zoo/ (scripts/lab/interim_cells.py computes the same columns)."""
+"""docs/zoo.md's Pendulum tables agree with the committed cells' own logs (advice, switches, training return, the
+paired score gap to TD3), so a number quoted there recomputes from results/zoo/ (scripts/lab/interim_cells.py and
+seed_pairing.py print them)."""
 
+import importlib
 import importlib.util
 import re
 
@@ -72,3 +74,17 @@ def test_the_frontier_table_recomputes_from_the_logs(cells):
     assert len(rows) == len(cells) - 1  # every method but TD3, which the score column is measured against
     for _rule, cell, advice, switches, _score in rows:
         _check(_method(cell), advice, switches, cells)
+
+
+def test_the_frontier_s_score_gaps_recompute_from_the_logs(cells, monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
+    seed_pairing = importlib.import_module("seed_pairing")
+    _study, metrics = seed_pairing.committed_metrics("zoo", "pendulum")
+    rows = _rows("## Pendulum's frontier")
+    methods = [_method(cell) for _rule, cell, *_ in rows]
+    table = seed_pairing.pairing_table(metrics, [(m, "td3") for m in methods],
+                                       seed_pairing.READINGS["final_score"][0][1]).set_index("method")
+    for method, (*_, score) in zip(methods, rows):
+        mean, low, high = (_number(x) for x in re.fullmatch(r"(\S+) \[(\S+), (\S+)\]", score).groups())
+        got = table.loc[method, ["difference", "paired_low", "paired_high"]].to_numpy()
+        assert abs(got - [mean, low, high]).max() <= 0.0005 + 1e-9, f"{method}: docs {score}, logs {got.round(4)}"
