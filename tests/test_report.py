@@ -117,7 +117,7 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
           cells=cells)
     text = page.read_text()
     assert text.index("built from a modified tree") < text.index("<h2>Summary</h2>")
-    assert "cells trained from a modified tree: pendulum/td3 (which paths not recorded)" in text
+    assert "cells trained from a modified tree: pendulum/td3 (modified paths not recorded)" in text
     row = text[text.index("<td>Pendulum</td><td>TD3</td>"):]
     row = row[:row.index("</tr>")]
     assert "abcdef123456" in row and "1234567890ab-dirty" in row and "AVX2" in row and "300,000" in row

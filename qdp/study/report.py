@@ -569,7 +569,7 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
             modified = [r for r in records if str(r.get("git", "")).endswith("-dirty")]
             if modified:
                 paths = sorted({p for r in modified for p in r.get("git_changes") or []})
-                said_paths = ", ".join(paths) if paths else "which paths not recorded"
+                said_paths = ", ".join(paths) if paths else "modified paths not recorded"
                 dirty.append(f"{task}/{method} ({said_paths})")
     said = []
     if str(meta.get("git", "")).endswith("-dirty"):
