@@ -164,21 +164,24 @@ def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl
     assert "--set $(cat results/replication/walker2d/phrl-matched/matched_advice.sets)" in result.text
 
 
-def _shipped_replication_cells():
-    listed = subprocess.run(["git", "ls-files", "results/replication"], cwd=ROOT, capture_output=True, text=True)
+def _shipped_cells(study: str):
+    listed = subprocess.run(["git", "ls-files", f"results/{study}"], cwd=ROOT, capture_output=True, text=True)
     return sorted(p for p in listed.stdout.split() if p.endswith("/episodes.csv"))
 
 
-def test_shipped_replication_cells_are_not_trained_again_unless_forced():
-    cells = _shipped_replication_cells()
+@pytest.mark.parametrize("study", ["replication", "zoo"])
+def test_shipped_cells_are_not_trained_again_unless_forced(study):
+    # the zoo's too: its report is rebuilt from a fresh clone without training (issue 30), its random@ cells'
+    # matched_advice files committed with them
+    cells = _shipped_cells(study)
     if not cells:
-        pytest.skip("no replication runs are committed yet (issue 15)")
-    result = dry_run("--configfile=config/replication.yaml", "--", *cells)
+        pytest.skip(f"no {study} runs are committed yet")
+    result = dry_run(f"--configfile=config/{study}.yaml", "--", *cells)
     assert result.returncode == 0, result.text
     assert "Nothing to be done" in result.text, result.text  # no train job, no match_advice job
     rule = train_rule(range(5))  # the first seed group of a 5-seed task
-    first = next(c for c in cells if "/seed0/" in c and "/walker2d/" not in c)
-    forced = dry_run("--configfile=config/replication.yaml", "--forcerun", rule, "--", first)
+    first = next(c for c in cells if "/seed0/" in c and "/pendulum/" in c)
+    forced = dry_run(f"--configfile=config/{study}.yaml", "--forcerun", rule, "--", first)
     assert forced.returncode == 0, forced.text
     assert scheduled_jobs(forced.text) == {rule: 1}, forced.text
 
