@@ -1,4 +1,5 @@
-"""Per cell of a study still running: the seeds committed so far, advice per seed, context switches and the
+"""Per cell of a study still running: the seeds committed so far, advice per seed, its share of the steps with the
+return gate open (the realized ask rate, against e.g. a rule's 7% target_rate), context switches and the
 training return at the end (moving average of the last --window episodes' raw return, as qdp.study.runs.summary).
 A look at the cells, not the report's final score (the last 10% of training episodes, expert-normalised) and no
 comparison; docs/zoo.md quotes its output.
@@ -7,6 +8,7 @@ Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--wi
 """
 
 import argparse
+import json
 import subprocess
 from pathlib import Path
 
@@ -14,6 +16,7 @@ import pandas as pd
 
 from qdp.files import ROOT
 from qdp.study.runs import moving_average, read_episodes
+from qdp.study.stats import monitoring_steps
 
 
 def committed_logs(study: str, task: str) -> list[Path]:
@@ -29,7 +32,11 @@ def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
     for log in logs:
         method, seed = log.parts[-3], int(log.parts[-2].removeprefix("seed"))
         run = read_episodes(log, method, seed).sort_values("episode")
+        record = json.loads(log.with_name("config.json").read_text())
+        gate = record["config"]["advice"].get("return_gate")  # the run's I_R: its own, else its task card's
+        gated = monitoring_steps(run, record["task_card"]["return_gate"] if gate is None else gate)
         rows.append({"method": method, "seed": seed, "advice": int(run["advice"].sum()),
+                     "ask_rate": run["advice"].sum() / gated if gated else float("nan"),
                      "switches": int(run["switches"].sum()),
                      "final_return": moving_average(run["return_raw"].to_numpy(), window)[-1]})
     return pd.DataFrame(rows)
@@ -50,7 +57,9 @@ def main() -> None:
         return cells[column].agg(lambda v: f"{v.min():.0f} … {v.max():.0f}")
 
     print(pd.DataFrame({"seeds": cells["seed"].agg(lambda s: ",".join(map(str, sorted(s)))),
-                        "advice per seed": span("advice"), "switches (median)": cells["switches"].median(),
+                        "advice per seed": span("advice"),
+                        "ask rate, gate open (range)": cells["ask_rate"].agg(lambda v: f"{v.min():.1%} … {v.max():.1%}"),
+                        "switches (median)": cells["switches"].median(),
                         "final return (median)": cells["final_return"].median().round(0),
                         "final return (range)": span("final_return")}).to_string())
 
