@@ -2,9 +2,10 @@
 return gate open (the realized ask rate, against e.g. a rule's 7% target_rate), context switches and the
 training return at the end (moving average of the last --window episodes' raw return, as qdp.study.runs.summary).
 A look at the cells, not the report's final score (the last 10% of training episodes, expert-normalised) and no
-comparison; docs/zoo.md quotes its output.
+comparison; docs/zoo.md quotes its output. With --bins STEPS, also each method's ask rate per STEPS env steps
+of training (advice over all steps of the episodes ending in the bin; median over seeds).
 
-Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10]
+Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10] [--bins 4000]
 """
 
 import argparse
@@ -47,6 +48,7 @@ def main() -> None:
     parser.add_argument("--study", default="zoo")
     parser.add_argument("--task", default="pendulum")
     parser.add_argument("--window", type=int, default=10)
+    parser.add_argument("--bins", type=int, default=0, help="also the ask rate per this many env steps")
     args = parser.parse_args()
     logs = committed_logs(args.study, args.task)
     if not logs:
@@ -56,12 +58,29 @@ def main() -> None:
     def span(column: str) -> pd.Series:
         return cells[column].agg(lambda v: f"{v.min():.0f} … {v.max():.0f}")
 
+    def rates(v: pd.Series) -> str:
+        return f"{v.min():.1%} … {v.max():.1%}"
+
     print(pd.DataFrame({"seeds": cells["seed"].agg(lambda s: ",".join(map(str, sorted(s)))),
-                        "advice per seed": span("advice"),
-                        "ask rate, gate open (range)": cells["ask_rate"].agg(lambda v: f"{v.min():.1%} … {v.max():.1%}"),
+                        "advice per seed": span("advice"), "ask rate, gate open (range)": cells["ask_rate"].agg(rates),
                         "switches (median)": cells["switches"].median(),
                         "final return (median)": cells["final_return"].median().round(0),
                         "final return (range)": span("final_return")}).to_string())
+    if args.bins:
+        print(f"\nask rate per {args.bins} env steps (episodes by the step they end at), median over seeds:")
+        print(binned_rates(logs, args.bins).to_string(float_format="{:.3f}".format))
+
+
+def binned_rates(logs: list[Path], steps: int) -> pd.DataFrame:
+    """Method (rows) x bin start (columns): advice over env steps of the episodes ending in each bin, median over
+    the method's seeds."""
+    rows = []
+    for log in logs:
+        run = read_episodes(log, log.parts[-3], 0)
+        grouped = run.groupby((run["step"] - 1) // steps * steps)
+        rates = grouped["advice"].sum() / grouped["length"].sum()
+        rows += [{"method": log.parts[-3], "bin": int(b), "rate": r} for b, r in rates.items()]
+    return pd.DataFrame(rows).groupby(["method", "bin"])["rate"].median().unstack("bin")
 
 
 if __name__ == "__main__":
