@@ -126,6 +126,24 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     assert len({text.xyann for text in drawn[1].axes[0].texts}) == 2
 
 
+def test_the_frontier_s_advice_axis_is_logarithmic_where_budgets_span_more_than_a_decade(tmp_path, monkeypatch):
+    from qdp.study import figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    gates = {"td3": "td3", "qdp-hrl": "qdp", "always": "always"}
+    wide = pd.DataFrame({"method": ["td3", "qdp-hrl", "qdp-hrl", "always"],
+                         "advice_total": [0.0, 1587.0, 7000.0, 75363.0], "final_score": [0.5, 0.6, 0.7, 0.9]})
+    figures.plot_frontier(wide, "t", tmp_path / "w.png", gates)
+    ax = drawn[0].axes[0]
+    assert ax.get_xscale() == "symlog" and ax.xaxis.get_transform().linthresh == 1000  # 10^floor(log10 1587)
+    assert list(ax.xaxis.get_majorticklocs()) == [0, 1000, 10000]  # none between 0 and where the log part starts
+    assert "log scale above 1,000" in ax.get_xlabel()
+    narrow = wide[wide["method"] != "always"].assign(advice_total=[0.0, 1587.0, 7000.0])
+    figures.plot_frontier(narrow, "t", tmp_path / "n.png", gates)
+    assert drawn[1].axes[0].get_xscale() == "linear" and "log" not in drawn[1].axes[0].get_xlabel()
+
+
 def test_a_segment_crosses_a_box_only_where_it_passes_through_it():
     from qdp.study.figures import _crosses
 

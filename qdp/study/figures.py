@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import textwrap
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib import patheffects  # noqa: E402
+from matplotlib import patheffects, ticker  # noqa: E402
 
 from qdp import files
 from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
@@ -261,6 +262,25 @@ def _covered(box, placed, segments, markers, marker: float) -> tuple[int, int]:
     return names, sum(_crosses(box, *segment) for segment in segments) + sum(_crosses(grown, p, p) for p in markers)
 
 
+def _advice_axis(ax, advice: pd.Series) -> float | None:
+    """Where the advice spent spans more than a decade (budgets are set by factors: p = 0.02, 0.07, 0.2; caps at a
+    third and two thirds; `always` 10 times QDP's), a symmetric-log x axis, linear from 0 (no advice) to the power of
+    10 at or below the smallest positive value and logarithmic above it, with plain numbers; returns that power, or
+    None where the axis stays linear."""
+    positive = advice[advice > 0]
+    if positive.empty or positive.max() <= 10 * positive.min():
+        return None
+    low = math.floor(math.log10(positive.min()))
+    ax.set_xscale("symlog", linthresh=10.0 ** low, linscale=0.5)
+    # ticks at 0 and the powers of 10 from there on, minor ones at 2-9 times them (none inside the linear part,
+    # where they would crowd 0)
+    decades = range(low, 1 + math.floor(math.log10(positive.max())))
+    ax.xaxis.set_major_locator(ticker.FixedLocator([0.0] + [10.0 ** k for k in decades]))
+    ax.xaxis.set_minor_locator(ticker.FixedLocator([m * 10.0 ** k for k in decades for m in range(2, 10)]))
+    ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda value, _: f"{value:,.0f}"))
+    return 10.0 ** low
+
+
 def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
     """The advice-efficiency frontier: final score (the training-curve reading) against advice spent, one small
     point per seed and a large one per method (its means), the methods of one family (`gates`: method ->
@@ -285,8 +305,10 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
         curves.append(curve[["advice_total", column]].to_numpy())
         if len(curve) > 1:  # which budget is which point: a curve's members are named beside their means
             named += [(method, x, y, colour) for method, (x, y) in curve[["advice_total", column]].iterrows()]
+    linear_below = _advice_axis(ax, per_seed["advice_total"])
     _name_points(ax, named, curves)
-    ax.set_xlabel("advice spent per seed (advised steps)")
+    ax.set_xlabel("advice spent per seed (advised steps" + (f"; log scale above {linear_below:,.0f})" if linear_below
+                                                            else ")"))
     ax.set_ylabel("final score (last 10% of training, expert-normalised)")
     ax.set_title(f"{task}: score against advice, by query rule", fontsize=10)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
