@@ -389,3 +389,18 @@ def test_the_frontier_in_numbers_gives_intervals_and_the_difference_from_td3_see
     page = tmp_path / "index.html"
     build(page, "zoo", ["pendulum"], {}, {}, {"claims": claims(), "per_seed": per_seed}, {}, {"git": "x"})
     assert "<summary>The frontier in numbers</summary>" in page.read_text()
+
+
+def test_the_frontier_is_shown_the_page_s_width_and_the_other_figures_two_a_row(tmp_path):
+    """Its legend sits beside its axes and its points are named: at half the page its text was too small to read."""
+    import re
+
+    figs = {}
+    for kind in ("reward", "frontier"):
+        figs[f"pendulum_{kind}"] = tmp_path / f"pendulum_{kind}.png"
+        figs[f"pendulum_{kind}"].write_bytes(b"png")
+    page = tmp_path / "index.html"
+    build(page, "zoo", ["pendulum"], figs, {}, {"claims": claims()}, {}, {"git": "x"})
+    tags = dict(re.findall(r"<figure id='fig-pendulum-(\w+)'( class='wide')?>", page.read_text()))
+    assert tags == {"reward": "", "frontier": " class='wide'"}
+    assert "figure.wide{width:100%}" in page.read_text()

@@ -226,14 +226,15 @@ def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
     return low <= high
 
 
-def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), char: float = 3.1, height: float = 6,
+def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size: float = 6.5,
                  marker: float = 3) -> None:
-    """Name each (method, x, y, colour) point in small outlined text, in the first of LABEL_SLOTS whose box (`char`
-    points a character wide and `height` high, at 72 per inch) overlaps the fewest names already placed, then
+    """Name each (method, x, y, colour) point in small outlined text (`size` points), in the first of LABEL_SLOTS
+    whose box (0.56 `size` points a character wide and 1.1 `size` high, at 72 per inch) overlaps the fewest names
+    already placed, then
     covers the fewest segments of `curves` (each a sequence of (x, y) in data units) and of their points but the
     one named (these grown by `marker` points)."""
     ax.autoscale_view()
-    scale = ax.figure.dpi / 72
+    scale, char, height = ax.figure.dpi / 72, 0.56 * size, 1.1 * size
     segments, markers = [], []
     for curve in curves:
         points = [tuple(ax.transData.transform(point) / scale) for point in curve]
@@ -250,7 +251,7 @@ def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), char
         others = [point for point in markers if point != (px, py)]
         offset = min(boxes, key=lambda o: _covered(boxes[o], placed, segments, others, marker))  # first of equals
         placed.append(boxes[offset])
-        ax.annotate(name, (x, y), xytext=offset, textcoords="offset points", ha="center", fontsize=5.5,
+        ax.annotate(name, (x, y), xytext=offset, textcoords="offset points", ha="center", fontsize=size,
                     color=colour, zorder=4, path_effects=[patheffects.withStroke(linewidth=2, foreground="white")])
 
 
@@ -287,7 +288,7 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
     `layout.query_family`) joined in order of advice spent, so each rule is a curve across its budgets; each point
     of a curve is named beside it, off the other names, means and curves, and the legend (wrapped) sits beside the
     axes, off the points."""
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))  # the report shows it full width, its legend beside it
     column = "final_score_train" if "final_score_train" in per_seed else "final_score"
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
     families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
@@ -311,5 +312,5 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
                                                             else ")"))
     ax.set_ylabel("final score (last 10% of training, expert-normalised)")
     ax.set_title(f"{task}: score against advice, by query rule", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     _save(fig, path)

@@ -40,6 +40,8 @@ CAPTIONS = {"final_score": "Final expert-normalised score of every seed under ea
             "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
+WIDE_FIGURES = {"frontier"}
+"""Figure kinds shown the page's whole width: the frontier's legend sits beside its axes, and its points are named."""
 VERDICTS = {"reproduced": "#d7f0d7", "not reproduced": "#f6d5d5", "not enough budget/seeds to say": "#f3ecd0",
             "not run in this profile": "#eeeeee"}
 COLUMNS = {
@@ -69,7 +71,7 @@ STYLE = (
     "h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
     "table{border-collapse:collapse;font-size:13px;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px}"
     "th{background:#f3f3f3;text-align:left}td.n{text-align:right;font-variant-numeric:tabular-nums}"
-    ".grid{display:flex;flex-wrap:wrap;gap:10px}figure{margin:0;width:48%}figure img{width:100%}"
+    ".grid{display:flex;flex-wrap:wrap;gap:10px}figure{margin:0;width:48%}figure.wide{width:100%}figure img{width:100%}"
     "figcaption{font-size:12px;color:#444}details{margin:1em 0}summary{cursor:pointer;font-weight:600}"
     "pre{background:#f6f6f6;padding:8px;overflow:auto;font-size:12px}.summary{font-size:1.1em}"
     ".badge{padding:1px 6px;border-radius:3px;white-space:nowrap}"
@@ -580,9 +582,10 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
     return f"<p style='background:#f6d5d5;padding:6px'>Warning: {'; '.join(said)}.</p>" if said else ""
 
 
-def _figure(path: Path, caption: str, anchor: str = "") -> str:
+def _figure(path: Path, caption: str, anchor: str = "", wide: bool = False) -> str:
+    """A figure inlined, half the page wide (two a row) or, `wide`, the whole width."""
     data = base64.b64encode(Path(path).read_bytes()).decode()
-    ident = f" id='{anchor}'" if anchor else ""
+    ident = (f" id='{anchor}'" if anchor else "") + (" class='wide'" if wide else "")
     return (f'<figure{ident}><img alt="{html.escape(Path(path).name)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
@@ -758,7 +761,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         shown = [(kind, figures[f"{task}_{kind}"]) for kind in FIGURE_KINDS if f"{task}_{kind}" in figures]
         parts.append("<div class='grid'>" + "".join(
             _figure(path, task_caption(captions.get(kind, CAPTIONS.get(kind, kind.replace("_", " "))), task, kind),
-                    figure_anchor(task, kind))
+                    figure_anchor(task, kind), wide=kind in WIDE_FIGURES)
             for kind, path in shown) + "</div>")
         parts.append(frontier_numbers(tables.get("per_seed"), task))
     parts.append("<h2>Across tasks</h2>")
