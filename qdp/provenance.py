@@ -38,15 +38,15 @@ def git_changes(ignore: tuple[str, ...] = ()) -> list[str] | None:
     return [line[3:] for line in out.splitlines() if line.strip()]
 
 
-def git_revision(ignore: tuple[str, ...] = ()) -> str:
-    """The project's git revision (with '-dirty' when the tree has changes outside the `ignore` paths), or
-    'unknown'."""
+def git_revision(ignore: tuple[str, ...] = (), changes: list[str] | None = None) -> str:
+    """The project's git revision (with '-dirty' when the tree has changes outside the `ignore` paths: `changes`,
+    that `git_changes(ignore)` where not given), or 'unknown'."""
     try:
         rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True,
                              timeout=10, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
-    return rev + ("-dirty" if git_changes(ignore) else "")
+    return rev + ("-dirty" if (git_changes(ignore) if changes is None else changes) else "")
 
 
 def run_record(config: dict, card, expert: Path | None, effective: dict) -> dict:
@@ -57,6 +57,7 @@ def run_record(config: dict, card, expert: Path | None, effective: dict) -> dict
     versions = package_versions() | {"cpu_capability": torch.backends.cpu.get_cpu_capability()}
     changes = git_changes(RUN_OUTPUTS) or []
     return {"config": config, "effective": effective, "task_card": card.__dict__, "versions": versions,
-            "git": git_revision(RUN_OUTPUTS), "git_changes": changes[:20] + (["…"] if len(changes) > 20 else []),
+            "git": git_revision(RUN_OUTPUTS, changes),
+            "git_changes": changes[:20] + (["…"] if len(changes) > 20 else []),
             "expert": str(expert) if expert else None,
             "expert_sha256": file_sha256(expert) if expert else None}

@@ -40,3 +40,19 @@ def test_a_rewritten_result_is_not_a_modified_tree_but_changed_code_is(tmp_path,
 def test_outside_a_git_tree_the_revision_is_unknown(tmp_path, monkeypatch):
     monkeypatch.setattr(provenance, "ROOT", tmp_path)
     assert provenance.git_revision() == "unknown"
+
+
+def test_a_run_record_asks_git_for_the_tree_s_changes_once(tmp_path, monkeypatch):
+    repo = _repo(tmp_path)
+    monkeypatch.setattr(provenance, "ROOT", repo)
+    calls, run = [], subprocess.run
+
+    def counted(args, **kw):
+        calls.append(args[3])  # git -C <root> <verb>
+        return run(args, **kw)
+
+    monkeypatch.setattr(provenance.subprocess, "run", counted)
+    (repo / "qdp" / "rule.py").write_text("x = 2\n")
+    record = provenance.run_record({}, SimpleNamespace(name="pendulum"), None, {})
+    assert record["git"].endswith("-dirty") and record["git_changes"] == ["qdp/rule.py"]
+    assert sorted(calls) == ["rev-parse", "status"]
