@@ -103,6 +103,32 @@ def test_an_expert_far_above_the_curves_is_a_legend_entry_not_a_squeezed_axis(tm
     assert ax.get_ylim()[1] < 10 and not ax.texts  # the axis fits the curves; no note under the legend
 
 
+def test_a_study_of_many_methods_keeps_its_legend_and_names_off_the_data(tmp_path, monkeypatch):
+    """The zoo's 15 methods: a legend on the axes covered the curves and centred slanted names overlapped; with the
+    replication's few they stay as they were (legend on the axes, names slanted 25 degrees)."""
+    from qdp.study import figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+
+    def study(n):
+        table = pd.concat([episodes(f"random-p{i:02d}", s, [-1, 1, 1], [1, 0, 0]) for i in range(n) for s in (0, 1)])
+        figures.plot_reward(table, "t", tmp_path / "r.png", {"expert": {"eval_mean": 2.0}}, window=2)
+        figures.plot_suggestions(table, "t", tmp_path / "g.png")
+        figures.plot_success(table, "t", tmp_path / "s.png")
+        reward, suggestions, success = (fig.axes[0] for fig in drawn[-3:])
+        outside = [ax.get_legend().get_bbox_to_anchor().transformed(ax.transAxes.inverted()).x0 > 1
+                   for ax in (reward, suggestions)]
+        names = success.get_xticklabels()
+        lines = suggestions.get_legend_handles_labels()[0]  # from the 11th on, the first ten's colours dashed
+        styles = [(line.get_color(), line.get_linestyle()) for line in lines]
+        assert styles == ([(f"C{i}", "-") for i in range(min(n, 10))] + [(f"C{i}", "--") for i in range(n - 10)])
+        return outside, {(t.get_rotation(), t.get_horizontalalignment()) for t in names}, len(names)
+
+    assert study(15) == ([True, True], {(45.0, "right")}, 15)  # 16 and 15 legend entries: beside the axes
+    assert study(5) == ([False, False], {(25.0, "center")}, 5)  # 6 and 5: on them, as before
+
+
 def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_path, monkeypatch):
     from qdp.study import figures
     from qdp.study.layout import query_family

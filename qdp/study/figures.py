@@ -20,6 +20,8 @@ DPI = 160
 """Figures are written at this resolution (6 x 4 inches: 960 x 640 pixels)."""
 LEGEND = 9
 """Legend font size (points)."""
+CROWDED = 8
+"""A legend of more entries goes beside the axes, not on them (the zoo's 15 methods covered the curves)."""
 
 
 def _save(fig, path: Path) -> None:
@@ -28,6 +30,31 @@ def _save(fig, path: Path) -> None:
         files.atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:], dpi=DPI, bbox_inches="tight"))
     finally:
         plt.close(fig)
+
+
+def _line(i: int) -> dict:
+    """The i-th method's line: matplotlib's ten colours, then the same ten dashed (a study of more than ten methods
+    had two with one colour and no way to tell them apart)."""
+    return {"color": f"C{i % 10}", "ls": "-" if i < 10 else "--"}
+
+
+def _legend(ax) -> None:
+    """The axes' legend: on the axes where it is short, beside them (right, top-aligned) where it has more than
+    CROWDED entries."""
+    if len(ax.get_legend_handles_labels()[1]) > CROWDED:
+        ax.legend(fontsize=LEGEND - 1, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
+    else:
+        ax.legend(fontsize=LEGEND)
+
+
+def _method_ticks(ax, positions, methods: list[str]) -> None:
+    """Method names under a categorical x axis at `positions`, slanted where there are more than 4, and ending at
+    their tick where there are more than CROWDED (centred, long names overlapped their neighbours')."""
+    ax.set_xticks(list(positions), [METHOD_LABELS.get(m, m) for m in methods])
+    if len(methods) > CROWDED:
+        plt.setp(ax.get_xticklabels(), rotation=45, ha="right", rotation_mode="anchor")
+    elif len(methods) > 4:
+        ax.tick_params(axis="x", labelrotation=25)
 
 
 def _expert_lines(ax, experts: dict | None) -> None:
@@ -61,7 +88,7 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
     """Moving-average raw training return vs episode (or env steps), mean and 95% band over seeds, drawn while at
     least half of the seeds have data; the y-axis fits the curves, the expert levels are lines or edge notes."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in table.groupby("method", sort=False):
+    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
         smoothed = part.sort_values("episode").copy()
         smoothed["smoothed"] = smoothed.groupby("seed")["return_raw"].transform(
             lambda s: moving_average(s.to_numpy(), window))
@@ -73,13 +100,14 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
                                 for s, g in smoothed.groupby("seed")}, axis=1)
         matrix = _with_half_the_seeds(matrix)
         mean, lo, hi = mean_ci(matrix.to_numpy())
-        line, = ax.plot(matrix.index, mean, label=f"{METHOD_LABELS.get(method, method)} ({matrix.shape[1]} seeds)")
+        line, = ax.plot(matrix.index, mean, label=f"{METHOD_LABELS.get(method, method)} ({matrix.shape[1]} seeds)",
+                        **_line(i))
         ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
     _expert_lines(ax, experts)
     ax.set_xlabel("training episode" if x == "episode" else "env steps")
     ax.set_ylabel(f"return ({window}-episode moving average)")
     ax.set_title(f"{task}: reward (mean, 95% CI over seeds; drawn while at least half have data)", fontsize=10)
-    ax.legend(fontsize=LEGEND)
+    _legend(ax)
     _save(fig, path)
 
 
@@ -97,9 +125,8 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
         ax.set_title(f"{task}: success rate per seed")
         _save(fig, path)
         return
-    ax.boxplot(data, tick_labels=[METHOD_LABELS.get(m, m) for m in methods])
-    if len(methods) > 4:
-        ax.tick_params(axis="x", labelrotation=25)
+    ax.boxplot(data)
+    _method_ticks(ax, range(1, len(methods) + 1), methods)
     for i, values in enumerate(data, start=1):
         ax.scatter([i] * len(values), values, s=12, color="k", zorder=3)
     ax.set_ylabel("success rate over training episodes")
@@ -110,15 +137,15 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
 def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
     """Cumulative advice vs training episode, mean and 95% band over seeds."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in table.groupby("method", sort=False):
+    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
         matrix = seed_matrix(part, "advice_cumulative").ffill()
         mean, lo, hi = mean_ci(matrix.to_numpy())
-        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method))
+        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method), **_line(i))
         ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
     ax.set_xlabel("training episode")
     ax.set_ylabel("cumulative advice (steps advised)")
     ax.set_title(f"{task}: suggestions")
-    ax.legend(fontsize=LEGEND)
+    _legend(ax)
     _save(fig, path)
 
 
@@ -130,20 +157,20 @@ def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: in
             continue
         for j, (_, run) in enumerate(part.groupby("seed")):
             run = run.sort_values("episode")
-            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window), color=f"C{i}",
+            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window), **_line(i),
                     alpha=0.7, lw=1, label=METHOD_LABELS.get(method, method) if j == 0 else None)
     ax.set_xlabel("cumulative advice (steps advised)")
     ax.set_ylabel(f"return ({window}-episode moving average)")
     ax.set_title(f"{task}: return vs advice given")
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=LEGEND)
+        _legend(ax)
     _save(fig, path)
 
 
 def _legend_or_nothing(ax, drawn: bool) -> None:
     """A legend, or where nothing could be drawn, why (no task has an expert-normalised score)."""
     if drawn:
-        ax.legend(fontsize=LEGEND)
+        _legend(ax)
     else:
         ax.text(0.5, 0.5, "no task's expert beats the random policy:\nno expert-normalised scores",
                 ha="center", va="center", transform=ax.transAxes)
@@ -152,8 +179,8 @@ def _legend_or_nothing(ax, drawn: bool) -> None:
 def plot_performance_profile(profile: dict, taus, path: Path) -> None:
     """Fraction of runs with expert-normalised score above tau, per method (rliable-style)."""
     fig, ax = plt.subplots(figsize=(5, 4))
-    for method, fractions in profile.items():
-        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method))
+    for i, (method, fractions) in enumerate(profile.items()):
+        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method), **_line(i))
     ax.set_xlabel("expert-normalised score tau")
     ax.set_ylabel("fraction of runs with score > tau")
     ax.set_title("performance profile (all tasks, all seeds)")
@@ -167,8 +194,9 @@ def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
     `curves` columns: method, step, value, ci_low, ci_high.
     """
     fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in curves.groupby("method", sort=False):
-        line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method))
+    for i, (method, part) in enumerate(curves.groupby("method", sort=False)):
+        line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method),
+                        **_line(i))
         ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
     ax.set_xlabel("fraction of each task's step budget")
     ax.set_ylabel("IQM expert-normalised score")
@@ -191,9 +219,7 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
                        label=(f"{name} (primary)" if j == 0 else name) if i == 0 else None)
             if len(values):
                 ax.hlines(values.mean(), xs[0] - width / 2.5, xs[0] + width / 2.5, color=f"C{j}", lw=2)
-    ax.set_xticks(range(len(methods)), [METHOD_LABELS.get(m, m) for m in methods])
-    if len(methods) > 4:
-        ax.tick_params(axis="x", labelrotation=25)
+    _method_ticks(ax, range(len(methods)), methods)
     low, high = ax.get_ylim()
     for level, style in ((0.0, ":"), (1.0, "-")):  # the random policy and the expert, where the data reach them
         if low <= level <= high:
