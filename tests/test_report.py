@@ -195,8 +195,13 @@ def test_the_aggregates_show_three_decimals_and_name_their_reading():
     frame = pd.DataFrame({"method": ["td3", "qdp-hrl"], "metric": "IQM", "value": [1.0091, 1.0149],
                           "ci_low": [0.9958, 0.9986], "ci_high": [1.0280, 1.0295], "tasks": "pendulum"})
     text = aggregates_table(frame)
-    assert "<td class='n'>1.009</td><td class='n'>0.996</td><td class='n'>1.028</td>" in text
-    assert "<td class='n'>1.015</td>" in text and "pendulum</td>" not in text
+    assert "<th>Method</th><th>IQM [95%]</th></tr>" in text  # a row per method, a column per statistic
+    assert "<tr><td>TD3</td><td class='n'>1.009 [0.996, 1.028]</td></tr>" in text
+    assert "<td class='n'>1.015 [0.999, 1.030]</td>" in text and "pendulum</td>" not in text
+    both = pd.concat([frame, frame.assign(metric="mean", value=[1.0133, 1.0146])])
+    assert ("<tr><td>QDP-HRL</td><td class='n'>1.015 [0.999, 1.030]</td><td class='n'>1.015 [0.999, 1.030]</td>"
+            "</tr>") in aggregates_table(both)
+    assert "<th>Mean [95%]</th>" in aggregates_table(both)
     assert "each seed's last evaluation" in aggregates_words(frame, ["pendulum"])
 
 

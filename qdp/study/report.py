@@ -644,11 +644,19 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
 
 
 def aggregates_table(aggregates: pd.DataFrame) -> str:
-    """The rliable aggregates with three decimals (normalised scores near the expert's differ in the third)."""
-    shown = aggregates.drop(columns="tasks", errors="ignore")
-    scores = [c for c in ("value", "ci_low", "ci_high") if c in shown]
-    shown = shown.assign(**{c: shown[c].map(lambda v: "—" if pd.isna(v) else f"{v:z.3f}") for c in scores})
-    return table(shown, numeric=frozenset(scores))
+    """The rliable aggregates, one row per method and a column per statistic ('1.015 [1.003, 1.029]': value and 95%
+    interval), with three decimals (normalised scores near the expert's differ in the third)."""
+    three = lambda v: "—" if pd.isna(v) else f"{v:z.3f}"  # noqa: E731
+    if aggregates.empty or not {"method", "metric", "value", "ci_low", "ci_high"} <= set(aggregates.columns):
+        shown = aggregates.drop(columns="tasks", errors="ignore")
+        scores = [c for c in ("value", "ci_low", "ci_high") if c in shown]
+        return table(shown.assign(**{c: shown[c].map(three) for c in scores}), numeric=frozenset(scores))
+    cells = aggregates.assign(cell=[three(v) if pd.isna(lo) else f"{three(v)} [{three(lo)}, {three(hi)}]"
+                                    for v, lo, hi in aggregates[["value", "ci_low", "ci_high"]].itertuples(False)])
+    wide = cells.pivot(index="method", columns="metric", values="cell")
+    wide = wide.loc[list(dict.fromkeys(cells["method"])), list(dict.fromkeys(cells["metric"]))].reset_index()
+    names = {m: f"{m[:1].upper()}{m[1:]} [95%]" for m in wide.columns if m != "method"}
+    return table(wide.fillna("—"), headers=COLUMNS | names, numeric=frozenset(names))
 
 
 AGGREGATED = ("Final expert-normalised scores (each seed's last evaluation) over the seeds that ran on every task "
