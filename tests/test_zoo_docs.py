@@ -1,6 +1,6 @@
-"""docs/zoo.md's Pendulum tables agree with the committed cells' own logs (advice, switches, training return, the
-paired score gap to TD3), so a number quoted there recomputes from results/zoo/ (scripts/lab/interim_cells.py and
-seed_pairing.py print them)."""
+"""docs/zoo.md's tables of each task agree with the committed cells' own logs (seeds, advice, switches, training
+return, the paired score gap to TD3), so a number quoted there recomputes from results/zoo/
+(scripts/lab/zoo_tables.py prints both tables; interim_cells.py and seed_pairing.py the numbers behind them)."""
 
 import importlib
 import importlib.util
@@ -41,50 +41,86 @@ def _span(cell: str) -> tuple[float, float]:
     return (_number(parts[0]), _number(parts[-1]))
 
 
+def _seeds(cell: str) -> list[int]:
+    """'0–9' or '0, 2, 3' as the seeds it names."""
+    if "–" in cell:
+        low, high = _span(cell)
+        return list(range(int(low), int(high) + 1))
+    return [int(x) for x in cell.split(",")]
+
+
+TABLES = {"pendulum": ("What is in (committed), per cell", "## Pendulum's frontier"),
+          "lunarlander": ("What is in on LunarLander (committed), per cell", "## LunarLander's frontier")}
+"""Each task's (cells table, frontier table): the line that each table follows."""
+
+
+@pytest.fixture(scope="module", params=sorted(TABLES))
+def task(request):
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def cells():
-    logs = interim_cells.committed_logs("zoo", "pendulum")
+def cells(task):
+    logs = interim_cells.committed_logs("zoo", task)
     if not logs:
-        pytest.skip("no zoo Pendulum cells are committed")
+        pytest.skip(f"no zoo {task} cells are committed")
+    if TABLES[task][0] not in (ROOT / "docs" / "zoo.md").read_text():
+        pytest.fail(f"docs/zoo.md has no {task} cells table ('{TABLES[task][0]}'): scripts/lab/zoo_tables.py --task "
+                    f"{task} prints it")
     return interim_cells.per_seed(logs, window=10).groupby("method")
 
 
 def _check(method, advice, switches, cells):
     run = cells.get_group(method)
     assert _span(advice) == (run["advice"].min(), run["advice"].max()), f"{method}: advice {advice}"
-    # medians of an even number of seeds end in .5: the docs round either way
-    assert abs(_number(switches) - run["switches"].median()) <= 0.5, f"{method}: switches {switches}"
+    assert _number(switches) == run["switches"].median(), f"{method}: switches {switches}"
 
 
-def test_the_cells_table_recomputes_from_the_logs(cells):
-    rows = _rows("What is in (committed), per cell")
-    assert len(rows) == len(cells), "docs/zoo.md's cells table leaves out or repeats a committed method"
+def test_the_cells_table_recomputes_from_the_logs(task, cells):
+    rows = _rows(TABLES[task][0])
+    assert len(rows) == len(cells), f"docs/zoo.md's {task} cells table leaves out or repeats a committed method"
     for cell, seeds, advice, switches, final in rows:
         method = _method(cell)
         run = cells.get_group(method)
-        assert _span(seeds) == (run["seed"].min(), run["seed"].max()) and len(run) == 10, f"{method}: seeds"
+        assert _seeds(seeds) == sorted(run["seed"]), f"{method}: seeds {seeds}, committed {sorted(run['seed'])}"
         _check(method, advice, switches, cells)
         median, spread = re.fullmatch(r"(\S+) \((.+)\)", final).groups()
         assert _number(median) == round(run["final_return"].median()), f"{method}: median return {median}"
         assert _span(spread) == (round(run["final_return"].min()), round(run["final_return"].max())), method
 
 
-def test_the_frontier_table_recomputes_from_the_logs(cells):
-    rows = _rows("## Pendulum's frontier")
-    assert len(rows) == len(cells) - 1  # every method but TD3, which the score column is measured against
+def test_the_frontier_table_recomputes_from_the_logs(task, cells):
+    rows = _rows(TABLES[task][1])
+    assert len(rows) == len(cells) - ("td3" in cells.groups)  # every method but TD3, the score's zero
     for _rule, cell, advice, switches, _score in rows:
         _check(_method(cell), advice, switches, cells)
 
 
-def test_the_frontier_s_score_gaps_recompute_from_the_logs(cells, monkeypatch):
+def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, cells, monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
     seed_pairing = importlib.import_module("seed_pairing")
-    _study, metrics = seed_pairing.committed_metrics("zoo", "pendulum")
-    rows = _rows("## Pendulum's frontier")
+    _study, metrics = seed_pairing.committed_metrics("zoo", task)
+    rows = _rows(TABLES[task][1])
     methods = [_method(cell) for _rule, cell, *_ in rows]
     table = seed_pairing.pairing_table(metrics, [(m, "td3") for m in methods],
-                                       seed_pairing.READINGS["final_score"][0][1]).set_index("method")
+                                       seed_pairing.READINGS["final_score"][0][1])
+    table = table.set_index("method") if len(table) else table
     for method, (*_, score) in zip(methods, rows):
+        if score == "—":  # fewer than 3 seeds in common with TD3: no interval to give
+            assert method not in table.index, f"{method}: the logs pair it with TD3, docs/zoo.md says —"
+            continue
         mean, low, high = (_number(x) for x in re.fullmatch(r"(\S+) \[(\S+), (\S+)\]", score).groups())
         got = table.loc[method, ["difference", "paired_low", "paired_high"]].to_numpy()
         assert abs(got - [mean, low, high]).max() <= 0.0005 + 1e-9, f"{method}: docs {score}, logs {got.round(4)}"
+
+
+def test_the_tables_are_what_zoo_tables_prints(task, cells, monkeypatch):
+    """docs/zoo.md quotes scripts/lab/zoo_tables.py row for row (the order aside): a row edited by hand, or a
+    script that drifted from what the tests above accept, fails here."""
+    monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
+    zoo_tables = importlib.import_module("zoo_tables")
+    printed = zoo_tables.tables("zoo", task, window=10)
+    for heading, lines in zip(TABLES[task], printed):
+        doc = {"|".join(row) for row in _rows(heading)}
+        want = {"|".join(c.strip() for c in line.strip().strip("|").split("|")) for line in lines[2:]}
+        assert doc == want, f"{heading}: docs only {sorted(doc - want)}; zoo_tables only {sorted(want - doc)}"
