@@ -5,7 +5,9 @@ over the seeds both have, with the 95% t interval: scripts/lab/seed_pairing.py's
 tests/test_zoo_docs.py recomputes the tables quoted in docs/zoo.md the same way, so what this prints is what it
 accepts.
 
-Usage: python scripts/lab/zoo_tables.py [--study zoo] [--task lunarlander] [--window 10]
+Usage: python scripts/lab/zoo_tables.py [--study zoo] [--task lunarlander] [--window 10] [--write]
+(--write: replace the task's two tables in docs/zoo.md, each the first table after its HEADINGS line, instead of
+printing them; the prose around them is left to the reader)
 """
 
 import argparse
@@ -16,9 +18,13 @@ from interim_cells import committed_logs, per_seed
 from seed_pairing import committed_metrics, pairing_table
 
 from qdp.config import make_config
+from qdp.files import ROOT
 from qdp.study.claims import READINGS
 from qdp.study.layout import query_family
 
+HEADINGS = {"pendulum": ("What is in (committed), per cell", "## Pendulum's frontier"),
+            "lunarlander": ("What is in on LunarLander (committed), per cell", "## LunarLander's frontier")}
+"""The line of docs/zoo.md that each task's (cells, frontier) table follows."""
 RULE_NAMES = {"bernoulli": "random"}
 """The frontier table's rule column: a gate's name as docs/zoo.md says it."""
 
@@ -103,14 +109,36 @@ def tables(study_name: str, task: str, window: int = 10) -> tuple[list[str], lis
     return cells_table(cells, study.methods, budgets), frontier_table(cells, gaps, study.methods, rules)
 
 
+def replace_table(text: str, heading: str, lines: list[str]) -> str:
+    """`text` with the first Markdown table after the line starting `heading` replaced by `lines`."""
+    if heading not in text:
+        raise SystemExit(f"docs/zoo.md has no line '{heading}' to put the table after")
+    start = text.index("\n|", text.index(heading)) + 1
+    end = start
+    while end < len(text) and text.startswith("|", end):
+        end = text.find("\n", end) + 1 or len(text)
+    return text[:start] + "\n".join(lines) + "\n" + text[end:]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", default="zoo")
     parser.add_argument("--task", default="pendulum")
     parser.add_argument("--window", type=int, default=10)
+    parser.add_argument("--write", action="store_true", help="replace the tables in docs/zoo.md")
     args = parser.parse_args()
     cells, frontier = tables(args.study, args.task, args.window)
-    print("\n".join(cells) + "\n\n" + "\n".join(frontier))
+    if not args.write:
+        print("\n".join(cells) + "\n\n" + "\n".join(frontier))
+        return
+    if args.task not in HEADINGS:
+        raise SystemExit(f"docs/zoo.md has no tables of '{args.task}' (it has {', '.join(HEADINGS)})")
+    doc = ROOT / "docs" / "zoo.md"
+    text = doc.read_text()
+    for heading, lines in zip(HEADINGS[args.task], (cells, frontier)):
+        text = replace_table(text, heading, lines)
+    doc.write_text(text)
+    print(f"{doc.relative_to(ROOT)}: {args.task}'s two tables rewritten ({len(cells) - 2} cells)")
 
 
 if __name__ == "__main__":
