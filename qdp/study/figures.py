@@ -256,9 +256,8 @@ def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size
                  marker: float = 3) -> None:
     """Name each (method, x, y, colour) point in small outlined text (`size` points), in the first of LABEL_SLOTS
     whose box (0.56 `size` points a character wide and 1.1 `size` high, at 72 per inch) overlaps the fewest names
-    already placed, then
-    covers the fewest segments of `curves` (each a sequence of (x, y) in data units) and of their points but the
-    one named (these grown by `marker` points)."""
+    already placed, then covers the fewest segments of `curves` (each a sequence of (x, y) in data units) and of
+    their points but the one named (these grown by `marker` points)."""
     ax.autoscale_view()
     scale, char, height = ax.figure.dpi / 72, 0.56 * size, 1.1 * size
     segments, markers = [], []
