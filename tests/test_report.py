@@ -409,3 +409,16 @@ def test_the_frontier_is_shown_the_page_s_width_and_the_other_figures_two_a_row(
     tags = dict(re.findall(r"<figure id='fig-pendulum-(\w+)'( class='wide')?>", page.read_text()))
     assert tags == {"reward": "", "frontier": " class='wide'"}
     assert "figure.wide{width:100%}" in page.read_text()
+
+
+def test_the_seeds_a_verdict_rests_on_are_grouped_by_method_for_the_reader():
+    from qdp.study.report import seeds_out_words
+
+    raw = ("falls without random@qdp-hrl seed 0, random@qdp-hrl seed 1, random@qdp-hrl seed 2, random@qdp-hrl seed 4, "
+           "qdp-hrl seed 1, qdp-hrl seed 2, qdp-hrl seed 9")
+    assert seeds_out_words(raw) == ("falls when any of these 7 is left out: random@qdp-hrl seeds 0–2, 4; "
+                                    "QDP-HRL seeds 1, 2, 9")
+    assert seeds_out_words("falls without novelty seed 2, novelty seed 4") == (
+        "falls when any of these 2 is left out: novelty seeds 2, 4")
+    for same in ("falls without novelty seed 2", "holds", "untestable at 3 seeds"):
+        assert seeds_out_words(same) == same

@@ -142,6 +142,33 @@ def _still_advised_cell(row) -> str:
     return f"<td class='n' title='advised in the last 10% of its episodes: not stopped'>{words}</td>"
 
 
+def _seed_runs(seeds: list[int]) -> str:
+    """0, 1, 2, 4, 6, 7 as '0–2, 4, 6, 7' (a run of three or more joined)."""
+    runs, start = [], 0
+    for i in range(1, len(seeds) + 1):
+        if i == len(seeds) or seeds[i] != seeds[i - 1] + 1:
+            part = seeds[start:i]
+            runs += [f"{part[0]}–{part[-1]}"] if len(part) >= 3 else [str(s) for s in part]
+            start = i
+    return ", ".join(runs)
+
+
+def seeds_out_words(text: str) -> str:
+    """claims.csv's one_seed_out ('falls without a seed 0, a seed 1, a seed 2, b seed 5') as a reader takes it in:
+    'falls when any of these 4 is left out: a seeds 0–2; b seed 5' (methods by their labels); one seed, 'holds'
+    and the rest as they are."""
+    named = re.fullmatch(r"falls without (.+)", text)
+    items = [re.fullmatch(r"(.+) seed (\d+)", part) for part in named.group(1).split(", ")] if named else []
+    if len(items) < 2 or not all(items):
+        return text
+    by_method: dict[str, list[int]] = {}
+    for item in items:
+        by_method.setdefault(item.group(1), []).append(int(item.group(2)))
+    groups = [f"{METHODS.get(method, method)} seed{'s' if len(seeds) > 1 else ''} {_seed_runs(sorted(seeds))}"
+              for method, seeds in by_method.items()]
+    return f"falls when any of these {len(items)} is left out: {'; '.join(groups)}"
+
+
 def figure_anchor(task: str, kind: str) -> str:
     return f"fig-{task}-{kind}"
 
@@ -317,7 +344,7 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
         mark = " (robust)" if decided and (robust is True or robust == "True") else ""
         out = claim.get("one_seed_out")
         if decided and isinstance(out, str) and out:
-            mark += f"<br><small>any one seed out: {html.escape(out)}</small>"
+            mark += f"<br><small>any one seed out: {html.escape(seeds_out_words(out))}</small>"
         for study, row in (later or {}).get(claim["id"], []):
             mark += f"<br><small>re-tested in {_follow_up(study, row)}</small>"
         other = _other_readings(claim.get("other_readings"))
