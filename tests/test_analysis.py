@@ -134,7 +134,8 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     from qdp.study.layout import query_family
 
     assert query_family("qdp", "expert") == "qdp" and query_family("qdp", "subexpert") == "qdp, sub-optimal expert"
-    assert query_family("bernoulli", "scripted") == "bernoulli, scripted"
+    assert query_family("bernoulli", "scripted") == "random, scripted"
+    assert query_family("never", "expert") == "no advice"  # the gates' names in words
     drawn = []
     monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
     per_seed = pd.DataFrame({"method": ["qdp-hrl", "qdp-hrl", "qdp-subhrl", "phrl", "phrl-matched"],

@@ -26,10 +26,13 @@ def train_rule(seeds) -> str:
 
 
 ADVISOR_WORDS = {"subexpert": "sub-optimal expert", "human": "a person"}
+GATE_WORDS = {"bernoulli": "random", "never": "no advice"}
+"""advice.gate names as the frontier's legend and docs/zoo.md say them (the others are their own word)."""
 
 
 def query_family(gate: str, advisor: str) -> str:
-    """The frontier curve a method is drawn on: its query rule, and its advisor where that is not the expert (the
-    sub-optimal expert's QDP-HRL is not another budget of the expert's: joined, the line would show the expert's
-    effect as a budget's)."""
-    return gate if advisor == "expert" else f"{gate}, {ADVISOR_WORDS.get(advisor, advisor)}"
+    """The frontier curve a method is drawn on, in words: its query rule (GATE_WORDS), and its advisor where that is
+    not the expert (the sub-optimal expert's QDP-HRL is not another budget of the expert's: joined, the line would
+    show the expert's effect as a budget's)."""
+    rule = GATE_WORDS.get(gate, gate)
+    return rule if advisor == "expert" else f"{rule}, {ADVISOR_WORDS.get(advisor, advisor)}"

@@ -25,8 +25,6 @@ from qdp.study.layout import query_family
 HEADINGS = {"pendulum": ("What is in (committed), per cell", "## Pendulum's frontier"),
             "lunarlander": ("What is in on LunarLander (committed), per cell", "## LunarLander's frontier")}
 """The line of docs/zoo.md that each task's (cells, frontier) table follows."""
-RULE_NAMES = {"bernoulli": "random"}
-"""The frontier table's rule column: a gate's name as docs/zoo.md says it."""
 
 
 def _minus(text: str) -> str:
@@ -100,8 +98,7 @@ def tables(study_name: str, task: str, window: int = 10) -> tuple[list[str], lis
     study, metrics = committed_metrics(study_name, task)
     configs = {m: make_config({"method": study.variants.get(m, {}).get("method", m),
                                **study.method_sets(m, task)}) for m in study.methods}
-    rules = {m: RULE_NAMES.get(family, family) for m, family in
-             ((m, query_family(c.advice.gate, c.advice.advisor)) for m, c in configs.items())}
+    rules = {m: query_family(c.advice.gate, c.advice.advisor) for m, c in configs.items()}
     budgets = {m: c.advice.advice_budget for m, c in configs.items()}
     have = set(metrics["method"])
     gaps = pairing_table(metrics, [(m, "td3") for m in study.methods if m != "td3" and m in have and "td3" in have],
