@@ -52,6 +52,9 @@ def _seeds(cell: str) -> list[int]:
 TABLES = {"pendulum": ("What is in (committed), per cell", "## Pendulum's frontier"),
           "lunarlander": ("What is in on LunarLander (committed), per cell", "## LunarLander's frontier")}
 """Each task's (cells table, frontier table): the line that each table follows."""
+COMPLETE = {"pendulum"}
+"""Tasks whose tables must quote every committed cell; the others' (a study still running, its run script committing
+cells in the background) quote the cells named in their seeds column, each of which must be committed."""
 
 
 @pytest.fixture(scope="module", params=sorted(TABLES))
@@ -60,14 +63,29 @@ def task(request):
 
 
 @pytest.fixture(scope="module")
-def cells(task):
-    logs = interim_cells.committed_logs("zoo", task)
-    if not logs:
-        pytest.skip(f"no zoo {task} cells are committed")
+def quoted(task):
+    """method -> the seeds docs/zoo.md's cells table quotes."""
     if TABLES[task][0] not in (ROOT / "docs" / "zoo.md").read_text():
         pytest.fail(f"docs/zoo.md has no {task} cells table ('{TABLES[task][0]}'): scripts/lab/zoo_tables.py --task "
                     f"{task} prints it")
-    return interim_cells.per_seed(logs, window=10).groupby("method")
+    return {_method(row[0]): _seeds(row[1]) for row in _rows(TABLES[task][0])}
+
+
+@pytest.fixture(scope="module")
+def cells(task, quoted):
+    """The per-seed numbers of the quoted cells (all committed cells of a complete task)."""
+    logs = interim_cells.committed_logs("zoo", task)
+    if not logs:
+        pytest.skip(f"no zoo {task} cells are committed")
+    frame = interim_cells.per_seed(logs, window=10)
+    committed = {m: sorted(part["seed"]) for m, part in frame.groupby("method")}
+    for method, seeds in quoted.items():
+        assert set(seeds) <= set(committed.get(method, [])), f"{method}: docs quote seeds {seeds}, committed " \
+                                                              f"{committed.get(method, [])}"
+    if task in COMPLETE:
+        assert quoted == committed, f"docs/zoo.md's {task} cells table leaves out or repeats committed cells"
+    keep = [s in quoted.get(m, []) for m, s in zip(frame["method"], frame["seed"])]
+    return frame[keep].groupby("method")
 
 
 def _check(method, advice, switches, cells):
@@ -78,11 +96,10 @@ def _check(method, advice, switches, cells):
 
 def test_the_cells_table_recomputes_from_the_logs(task, cells):
     rows = _rows(TABLES[task][0])
-    assert len(rows) == len(cells), f"docs/zoo.md's {task} cells table leaves out or repeats a committed method"
-    for cell, seeds, advice, switches, final in rows:
+    assert len(rows) == len(cells), f"docs/zoo.md's {task} cells table repeats a method"
+    for cell, _seeds_cell, advice, switches, final in rows:
         method = _method(cell)
         run = cells.get_group(method)
-        assert _seeds(seeds) == sorted(run["seed"]), f"{method}: seeds {seeds}, committed {sorted(run['seed'])}"
         _check(method, advice, switches, cells)
         median, spread = re.fullmatch(r"(\S+) \((.+)\)", final).groups()
         assert _number(median) == round(run["final_return"].median()), f"{method}: median return {median}"
@@ -96,13 +113,14 @@ def test_the_frontier_table_recomputes_from_the_logs(task, cells):
         _check(_method(cell), advice, switches, cells)
 
 
-def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, cells, monkeypatch):
+def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, quoted, cells, monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
     seed_pairing = importlib.import_module("seed_pairing")
     _study, metrics = seed_pairing.committed_metrics("zoo", task)
+    metrics = metrics[[s in quoted.get(m, []) for m, s in zip(metrics["method"], metrics["seed"])]]
     rows = _rows(TABLES[task][1])
     methods = [_method(cell) for _rule, cell, *_ in rows]
-    table = seed_pairing.pairing_table(metrics, [(m, "td3") for m in methods],
+    table = seed_pairing.pairing_table(metrics, [(m, "td3") for m in methods if "td3" in quoted],
                                        seed_pairing.READINGS["final_score"][0][1])
     table = table.set_index("method") if len(table) else table
     for method, (*_, score) in zip(methods, rows):
@@ -114,12 +132,12 @@ def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, cells, monkeypa
         assert abs(got - [mean, low, high]).max() <= 0.0005 + 1e-9, f"{method}: docs {score}, logs {got.round(4)}"
 
 
-def test_the_tables_are_what_zoo_tables_prints(task, cells, monkeypatch):
-    """docs/zoo.md quotes scripts/lab/zoo_tables.py row for row (the order aside): a row edited by hand, or a
-    script that drifted from what the tests above accept, fails here."""
+def test_the_tables_are_what_zoo_tables_prints(task, quoted, cells, monkeypatch):
+    """docs/zoo.md quotes scripts/lab/zoo_tables.py (of the quoted cells) row for row, the order aside: a row edited
+    by hand, or a script that drifted from what the tests above accept, fails here."""
     monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
     zoo_tables = importlib.import_module("zoo_tables")
-    printed = zoo_tables.tables("zoo", task, window=10)
+    printed = zoo_tables.tables("zoo", task, window=10, only=quoted)
     for heading, lines in zip(TABLES[task], printed):
         doc = {"|".join(row) for row in _rows(heading)}
         want = {"|".join(c.strip() for c in line.strip().strip("|").split("|")) for line in lines[2:]}

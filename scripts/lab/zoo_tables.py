@@ -89,13 +89,19 @@ def frontier_table(cells: pd.DataFrame, gaps: pd.DataFrame, order: list[str], ru
     return lines
 
 
-def tables(study_name: str, task: str, window: int = 10) -> tuple[list[str], list[str]]:
-    """The task's cells table and frontier table (Markdown lines) from its committed cells."""
+def tables(study_name: str, task: str, window: int = 10,
+           only: dict[str, list[int]] | None = None) -> tuple[list[str], list[str]]:
+    """The task's cells table and frontier table (Markdown lines) from its committed cells; `only` (method -> seeds):
+    from just those (the tables as they were quoted, while the study committed more)."""
     logs = committed_logs(study_name, task)
     if not logs:
         raise SystemExit(f"no committed cells under results/{study_name}/{task}/")
     cells = per_seed(logs, window)
     study, metrics = committed_metrics(study_name, task)
+    if only is not None:
+        keep = {(m, s) for m, seeds in only.items() for s in seeds}
+        cells, metrics = (frame[[(m, s) in keep for m, s in zip(frame["method"], frame["seed"])]]
+                          for frame in (cells, metrics))
     configs = {m: make_config({"method": study.variants.get(m, {}).get("method", m),
                                **study.method_sets(m, task)}) for m in study.methods}
     rules = {m: query_family(c.advice.gate, c.advice.advisor) for m, c in configs.items()}
