@@ -138,15 +138,17 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     assert query_family("never", "expert") == "no advice"  # the gates' names in words
     drawn = []
     monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
-    per_seed = pd.DataFrame({"method": ["qdp-hrl", "qdp-hrl", "qdp-subhrl", "phrl", "phrl-matched"],
-                             "advice_total": [10.0, 12.0, 11.0, 30.0, 11.0], "final_score": [0.5, 0.7, 0.2, 0.4, 0.5]})
-    gates = {"qdp-hrl": "qdp", "qdp-subhrl": "qdp, sub-optimal expert", "phrl": "bernoulli",
-             "phrl-matched": "bernoulli"}
+    per_seed = pd.DataFrame({"method": ["qdp-hrl", "qdp-hrl", "qdp-subhrl", "phrl", "phrl-matched", "risk"],
+                             "advice_total": [10.0, 12.0, 11.0, 30.0, 11.0, 20.0],
+                             "final_score": [0.5, 0.7, 0.2, 0.4, 0.5, 0.6]})
+    gates = {"qdp-hrl": "qdp", "qdp-subhrl": "qdp, sub-optimal expert", "phrl": "random",
+             "phrl-matched": "random", "risk": "risk"}
     figures.plot_frontier(per_seed, "t", tmp_path / "f.png", gates)
     ax = drawn[0].axes[0]
     labels = [text.get_text() for text in ax.get_legend().get_texts()]
-    assert labels == ["qdp (QDP-HRL)", "qdp, sub-optimal expert (QDP-subHRL)", "bernoulli (PHRL (matched), PHRL)"]
-    assert [len(line.get_xdata()) for line in ax.get_lines()] == [1, 1, 2]  # only the two budgets of one rule joined
+    assert labels == ["qdp (QDP-HRL)", "qdp, sub-optimal expert (QDP-subHRL)", "random (PHRL (matched), PHRL)",
+                      "risk"]  # a rule's one method of its own name: not 'risk (risk)'
+    assert [len(line.get_xdata()) for line in ax.get_lines()] == [1, 1, 2, 1]  # only one rule's two budgets joined
     assert sorted(text.get_text() for text in ax.texts) == ["PHRL", "PHRL (matched)"]  # a curve's points named
     # two budgets at one point: their names take different places, not one over the other
     figures.plot_frontier(per_seed.assign(advice_total=11.0, final_score=0.5), "t", tmp_path / "g.png", gates)

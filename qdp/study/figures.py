@@ -325,7 +325,8 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
             part = per_seed[per_seed["method"] == method]
             ax.scatter(part["advice_total"], part[column], s=10, color=colour, alpha=0.35, linewidths=0)
         curve = means.loc[members].sort_values("advice_total")
-        label = f"{family} ({', '.join(METHOD_LABELS.get(m, m) for m in curve.index)})"
+        names = ", ".join(METHOD_LABELS.get(m, m) for m in curve.index)
+        label = family if names == family else f"{family} ({names})"  # 'risk', not 'risk (risk)'
         ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour, zorder=3,
                 label=textwrap.fill(label, 38, subsequent_indent="  "))
         curves.append(curve[["advice_total", column]].to_numpy())
