@@ -34,8 +34,8 @@ def get_steps(task):
 
 
 def get_base_method(method):
-    """The qdp method id behind a study method (itself, or a variant's `method`)."""
-    return STUDY.variants[method]["method"] if method in STUDY.variants else method
+    """The qdp method id behind a study method (StudyConfig.base_method)."""
+    return STUDY.base_method(method)
 
 
 def get_method_sets(method, task=None):
@@ -45,12 +45,12 @@ def get_method_sets(method, task=None):
 
 
 def get_method_config(method, task=None):
-    """The fully resolved qdp RunConfig of a study method (a typo'd key fails here, before any job)."""
+    """The fully resolved qdp RunConfig of a study method (StudyConfig.run_config: a typo'd key fails here, before
+    any job)."""
     try:
-        return make_config({"method": get_base_method(method), **get_method_sets(method, task)})
+        return STUDY.run_config(method, task)
     except ConfigError as err:
-        where = f" on task '{task}'" if task else ""
-        raise ValueError(f"config: method '{method}'{where}: {err}") from None
+        raise ValueError(str(err)) from None
 
 
 def get_return_gate(task, method):

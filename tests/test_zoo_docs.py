@@ -2,17 +2,30 @@
 return, the paired score gap to TD3), so a number quoted there recomputes from results/zoo/
 (scripts/lab/zoo_tables.py prints both tables; interim_cells.py and seed_pairing.py the numbers behind them)."""
 
-import importlib
 import importlib.util
 import re
+import sys
 
 import pytest
 
 from qdp.files import ROOT
 
-_spec = importlib.util.spec_from_file_location("interim_cells", ROOT / "scripts" / "lab" / "interim_cells.py")
-interim_cells = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(interim_cells)
+
+def _lab(name: str):
+    """scripts/lab/<name>.py as a module (scripts/lab on the path while it imports its siblings)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / "lab" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(ROOT / "scripts" / "lab"))
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(ROOT / "scripts" / "lab"))
+    return module
+
+
+interim_cells, seed_pairing, zoo_tables = (_lab(name) for name in ("interim_cells", "seed_pairing", "zoo_tables"))
+TABLES = zoo_tables.HEADINGS
+"""Each task's (cells table, frontier table): the line of docs/zoo.md that each table follows."""
 
 
 def _number(text: str) -> float:
@@ -49,9 +62,6 @@ def _seeds(cell: str) -> list[int]:
     return [int(x) for x in cell.split(",")]
 
 
-TABLES = {"pendulum": ("What is in (committed), per cell", "## Pendulum's frontier"),
-          "lunarlander": ("What is in on LunarLander (committed), per cell", "## LunarLander's frontier")}
-"""Each task's (cells table, frontier table): the line that each table follows."""
 COMPLETE = {"pendulum"}
 """Tasks whose tables must quote every committed cell; the others' (a study still running, its run script committing
 cells in the background) quote the cells named in their seeds column, each of which must be committed."""
@@ -113,9 +123,7 @@ def test_the_frontier_table_recomputes_from_the_logs(task, cells):
         _check(_method(cell), advice, switches, cells)
 
 
-def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, quoted, cells, monkeypatch):
-    monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
-    seed_pairing = importlib.import_module("seed_pairing")
+def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, quoted, cells):
     _study, metrics = seed_pairing.committed_metrics("zoo", task)
     metrics = metrics[[s in quoted.get(m, []) for m, s in zip(metrics["method"], metrics["seed"])]]
     rows = _rows(TABLES[task][1])
@@ -132,11 +140,9 @@ def test_the_frontier_s_score_gaps_recompute_from_the_logs(task, quoted, cells, 
         assert abs(got - [mean, low, high]).max() <= 0.0005 + 1e-9, f"{method}: docs {score}, logs {got.round(4)}"
 
 
-def test_the_tables_are_what_zoo_tables_prints(task, quoted, cells, monkeypatch):
+def test_the_tables_are_what_zoo_tables_prints(task, quoted, cells):
     """docs/zoo.md quotes scripts/lab/zoo_tables.py (of the quoted cells) row for row, the order aside: a row edited
     by hand, or a script that drifted from what the tests above accept, fails here."""
-    monkeypatch.syspath_prepend(str(ROOT / "scripts" / "lab"))
-    zoo_tables = importlib.import_module("zoo_tables")
     printed = zoo_tables.tables("zoo", task, window=10, only=quoted)
     for heading, lines in zip(TABLES[task], printed):
         doc = {"|".join(row) for row in _rows(heading)}

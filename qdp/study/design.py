@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, fields
 
 import yaml
 
+from qdp.config import RunConfig, make_config
 from qdp.errors import ConfigError
 from qdp.files import ROOT
 from qdp.tasks import get_card
@@ -97,6 +98,19 @@ class StudyConfig:
         """The claims tables of the studies in `follow_ups` (reports/<study>/tables/claims.csv), each once."""
         studies = dict.fromkeys(ref.split("/")[0] for refs in self.follow_ups.values() for ref in refs)
         return [f"reports/{name}/tables/claims.csv" for name in studies]
+
+    def base_method(self, method: str) -> str:
+        """The qdp method id behind a study method: itself, or its variant's `method`."""
+        return self.variants[method]["method"] if method in self.variants else method
+
+    def run_config(self, method: str, task: str | None = None) -> RunConfig:
+        """The fully resolved RunConfig of a study method on a task (its base method under `method_sets`); a typo'd
+        key is a ConfigError naming the method and task."""
+        try:
+            return make_config({"method": self.base_method(method), **self.method_sets(method, task)})
+        except ConfigError as err:
+            where = f" on task '{task}'" if task else ""
+            raise ConfigError(f"config: method '{method}'{where}: {err}") from None
 
     def method_sets(self, method: str, task: str | None = None) -> dict:
         """The --set overrides of a study method on a task, a later one winning: the study's `set`, the task's

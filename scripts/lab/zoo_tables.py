@@ -17,7 +17,6 @@ import pandas as pd
 from interim_cells import committed_logs, per_seed
 from seed_pairing import committed_metrics, pairing_table
 
-from qdp.config import make_config
 from qdp.files import ROOT
 from qdp.study.claims import READINGS
 from qdp.study.layout import query_family
@@ -102,8 +101,7 @@ def tables(study_name: str, task: str, window: int = 10,
         keep = {(m, s) for m, seeds in only.items() for s in seeds}
         cells, metrics = (frame[[(m, s) in keep for m, s in zip(frame["method"], frame["seed"])]]
                           for frame in (cells, metrics))
-    configs = {m: make_config({"method": study.variants.get(m, {}).get("method", m),
-                               **study.method_sets(m, task)}) for m in study.methods}
+    configs = {m: study.run_config(m, task) for m in study.methods}
     rules = {m: query_family(c.advice.gate, c.advice.advisor) for m, c in configs.items()}
     budgets = {m: c.advice.advice_budget for m, c in configs.items()}
     have = set(metrics["method"])
