@@ -140,7 +140,7 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
     per_seed = pd.DataFrame({"method": ["qdp-hrl", "qdp-hrl", "qdp-subhrl", "phrl", "phrl-matched", "risk"],
                              "advice_total": [10.0, 12.0, 11.0, 30.0, 11.0, 20.0],
-                             "final_score": [0.5, 0.7, 0.2, 0.4, 0.5, 0.6]})
+                             "final_score_train": [0.5, 0.7, 0.2, 0.4, 0.5, 0.6]})
     gates = {"qdp-hrl": "qdp", "qdp-subhrl": "qdp, sub-optimal expert", "phrl": "random",
              "phrl-matched": "random", "risk": "risk"}
     figures.plot_frontier(per_seed, "t", tmp_path / "f.png", gates)
@@ -151,7 +151,7 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     assert [len(line.get_xdata()) for line in ax.get_lines()] == [1, 1, 2, 1]  # only one rule's two budgets joined
     assert sorted(text.get_text() for text in ax.texts) == ["PHRL", "PHRL (matched)"]  # a curve's points named
     # two budgets at one point: their names take different places, not one over the other
-    figures.plot_frontier(per_seed.assign(advice_total=11.0, final_score=0.5), "t", tmp_path / "g.png", gates)
+    figures.plot_frontier(per_seed.assign(advice_total=11.0, final_score_train=0.5), "t", tmp_path / "g.png", gates)
     assert len({text.xyann for text in drawn[1].axes[0].texts}) == 2
 
 
@@ -162,7 +162,7 @@ def test_the_frontier_s_advice_axis_is_logarithmic_where_budgets_span_more_than_
     monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
     gates = {"td3": "td3", "qdp-hrl": "qdp", "always": "always"}
     wide = pd.DataFrame({"method": ["td3", "qdp-hrl", "qdp-hrl", "always"],
-                         "advice_total": [0.0, 1587.0, 7000.0, 75363.0], "final_score": [0.5, 0.6, 0.7, 0.9]})
+                         "advice_total": [0.0, 1587.0, 7000.0, 75363.0], "final_score_train": [0.5, 0.6, 0.7, 0.9]})
     figures.plot_frontier(wide, "t", tmp_path / "w.png", gates)
     ax = drawn[0].axes[0]
     assert ax.get_xscale() == "symlog" and ax.xaxis.get_transform().linthresh == 1000  # 10^floor(log10 1587)
@@ -171,6 +171,29 @@ def test_the_frontier_s_advice_axis_is_logarithmic_where_budgets_span_more_than_
     narrow = wide[wide["method"] != "always"].assign(advice_total=[0.0, 1587.0, 7000.0])
     figures.plot_frontier(narrow, "t", tmp_path / "n.png", gates)
     assert drawn[1].axes[0].get_xscale() == "linear" and "log" not in drawn[1].axes[0].get_xlabel()
+
+
+def test_the_frontier_draws_the_agent_alone_under_the_training_reading_where_seeds_were_evaluated(tmp_path,
+                                                                                                   monkeypatch):
+    # where the return gate is open to the end (LunarLander at 100k), the training episodes' return includes the
+    # steps the expert flew: the evaluations' panel shows what the agent learned, on the same advice axis
+    from qdp.study import figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    gates = {"td3": "td3", "always": "always", "phrl": "random", "phrl-matched": "random"}
+    per_seed = pd.DataFrame({"method": ["td3", "always", "phrl", "phrl-matched"],
+                             "advice_total": [0.0, 900.0, 100.0, 300.0], "final_score_train": [0.1, 0.9, 0.2, 0.3],
+                             "final_score_last3": [0.15, 0.05, 0.25, 0.35]})
+    figures.plot_frontier(per_seed, "t", tmp_path / "f.png", gates)
+    top, bottom = drawn[0].axes
+    assert "training" in top.get_ylabel() and "agent alone" in bottom.get_ylabel()
+    assert [list(line.get_ydata()) for line in bottom.get_lines()] == [[0.15], [0.05], [0.25, 0.35]]
+    assert bottom.get_legend() is None and top.get_legend() is not None  # one legend, beside the top panel
+    assert top.get_shared_x_axes().joined(top, bottom) and bottom.get_xlabel().startswith("advice spent")
+    assert sorted(t.get_text() for t in bottom.texts) == ["PHRL", "PHRL (matched)"]  # named in each panel
+    figures.plot_frontier(per_seed.assign(final_score_last3=float("nan")), "t", tmp_path / "g.png", gates)
+    assert len(drawn[1].axes) == 1  # never evaluated: the training reading alone
 
 
 def test_a_segment_crosses_a_box_only_where_it_passes_through_it():

@@ -149,14 +149,19 @@ def test_per_seed_metrics_by_hand():
          "last_advice": 0.0, "advice_total": 0, "queries_total": 4, "switches_total": 0.0,
          "success_rate": 0.5,
          "monitoring_steps": 30, "final_return": 65.0, "final_score": 0.825, "final_score_last3": 0.7375,
-         "final_return_train": 70.0, "final_score_train": 0.85},  # 50 is no success: above 50 counts
+         "final_return_train": 70.0, "final_score_train": 0.85, "final_advice_share": 0.0},  # above 50 counts
         # phrl: moving averages -5, 7.5, 35.5, 70.5: above 50 first at episode 4; evals 10 and 80 (45)
         {"task": "lunarlander", "method": "phrl", "seed": 0, "episodes": 4, "steps": 40, "convergence": 4.0,
          "convergence_first": 4.0, "convergence_first_steps": 40.0, "convergence_eval": 4.0, "evaluations": 2,
          "last_advice": 2.0, "advice_total": 3, "queries_total": 7, "switches_total": 2.0,
          "success_rate": 0.5,
          "monitoring_steps": 30, "final_return": 80.0, "final_score": 0.9, "final_score_last3": 0.725,
-         "final_return_train": 90.0, "final_score_train": 0.95}]
+         "final_return_train": 90.0, "final_score_train": 0.95, "final_advice_share": 0.0}]
+    # the expert's share of the training reading: advised steps over the steps of the episodes it averages
+    flown = episodes.assign(advice=[4 if e == 4 else a for e, a in zip(episodes["episode"], episodes["advice"])],
+                            length=[20 if e == 4 else 10 for e in episodes["episode"]])
+    shares = per_seed_metrics(flown, evals, "lunarlander", 50.0, 0.0, -100.0, 100.0, 2)["final_advice_share"]
+    assert list(shares) == [0.2, 0.2]  # 4 of episode 4's 20 steps, both runs
     alone = per_seed_metrics(episodes, evals[evals["method"] == "phrl"], "lunarlander", 50.0, 0.0, -100.0, 100.0, 2)
     assert np.isnan(alone.loc[0, "final_return"]) and np.isnan(alone.loc[0, "final_score"])  # td3 never evaluated
     assert np.isnan(alone.loc[0, "convergence_eval"]) and alone.loc[0, "evaluations"] == 0

@@ -376,21 +376,28 @@ def test_the_frontier_in_numbers_gives_intervals_and_the_difference_from_td3_see
     per_seed = pd.DataFrame({
         "task": "pendulum", "seed": [0, 1, 2] * 3, "method": ["td3"] * 3 + ["qdp-hrl"] * 3 + ["risk"] * 3,
         "advice_total": [0, 0, 0, 10, 20, 30, 5, 5, 5], "switches_total": [0, 0, 0, 4, 5, 6, 1, 2, 3],
-        "final_score_train": [0.5, 0.6, 0.7, 0.6, 0.8, 1.0, 0.6, 0.7, 0.8]})
+        "final_score_train": [0.5, 0.6, 0.7, 0.6, 0.8, 1.0, 0.6, 0.7, 0.8],
+        "final_score_last3": [0.4, 0.5, 0.6, 0.4, 0.5, 0.6, 0.3, 0.4, 0.5],
+        "final_advice_share": [0, 0, 0, 0.05, 0.1, 0.075, 0.2, 0.2, 0.2]})
     text = frontier_numbers(per_seed, "pendulum")
-    # qdp-hrl: differences 0.1, 0.2, 0.3 (sd 0.1): t(0.975, 2) = 4.303 gives ±0.248; advice 20 ± 24.8
-    # (every column but the method's aligns as numbers)
+    # qdp-hrl: differences 0.1, 0.2, 0.3 (sd 0.1): t(0.975, 2) = 4.303 gives ±0.248; advice 20 ± 24.8; the expert
+    # flew 5-10% of its last 10% of training steps; alone it ends where TD3 does on every seed (every column but the
+    # method's aligns as numbers)
     assert ("<tr><td>QDP-HRL</td><td class='n'>3</td><td class='n'>20 [-5, 45]</td><td class='n'>5</td>"
-            "<td class='n'>0.800 [0.303, 1.297]</td><td class='n'>+0.200 [-0.048, +0.448]</td></tr>") in text
-    # risk: the same 0.1 above TD3 on every seed, no spread: no interval to give
-    assert ("<td class='n'>5</td><td class='n'>2</td><td class='n'>0.700 [0.452, 0.948]</td>"
-            "<td class='n'>+0.100</td></tr>") in text
-    assert ("<tr><td>TD3</td><td class='n'>3</td><td class='n'>0</td><td class='n'>0</td>"
-            "<td class='n'>0.600 [0.352, 0.848]</td><td class='n'>—</td>") in text
+            "<td class='n'>5%–10%</td><td class='n'>0.800 [0.303, 1.297]</td><td class='n'>+0.200 [-0.048, +0.448]"
+            "</td><td class='n'>0.000</td></tr>") in text
+    # risk: the same 0.1 above TD3 on every seed in training, 0.1 below it alone: no spread, no interval to give
+    assert ("<td class='n'>5</td><td class='n'>2</td><td class='n'>20%</td><td class='n'>0.700 [0.452, 0.948]</td>"
+            "<td class='n'>+0.100</td><td class='n'>-0.100</td></tr>") in text
+    assert ("<tr><td>TD3</td><td class='n'>3</td><td class='n'>0</td><td class='n'>0</td><td class='n'>0%</td>"
+            "<td class='n'>0.600 [0.352, 0.848]</td><td class='n'>—</td><td class='n'>—</td>") in text
+    older = frontier_numbers(per_seed.drop(columns=["final_score_last3", "final_advice_share"]), "pendulum")
+    assert "<td class='n'>+0.100</td><td class='n'>—</td></tr>" in older  # tables from before these columns
     assert frontier_numbers(per_seed, "lunarlander") == "" and frontier_numbers(None, "pendulum") == ""
     # a paired difference that rounds to zero has no sign (not "-0.000"), nor a bound that does
     near = per_seed.assign(final_score_train=[0.5, 0.6, 0.7, 0.4996, 0.6, 0.7, 0.5, 0.6, 0.7])
-    assert "<td class='n'>0.000 [-0.001, 0.000]</td></tr>" in frontier_numbers(near, "pendulum")
+    assert "<td class='n'>0.000 [-0.001, 0.000]</td><td class='n'>0.000</td></tr>" in frontier_numbers(near,
+                                                                                                     "pendulum")
     page = tmp_path / "index.html"
     build(page, "zoo", ["pendulum"], {}, {}, {"claims": claims(), "per_seed": per_seed}, {}, {"git": "x"})
     assert "<summary>The frontier in numbers</summary>" in page.read_text()

@@ -66,14 +66,17 @@ PRIMARY_WHY = {
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
                      gate: float, random_return: float, expert_return: float, window: int) -> pd.DataFrame:
     """One row per (method, seed) of one task: convergence, advice, monitoring cost, final score (NaN where the
-    task's expert does not beat the random policy: no normalised score is defined there)."""
+    task's expert does not beat the random policy: no normalised score is defined there) and the advised share of
+    the steps its training reading averages (`final_advice_share`: how much of that reading the expert flew, where
+    the return gate was still open at the end)."""
     rows, scored = [], normalisable(random_return, expert_return)
     for (method, seed), run in episodes.groupby(["method", "seed"], sort=False):
         run = run.sort_values("episode")
         final = evals[(evals["method"] == method) & (evals["seed"] == seed)].sort_values("step")
         final_return = float(final["return_raw_mean"].iloc[-1]) if len(final) else float("nan")
         last3 = float(final["return_raw_mean"].iloc[-LAST_EVALS:].mean()) if len(final) else float("nan")
-        tail = run["return_raw"].iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
+        last = run.iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
+        tail = last["return_raw"]
         score = (lambda r: float(normalise(r, random_return, expert_return))) if scored else (lambda r: float("nan"))
         first = first_crossing(run["return_raw"].to_numpy(), success_threshold, window)
         passed = final.loc[final["return_raw_mean"] > success_threshold, "step"]
@@ -94,6 +97,8 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
             "final_score_last3": score(last3),
             "final_return_train": float(tail.mean()),
             "final_score_train": score(float(tail.mean())),
+            "final_advice_share": (float(last["advice"].sum() / last["length"].sum())
+                                   if "length" in last and last["length"].sum() > 0 else float("nan")),
         })
     return pd.DataFrame(rows)
 

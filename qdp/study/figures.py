@@ -231,9 +231,11 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
     _save(fig, path)
 
 
-LABEL_SLOTS = ((0, -9), (0, 6), (0, -17), (0, 14), (0, -25), (0, 22), ("right", -2), ("left", -2))
+LABEL_SLOTS = ((0, -9), (0, 6), (0, -17), (0, 14), (0, -25), (0, 22), ("right", -2), ("left", -2), (0, -33),
+               (0, 30), ("right", 6), ("left", 6), ("right", -10), ("left", -10))
 """Where a point's name goes (its baseline's centre, in points from the point): under, over, a step and two further
-each way, then beside it on the right and on the left."""
+each way, beside it on the right and on the left, then (where many names crowd) a third step each way and a step
+above and below each side."""
 
 
 def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
@@ -307,14 +309,16 @@ def _advice_axis(ax, advice: pd.Series) -> float | None:
     return 10.0 ** low
 
 
-def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
-    """The advice-efficiency frontier: final score (the training-curve reading) against advice spent, one small
-    point per seed and a large one per method (its means), the methods of one family (`gates`: method ->
-    `layout.query_family`) joined in order of advice spent, so each rule is a curve across its budgets; each point
-    of a curve is named beside it, off the other names, means and curves, and the legend (wrapped) sits beside the
-    axes, off the points."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))  # the report shows it full width, its legend beside it
-    column = "final_score_train" if "final_score_train" in per_seed else "final_score"
+FRONTIER_PANELS = (("final_score_train", "final score (last 10% of training,\nexpert-normalised)"),
+                   ("final_score_last3", "the agent alone: final score\n(mean of the last 3 evaluations)"))
+"""The frontier's readings, a panel each (the first the claims' primary one; per-seed columns): the training
+episodes' return includes the steps the expert flew while the return gate was open, the deterministic evaluations
+(no advice, no exploration noise) are the agent's alone."""
+
+
+def _frontier_panel(ax, per_seed: pd.DataFrame, column: str, gates: dict[str, str], legend: bool) -> None:
+    """One reading of the frontier on `ax`: a small point per seed, the methods' means joined per family, a curve's
+    points named."""
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
     families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
     named, curves = [], []
@@ -328,15 +332,29 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
         names = ", ".join(METHOD_LABELS.get(m, m) for m in curve.index)
         label = family if names == family else f"{family} ({names})"  # 'risk', not 'risk (risk)'
         ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour, zorder=3,
-                label=textwrap.fill(label, 38, subsequent_indent="  "))
+                label=textwrap.fill(label, 38, subsequent_indent="  ") if legend else None)
         curves.append(curve[["advice_total", column]].to_numpy())
         if len(curve) > 1:  # which budget is which point: a curve's members are named beside their means
             named += [(method, x, y, colour) for method, (x, y) in curve[["advice_total", column]].iterrows()]
-    linear_below = _advice_axis(ax, per_seed["advice_total"])
     _name_points(ax, named, curves)
-    ax.set_xlabel("advice spent per seed (advised steps" + (f"; log scale above {linear_below:,.0f})" if linear_below
-                                                            else ")"))
-    ax.set_ylabel("final score (last 10% of training, expert-normalised)")
-    ax.set_title(f"{task}: score against advice, by query rule", fontsize=10)
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
+
+
+def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
+    """The advice-efficiency frontier: final score against advice spent, one small point per seed and a large one
+    per method (its means), the methods of one family (`gates`: method -> `layout.query_family`) joined in order of
+    advice spent, so each rule is a curve across its budgets; each point of a curve is named beside it, off the
+    other names, means and curves, and the legend (wrapped) sits beside the axes, off the points. One panel per
+    reading of FRONTIER_PANELS (the evaluations' only where some seed was evaluated), on one advice axis: the
+    training reading on top, the agent alone under it."""
+    primary, *others = FRONTIER_PANELS
+    panels = [primary] + [(c, label) for c, label in others if c in per_seed and per_seed[c].notna().any()]
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False, figsize=(7.5, 4.5 + 3.2 * (len(panels) - 1)))
+    linear_below = _advice_axis(axes[-1, 0], per_seed["advice_total"])
+    for i, (ax, (column, label)) in enumerate(zip(axes[:, 0], panels)):
+        _frontier_panel(ax, per_seed, column, gates, legend=i == 0)
+        ax.set_ylabel(label, fontsize=9)
+    axes[-1, 0].set_xlabel("advice spent per seed (advised steps" + (f"; log scale above {linear_below:,.0f})"
+                                                                     if linear_below else ")"))
+    axes[0, 0].set_title(f"{task}: score against advice, by query rule", fontsize=10)
+    axes[0, 0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     _save(fig, path)

@@ -33,10 +33,12 @@ PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hard
 CAPTIONS = {"final_score": "Final expert-normalised score of every seed under each reading: the mean raw return of "
                            "the last 10% of training episodes (primary, dots), the last evaluation and the mean of "
                            "the last 3 evaluations (crosses); bars are means. The final-score claims are read here.",
-            "frontier": "Final score (training-curve reading) against advice spent: small points are seeds, large "
-                        "ones a method's means; the methods of one query rule (and advisor) are joined in order "
-                        "of advice, each named by its mean, so a rule is a curve across its budgets (the "
-                        "advice-efficiency frontier).",
+            "frontier": "Final score against advice spent: small points are seeds, large ones a method's means; "
+                        "the methods of one query rule (and advisor) are joined in order of advice, each named by "
+                        "its mean, so a rule is a curve across its budgets (the advice-efficiency frontier). Top: "
+                        "the training-curve reading (the claims' primary one), which counts the steps the expert "
+                        "flew while the return gate was open; below it, where runs were evaluated, the agent alone "
+                        "(the mean of its last 3 deterministic evaluations, no advice).",
             "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
@@ -59,6 +61,7 @@ COLUMNS = {
     "convergence_eval": "First evaluation above (episode)", "evaluations": "Evaluations",
     "final_score_last3": "Final score (last 3 evals)", "final_return_train": "Training return, last 10%",
     "final_score_train": "Final score (training)", "switches_total": "Context switches",
+    "final_advice_share": "Advised share, last 10%",
 }
 """Readable names for the tables' columns."""
 PERCENT = {"success_rate", "success_rate_mean", "success_rate_std"}
@@ -634,27 +637,39 @@ def _mean_interval(values, digits: int, signed: bool = False) -> str:
 
 
 FRONTIER_HEADERS = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
-                    "switches": "Context switches per seed", "score": "Final score [95%]",
-                    "paired": "Final score − TD3's, paired by seed [95%]"}
+                    "switches": "Context switches per seed",
+                    "flown": "Advised share of the last 10% of training steps (range over seeds)",
+                    "score": "Final score [95%]", "paired": "Final score − TD3's, paired by seed [95%]",
+                    "alone": "The agent alone (last 3 evaluations) − TD3's, paired by seed [95%]"}
 """The frontier-in-numbers table's columns (`frontier_frame`) and their headers."""
 
 
 def frontier_frame(per_seed: pd.DataFrame | None, task: str) -> pd.DataFrame:
-    """The frontier figure in numbers, one row per method (cells as text): advice spent, context switches and the
-    final score (training-curve reading) with 95% t intervals over seeds, and the score's difference from TD3's
-    paired by seed (every method runs seed s from TD3's initial weights and reset seeds: the seed sets much of a
-    score, so the paired interval is the one that can tell methods apart). Empty without the columns or the task."""
+    """The frontier figure in numbers, one row per method (cells as text): advice spent, context switches, the
+    advised share of the steps the training reading averages (the expert's part of it), the final score (training-
+    curve reading) with 95% t intervals over seeds, and the difference from TD3's of that score and of the agent
+    alone's (its last 3 evaluations), paired by seed (every method runs seed s from TD3's initial weights and reset
+    seeds: the seed sets much of a score, so the paired interval is the one that can tell methods apart). Empty
+    without the columns or the task."""
     if per_seed is None or not {"advice_total", "final_score_train"} <= set(per_seed):
         return pd.DataFrame(columns=list(FRONTIER_HEADERS))
     part = per_seed[per_seed["task"] == task]
     rows = []
+    def gap(method: str, column: str) -> str:
+        if method == "td3" or column not in part:
+            return "—"
+        ours, td3 = paired_values(part, method, "td3", column)
+        return _mean_interval(ours - td3, 3, signed=True) if ours.size else "—"
+
     for method, runs in part.groupby("method", sort=False):
-        ours, td3 = paired_values(part, method, "td3", "final_score_train")
-        paired = "—" if method == "td3" or not ours.size else _mean_interval(ours - td3, 3, signed=True)
         switches = runs["switches_total"].mean() if "switches_total" in runs else float("nan")
+        flown = runs["final_advice_share"].dropna() if "final_advice_share" in runs else pd.Series(dtype=float)
+        shares = sorted({f"{v:.0%}" for v in (flown.min(), flown.max())}, key=lambda s: float(s[:-1]))
         rows.append({"method": method, "seeds": len(runs), "advice": _mean_interval(runs["advice_total"], 0),
                      "switches": "—" if pd.isna(switches) else f"{switches:,.0f}",
-                     "score": _mean_interval(runs["final_score_train"], 3), "paired": paired})
+                     "flown": "–".join(shares) if len(flown) else "—",
+                     "score": _mean_interval(runs["final_score_train"], 3), "paired": gap(method, "final_score_train"),
+                     "alone": gap(method, "final_score_last3")})
     return pd.DataFrame(rows, columns=list(FRONTIER_HEADERS))
 
 
@@ -664,8 +679,10 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
     if frame.empty:
         return ""
     return ("<details><summary>The frontier in numbers</summary><p>Means over seeds with 95% t intervals; the final "
-            "score is the frontier's (last 10% of training episodes, expert-normalised); its difference from TD3's "
-            "is taken seed by seed (same initial weights and reset seeds), which removes what the seed sets.</p>"
+            "score is the frontier's (last 10% of training episodes, expert-normalised), which counts the steps the "
+            "expert flew where the return gate was still open (their share is given); the agent alone is its "
+            "deterministic evaluations, without advice. Differences from TD3's are taken seed by seed (same initial "
+            "weights and reset seeds), which removes what the seed sets.</p>"
             + table(frame, headers=FRONTIER_HEADERS, numeric=frozenset(FRONTIER_HEADERS) - {"method"})
             + "</details>")
 

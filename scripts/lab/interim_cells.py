@@ -1,9 +1,11 @@
 """Per cell of a study still running: the seeds committed so far, advice per seed, its share of the steps with the
-return gate open (the realized ask rate, against e.g. a rule's 7% target_rate), context switches and the
-training return at the end (moving average of the last --window episodes' raw return, as qdp.study.runs.summary).
-A look at the cells, not the report's final score (the last 10% of training episodes, expert-normalised) and no
-comparison; docs/zoo.md quotes its output. With --bins STEPS, also each method's ask rate per STEPS env steps
-of training (advice over all steps of the episodes ending in the bin; median over seeds).
+return gate open (the realized ask rate, against e.g. a rule's 7% target_rate), context switches, the training
+return at the end (moving average of the last --window episodes' raw return, as qdp.study.runs.summary), and the
+advised share of the steps of the last 10% of training episodes (what the report's training reading of the final
+score averages: how much of it the expert flew, where the return gate was open to the end). A look at the cells,
+not the report's final score (that reading, expert-normalised) and no comparison; docs/zoo.md quotes its output.
+With --bins STEPS, also each method's ask rate per STEPS env steps of training (advice over all steps of the
+episodes ending in the bin; median over seeds).
 
 Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10] [--bins 4000]
 """
@@ -13,9 +15,11 @@ import json
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from qdp.files import ROOT
+from qdp.study.claims import TRAIN_TAIL
 from qdp.study.runs import moving_average, read_episodes
 from qdp.study.stats import monitoring_steps
 
@@ -28,7 +32,8 @@ def committed_logs(study: str, task: str) -> list[Path]:
 
 
 def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
-    """One row per (method, seed): advised steps, switches, the moving-average raw return at the last episode."""
+    """One row per (method, seed): advised steps, switches, the advised share of the last 10% of episodes' steps,
+    the moving-average raw return at the last episode."""
     rows = []
     for log in logs:
         method, seed = log.parts[-3], int(log.parts[-2].removeprefix("seed"))
@@ -36,9 +41,11 @@ def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
         record = json.loads(log.with_name("config.json").read_text())
         gate = record["config"]["advice"].get("return_gate")  # the run's I_R: its own, else its task card's
         gated = monitoring_steps(run, record["task_card"]["return_gate"] if gate is None else gate)
+        tail = run.iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
         rows.append({"method": method, "seed": seed, "advice": int(run["advice"].sum()),
                      "ask_rate": run["advice"].sum() / gated if gated else float("nan"),
                      "switches": int(run["switches"].sum()),
+                     "tail_share": tail["advice"].sum() / tail["length"].sum(),
                      "final_return": moving_average(run["return_raw"].to_numpy(), window)[-1]})
     return pd.DataFrame(rows)
 
@@ -64,6 +71,7 @@ def main() -> None:
     print(pd.DataFrame({"seeds": cells["seed"].agg(lambda s: ",".join(map(str, sorted(s)))),
                         "advice per seed": span("advice"), "ask rate, gate open (range)": cells["ask_rate"].agg(rates),
                         "switches (median)": cells["switches"].median(),
+                        "advised, last 10% (range)": cells["tail_share"].agg(rates),
                         "final return (median)": cells["final_return"].median().round(0),
                         "final return (range)": span("final_return")}).to_string())
     if args.bins:
