@@ -78,6 +78,7 @@ STYLE = (
     "figcaption{font-size:12px;color:#444}details{margin:1em 0}summary{cursor:pointer;font-weight:600}"
     "pre{background:#f6f6f6;padding:8px;overflow:auto;font-size:12px}.summary{font-size:1.1em}"
     ".badge{padding:1px 6px;border-radius:3px;white-space:nowrap}"
+    ".intervals td.n{white-space:nowrap}"  # a value and its interval on one line
 )
 
 
@@ -638,7 +639,7 @@ def _mean_interval(values, digits: int, signed: bool = False) -> str:
 
 FRONTIER_HEADERS = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
                     "switches": "Context switches per seed",
-                    "flown": "Advised share of the last 10% of training steps (range over seeds)",
+                    "flown": "Advised, last 10% of training (seeds' range)",
                     "score": "Final score [95%]", "paired": "Final score − TD3's, paired by seed [95%]",
                     "alone": "The agent alone (last 3 evaluations) − TD3's, paired by seed [95%]"}
 """The frontier-in-numbers table's columns (`frontier_frame`) and their headers."""
@@ -683,8 +684,9 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
             "expert flew where the return gate was still open (their share is given); the agent alone is its "
             "deterministic evaluations, without advice. Differences from TD3's are taken seed by seed (same initial "
             "weights and reset seeds), which removes what the seed sets.</p>"
+            + "<div class='intervals'>"
             + table(frame, headers=FRONTIER_HEADERS, numeric=frozenset(FRONTIER_HEADERS) - {"method"})
-            + "</details>")
+            + "</div></details>")
 
 
 def aggregates_table(aggregates: pd.DataFrame) -> str:
