@@ -63,6 +63,12 @@ PRIMARY_WHY = {
 }
 
 
+def training_tail(run: pd.DataFrame) -> pd.DataFrame:
+    """The episodes (rows, in episode order) that the training reading of a final score averages: the last
+    TRAIN_TAIL of them, at least one."""
+    return run.iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
+
+
 def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, success_threshold: float,
                      gate: float, random_return: float, expert_return: float, window: int) -> pd.DataFrame:
     """One row per (method, seed) of one task: convergence, advice, monitoring cost, final score (NaN where the
@@ -75,7 +81,7 @@ def per_seed_metrics(episodes: pd.DataFrame, evals: pd.DataFrame, task: str, suc
         final = evals[(evals["method"] == method) & (evals["seed"] == seed)].sort_values("step")
         final_return = float(final["return_raw_mean"].iloc[-1]) if len(final) else float("nan")
         last3 = float(final["return_raw_mean"].iloc[-LAST_EVALS:].mean()) if len(final) else float("nan")
-        last = run.iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
+        last = training_tail(run)
         tail = last["return_raw"]
         score = (lambda r: float(normalise(r, random_return, expert_return))) if scored else (lambda r: float("nan"))
         first = first_crossing(run["return_raw"].to_numpy(), success_threshold, window)

@@ -15,11 +15,10 @@ import json
 import subprocess
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from qdp.files import ROOT
-from qdp.study.claims import TRAIN_TAIL
+from qdp.study.claims import training_tail
 from qdp.study.runs import moving_average, read_episodes
 from qdp.study.stats import monitoring_steps
 
@@ -41,7 +40,7 @@ def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
         record = json.loads(log.with_name("config.json").read_text())
         gate = record["config"]["advice"].get("return_gate")  # the run's I_R: its own, else its task card's
         gated = monitoring_steps(run, record["task_card"]["return_gate"] if gate is None else gate)
-        tail = run.iloc[-max(1, int(np.ceil(TRAIN_TAIL * len(run)))):]
+        tail = training_tail(run)
         rows.append({"method": method, "seed": seed, "advice": int(run["advice"].sum()),
                      "ask_rate": run["advice"].sum() / gated if gated else float("nan"),
                      "switches": int(run["switches"].sum()),
