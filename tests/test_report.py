@@ -104,6 +104,11 @@ def test_captions_cite_the_tasks_own_figure_and_the_human_cost_table_speaks_word
     assert "-0.0014" in html_table and "-0.00<" not in html_table  # two significant digits
     td3 = html_table[html_table.index("<td>TD3</td>"):html_table.index("</tr>", html_table.index("<td>TD3</td>"))]
     assert td3.count("—") == 7  # a method that asks nothing: no prompts, advice, watching, gain
+    cost["switches"] = [float("nan"), float("nan")]  # runs trained before context switches were counted
+    html_table = human_cost_table(cost)
+    td3 = html_table[html_table.index("<td>TD3</td>"):html_table.index("</tr>", html_table.index("<td>TD3</td>"))]
+    assert td3.count("—") == 8 and "not recorded" not in td3  # does not apply, whatever the logs hold
+    assert html_table.count("not recorded") == 1  # the advised row: unknown, not 'does not apply'
 
 
 def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit(tmp_path):

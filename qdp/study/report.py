@@ -546,9 +546,12 @@ HUMAN_COST = {"task": "Task", "method": "Method", "seeds": "Seeds", "prompts": "
 
 def human_cost_table(frame: pd.DataFrame) -> str:
     """The human-cost table with words for headers and '—' where a column does not apply (a method that asks for
-    nothing watches nothing); gains per advice with two significant digits (not '-0.00')."""
+    nothing watches nothing), 'not recorded' where an advised method's runs predate the context-switch count; gains
+    per advice with two significant digits (not '-0.00')."""
     frame = frame.copy()
     silent = frame["advice_total"].fillna(0).eq(0) if "advice_total" in frame else pd.Series(False, frame.index)
+    if "switches" in frame:
+        frame["switches"] = frame["switches"].astype(object).where(frame["switches"].notna() | silent, "not recorded")
     for column in ("prompts", "switches", "advice_total", "last_advice", "monitoring_steps",
                    "watch_min_at_render_rate", "gain_per_advice"):
         if column in frame:
