@@ -101,6 +101,7 @@ def test_captions_cite_the_tasks_own_figure_and_the_human_cost_table_speaks_word
                          "gain_per_advice": [float("nan"), -1 / 700]})
     html_table = human_cost_table(cost)
     assert "watch_min_at_render_rate" not in html_table and "Minutes watched at the render rate" in html_table
+    assert "Queries by the rule" in html_table  # the rule's asks, a capped rule's past its cap too: not prompts
     assert "-0.0014" in html_table and "-0.00<" not in html_table  # two significant digits
     td3 = html_table[html_table.index("<td>TD3</td>"):html_table.index("</tr>", html_table.index("<td>TD3</td>"))]
     assert td3.count("—") == 7  # a method that asks nothing: no prompts, advice, watching, gain

@@ -62,7 +62,7 @@ def _seeds(cell: str) -> list[int]:
     return [int(x) for x in cell.split(",")]
 
 
-COMPLETE = {"pendulum"}
+COMPLETE = {"pendulum", "lunarlander"}
 """Tasks whose tables must quote every committed cell; the others' (a study still running, its run script committing
 cells in the background) quote the cells named in their seeds column, each of which must be committed."""
 

@@ -534,7 +534,7 @@ def task_caption(caption: str, task: str, kind: str) -> str:
     return caption
 
 
-HUMAN_COST = {"task": "Task", "method": "Method", "seeds": "Seeds", "prompts": "Prompts (mean per seed)",
+HUMAN_COST = {"task": "Task", "method": "Method", "seeds": "Seeds", "prompts": "Queries by the rule (mean per seed)",
               "switches": "Context switches (not prompted, then prompted)",
               "advice_total": "Advised steps", "last_advice": "Last advised episode",
               "monitoring_steps": "Steps a person watched (gate open)",
@@ -830,8 +830,10 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         _figure(figures[name], captions.get(name, name.replace("_", " ")), f"fig-{name}")
         for name in CROSS_TASK_FIGURES if name in figures) + "</div>")
     if "human_cost" in tables:
-        parts += ["<h2>Human cost</h2>", "<p>Advice given, steps during which the return gate was open (a "
-                  "person had to watch), and the final return gained over TD3 per advised step; — where it does "
+        parts += ["<h2>Human cost</h2>", "<p>The rule's queries (every step it asked; past an advice cap they "
+                  "reach no one, and context switches count only those that do), advice given, steps during which "
+                  "the return gate was open (a person had to watch), and the final return gained over TD3 per "
+                  "advised step; — where it does "
                   "not apply.</p>", human_cost_table(tables["human_cost"])]
     parts += ["<h2>Experts</h2>", experts_table(experts, randoms or {})]
     parts += ["<h2 id='provenance'>Provenance</h2>", provenance(cells, meta)]
