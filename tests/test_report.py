@@ -53,6 +53,9 @@ def test_report_order_links_and_numbers(tmp_path):
     order = [text.index(marker) for marker in ("<h2>Summary</h2>", "<h2 id='claims'>", "id='task-pendulum'",
                                                "<h2>Across tasks</h2>", "<summary>Per seed")]
     assert order == sorted(order)
+    per_seed_html = text[text.index("<summary>Per seed (every run)</summary>"):]
+    assert per_seed_html.index("<div class='scroll'>") < per_seed_html.index("<table>") \
+        < per_seed_html.index("</div></details>")  # a table wider than the page scrolls in its own box
     assert "Of the <b>3</b> claims of the paper checked here, <b>1</b> reproduced, <b>1</b> did not, and " \
            "<b>1</b> could not be decided" in text
     assert "<b>2</b> of the 2 verdicts are <i>robust</i>" in text

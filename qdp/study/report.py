@@ -79,6 +79,7 @@ STYLE = (
     "pre{background:#f6f6f6;padding:8px;overflow:auto;font-size:12px}.summary{font-size:1.1em}"
     ".badge{padding:1px 6px;border-radius:3px;white-space:nowrap}"
     ".intervals td.n{white-space:nowrap}"  # a value and its interval on one line
+    ".scroll{overflow-x:auto}"  # a table wider than the page scrolls inside it, not the page
 )
 
 
@@ -838,7 +839,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     parts += ["<h2>Experts</h2>", experts_table(experts, randoms or {})]
     parts += ["<h2 id='provenance'>Provenance</h2>", provenance(cells, meta)]
     if "per_seed" in tables:
-        parts += ["<details><summary>Per seed (every run)</summary>", table(tables["per_seed"]), "</details>"]
+        parts += ["<details><summary>Per seed (every run)</summary><div class='scroll'>", table(tables["per_seed"]),
+                  "</div></details>"]
     if "sample_efficiency" in tables:
         parts += ["<details><summary>Sample-efficiency curve (numbers)</summary>", table(tables["sample_efficiency"]),
                   "</details>"]
