@@ -205,10 +205,18 @@ def cmd_status(args) -> int:
 
 def cmd_bench(args) -> int:
     from qdp.bench.command import main as bench_main
+    from qdp.config import METHODS
     from qdp.validation import check_device
 
     if any(e < 1 for e in args.seeds):
         raise ConfigError(f"--seeds are the seed counts E of the rows and must be >= 1, got {args.seeds}")
+    if args.threads is not None and args.threads < 1:
+        raise ConfigError(f"--threads must be >= 1, got {args.threads}")
+    unknown = [m for m in args.method if m not in METHODS]
+    if unknown:
+        raise ConfigError(f"unknown method '{unknown[0]}' in --method; known methods: {', '.join(METHODS)}")
+    if args.whole_process and args.method != ["td3"]:
+        raise ConfigError("--whole-process times TD3 only (it compares with SB3's TD3); drop --method")
     if getattr(args, "json", None) and Path(args.json).is_dir():
         raise ConfigError(f"--json {args.json} is a folder; give a file name")
     if getattr(args, "device", "cpu") != "cpu":
@@ -279,6 +287,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="time whole `qdp train` processes (compiling included) against whole SB3 runs")
     p.add_argument("--steps", type=int, default=20_000, help="with --whole-process: env steps per seed")
     p.add_argument("--eager", action="store_true", help="with --whole-process: also time the eager float32 path")
+    p.add_argument("--method", nargs="+", default=["td3"],
+                   help="methods of the engine rows (td3, phrl, qdp-hrl, qdp-subhrl; default td3; SB3 is always TD3)")
+    p.add_argument("--threads", type=int, default=None,
+                   help="threads of every row, engine and SB3 alike (default: all cores)")
     p.add_argument("--device", default="cpu")
     p.add_argument("--json", default=None)
     p.set_defaults(func=cmd_bench)

@@ -3,6 +3,7 @@ run's config.json record (config, fallbacks, task card, versions, CPU, revision,
 
 from __future__ import annotations
 
+import os
 import platform
 import subprocess
 from importlib import metadata
@@ -49,12 +50,32 @@ def git_revision(ignore: tuple[str, ...] = (), changes: list[str] | None = None)
     return rev + ("-dirty" if (git_changes(ignore) if changes is None else changes) else "")
 
 
+def cpu_model() -> str:
+    """The CPU's model name as /proc/cpuinfo gives it (e.g. 'AMD EPYC'), else platform's, else 'unknown'."""
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def cpu_description() -> str:
+    """The CPU's model and torch's CPU capability, e.g. 'AMD EPYC (AVX512)': what a measurement or a cell ran on."""
+    import torch
+
+    return f"{cpu_model()} ({torch.backends.cpu.get_cpu_capability()})"
+
+
 def run_record(config: dict, card, expert: Path | None, effective: dict) -> dict:
     """What a run's config.json records besides the logs: config, what it effectively ran with (fallbacks), the
     task card, versions and CPU, revision (and the modified code paths where it is '-dirty'), advisor file."""
     import torch
 
-    versions = package_versions() | {"cpu_capability": torch.backends.cpu.get_cpu_capability()}
+    versions = package_versions() | {"cpu_capability": torch.backends.cpu.get_cpu_capability(),
+                                     "cpu_model": cpu_model(), "cpu_count": os.cpu_count()}
     changes = git_changes(RUN_OUTPUTS) or []
     return {"config": config, "effective": effective, "task_card": card.__dict__, "versions": versions,
             "git": git_revision(RUN_OUTPUTS, changes),

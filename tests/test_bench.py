@@ -3,14 +3,26 @@
 import pytest
 
 from qdp.bench.command import bracket, schedule
-from qdp.bench.roofline import update_flops
-from qdp.bench.workers import engine_worker
+from qdp.bench.roofline import roofline, update_flops
+from qdp.bench.workers import engine_worker, run_worker
 
 
 def test_update_flops_by_hand():
     # obs 1, act 1, hidden 2, batch 1: actor 2*(1*2 + 2*2 + 2*1) = 16, critic 2*(2*2 + 2*2 + 2*1) = 20
     # critic step 16 + 2*20 + 2*20*3 = 176; actor step 16*3 + 20*2 = 88, every 2nd update
     assert update_flops(1, 1, 2, 1, 2) == 176 + 88 / 2
+    # only the hidden x hidden products (2*2*2 = 8 a pass): actor 8, critic 8; critic step 8 + 16 + 48 = 72,
+    # actor step 24 + 16 = 40
+    assert update_flops(1, 1, 2, 1, 2, part="hidden") == 72 + 40 / 2
+    # QDP-HRL's advantage on Q1 (eq. 9): actor forward 16 + Q1 forward and backward over 2 x batch rows 2*20*3
+    assert update_flops(1, 1, 2, 1, 2, advantage="q1") == 176 + 16 + 120 + 88 / 2
+    assert update_flops(1, 1, 2, 1, 2, advantage="both") == 176 + 16 + 240 + 88 / 2
+
+
+def test_roofline_of_each_precision_by_hand():
+    # 10 GFLOP an update, 4 of them hidden products; 100 GFLOP/s float32, 400 in bfloat16
+    assert roofline(10e9, 4e9, 100.0, 400.0, "float32") == pytest.approx(10.0)
+    assert roofline(10e9, 4e9, 100.0, 400.0, "bfloat16") == pytest.approx(1 / (6 / 100 + 4 / 400))
 
 
 def test_engine_worker_times_windows_of_steps_that_each_update():
@@ -19,6 +31,27 @@ def test_engine_worker_times_windows_of_steps_that_each_update():
     # warm-up plus two windows of 4 steps, one update per step from the first step on
     assert out["steps"] == 3 + 2 * 4 and out["updates"] == out["steps"]
     assert len(out["steps_per_s"]) == 2 and all(0 < r < float("inf") for r in out["updates_per_s_per_seed"])
+
+
+def test_an_engine_row_runs_at_the_threads_the_bench_prints():
+    # the worker's own process, as `qdp bench` runs it: torch's thread count read after the timed windows
+    spec = {"kind": "engine", "task": "pendulum", "seeds": 1, "warm": 2, "measure": 3, "repeats": 1, "threads": 2,
+            "device": "cpu", "method": "td3", "dtype": "float32", "compile": False}
+    assert run_worker(spec)["threads"] == 2
+    assert run_worker(spec | {"threads": 1})["threads"] == 1
+
+
+def test_a_measurement_on_other_threads_than_reported_is_refused(monkeypatch):
+    import subprocess
+
+    import qdp.bench.workers as workers
+
+    def one_thread(argv, **kwargs):  # a worker whose Trainer reset torch to one thread
+        return subprocess.CompletedProcess(argv, 0, '{"steps_per_s": [1.0], "threads": 1}\n', "")
+
+    monkeypatch.setattr(workers.subprocess, "run", one_thread)
+    with pytest.raises(RuntimeError, match="ran on 1 threads, not the 2"):
+        workers.run_worker({"kind": "engine", "threads": 2})
 
 
 def test_each_engine_row_is_bracketed_by_the_sb3_runs_around_it():
@@ -39,7 +72,8 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
 
     def fake_worker(spec):
         rate = next(sb3_rates) if spec["kind"] == "sb3" else 120.0
-        return {"steps_per_s": [rate] * 3, "updates_per_s_per_seed": [rate] * 3, "peak_rss_mib": 1.0}
+        return {"steps_per_s": [rate] * 3, "updates_per_s_per_seed": [rate] * 3, "peak_rss_mib": 1.0,
+                "threads": spec["threads"], "dtype": spec.get("dtype", "float32")}
 
     monkeypatch.setattr(bench, "run_worker", fake_worker)
     monkeypatch.setattr(bench, "matmul_gflops", lambda threads, dtype="float32": 100.0)
@@ -50,6 +84,33 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
     # rows 1-3 lie between the 100 and 80 runs (median 90), row 4 between 80 and 60 (median 70)
     assert [rows[f"qdp E={e}"]["ratio_to_sb3"] for e in (1, 2, 4, 8)] == pytest.approx([120 / 90] * 3 + [120 / 70])
     assert rows["SB3 TD3"]["steps_per_s"] == 80.0
+
+
+def test_each_row_is_held_against_the_roofline_of_its_method_and_precision(tmp_path, monkeypatch):
+    import json
+    from types import SimpleNamespace
+
+    import qdp.bench.command as bench
+
+    def fake_worker(spec):
+        return {"steps_per_s": [100.0], "updates_per_s_per_seed": [100.0], "peak_rss_mib": 1.0,
+                "threads": spec["threads"], "dtype": spec.get("dtype", "float32")}
+
+    monkeypatch.setattr(bench, "run_worker", fake_worker)
+    monkeypatch.setattr(bench, "matmul_gflops", lambda threads, dtype="float32": 100.0 if dtype == "float32" else 400.0)
+    out = tmp_path / "bench.json"
+    bench.main(SimpleNamespace(task="walker2d", seeds=[1], quick=True, device="cpu", json=str(out), threads=2,
+                               method=["td3", "qdp-hrl"]))
+    data = json.loads(out.read_text())
+    rows = {r["run"]: r for r in data["rows"]}
+    assert data["threads"] == 2 and all(r["threads"] == 2 for r in rows.values())
+    f32 = 100e9 / update_flops(17, 6, 256, 256, 2)
+    assert rows["qdp E=1 comp"]["roofline_updates_per_s"] == pytest.approx(f32)
+    mixed = roofline(update_flops(17, 6, 256, 256, 2), update_flops(17, 6, 256, 256, 2, part="hidden"), 100, 400,
+                     "bfloat16")
+    assert rows["qdp E=1 bf16 comp"]["roofline_fraction"] == pytest.approx(100 / mixed)
+    qdp = 100e9 / update_flops(17, 6, 256, 256, 2, advantage="q1")  # the advantage loss's products counted
+    assert rows["qdp-hrl E=1 comp"]["roofline_updates_per_s"] == pytest.approx(qdp)
 
 
 def test_whole_process_rows_are_plain_train_commands_between_two_sb3_runs(tmp_path, monkeypatch):
@@ -65,7 +126,9 @@ def test_whole_process_rows_are_plain_train_commands_between_two_sb3_runs(tmp_pa
     default = rows[2][2]
     assert default[default.index("--seeds") + 1:default.index("--total-steps")] == [str(s) for s in range(8)]
     assert not any("compile" in a or "hidden_dtype" in a for a in default)  # the default path: no switches
-    assert "td3.compile=false" in rows[3][2] and rows[0][2][-3:] == ["20000", "2000", "walker2d"]
+    assert "td3.compile=false" in rows[3][2] and rows[0][2][-4:] == ["20000", "2000", "walker2d", "1"]
+    assert all("threads=1" in r[2] for r in rows[1:-1])  # every engine row on the threads the SB3 rows get
+    assert bench.whole_process_commands("walker2d", 20000, [1], eager=False, threads=2)[0][2][-1] == "2"
 
     walls = iter([10.0, 4.0, 16.0, 30.0])  # SB3 10 s, E=1 4 s, E=8 16 s, SB3 30 s
 

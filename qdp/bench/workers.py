@@ -19,10 +19,11 @@ def engine_worker(task: str, seeds: int, warm: int, measure: int, repeats: int, 
     from qdp.engine.train import Trainer
     from qdp.tasks import get_card
 
-    torch.set_num_threads(threads)
     card = get_card(task)
+    # `threads` goes into the config: the Trainer sets torch's thread count from it (a bare set_num_threads here
+    # would be undone by the Trainer's own, config.threads = 1 by default)
     sets = {"task": task, "method": method, "seeds": tuple(range(seeds)), "total_steps": warm + repeats * measure,
-            "eval_every": 0, "device": device, "td3.learning_starts_episodes": 0.0,
+            "eval_every": 0, "device": device, "td3.learning_starts_episodes": 0.0, "threads": threads,
             "td3.hidden_dtype": dtype, "td3.compile": compile}
     config = make_config(sets)
     import tempfile
@@ -43,10 +44,11 @@ def engine_worker(task: str, seeds: int, warm: int, measure: int, repeats: int, 
             if device.startswith("cuda"):
                 torch.cuda.synchronize()
             rates.append(measure / (time.perf_counter() - t))
-        steps, updates = trainer.step, trainer.learner.updates
+        steps, updates, effective = trainer.step, trainer.learner.updates, trainer.learner.effective()
         trainer.close()
     return {"steps_per_s": [seeds * r for r in rates], "updates_per_s_per_seed": rates, "steps": steps,
-            "updates": updates}
+            "updates": updates, "threads": torch.get_num_threads(), "dtype": effective["td3.hidden_dtype"],
+            "compile": effective["td3.compile"]}
 
 
 def sb3_td3(task: str, buffer_size: int, learning_starts: int):
@@ -80,7 +82,7 @@ def sb3_worker(task: str, warm: int, measure: int, repeats: int, threads: int) -
         t = time.perf_counter()
         model.learn(total_timesteps=measure, reset_num_timesteps=False)
         rates.append(measure / (time.perf_counter() - t))
-    return {"steps_per_s": rates, "updates_per_s_per_seed": rates}
+    return {"steps_per_s": rates, "updates_per_s_per_seed": rates, "threads": torch.get_num_threads()}
 
 
 def run_worker(spec: dict) -> dict:
@@ -90,7 +92,17 @@ def run_worker(spec: dict) -> dict:
                          env=env, timeout=1800)
     if out.returncode != 0:
         raise RuntimeError(f"bench worker {spec} failed:\n{out.stderr[-2000:]}")
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    check_threads(spec, result)
+    return result
+
+
+def check_threads(spec: dict, result: dict) -> None:
+    """Refuse a measurement whose effective thread count (torch's, read after the timed windows) is not the one
+    the bench reports for it."""
+    if result.get("threads") != spec["threads"]:
+        raise RuntimeError(f"bench worker {spec['kind']} ran on {result.get('threads')} threads, not the "
+                           f"{spec['threads']} the bench reports; its numbers would be mislabelled")
 
 
 if __name__ == "__main__":
