@@ -41,3 +41,23 @@ def test_replay_sample_clamps_a_draw_of_one_to_the_last_stored_row():
         buffer.add(torch.full((2, 1), float(i)), torch.zeros(2, 1), torch.zeros(2), torch.zeros(2, 1), torch.zeros(2))
     obs, *_ = buffer.sample(torch.ones(2, 1))  # u = 1 (the top of [0, 1) after rounding): row size - 1, not past it
     assert obs.view(-1).tolist() == [2.0, 2.0]
+
+
+def test_both_buffers_sample_each_seeds_own_rows_of_every_field():
+    # the flat index_select equals indexing seed k's rows t[k, idx[k]] in every field, for E = 3 and a full B_h ring
+    torch.manual_seed(0)
+    cpu = torch.device("cpu")
+    buf = ReplayBuffer(3, 50, obs_dim=4, act_dim=2, device=cpu)
+    for _ in range(70):
+        buf.add(torch.randn(3, 4), torch.randn(3, 2), torch.randn(3), torch.randn(3, 4), torch.rand(3).round())
+    u = torch.rand(3, 16, dtype=torch.float64)
+    idx = (u * buf.size).long()
+    for got, field in zip(buf.sample(u), (buf.obs, buf.act, buf.rew, buf.next_obs, buf.term)):
+        assert torch.equal(got, torch.stack([field[k, idx[k]] for k in range(3)]))
+    human = AdviceBuffer(3, 5, obs_dim=4, act_dim=2, device=cpu)
+    for _ in range(9):
+        human.add(torch.randn(3, 4), torch.randn(3, 2), torch.rand(3) < 0.7)
+    idx = (human.ptr.unsqueeze(1) - (u * human.size.unsqueeze(1)).long() - 1) % human.slots
+    obs, act = human.sample(u)
+    assert torch.equal(obs, torch.stack([human.obs[k, idx[k]] for k in range(3)]))
+    assert torch.equal(act, torch.stack([human.act[k, idx[k]] for k in range(3)]))

@@ -3,11 +3,18 @@
 B (ReplayBuffer) receives one transition per seed per step, so all seeds share one write pointer.
 B_h (AdviceBuffer) receives a pair only for the seeds that were advised; it writes every step into
 a scratch slot and advances each seed's pointer by its advice flag, so adding needs no host sync.
+Both sample by one `index_select` per field over the seeds' rows laid end to end (the same rows as indexing
+`t[seed, idx]`, several times faster on CPU: docs/performance.md).
 """
 
 from __future__ import annotations
 
 import torch
+
+
+def gather_rows(t: torch.Tensor, flat: torch.Tensor) -> torch.Tensor:
+    """t (E, slots, ...) at flat row indices (E, batch) into t.flatten(0, 1) -> (E, batch, ...): t[k, idx[k, b]]."""
+    return t.flatten(0, 1).index_select(0, flat.reshape(-1)).view(*flat.shape, *t.shape[2:])
 
 
 class ReplayBuffer:
@@ -25,6 +32,7 @@ class ReplayBuffer:
         self.term = torch.zeros(seeds, capacity, device=device)
         self.ptr = 0
         self.size = 0
+        self._offsets = (torch.arange(seeds, device=device) * capacity).unsqueeze(1)  # seed k's first flat row
 
     def add(self, obs, act, rew, next_obs, term) -> None:
         """One transition per seed: obs (E, obs_dim), act (E, act_dim), rew and term (E,)."""
@@ -39,9 +47,8 @@ class ReplayBuffer:
 
     def sample(self, uniform: torch.Tensor) -> tuple[torch.Tensor, ...]:
         """Batch from uniform draws (E, batch) in [0, 1): (obs, act, rew, next_obs, term), each (E, batch, ...)."""
-        idx = (uniform * self.size).long().clamp_(max=self.size - 1)
-        rows = torch.arange(idx.shape[0], device=idx.device).unsqueeze(1)
-        return tuple(t[rows, idx] for t in (self.obs, self.act, self.rew, self.next_obs, self.term))
+        flat = (uniform * self.size).long().clamp_(max=self.size - 1) + self._offsets
+        return tuple(gather_rows(t, flat) for t in (self.obs, self.act, self.rew, self.next_obs, self.term))
 
     FIELDS = ("obs", "next_obs", "act", "rew", "term")
 
@@ -76,6 +83,7 @@ class AdviceBuffer:
         self.ptr = torch.zeros(seeds, dtype=torch.long, device=device)
         self.size = torch.zeros(seeds, dtype=torch.long, device=device)
         self._rows = torch.arange(seeds, device=device)
+        self._offsets = (self._rows * self.slots).unsqueeze(1)  # seed k's first flat row
 
     def add(self, obs: torch.Tensor, act: torch.Tensor, keep: torch.Tensor) -> None:
         """Write (obs, act) for every seed; keep (E,) bool says which seeds' pairs count."""
@@ -97,6 +105,5 @@ class AdviceBuffer:
     def sample(self, uniform: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(obs, act) of shapes (E, batch, ...) from uniform draws (E, batch); seeds with size 0 get slot garbage."""
         back = (uniform * self.size.unsqueeze(1)).long() + 1
-        idx = (self.ptr.unsqueeze(1) - back) % self.slots
-        rows = self._rows.unsqueeze(1)
-        return self.obs[rows, idx], self.act[rows, idx]
+        flat = (self.ptr.unsqueeze(1) - back) % self.slots + self._offsets
+        return gather_rows(self.obs, flat), gather_rows(self.act, flat)

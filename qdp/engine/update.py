@@ -12,6 +12,7 @@ import sys
 import torch
 
 from qdp.config import RunConfig
+from qdp.engine.allocator import keep_freed_memory
 from qdp.engine.networks import Actor, TwinCritic
 from qdp.engine.objectives import Nets, step
 from qdp.engine.rng import generator
@@ -43,6 +44,7 @@ class TD3Learner:
     def __init__(self, config: RunConfig, obs_dim: int, act_dim: int, device: torch.device):
         td3 = config.td3
         self.config = config
+        keep_freed_memory()  # each update reuses the memory the last one freed (no page faults; qdp.engine.allocator)
         gens = [generator(s, "init") for s in config.seeds]
         self.hidden_dtype = td3.hidden_dtype
         if self.hidden_dtype == "bfloat16" and not native_bf16(device):
