@@ -73,10 +73,10 @@ def test_each_row_is_compared_with_the_sb3_runs_around_it(tmp_path, monkeypatch)
     def fake_worker(spec):
         rate = next(sb3_rates) if spec["kind"] == "sb3" else 120.0
         return {"steps_per_s": [rate] * 3, "updates_per_s_per_seed": [rate] * 3, "peak_rss_mib": 1.0,
-                "threads": spec["threads"], "dtype": spec.get("dtype", "float32")}
+                "threads": spec["threads"], "dtype": spec.get("dtype", "float32"),
+                "matmul_gflops": {"float32": 100.0, "bfloat16": 400.0}}
 
     monkeypatch.setattr(bench, "run_worker", fake_worker)
-    monkeypatch.setattr(bench, "matmul_gflops", lambda threads, dtype="float32": 100.0)
     monkeypatch.setattr(bench, "VARIANTS", (("float32", False, ""),))
     out = tmp_path / "bench.json"
     bench.main(SimpleNamespace(task="pendulum", seeds=[1, 2, 4, 8], quick=True, device="cpu", json=str(out)))
@@ -92,24 +92,31 @@ def test_each_row_is_held_against_the_roofline_of_its_method_and_precision(tmp_p
 
     import qdp.bench.command as bench
 
+    # the machine's matmul rates as each SB3 run measures them: 100/400 GFLOP/s, then 60/240, then 100/400 again
+    matmul = iter([(100.0, 400.0), (60.0, 240.0), (100.0, 400.0)] * 3)
+
     def fake_worker(spec):
-        return {"steps_per_s": [100.0], "updates_per_s_per_seed": [100.0], "peak_rss_mib": 1.0,
-                "threads": spec["threads"], "dtype": spec.get("dtype", "float32")}
+        out = {"steps_per_s": [100.0], "updates_per_s_per_seed": [100.0], "peak_rss_mib": 1.0,
+               "threads": spec["threads"], "dtype": spec.get("dtype", "float32")}
+        if spec["kind"] == "sb3":
+            out["matmul_gflops"] = dict(zip(("float32", "bfloat16"), next(matmul)))
+        return out
 
     monkeypatch.setattr(bench, "run_worker", fake_worker)
-    monkeypatch.setattr(bench, "matmul_gflops", lambda threads, dtype="float32": 100.0 if dtype == "float32" else 400.0)
     out = tmp_path / "bench.json"
+    # quick: 3 variants x 2 methods = 6 rows; SB3 runs before row 0, after rows 2 and 5: rates 100, 60, 100
     bench.main(SimpleNamespace(task="walker2d", seeds=[1], quick=True, device="cpu", json=str(out), threads=2,
                                method=["td3", "qdp-hrl"]))
     data = json.loads(out.read_text())
     rows = {r["run"]: r for r in data["rows"]}
     assert data["threads"] == 2 and all(r["threads"] == 2 for r in rows.values())
     f32 = 100e9 / update_flops(17, 6, 256, 256, 2)
-    assert rows["qdp E=1 comp"]["roofline_updates_per_s"] == pytest.approx(f32)
-    mixed = roofline(update_flops(17, 6, 256, 256, 2), update_flops(17, 6, 256, 256, 2, part="hidden"), 100, 400,
+    assert rows["qdp E=1 comp"]["roofline_updates_per_s"] == pytest.approx(f32 * 0.8)  # median of 100 and 60
+    assert rows["qdp-hrl E=1 comp"]["matmul_gflops"]["float32"] == pytest.approx(80.0)
+    mixed = roofline(update_flops(17, 6, 256, 256, 2), update_flops(17, 6, 256, 256, 2, part="hidden"), 80, 320,
                      "bfloat16")
     assert rows["qdp E=1 bf16 comp"]["roofline_fraction"] == pytest.approx(100 / mixed)
-    qdp = 100e9 / update_flops(17, 6, 256, 256, 2, advantage="q1")  # the advantage loss's products counted
+    qdp = 80e9 / update_flops(17, 6, 256, 256, 2, advantage="q1")  # the advantage loss's products counted
     assert rows["qdp-hrl E=1 comp"]["roofline_updates_per_s"] == pytest.approx(qdp)
 
 

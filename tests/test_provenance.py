@@ -56,3 +56,15 @@ def test_a_run_record_asks_git_for_the_tree_s_changes_once(tmp_path, monkeypatch
     record = provenance.run_record({}, SimpleNamespace(name="pendulum"), None, {})
     assert record["git"].endswith("-dirty") and record["git_changes"] == ["qdp/rule.py"]
     assert sorted(calls) == ["rev-parse", "status"]
+
+
+def test_a_run_record_names_the_cpu_it_ran_on(monkeypatch):
+    # a study keeps one numeric path per task and records the CPU per cell: model, torch's capability, cores
+    import torch
+
+    monkeypatch.setattr(provenance, "git_changes", lambda ignore=(): [])
+    versions = provenance.run_record({}, SimpleNamespace(name="pendulum"), None, {})["versions"]
+    assert versions["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert versions["cpu_model"] == provenance.cpu_model() and versions["cpu_model"] != ""
+    assert versions["cpu_count"] >= 1
+    assert provenance.cpu_description() == f"{versions['cpu_model']} ({versions['cpu_capability']})"

@@ -121,7 +121,8 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
     page = tmp_path / "index.html"
     record = {"git": "abcdef1234567890", "versions": {"cpu_capability": "AVX2"},
               "config": {"total_steps": 300000, "td3": {"hidden_dtype": "float32", "compile": True}}}
-    cells = {"pendulum": {"td3": [record, record | {"git": "1234567890ab-dirty"}]}}
+    modelled = {"cpu_capability": "AVX512", "cpu_model": "AMD EPYC"}  # a record since the CPU model is kept
+    cells = {"pendulum": {"td3": [record, record | {"git": "1234567890ab-dirty", "versions": modelled}]}}
     build(page, "p", ["pendulum"], {"pendulum_reward": png}, {}, {"claims": claims()}, {}, {"git": "ffff-dirty"},
           cells=cells)
     text = page.read_text()
@@ -130,6 +131,7 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
     row = text[text.index("<td>Pendulum</td><td>TD3</td>"):]
     row = row[:row.index("</tr>")]
     assert "abcdef123456" in row and "1234567890ab-dirty" in row and "AVX2" in row and "300,000" in row
+    assert "AMD EPYC (AVX512)" in row
     clean = tmp_path / "clean.html"
     build(clean, "p", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "ffff"},
           cells={"pendulum": {"td3": [record]}})

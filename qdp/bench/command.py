@@ -9,7 +9,7 @@ import subprocess
 import sys
 import time
 
-from qdp.bench.roofline import matmul_gflops, roofline, update_flops
+from qdp.bench.roofline import roofline, update_flops
 from qdp.bench.workers import run_worker
 from qdp.provenance import cpu_description
 
@@ -125,16 +125,14 @@ def main(args) -> int:
     warm, measure, repeats = (100, 400, 3) if args.quick else (300, 2400, 5)
     variants = [v for v in VARIANTS if not (args.quick and v[2] == " bf16")]
     obs_dim, act_dim = env_dims(get_card(args.task))
-    gflops = matmul_gflops(threads)
-    gflops_bf16 = matmul_gflops(threads, dtype="bfloat16")
 
     def flops(method, part="all"):  # per seed-update, with QDP-HRL's advantage loss where the method has it
         advice = make_config({"method": method}).advice
         return update_flops(obs_dim, act_dim, 256, 256, 2, advice.advantage_critics if advice.advantage_loss else
                             None, part)
 
-    def row_roofline(method, dtype):
-        return roofline(flops(method), flops(method, "hidden"), gflops, gflops_bf16, dtype)
+    def row_roofline(method, dtype, gflops):  # gflops: {dtype: GFLOP/s} measured beside the row
+        return roofline(flops(method), flops(method, "hidden"), gflops["float32"], gflops["bfloat16"], dtype)
 
     engine = [(row_label(method, e, tag), {"kind": "engine", "seeds": e, "dtype": dtype, "compile": compile,
                                            "method": method})
@@ -160,27 +158,32 @@ def main(args) -> int:
     sb3_medians = [statistics.median(r["steps_per_s"]) for r in sb3]
     all_sb3 = [x for r in sb3 for x in r["steps_per_s"]]
     sb3_rate = statistics.median(all_sb3)
+    # the matmul rates, measured in each SB3 run's process: a row's roofline is the median of those just around it
+    rates = {d: [r["matmul_gflops"][d] for r in sb3] for d in ("float32", "bfloat16")}
+    overall = {d: statistics.median(v) for d, v in rates.items()}
     rows = [{"run": "SB3 TD3", "method": "td3", "threads": threads, "steps_per_s": sb3_rate,
              "sb3_steps_per_s": sb3_rate, "updates_per_s_per_seed": sb3_rate, "dtype": "float32",
-             "roofline_updates_per_s": row_roofline("td3", "float32"),
+             "matmul_gflops": overall, "roofline_updates_per_s": row_roofline("td3", "float32", overall),
              "peak_rss_mib": max(r["peak_rss_mib"] for r in sb3), "windows": [r["steps_per_s"] for r in sb3]}]
     for (label, (spec, r)), (before, after) in zip(results.items(), bracket(order)):
         local = statistics.median(sb3[before]["steps_per_s"] + sb3[after]["steps_per_s"])
+        near = {d: statistics.median([v[before], v[after]]) for d, v in rates.items()}
         # the roofline of the precision the row ran in (a bf16 row on a CPU without bf16 runs float32)
         rows.append({"run": label, "method": spec["method"], "threads": r["threads"], "dtype": r["dtype"],
                      "steps_per_s": statistics.median(r["steps_per_s"]), "sb3_steps_per_s": local,
                      "updates_per_s_per_seed": statistics.median(r["updates_per_s_per_seed"]),
-                     "roofline_updates_per_s": row_roofline(spec["method"], r["dtype"]),
+                     "matmul_gflops": near, "roofline_updates_per_s": row_roofline(spec["method"], r["dtype"], near),
                      "peak_rss_mib": r["peak_rss_mib"], "windows": [r["steps_per_s"]]})
-    f32, mixed = row_roofline("td3", "float32"), row_roofline("td3", "bfloat16")
+    f32, mixed = row_roofline("td3", "float32", overall), row_roofline("td3", "bfloat16", overall)
     print(f"task {args.task}, obs {obs_dim}, act {act_dim}, 2x256 nets, batch 256, every row on {threads} "
-          f"threads, device {args.device}")
-    print(f"matmul float32 {gflops:.0f} GFLOP/s, bfloat16 {gflops_bf16:.0f} GFLOP/s; TD3 {flops('td3') / 1e9:.3f} "
-          f"GFLOP per update ({flops('td3', 'hidden') / flops('td3'):.0%} hidden x hidden) -> roofline {f32:.0f} "
-          f"seed-updates/s in float32, {mixed:.0f} in the default mix (hidden products bfloat16)")
-    print(f"SB3 TD3 runs, in order: {', '.join(f'{m:.0f}' for m in sb3_medians)} steps/s; each row's x SB3 is "
-          f"against the SB3 runs just before and after it; 'roofline' is steps/s over the roofline of the row's "
-          f"method and precision")
+          f"threads, device {args.device}; {cpu_description()}, {time.strftime('%Y-%m-%d %H:%M')}")
+    print(f"matmul float32 {', '.join(f'{g:.0f}' for g in rates['float32'])} GFLOP/s, bfloat16 "
+          f"{', '.join(f'{g:.0f}' for g in rates['bfloat16'])} (in each SB3 run); TD3 {flops('td3') / 1e9:.3f} GFLOP "
+          f"per update ({flops('td3', 'hidden') / flops('td3'):.0%} hidden x hidden) -> roofline {f32:.0f} "
+          f"seed-updates/s in float32, {mixed:.0f} in the default mix (hidden products bfloat16), at the medians")
+    print(f"SB3 TD3 runs, in order: {', '.join(f'{m:.0f}' for m in sb3_medians)} steps/s; each row's x SB3 and "
+          f"roofline are against the SB3 runs just before and after it; 'roofline' is steps/s over the roofline of "
+          f"the row's method and precision")
     print(f"{'run':24s} {'steps/s':>9s} {'SB3 near':>9s} {'x SB3':>7s} {'updates/s/seed':>15s} {'roofline':>9s} "
           f"{'peak MiB':>9s}")
     for row in rows:
@@ -193,8 +196,8 @@ def main(args) -> int:
 
         from qdp.files import write_json
 
-        write_json(Path(args.json), {"task": args.task, "threads": threads, "matmul_gflops": gflops,
-                                     "matmul_gflops_bf16": gflops_bf16, "flops_per_update": flops("td3"),
+        write_json(Path(args.json), {"task": args.task, "threads": threads, "matmul_gflops": rates,
+                                     "flops_per_update": flops("td3"),
                                      "roofline_updates_per_s": f32, "roofline_mixed_updates_per_s": mixed,
                                      "rows": rows, "sb3_runs": sb3_medians, "warm": warm, "measure": measure,
                                      "cpu": cpu_description(), "date": time.strftime("%Y-%m-%d %H:%M")})

@@ -82,7 +82,12 @@ def sb3_worker(task: str, warm: int, measure: int, repeats: int, threads: int) -
         t = time.perf_counter()
         model.learn(total_timesteps=measure, reset_num_timesteps=False)
         rates.append(measure / (time.perf_counter() - t))
-    return {"steps_per_s": rates, "updates_per_s_per_seed": rates, "threads": torch.get_num_threads()}
+    # the matmul rates of this moment and thread count: the roofline of the engine rows around this run
+    from qdp.bench.roofline import matmul_gflops
+
+    gflops = {dtype: matmul_gflops(threads, dtype=dtype) for dtype in ("float32", "bfloat16")}
+    return {"steps_per_s": rates, "updates_per_s_per_seed": rates, "threads": torch.get_num_threads(),
+            "matmul_gflops": gflops}
 
 
 def run_worker(spec: dict) -> dict:

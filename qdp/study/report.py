@@ -569,9 +569,11 @@ def human_cost_table(frame: pd.DataFrame) -> str:
 def _cell_record(record: dict) -> dict[str, str]:
     """What a cell's config.json says of how it was trained (old records lack some fields: 'not recorded')."""
     config, effective = record.get("config", {}), record.get("effective") or {}
-    git = str(record.get("git", "not recorded"))
+    git, versions = str(record.get("git", "not recorded")), record.get("versions", {})
+    cpu = str(versions.get("cpu_capability", "not recorded"))
     return {"commit": git[:12] + ("-dirty" if git.endswith("-dirty") else ""),
-            "cpu": str(record.get("versions", {}).get("cpu_capability", "not recorded")),
+            # the model where the record has it (cells trained since 2026-12-24), e.g. "AMD EPYC (AVX512)"
+            "cpu": f"{versions['cpu_model']} ({cpu})" if versions.get("cpu_model") else cpu,
             # what the run computed with (`effective`: a bf16 request on a CPU without it runs float32), else its config
             "dtype": str(effective.get("td3.hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
             "compile": str(effective.get("td3.compile", config.get("td3", {}).get("compile", False))),
