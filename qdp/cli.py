@@ -217,10 +217,17 @@ def cmd_bench(args) -> int:
         raise ConfigError(f"unknown method '{unknown[0]}' in --method; known methods: {', '.join(METHODS)}")
     if args.whole_process and args.method != ["td3"]:
         raise ConfigError("--whole-process times TD3 only (it compares with SB3's TD3); drop --method")
+    if args.whole_process and args.steps < 1:
+        raise ConfigError(f"--steps must be >= 1 (env steps per seed of each whole run), got {args.steps}")
     if getattr(args, "json", None) and Path(args.json).is_dir():
         raise ConfigError(f"--json {args.json} is a folder; give a file name")
     if getattr(args, "device", "cpu") != "cpu":
         check_device(args.device)
+    import importlib.util
+
+    if importlib.util.find_spec("stable_baselines3") is None:
+        raise ConfigError("qdp bench compares with Stable-Baselines3's TD3, which is not installed: "
+                          "pip install -c constraints.txt -e '.[bench]'")
     return bench_main(args)
 
 

@@ -175,6 +175,8 @@ CASES = {
     "bench --json folder": (lambda t: ["bench", "--json", t], ["is a folder"]),
     "bench --method typo": (lambda t: ["bench", "--method", "td3", "qdp-hlr"], ["unknown method 'qdp-hlr'", "qdp-hrl"]),
     "bench --threads 0": (lambda t: ["bench", "--threads", 0], ["--threads must be >= 1"]),
+    "bench --whole-process --steps 0": (lambda t: ["bench", "--whole-process", "--steps", 0],
+                                        ["--steps must be >= 1"]),
     "status of malformed YAML": (lambda t: ["status", _write(t / "s.yaml", "tasks: [pendulum\nmethods: x")],
                                  ["s.yaml is not valid YAML"]),
     "status with seed_group 0": (lambda t: ["status", _write(t / "s.yaml", "tasks: [pendulum]\nmethods: [td3]\n"

@@ -152,3 +152,31 @@ def test_whole_process_rows_are_plain_train_commands_between_two_sb3_runs(tmp_pa
     ratios = {r["run"]: r["ratio_to_sb3"] for r in json.loads(out.read_text())["rows"]}
     sb3 = (2000 + 20000 / 30) / 2  # env steps/s, mean of the runs before and after
     assert ratios["qdp E=1"] == pytest.approx(5000 / sb3) and ratios["qdp E=8"] == pytest.approx(10000 / sb3)
+
+
+def test_a_whole_process_row_that_fails_ends_in_its_own_one_line_error(tmp_path, monkeypatch):
+    import subprocess
+    from types import SimpleNamespace
+
+    import qdp.bench.command as bench
+    from qdp.errors import ConfigError
+
+    def failing(argv, **kwargs):  # the child printed a traceback's last line, or qdp's own one-line error
+        return subprocess.CompletedProcess(argv, 2, "", "Traceback ...\n  File x\nqdp: error: no room for the buffer\n")
+
+    monkeypatch.setattr(bench.subprocess, "run", failing)
+    with pytest.raises(ConfigError, match=r"bench row 'SB3 TD3' failed \(exit 2\): qdp: error: no room"):
+        bench.main(SimpleNamespace(whole_process=True, task="pendulum", steps=10, seeds=[1], eager=False, json=None))
+
+
+def test_bench_without_stable_baselines3_says_how_to_install_it(monkeypatch, capsys):
+    import importlib.util
+
+    from qdp.cli import main
+
+    found = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "stable_baselines3" else
+                        found(name, *a))
+    assert main(["bench", "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert "Stable-Baselines3" in err and ".[bench]" in err and len(err.strip().splitlines()) == 1

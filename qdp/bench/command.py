@@ -11,6 +11,7 @@ import time
 
 from qdp.bench.roofline import roofline, update_flops
 from qdp.bench.workers import run_worker
+from qdp.errors import ConfigError
 from qdp.provenance import cpu_description
 
 VARIANTS = (("float32", False, ""), ("float32", True, " comp"), ("bfloat16", False, " bf16"),
@@ -84,8 +85,10 @@ def whole_process(args) -> int:
             t = time.perf_counter()
             run = subprocess.run(argv, capture_output=True, text=True, timeout=7200)
             wall = time.perf_counter() - t
-        if run.returncode != 0:
-            raise RuntimeError(f"{label} failed:\n{run.stderr[-2000:]}")
+        if run.returncode != 0:  # its own one-line error (a `qdp: error:` line), not a traceback of ours
+            lines = [line for line in run.stderr.splitlines() if line.strip()]
+            raise ConfigError(f"bench row '{label}' failed (exit {run.returncode}): "
+                              f"{lines[-1] if lines else 'no message'}")
         results.append({"run": label, "env_steps": env_steps, "wall_s": wall, "steps_per_s": env_steps / wall})
         print(f"  {label}: {wall:.1f} s, {env_steps / wall:.0f} env steps/s", file=sys.stderr, flush=True)
     sb3 = statistics.mean([results[0]["steps_per_s"], results[-1]["steps_per_s"]])
