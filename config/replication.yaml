@@ -52,6 +52,21 @@
 # 328-483 episodes per seed (every seed >= 300).
 # Walker2d seeds 3-4 (one 2-seed job per method, beside another job): TD3 62 min, PHRL 63, QDP-HRL 87,
 # QDP-subHRL 87, phrl-matched 74 = 6.2 job-hours (planned ~9), sessions 19-20 (2026-12-21); 619-1139 episodes per seed.
+# Phase three (issue 58, 2026-12-24), planned before it started: Walker2d at 10^6 env steps per seed (the paper's
+# convergence at ~1000 / ~2000 / ~2800 episodes and advice stop at ~700 / ~1500 episodes need it; the 150k cells of
+# phase two had 619-1139 episodes, every seed censored; they leave the tree, kept at commit 745c4fa, see
+# docs/replication.md), 5 seeds, QDP-HRL, TD3 and PHRL first, then QDP-subHRL and phrl-matched; hardcore stays at
+# 100k until its own plan (what 10^6 steps can decide there is read from the shipped curves first). Path and shape
+# (docs/performance.md, "The walker study's job shape": scripts/lab/study_speed.py, Walker2d QDP-HRL on a 2-vCPU AMD
+# EPYC with AVX-512 bf16, 2026-12-24): compiled float32, one seed per job, two jobs side by side (268-277 seed-steps/s
+# of the machine; 1.24-1.38x the shape of phases one and two, E=3 eager x2, at 3f28134; two-seed jobs no faster).
+# float32 because every machine kind runs it at full speed (bf16 would be 30x slower on an AVX2-only CPU and fall
+# back to another numeric path); every Walker2d cell of phase three runs this one path; each cell records its CPU.
+# Planned at ~135 env steps/s per QDP-HRL job beside another (TD3 and PHRL ~1.45x faster per step, scripts/lab/
+# step_cost.py): per seed QDP-HRL ~2.1 h, QDP-subHRL ~2.1 h, TD3 ~1.4 h, PHRL ~1.4 h, phrl-matched ~1.4 h; per method
+# 5 seeds: QDP-HRL 10.3, TD3 7.1, PHRL 7.2, QDP-subHRL 10.3, phrl-matched 7.2 job-hours; the first three 24.6
+# job-hours = ~12.3 h of the machine, all five ~21 h. A job lost to a fresh machine costs at most ~2.1 h.
+# Measured hours: to be written here as the jobs finish (qdp status).
 name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
@@ -60,8 +75,8 @@ task_seeds:
   pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
   walker2d: [0, 1, 2, 3, 4]
 seed_group: 5
-task_seed_group: {lunarlander: 1, walker2d: 3}
-steps: {pendulum: 40000, lunarlander: 300000, bipedal_hardcore: 100000, walker2d: 150000}
+task_seed_group: {lunarlander: 1, walker2d: 1}   # phase three: one seed per job
+steps: {pendulum: 40000, lunarlander: 300000, bipedal_hardcore: 100000, walker2d: 1000000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
@@ -71,6 +86,7 @@ smoothing_window: 10
 set: {td3.hidden_dtype: float32, td3.compile: false}   # eager float32 (see 2026-12-16 above)
 task_set:
   lunarlander: {td3.compile: true}                     # phase two: compiled float32 (see 2026-12-17 above)
+  walker2d: {td3.compile: true}                        # phase three: compiled float32 (see 2026-12-24 above)
 variants:
   phrl-matched: {method: phrl, match_advice: qdp-hrl}
 # The pre-registered confirmations of Fig. 4 on fresh Pendulum seeds (config/confirm.yaml, confirm2.yaml): their own

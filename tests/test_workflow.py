@@ -158,9 +158,11 @@ def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl
                      "results/replication/pendulum/td3/seed9/episodes.csv")
     assert result.returncode == 0, result.text
     jobs = scheduled_jobs(result.text)
-    assert jobs.get(train_rule((0, 1, 2))) == 2  # walker2d: qdp-hrl (matched) and phrl-matched, 3 seeds
+    # walker2d (phase three: one seed per job): qdp-hrl's five seeds (matched against) and phrl-matched's seed 2
+    assert jobs.get(train_rule((2,))) == 2 and all(jobs.get(train_rule((s,))) == 1 for s in (0, 1, 3, 4))
     assert jobs.get(train_rule(range(5, 10))) == 1 and jobs.get("match_advice") == 1
-    assert "--seeds 0 1 2 " in result.text and "--seeds 5 6 7 8 9 " in result.text
+    assert "--seeds 2 " in result.text and "--seeds 5 6 7 8 9 " in result.text
+    assert "--total-steps 1000000" in result.text and "td3.compile=True" in result.text
     assert "--set $(cat results/replication/walker2d/phrl-matched/matched_advice.sets)" in result.text
 
 
