@@ -76,6 +76,26 @@ def _policy_without_dims(tmp):
     return path
 
 
+def _study_with_binary_episodes(tmp):
+    """A one-cell study whose published episodes.csv is binary (a disk fault, a stray copy)."""
+    cell = tmp / "results" / "probe" / "pendulum" / "td3" / "seed0"
+    cell.mkdir(parents=True)
+    (cell / "episodes.csv").write_bytes(b"\xff\xfe\x00episode,step\n\x80\x81")
+    return _write(tmp / "s.yaml", "name: probe\ntasks: [pendulum]\nmethods: [td3]\nseeds: [0]\n")
+
+
+def _run_with_malformed_record(tmp):
+    """A run folder whose published seed is whole but whose own config.json is cut short."""
+    out = tmp / "o"
+    (out / "seed0").mkdir(parents=True)
+    record = '{"config": {"task": "pendulum", "seeds": [0], "advice": {"advisor": "expert", "gate": "qdp", ' \
+             '"return_gate": null}}}'
+    (out / "seed0" / "config.json").write_text(record)
+    (out / "seed0" / "episodes.csv").write_text("episode,step\n1,200\n")
+    (out / "config.json").write_text(record[:40])
+    return out
+
+
 def _write(path, text):
     path.write_text(text)
     return path
@@ -177,6 +197,10 @@ CASES = {
     "bench --threads 0": (lambda t: ["bench", "--threads", 0], ["--threads must be >= 1"]),
     "bench --whole-process --steps 0": (lambda t: ["bench", "--whole-process", "--steps", 0],
                                         ["--steps must be >= 1"]),
+    "status of an episodes.csv not UTF-8": (lambda t: ["status", _study_with_binary_episodes(t)],
+                                            ["seed0/episodes.csv is not a text CSV file (not UTF-8)"]),
+    "cost of a run whose own record is malformed": (lambda t: ["cost", _run_with_malformed_record(t)],
+                                                    ["o/config.json is not a run record"]),
     "status of malformed YAML": (lambda t: ["status", _write(t / "s.yaml", "tasks: [pendulum\nmethods: x")],
                                  ["s.yaml is not valid YAML"]),
     "status with seed_group 0": (lambda t: ["status", _write(t / "s.yaml", "tasks: [pendulum]\nmethods: [td3]\n"

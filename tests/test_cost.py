@@ -59,3 +59,15 @@ def test_a_malformed_record_or_a_missing_log_is_named(tmp_path):
         run_cost(out)
     with pytest.raises(ConfigError, match="holds no run, finished or in progress"):
         run_cost(tmp_path / "empty")
+
+
+def test_a_seed_the_run_names_without_its_folder_is_said_and_a_malformed_run_record_is_an_error(tmp_path, capsys):
+    out = tmp_path / "run"
+    _record(out, (0, 1))  # the run's own config.json names seeds 0 and 1; seed1/ was deleted
+    _record(out / "seed0", (0, 1))
+    _episodes(out / "seed0", [{"episode": 1, "step": 200, "queries": 5, "advice": 3}])
+    assert list(run_cost(out)["seed"]) == [0]
+    assert "names seed(s) 1, which have no seed folder" in capsys.readouterr().err
+    (out / "config.json").write_text("{not json")
+    with pytest.raises(ConfigError, match=r"run/config.json is not a run record"):
+        run_cost(out)

@@ -101,10 +101,18 @@ def run_cost(out: Path) -> pd.DataFrame:
     from qdp.tasks import get_card
 
     out = Path(out)
+    # the run's own record (its last seed group's): malformed is an error; a seed it names without a folder a warning
+    expected = _record(out / "config.json")["seeds"] if (out / "config.json").exists() else []
     folders = _seed_folders(out)
     if not folders:
         raise ConfigError(f"{out} holds no run, finished or in progress (no seed<k>/config.json, no .partial-s*/"
                           "config.json); give the --out folder of `qdp train`")
+    missing = sorted(set(expected) - {int(folder.name.removeprefix("seed")) for folder, _, _ in folders})
+    if missing:
+        import sys
+
+        print(f"qdp cost: warning: {out}/config.json names seed(s) {', '.join(map(str, missing))}, which have no "
+              f"seed folder (finished or in progress); the table has the others", file=sys.stderr)
     rows = []
     for folder, config, state in folders:
         card = get_card(config["task"])

@@ -85,7 +85,11 @@ def _finished(run: Path, seeds: list[int]) -> tuple[int, float] | None:
     episodes = RunDir.completion_marker(run, seeds)
     if not episodes.is_file():
         return None
-    rows = [line.split(",") for line in episodes.read_text().splitlines()]
+    try:
+        rows = [line.split(",") for line in episodes.read_text().splitlines()]
+    except UnicodeDecodeError:
+        raise ConfigError(f"{episodes} is not a text CSV file (not UTF-8); a run's episodes.csv is written by "
+                          "`qdp train`: restore it from git or rerun that job") from None
     if len(rows) < 2:
         return None
     header, last = rows[0], rows[-1]
