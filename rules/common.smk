@@ -136,6 +136,17 @@ _REFUSED += [(f"`variants.{n}.task_set.{t}`", s, f"which would make '{n}' anothe
 for _where, _sets, _why in _REFUSED:
     for _key in sorted(set(_sets) & set(_DEFINING)):
         raise ValueError(f"config: {_where} gives {_key}, {_why}")
+# what every train job passes to `qdp train` as its own flag (a --set of it would fail every job at its start)
+_FLAGS = {"task": "the study's `tasks`", "seeds": "the study's `seeds` / `task_seeds`",
+          "total_steps": "the study's `steps` (per task)", "device": "`qdp train --device` (not a study key)"}
+_ALL_SETS = [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]
+_ALL_SETS += [(f"variants.{n}.set", v.get("set", {})) for n, v in STUDY.variants.items()]
+_ALL_SETS += [(f"variants.{n}.task_set.{t}", s) for n, v in STUDY.variants.items()
+              for t, s in v.get("task_set", {}).items()]
+for _where, _sets in _ALL_SETS:
+    for _key in sorted(set(_sets) & set(_FLAGS)):
+        raise ValueError(f"config: `{_where}` gives {_key}, which every job takes from {_FLAGS[_key]}; give it "
+                         "there (as a --set key it would fail every job at its start)")
 for _method in STUDY.methods:
     if _method not in METHODS and _method not in STUDY.variants:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")

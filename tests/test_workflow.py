@@ -70,6 +70,8 @@ def test_unknown_task_in_config_is_named(tmp_path):
     ("seeds: [0]\nvariants: {v: {method: qdp-hrl, task_set: {pendulum: {advice.gate: bernoulli}}}}\n",
      ["`variants.v.task_set.pendulum` gives advice.gate", "another method on pendulum"]),
     ("seeds: [0]\nset: {td3.hidden: 0}\n", ["td3.hidden", "must be > 0"]),
+    ("seeds: [0]\nset: {total_steps: 100}\n", ["`set` gives total_steps", "the study's `steps`"]),
+    ("seeds: [0]\nvariants: {v: {method: td3, set: {seeds: [3]}}}\n", ["`variants.v.set` gives seeds"]),
     ("seeds: [0]\nset: {td3.actor_lr: -1}\n", ["td3.actor_lr"]),
 ])
 def test_values_a_job_would_refuse_fail_the_dry_run(tmp_path, extra, names):
