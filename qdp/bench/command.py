@@ -163,6 +163,9 @@ def main(args) -> int:
     sb3_rate = statistics.median(all_sb3)
     # the matmul rates, measured in each SB3 run's process: a row's roofline is the median of those just around it
     rates = {d: [r["matmul_gflops"][d] for r in sb3] for d in ("float32", "bfloat16")}
+    native = None not in rates["bfloat16"]
+    if not native:  # no native bf16: every row ran float32, whose rate stands in (never used)
+        rates["bfloat16"] = rates["float32"]
     overall = {d: statistics.median(v) for d, v in rates.items()}
     rows = [{"run": "SB3 TD3", "method": "td3", "threads": threads, "steps_per_s": sb3_rate,
              "sb3_steps_per_s": sb3_rate, "updates_per_s_per_seed": sb3_rate, "dtype": "float32",
@@ -180,8 +183,9 @@ def main(args) -> int:
     f32, mixed = row_roofline("td3", "float32", overall), row_roofline("td3", "bfloat16", overall)
     print(f"task {args.task}, obs {obs_dim}, act {act_dim}, 2x256 nets, batch 256, every row on {threads} "
           f"threads, device {args.device}; {cpu_description()}, {time.strftime('%Y-%m-%d %H:%M')}")
-    print(f"matmul float32 {', '.join(f'{g:.0f}' for g in rates['float32'])} GFLOP/s, bfloat16 "
-          f"{', '.join(f'{g:.0f}' for g in rates['bfloat16'])} (in each SB3 run); TD3 {flops('td3') / 1e9:.3f} GFLOP "
+    bf16 = ", ".join(f"{g:.0f}" for g in rates["bfloat16"]) if native else "not native here (bf16 rows run float32)"
+    print(f"matmul float32 {', '.join(f'{g:.0f}' for g in rates['float32'])} GFLOP/s, bfloat16 {bf16} "
+          f"(in each SB3 run); TD3 {flops('td3') / 1e9:.3f} GFLOP "
           f"per update ({flops('td3', 'hidden') / flops('td3'):.0%} hidden x hidden) -> roofline {f32:.0f} "
           f"seed-updates/s in float32, {mixed:.0f} in the default mix (hidden products bfloat16), at the medians")
     print(f"SB3 TD3 runs, in order: {', '.join(f'{m:.0f}' for m in sb3_medians)} steps/s; each row's x SB3 and "

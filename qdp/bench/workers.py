@@ -84,8 +84,11 @@ def sb3_worker(task: str, warm: int, measure: int, repeats: int, threads: int) -
         rates.append(measure / (time.perf_counter() - t))
     # the matmul rates of this moment and thread count: the roofline of the engine rows around this run
     from qdp.bench.roofline import matmul_gflops
+    from qdp.engine.update import native_bf16
 
-    gflops = {dtype: matmul_gflops(threads, dtype=dtype) for dtype in ("float32", "bfloat16")}
+    # without native bfloat16 the engine's bf16 rows run float32 (and an emulated bf16 product takes seconds)
+    gflops = {"float32": matmul_gflops(threads),
+              "bfloat16": matmul_gflops(threads, dtype="bfloat16") if native_bf16("cpu") else None}
     return {"steps_per_s": rates, "updates_per_s_per_seed": rates, "threads": torch.get_num_threads(),
             "matmul_gflops": gflops}
 
