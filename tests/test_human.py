@@ -372,11 +372,17 @@ def _replays_bit_for_bit(out: Path, config, tmp_path: Path) -> None:
     replay = Trainer(replay_config, get_card("pendulum"), tmp_path / "replay")
     replay.run()
     replay.close()
-    for name in ("episodes.csv", "evals.csv"):
-        ours = pd.read_csv(tmp_path / "replay" / "seed3" / name).drop(columns="wall_time")
-        theirs = pd.read_csv(out / "seed3" / name).drop(columns="wall_time")
-        pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
-    assert (tmp_path / "replay" / "seed3" / LOG_NAME).read_text() == (out / "seed3" / LOG_NAME).read_text()
+    for name in ("episodes.csv", "evals.csv"):  # every column but wall_time (the replay's own clock), as written
+        ours, theirs = _text_without(tmp_path / "replay" / "seed3" / name), _text_without(out / "seed3" / name)
+        assert ours == theirs and len(ours) > 1, name
+    assert (tmp_path / "replay" / "seed3" / LOG_NAME).read_bytes() == (out / "seed3" / LOG_NAME).read_bytes()
+
+
+def _text_without(path: Path, column: str = "wall_time") -> list[str]:
+    """A CSV's lines as written, `column` cut out of each (its other fields byte for byte)."""
+    lines = path.read_text().splitlines()
+    drop = lines[0].split(",").index(column)
+    return [",".join(f for i, f in enumerate(line.split(",")) if i != drop) for line in lines]
 
 
 PACE_KEYS = ("advice.human_pace", "advice.human_per_minute", "advice.human_min_gap")
