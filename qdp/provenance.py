@@ -62,11 +62,18 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+def cpu_label(versions: dict) -> str:
+    """A run record's `versions` as one CPU label: 'AMD EPYC (AVX512)', or the capability alone where the record
+    predates the model (cells trained before 2026-12-24), or 'not recorded'."""
+    capability = str(versions.get("cpu_capability", "not recorded"))
+    return f"{versions['cpu_model']} ({capability})" if versions.get("cpu_model") else capability
+
+
 def cpu_description() -> str:
-    """The CPU's model and torch's CPU capability, e.g. 'AMD EPYC (AVX512)': what a measurement or a cell ran on."""
+    """This machine's CPU label (`cpu_label`): what a measurement or a cell runs on."""
     import torch
 
-    return f"{cpu_model()} ({torch.backends.cpu.get_cpu_capability()})"
+    return cpu_label({"cpu_model": cpu_model(), "cpu_capability": torch.backends.cpu.get_cpu_capability()})
 
 
 def run_record(config: dict, card, expert: Path | None, effective: dict) -> dict:

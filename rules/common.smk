@@ -127,22 +127,21 @@ def refuse_partial_experts(wildcards):
 for _task in STUDY.tasks:
     get_card(_task)
 _DEFINING = sorted({key for delta in METHODS.values() for key in delta} | {"method"})  # what makes a method itself
+_STUDY_SETS = [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]
+_VARIANT_TASK_SETS = [(f"variants.{n}.task_set.{t}", n, t, s) for n, v in STUDY.variants.items()
+                      for t, s in v.get("task_set", {}).items()]
 _REFUSED = [(f"`{w}`", s, "which changes what every method is (the methods differ in " + ", ".join(_DEFINING) + "); "
-             "give it in a variant's own `set` instead")
-            for w, s in [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]]
-_REFUSED += [(f"`variants.{n}.task_set.{t}`", s, f"which would make '{n}' another method on {t}; give it in the "
-              "variant's `set`, or make another variant")  # a variant is the same method on every task
-             for n, v in STUDY.variants.items() for t, s in v.get("task_set", {}).items()]
+             "give it in a variant's own `set` instead") for w, s in _STUDY_SETS]
+_REFUSED += [(f"`{w}`", s, f"which would make '{n}' another method on {t}; give it in the variant's `set`, or make "
+              "another variant") for w, n, t, s in _VARIANT_TASK_SETS]  # a variant is the same method on every task
 for _where, _sets, _why in _REFUSED:
     for _key in sorted(set(_sets) & set(_DEFINING)):
         raise ValueError(f"config: {_where} gives {_key}, {_why}")
 # what every train job passes to `qdp train` as its own flag (a --set of it would fail every job at its start)
 _FLAGS = {"task": "the study's `tasks`", "seeds": "the study's `seeds` / `task_seeds`",
           "total_steps": "the study's `steps` (per task)", "device": "`qdp train --device` (not a study key)"}
-_ALL_SETS = [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]
+_ALL_SETS = _STUDY_SETS + [(w, s) for w, _, _, s in _VARIANT_TASK_SETS]
 _ALL_SETS += [(f"variants.{n}.set", v.get("set", {})) for n, v in STUDY.variants.items()]
-_ALL_SETS += [(f"variants.{n}.task_set.{t}", s) for n, v in STUDY.variants.items()
-              for t, s in v.get("task_set", {}).items()]
 for _where, _sets in _ALL_SETS:
     for _key in sorted(set(_sets) & set(_FLAGS)):
         raise ValueError(f"config: `{_where}` gives {_key}, which every job takes from {_FLAGS[_key]}; give it "

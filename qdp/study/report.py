@@ -17,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
+from qdp.provenance import cpu_label
 from qdp.study.claims import LACK, MIN_SEEDS, paired_values
 from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
@@ -569,11 +570,9 @@ def human_cost_table(frame: pd.DataFrame) -> str:
 def _cell_record(record: dict) -> dict[str, str]:
     """What a cell's config.json says of how it was trained (old records lack some fields: 'not recorded')."""
     config, effective = record.get("config", {}), record.get("effective") or {}
-    git, versions = str(record.get("git", "not recorded")), record.get("versions", {})
-    cpu = str(versions.get("cpu_capability", "not recorded"))
+    git = str(record.get("git", "not recorded"))
     return {"commit": git[:12] + ("-dirty" if git.endswith("-dirty") else ""),
-            # the model where the record has it (cells trained since 2026-12-24), e.g. "AMD EPYC (AVX512)"
-            "cpu": f"{versions['cpu_model']} ({cpu})" if versions.get("cpu_model") else cpu,
+            "cpu": cpu_label(record.get("versions", {})),
             # what the run computed with (`effective`: a bf16 request on a CPU without it runs float32), else its config
             "dtype": str(effective.get("td3.hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
             "compile": str(effective.get("td3.compile", config.get("td3", {}).get("compile", False))),
