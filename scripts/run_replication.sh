@@ -18,7 +18,7 @@
 # config.json, the method's config.json and its matched-advice record are copied into this checkout's
 # results/<study>/ and committed (only those paths), so a later session on a fresh machine keeps them and a
 # lost job costs at most one job's hours. Stopped and started again, it copies the committed cells back into the
-# worktree (a fresh machine), skips them, and resumes running cells from their checkpoints (same machine) or
+# worktree (a fresh machine), skips them, and resumes running cells from their checkpoints (same machine; those run first) or
 # restarts them (fresh machine). A committed cell trained at another budget than the config's `steps` is not
 # "done": it is neither restored nor skipped, and its new run replaces it.
 set -euo pipefail
@@ -171,6 +171,20 @@ print(" ".join(wanted))
 EOF
 }
 
+run_cells() {  # TASK [snakemake options --] CELLS...: snakemake on these cells, committing each seed group once done
+    local task=$1 smk
+    shift
+    [[ " $* " == *" -- "* ]] || set -- -- "$@"
+    snakemake -j"${JOBS:-2}" --configfile "$config" --rerun-triggers mtime "$@" &
+    smk=$!
+    while kill -0 "$smk" 2>/dev/null; do  # commit each seed group as soon as its cells are done
+        sleep 60
+        commit_finished "$task"
+    done
+    wait "$smk" || { echo "run_replication: snakemake failed on $task" >&2; exit 1; }
+    commit_finished "$task"
+}
+
 for task in "${tasks[@]}"; do
     mapfile -t all < <(cells "$task" | tr ' ' '\n')
     if committed "${all[@]}"; then
@@ -202,13 +216,24 @@ for task in "${tasks[@]}"; do
         commit_finished "$task"
         continue
     fi
-    snakemake -j"${JOBS:-2}" --configfile "$config" "${first[@]}" --rerun-triggers mtime -- "${targets[@]}" &
-    smk=$!
-    while kill -0 "$smk" 2>/dev/null; do  # commit each seed group as soon as its cells are done
-        sleep 60
-        commit_finished "$task"
+    # seed groups whose checkpoint waits here (same machine) run first, JOBS at a time, the furthest on first:
+    # so they finish (and are committed) first
+    mapfile -t resumed < <(for method in $wanted; do
+        while read -r -a group; do
+            committed "${group[@]}" && continue
+            seeds=$(for f in "${group[@]}"; do f=$(basename "$(dirname "$f")"); echo "${f#seed}"; done | paste -sd-)
+            work=results/$profile/$task/$method/.partial-s$seeds
+            [ -e "$work/state.pt" ] || continue
+            step=$(tail -qn1 "$work"/seed*/episodes.csv 2>/dev/null | cut -d, -f2 | grep -E '^[0-9]+$' | sort -n | head -1)
+            echo "${step:-0} ${group[*]}"
+        done < <(cells "$task" "$method")
+    done | sort -rn | cut -d' ' -f2-)
+    for ((i = 0; i < ${#resumed[@]}; i += ${JOBS:-2})); do
+        batch=$(printf '%s\n' "${resumed[@]:i:${JOBS:-2}}" | paste -sd' ')
+        echo "run_replication: $task: from their checkpoints first: $batch ($(date -u +%H:%M))"
+        # shellcheck disable=SC2086  # (cell paths hold no spaces)
+        run_cells "$task" $batch
     done
-    wait "$smk" || { echo "run_replication: snakemake failed on $task" >&2; exit 1; }
-    commit_finished "$task"
+    run_cells "$task" "${first[@]}" -- "${targets[@]}"
 done
 echo "run_replication: done ($(date -u +%H:%M))"

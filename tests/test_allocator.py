@@ -23,5 +23,6 @@ def test_an_update_page_faults_only_without_the_raised_thresholds():
     if not keep_freed_memory():
         pytest.skip("not glibc")
     kept, default = faults_per_update(), faults_per_update("--off")
-    # 2 seeds' activations (512 KiB each) come from mmap by default: hundreds of faults an update; kept, next to none
-    assert kept < 5 and default > 50, (kept, default)
+    # 2 seeds' activations (512 KiB each) come from mmap by default: hundreds of faults an update; kept, a few (a
+    # machine's own rare faults: 0 here, 6.5 on CI's machine against its 1283 by default), under a twentieth of them
+    assert default > 50 and kept < default / 20, (kept, default)
