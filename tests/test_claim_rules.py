@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.stats import t as scipy_t
 from test_claims import ROW, claim_of, metrics, pair
 
 from qdp.study import verdicts
@@ -32,6 +33,17 @@ def test_first_crossing_and_staying_above_are_two_readings_of_convergence():
     assert first_crossing(returns, 50, 1) == 2.0 and convergence_episode(returns, 50, 1) == 6.0
     assert np.isnan(first_crossing(np.zeros(5), 50, 1)) and np.isnan(convergence_episode(np.zeros(5), 50, 1))
     assert first_crossing(returns, 50, 2) == 3.0  # moving averages 0, 30, 65, ...
+
+
+def test_convergence_counts_full_windows_only():
+    from qdp.study.stats import convergence_episode, first_crossing
+
+    # one lucky first episode: the average of what exists (100 after episode 1, 52.5 after 2) is above 50, but no
+    # full 4-episode window is until episode 7 (averages 27.5, 7.5, 30, 53.75 from episode 4)
+    returns = np.array([100, 5, 5, 0, 20, 95, 100, 100], float)
+    assert first_crossing(returns, 50, 4) == 7.0 and convergence_episode(returns, 50, 4) == 7.0
+    assert np.isnan(first_crossing(np.full(3, 100.0), 50, 4))  # shorter than one window: never measured above
+    assert first_crossing(np.full(4, 100.0), 50, 4) == 4.0 == convergence_episode(np.full(4, 100.0), 50, 4)
 
 
 def test_less_is_an_exact_permutation_test_over_seeds():
@@ -191,10 +203,11 @@ def test_every_row_has_the_same_columns_and_is_deterministic():
         assert {k: row[k] for k in ("id", "task", "source", "kind", "metric", "text")} == {
             k: claim[k] for k in ("id", "task", "source", "kind", "metric", "text")}
     table = judge_all(claims, spread, ["lunarlander"], 300, 7, {"lunarlander": 250})
-    assert set(table.columns) == ROW | {"q_value"} and table.iloc[-1]["verdict"] == "not run in this profile"
+    family = {"q_value", "q_against", "headline"}
+    assert set(table.columns) == ROW | family and table.iloc[-1]["verdict"] == "not run in this profile"
     expected = judge(claims[1], spread, 300, 7, 250)
     got = table.iloc[1].to_dict()
-    assert pd.Series(got).drop(["paper_value", "q_value"]).equals(pd.Series(expected).drop("paper_value"))
+    assert pd.Series(got).drop(["paper_value", *family]).equals(pd.Series(expected).drop("paper_value"))
 
 
 T95_2 = 2.919986  # t(0.95, 2 dof): the 90% interval of three seeds
@@ -482,3 +495,82 @@ def test_the_median_interval_is_a_percentile_bootstrap_within_each_side():
     # a constant side adds no width, but the other side's resamples still do
     _, low, high = _difference_ci(np.ones(4), b[:4], "median", reps=400, seed=3)
     assert low < high
+
+
+def test_common_horizon_by_hand():
+    from qdp.study.claims import common_horizon
+
+    # budgets 300, 250 | 400, 500: horizon 250. a: 40 seen, never (censored at 250); b: 260 seen (beyond 250: now
+    # censored), 100 seen
+    a, a_seen, b, b_seen = common_horizon(np.array([40.0, 250.0]), np.array([True, False]), np.array([300.0, 250.0]),
+                                          np.array([260.0, 100.0]), np.array([True, True]), np.array([400.0, 500.0]))
+    np.testing.assert_array_equal(a, [40, 250])
+    np.testing.assert_array_equal(a_seen, [True, False])
+    np.testing.assert_array_equal(b, [250, 100])
+    np.testing.assert_array_equal(b_seen, [False, True])
+
+
+def test_a_convergence_comparison_is_judged_over_the_horizon_both_methods_were_watched():
+    # qdp-hrl ran 100 episodes a seed and crossed at 30-50; td3 ran 400 and crossed at 150-350, which qdp-hrl's
+    # seeds could never have shown: over the common 100 episodes td3 is censored at 100 (beyond every qdp-hrl seed)
+    table = pair((30, 40, 50), (150, 250, 350), "convergence_first").query("task == 'lunarlander'")
+    table.loc[table["method"] == "qdp-hrl", "episodes"] = 100
+    table.loc[table["method"] == "td3", "episodes"] = 400
+    row = judge_reading(claim_of("less", "convergence_first"), table, "convergence_first", "mean")
+    assert row["censored"] == 3 and row["verdict"] == "reproduced"
+    assert row["p_value"] == verdicts.gehan_p([100] * 3, [False] * 3, [30, 40, 50], [True] * 3)
+    assert row["ours"] == pytest.approx(100 - 40)  # the difference over the horizon: bounds, not the unseen values
+    # a qdp-hrl seed that never crossed within its 100 episodes: its order against td3's (all beyond 100) is unknown
+    table.loc[(table["method"] == "qdp-hrl") & (table["seed"] == 2), "convergence_first"] = np.nan
+    row = judge_reading(claim_of("less", "convergence_first"), table, "convergence_first", "mean")
+    assert row["censored"] == 4 and row["p_value"] == verdicts.gehan_p([100] * 3, [False] * 3, [30, 40, 100],
+                                                                        [True, True, False])
+
+
+def test_a_claim_about_the_end_of_training_on_an_early_phase_budget_is_measured_not_judged():
+    from qdp.study.claims import EARLY
+
+    decided = metrics((40, 41, 42), (80, 81, 82))  # qdp-hrl crosses first on every seed, 30000 steps a seed
+    claims = [claim_of("less", "convergence", id="conv"), claim_of("less", "advice_total", versus="phrl", id="adv")]
+    at = judge_all(claims, decided, ["lunarlander"], 100, 0, paper_steps={"lunarlander": 120_000})  # a quarter
+    assert list(at["verdict"]) == ["reproduced", "reproduced"]
+    early = judge_all(claims, decided, ["lunarlander"], 100, 0, paper_steps={"lunarlander": 120_001})
+    conv, adv = early.iloc[0], early.iloc[1]
+    assert conv["verdict"] == EARLY == conv["headline"] and np.isnan(conv["q_value"]) and conv["ours"] == 40
+    assert "early phase" in conv["other_readings"] and "reproduced" not in conv["other_readings"]
+    assert conv["decided_by"] == "runs of ≥ 25% of the paper's length (30,000 env steps)"
+    assert adv["verdict"] == "reproduced"  # suggestion counts are not about the end of training
+    assert adv["q_value"] == pytest.approx(adv["p_value"])  # a family of one: the early-phase row is not in it
+
+
+def test_the_headline_counts_a_verdict_only_under_the_false_discovery_rule():
+    from qdp.study.claims import NOMINAL_ONLY, headline
+
+    assert headline("reproduced", 0.05, np.nan) == "reproduced"
+    assert headline("reproduced", 0.056, 0.9) == NOMINAL_ONLY
+    assert headline("not reproduced", 0.01, 0.04) == "not reproduced"
+    assert headline("not reproduced", 0.01, 0.2) == NOMINAL_ONLY
+    assert headline(LACK, 0.01, 0.01) == LACK
+    # one claim at p = 1/20 among nine with p = 1: alone it is reproduced, in the family its q is 10 x 1/20
+    decided = metrics((40, 41, 42), (80, 81, 82))
+    claims = [claim_of("less", "convergence", id="conv")] + [  # "PHRL asks less than QDP-HRL": p = 1
+        claim_of("less", "advice_total", id=f"x{i}", method="phrl", versus="qdp-hrl") for i in range(9)]
+    table = judge_all(claims, decided, ["lunarlander"], 100, 0)
+    first = table.iloc[0]
+    assert first["verdict"] == "reproduced" and first["p_value"] == pytest.approx(1 / 20)
+    assert first["q_value"] == pytest.approx(0.5) and first["headline"] == NOMINAL_ONLY
+
+
+def test_equivalence_claims_carry_p_values_that_agree_with_their_intervals():
+    # value claim: paper 100 +- 20%; seeds 100, 101, 99 (inside); close claim likewise: both reproduced with p <= 0.05
+    value = claim_of("value", "convergence", paper_value=100, tolerance=0.2)
+    row = judge_reading(value, metrics((100, 101, 99), (1, 1, 1)), "convergence", "mean")
+    assert row["verdict"] == "reproduced" and row["p_value"] <= 0.05 and row["p_against"] > 0.5
+    late = judge_reading(value, metrics((200, 201, 199), (1, 1, 1)), "convergence", "mean")
+    assert late["verdict"] == "not reproduced" and late["p_against"] <= 0.05 and late["p_value"] > 0.5
+    close = claim_of("close", "final_return", tolerance=5.0)
+    both = pair((10, 11, 12), (10.5, 11, 11.5), "final_return").query("task == 'lunarlander'")
+    row = judge_reading(close, both, "final_return", "mean")
+    assert row["verdict"] == "reproduced" and row["p_value"] <= 0.05
+    mean, se, dof = verdicts.welch_parts([10.5, 11, 11.5], [10, 11, 12])
+    assert row["p_value"] == pytest.approx(max(scipy_t.sf((mean + 5) / se, dof), scipy_t.sf((5 - mean) / se, dof)))

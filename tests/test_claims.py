@@ -85,7 +85,7 @@ def test_claims_of_tasks_or_methods_not_run_say_so():
 
 
 ROW = {"id", "task", "source", "kind", "metric", "text", "paper_value", "seeds", "ours", "ci_low", "ci_high",
-       "level", "p_value", "censored", "leans", "seeds_to_decide", "verdict", "paired", "reading", "why",
+       "level", "p_value", "p_against", "censored", "leans", "seeds_to_decide", "verdict", "paired", "reading", "why",
        "other_readings", "robust", "one_seed_out", "decided_by", "break_even_p"}
 """The columns of every judged row of claims.csv (tests/test_claim_rules.py checks them)."""
 

@@ -19,7 +19,7 @@ SHAPES = {  # per-seed values like the study's: final scores, skewed advice/epis
     "zero-inflated": lambda rng, size: np.where(rng.random(size) < 0.6, 0.0, rng.beta(2, 5, size)),
 }
 TRIALS = {3: 2000, 5: 1000, 10: 300}
-"""Simulated studies per seed count (n = 10 uses the Monte Carlo test: fewer, each costlier)."""
+"""Simulated studies per seed count (n = 10 enumerates 184756 relabellings: fewer studies, each costlier)."""
 
 
 def test_exact_permutation_p_by_hand():
@@ -43,7 +43,7 @@ def test_exact_permutation_p_by_hand():
 
 
 def test_monte_carlo_permutation_beyond_the_exact_limit():
-    a, b = np.arange(10) + 5.0, np.arange(10.0)  # C(20, 10) = 184756 > EXACT_LIMIT: random relabellings
+    a, b = np.arange(11) + 5.0, np.arange(11.0)  # C(22, 11) = 705432 > EXACT_LIMIT: random relabellings
     p = verdicts.permutation_p(a, b, seed=1)
     assert p == verdicts.permutation_p(a, b, seed=1)  # seeded
     assert 1 / (verdicts.MC_DRAWS + 1) <= p < 0.01
@@ -105,11 +105,11 @@ def test_the_tie_tolerance_is_relative_to_the_observed_difference():
 
 
 def test_the_monte_carlo_p_counts_the_observed_split_once():
-    # 10 against 10 is drawn (C(20, 10) > EXACT_LIMIT); fully separated, only draws of the observed split itself reach
+    # 11 against 11 is drawn (C(22, 11) > EXACT_LIMIT); fully separated, only draws of the observed split itself reach
     # it, so p = (those draws + 1) / (MC_DRAWS + 1): the +1 on both sides
-    a, b = np.arange(10) + 100.0, np.arange(10.0)
-    masks = verdicts._splits(10, 10, 1)
-    observed_draws = int((masks == (np.arange(20) < 10)).all(axis=1).sum())
+    a, b = np.arange(11) + 100.0, np.arange(11.0)
+    masks = verdicts._splits(11, 11, 1)
+    observed_draws = int((masks == (np.arange(22) < 11)).all(axis=1).sum())
     assert verdicts.permutation_p(a, b, seed=1) == (observed_draws + 1) / (verdicts.MC_DRAWS + 1)
 
 
@@ -212,10 +212,10 @@ def test_the_rule_finds_a_real_difference():
 
 
 def test_the_monte_carlo_tests_draw_from_their_seed_and_default_to_seed_0():
-    a, b = np.arange(10) + 1.5, np.arange(10.0)  # C(20, 10) relabellings: sampled
+    a, b = np.arange(11) + 1.5, np.arange(11.0)  # C(22, 11) relabellings: sampled
     p = {seed: verdicts.permutation_p(a, b, seed=seed) for seed in (0, 1, 2)}
     assert len(set(p.values())) > 1 and verdicts.permutation_p(a, b) == p[0]
-    observed = [True] * 10
+    observed = [True] * 11
     g = {seed: verdicts.gehan_p(a, observed, b, observed, seed=seed) for seed in (0, 1, 2)}
     assert len(set(g.values())) > 1 and verdicts.gehan_p(a, observed, b, observed) == g[0]
 
@@ -361,3 +361,30 @@ def test_a_paired_claim_on_a_censored_metric_gives_no_verdict_where_a_seed_was_c
     assert row["verdict"] == "reproduced" and row["p_value"] == pytest.approx(1 / 32) and row["censored"] == 0
     censored = judge(claim, table(first, [43.0, 53.0, 63.0, 73.0, np.nan]))
     assert censored["verdict"].startswith("not enough") and censored["censored"] == 1
+
+
+def _censored_studies(a_budgets, b_budgets, trials, n=10):
+    """Null studies of a convergence episode: both methods' true episodes from one distribution, each seed watched
+    for its own budget (uniform in the given range), unseen beyond it. Per-seed tables as judge_reading reads them."""
+    rng = np.random.default_rng(int(a_budgets[0] + b_budgets[0]))
+    for _ in range(trials):
+        true = rng.lognormal(np.log(200), 0.7, (2, n))
+        budgets = np.stack([rng.uniform(*a_budgets, n), rng.uniform(*b_budgets, n)])
+        seen = np.where(true <= budgets, true, np.nan)
+        yield pd.DataFrame({"method": ["a"] * n + ["b"] * n, "seed": list(range(n)) * 2,
+                            "convergence_first": seen.ravel(), "episodes": budgets.ravel()})
+
+
+@pytest.mark.parametrize("a_budgets, b_budgets", [((100, 200), (600, 1200)), ((600, 1200), (100, 200)),
+                                                  ((100, 1200), (100, 1200))])
+def test_a_convergence_claim_is_rarely_wrong_on_null_data_whatever_the_methods_budgets(a_budgets, b_budgets):
+    # "a converges earlier than b" (Gehan's test over the common horizon, as judge_reading applies it) where the two
+    # methods ran unequal numbers of episodes (one method's episodes longer than the other's): at most 5% false
+    from qdp.study.claims import judge_reading
+
+    claim = {"kind": "less", "method": "a", "versus": "b", "metric": "convergence_first"}
+    verdict = [judge_reading(claim, table, "convergence_first", "mean")["verdict"]
+               for table in _censored_studies(a_budgets, b_budgets, TRIALS[10])]
+    rate = float(np.mean(np.array(verdict) == "reproduced"))
+    print(f"\nn = 10, budgets a {a_budgets}, b {b_budgets}: false 'a converges earlier' {rate:.3f}")
+    assert rate <= 0.05 + _allowance(10), rate

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 import yaml
@@ -56,6 +58,17 @@ the first periodic evaluation's mean return passed the threshold."""
 IN_STEPS = ("convergence_first_steps",)
 EVALUATED = ("final_score", "final_score_last3", "convergence_eval")
 """Per-seed columns read off the periodic evaluations: runs without them (eval_every = 0) have no such reading."""
+EARLY_SHARE = 0.25
+"""A task's runs shorter than this share of the paper's length (its card's `budgets.paper`, in env steps) are an early
+phase: claims about the end of training (END_OF_TRAINING) are measured there, never given a verdict."""
+END_OF_TRAINING = ("final_score", "convergence")
+"""The metrics whose claims speak of the end of the paper's training (the final score, when a method converges;
+a `close` claim on a final score too): at an early-phase budget they read 'early phase'."""
+EARLY = "early phase"
+"""The verdict of a claim about the end of training at an early-phase budget: what was measured, not judged."""
+NOMINAL_ONLY = "nominal only"
+"""The headline of a claim decided by its own 5% test whose false-discovery q within the study's family is above
+0.05: its per-test verdict stands in the table, labelled nominal; the headline does not count it."""
 PRIMARY_WHY = {
     "final_score": "the paper's reward figures plot the training return, not a separate evaluation",
     "convergence": "a reward figure shows where its moving average reaches the threshold; a later dip is not read",
@@ -174,6 +187,26 @@ def _values(part: pd.DataFrame, method: str, column: str) -> tuple[np.ndarray, n
     return values, np.where(np.isfinite(values), values, rows[CENSORED[column]].to_numpy(float))
 
 
+def _budgets(part: pd.DataFrame, method: str, column: str) -> np.ndarray:
+    """Each seed's budget in a censored column's unit (episodes, or env steps): how far its value could be seen."""
+    return part.loc[part["method"] == method, CENSORED[column]].to_numpy(float)
+
+
+def common_horizon(values: np.ndarray, seen: np.ndarray, budgets: np.ndarray, other: np.ndarray,
+                   other_seen: np.ndarray, other_budgets: np.ndarray):
+    """Both sides censored at one horizon, the shortest budget of any seed of either: a value seen beyond it becomes
+    'beyond the horizon', a censored one is bounded by it. Gehan's test is exact only where every seed was watched
+    equally long; with unequal budgets (a method whose episodes are longer runs fewer of them) the side watched
+    longer would see late values the other cannot. Returns (values, seen, other, other_seen)."""
+    horizon = float(min(budgets.min(), other_budgets.min()))
+
+    def cut(v, s):
+        late = ~s | (v > horizon)
+        return np.where(late, horizon, v), ~late
+
+    return (*cut(values, seen), *cut(other, other_seen))
+
+
 def paired_values(part: pd.DataFrame, method: str, versus: str, column: str) -> tuple[np.ndarray, np.ndarray]:
     """The two methods' values on the seeds both have, in seed order (a `paired` claim's pairs)."""
     a, b = (part[part["method"] == m].set_index("seed")[column] for m in (method, versus))
@@ -222,8 +255,8 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
     falls on: 'reproduced' or 'not'), off_floor (seeds above a FLOOR) and seeds_to_decide."""
     values, bounds = _values(part, claim["method"], column)
     out = {"seeds": int(values.size), "ours": float("nan"), "ci_low": float("nan"), "ci_high": float("nan"),
-           "level": float("nan"), "p_value": float("nan"), "censored": 0, "leans": "", "off_floor": float("nan"),
-           "seeds_to_decide": float("nan"), "verdict": LACK}
+           "level": float("nan"), "p_value": float("nan"), "p_against": float("nan"), "censored": 0, "leans": "",
+           "off_floor": float("nan"), "seeds_to_decide": float("nan"), "verdict": LACK}
     observed = np.isfinite(values)
     if claim["kind"] == "value":
         censored = int((~observed).sum())
@@ -233,8 +266,11 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
         mean, low, high = verdicts.t_interval(bounds, 0.90)
         slack = claim["tolerance"] * abs(claim["paper_value"])
         lower, upper = claim["paper_value"] - slack, claim["paper_value"] + slack
-        out |= {"ours": mean, "ci_low": low, "ci_high": high, "level": 0.90}
+        p_in, p_out = verdicts.equivalence_p(*verdicts.t_parts(bounds), lower, upper)
+        out |= {"ours": mean, "ci_low": low, "ci_high": high, "level": 0.90, "p_value": p_in, "p_against": p_out}
         if censored:  # the true mean lies above `mean`: only "later than the paper" can be shown
+            later = verdicts.equivalence_p(*verdicts.t_parts(bounds), -math.inf, upper)[1]
+            out |= {"p_value": float("nan"), "p_against": later}
             out["verdict"] = "not reproduced" if low > upper else LACK
             out["leans"] = "not" if mean > upper else ""
             return out
@@ -265,7 +301,9 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
         tol = claim["tolerance"] * (abs(other.mean()) if claim.get("relative") else 1.0)
         verdict = {"inside": "reproduced", "outside": "not reproduced", "open": LACK}[
             verdicts.equivalence(low, high, -tol, tol)]
+        p_in, p_out = verdicts.equivalence_p(*verdicts.welch_parts(other, values), -tol, tol)
         out |= {"ours": diff, "ci_low": low, "ci_high": high, "level": 0.90, "verdict": verdict,
+                "p_value": p_in, "p_against": p_out,
                 "leans": "reproduced" if abs(diff) <= tol else "not"}
         if verdict == LACK:
             out["seeds_to_decide"] = _seeds_needed(n, (high - low) / 2, abs(tol - abs(diff)))
@@ -278,7 +316,16 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
     if claim.get("paired"):  # per seed: the sign-flip test and the t interval of the differences
         p_yes, p_no = verdicts.sign_flip_p(big - small, seed), verdicts.sign_flip_p(small - big, seed)
         diff, low, high = verdicts.t_interval(big - small, level=0.95)
-    elif column in CENSORED:
+    elif column in CENSORED:  # over the horizon both sides were watched (`common_horizon`)
+        factor = float(claim.get("factor", 1.0)) if claim["kind"] == "less" else 1.0
+        budgets, other_budgets = _budgets(part, claim["method"], column), _budgets(part, claim["versus"], column)
+        if claim["kind"] == "less":
+            big, big_seen, small, small_seen = common_horizon(big, big_seen, factor * other_budgets, small, small_seen,
+                                                              budgets)
+        else:
+            big, big_seen, small, small_seen = common_horizon(big, big_seen, budgets, small, small_seen,
+                                                              other_budgets)
+        out["censored"] = int((~big_seen).sum() + (~small_seen).sum())
         p_yes = verdicts.gehan_p(big, big_seen, small, small_seen, seed)
         p_no = verdicts.gehan_p(small, small_seen, big, big_seen, seed)
         diff, low, high = _difference_ci(big, small, statistic, reps, seed)
@@ -291,7 +338,8 @@ def judge_reading(claim: dict, part: pd.DataFrame, column: str, statistic: str, 
     verdict = ("reproduced" if p_yes <= verdicts.ALPHA and low > 0 else
                "not reproduced" if p_no <= verdicts.ALPHA and high < 0 else LACK)
     out |= {"ours": diff, "ci_low": low, "ci_high": high, "level": 0.95, "p_value": min(p_yes, 1.0),
-            "verdict": verdict, "leans": "reproduced" if diff > 0 else ("not" if diff < 0 else "")}
+            "p_against": min(p_no, 1.0), "verdict": verdict,
+            "leans": "reproduced" if diff > 0 else ("not" if diff < 0 else "")}
     if verdict == LACK and not out["censored"]:
         out["seeds_to_decide"] = _seeds_needed(n, (high - low) / 2, abs(diff))
         if claim.get("paired"):
@@ -351,11 +399,19 @@ def one_seed_out(claim: dict, part: pd.DataFrame, column: str, statistic: str, v
     return "holds" if not falls else "falls without " + ", ".join(falls)
 
 
+def early_phase(claim: dict, steps: np.ndarray, paper_steps: float | None) -> bool:
+    """Is this a claim about the end of training (END_OF_TRAINING) judged on runs shorter than EARLY_SHARE of the
+    paper's env steps (`steps`: each involved seed's)?"""
+    return bool(claim["metric"] in END_OF_TRAINING and paper_steps and steps.size
+                and steps.min() < EARLY_SHARE * paper_steps)
+
+
 def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
-          paper_episodes: float | None = None) -> dict:
+          paper_episodes: float | None = None, paper_steps: float | None = None) -> dict:
     """One claim under every reading (`readings`): the primary reading's verdict and numbers, the others'
     verdicts, whether all agree (`robust`), whether it survives leaving out any one seed (`one_seed_out`), what
-    would decide it and which way it leans, the break-even p."""
+    would decide it and which way it leans, the break-even p. A claim about the end of training on an early-phase
+    budget (`early_phase`) keeps its numbers and reads EARLY under every reading."""
     part = metrics[metrics["task"] == claim["task"]]
     out = {k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
     involved = part[part["method"].isin([claim["method"], claim.get("versus", claim["method"])])]
@@ -364,6 +420,10 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     if "evaluations" in involved and (involved["evaluations"] == 0).any():  # no evaluations: their readings go
         listed = tuple(r for r in listed if r[1] not in EVALUATED) or listed
     judged = [judge_reading(claim, part, column, statistic, reps, seed) for _, column, statistic in listed]
+    early = early_phase(claim, involved["steps"].to_numpy(float) if "steps" in involved else np.array([]),
+                        paper_steps)
+    if early:
+        judged = [row | {"verdict": EARLY, "seeds_to_decide": float("nan")} for row in judged]
     primary = judged[0]
     out |= {k: v for k, v in primary.items() if k != "off_floor"}
     out["paired"] = bool(claim.get("paired"))
@@ -373,29 +433,55 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     out["robust"] = all(row["verdict"] == primary["verdict"] for row in judged)
     out["one_seed_out"] = one_seed_out(claim, part, listed[0][1], listed[0][2], primary["verdict"], reps, seed)
     out["decided_by"] = decided_by(primary, episodes.to_numpy(float), paper_episodes)
+    if early:
+        out["decided_by"] = (f"runs of ≥ {EARLY_SHARE:.0%} of the paper's length "
+                             f"({EARLY_SHARE * paper_steps:,.0f} env steps)")
     if out["decided_by"] and not out["decided_by"].startswith("~"):
         out["seeds_to_decide"] = float("nan")
     out["break_even_p"] = break_even_p(claim, part)
     return out
 
 
+def headline(verdict: str, q_value: float, q_against: float) -> str:
+    """A claim's verdict under the study's false-discovery rule: 'reproduced' only where its q (the family's
+    Benjamini-Hochberg q of its p) is at most ALPHA, 'not reproduced' likewise with the q of the opposite test;
+    a verdict its own test gave that does not survive the rule reads NOMINAL_ONLY; the rest as they are."""
+    if verdict == "reproduced":
+        return verdict if q_value <= verdicts.ALPHA else NOMINAL_ONLY
+    if verdict == "not reproduced":
+        return verdict if q_against <= verdicts.ALPHA else NOMINAL_ONLY
+    return verdict
+
+
 def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps: int, seed: int,
-              paper_episodes: dict[str, float | None] | None = None) -> pd.DataFrame:
+              paper_episodes: dict[str, float | None] | None = None,
+              paper_steps: dict[str, float | None] | None = None) -> pd.DataFrame:
     """Verdicts for the claims whose task and methods were run (`judge`); the others say they were not run.
-    paper_episodes: task -> the episodes the paper's figures span (what "a longer budget" is measured against).
-    `q_value`: the Benjamini-Hochberg q of each comparison's p over every comparison in the table (many claims are
-    judged at once, each at 5%: a "reproduced" with q > 0.05 would not survive a false-discovery-rate control)."""
+    paper_episodes: task -> the episodes the paper's figures span (what "a longer budget" is measured against);
+    paper_steps: task -> the paper's length in env steps (what an early phase is measured against).
+
+    The claims judged here (not an early phase, not unrun) are one family: `q_value` is the Benjamini-Hochberg q of
+    each claim's p for 'reproduced' over the family, `q_against` that of its p for 'not reproduced' (every claim
+    is judged at 5% on its own: a verdict with q above 0.05 would not survive a false-discovery-rate control), and
+    `headline` the verdict under that rule (`headline`)."""
     rows = []
     methods = set(metrics["method"])
     for claim in claims:
         ran = claim["task"] in tasks and claim["method"] in methods and claim.get("versus", claim["method"]) in methods
         if ran:
-            rows.append(judge(claim, metrics, reps, seed, (paper_episodes or {}).get(claim["task"])))
+            rows.append(judge(claim, metrics, reps, seed, (paper_episodes or {}).get(claim["task"]),
+                              (paper_steps or {}).get(claim["task"])))
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile",
                            "paired": bool(claim.get("paired"))})
     table = pd.DataFrame(rows)
-    if "p_value" in table:  # the comparisons judged here are one family: their false-discovery-rate q
-        table["q_value"] = verdicts.fdr_q(table["p_value"].to_numpy(float))
+    for column in ("p_value", "p_against"):
+        if column not in table:
+            table[column] = np.nan
+    family = ~table["verdict"].isin([EARLY, "not run in this profile"])
+    for column, q in (("p_value", "q_value"), ("p_against", "q_against")):
+        table[q] = verdicts.fdr_q(table[column].where(family).to_numpy(float))
+    table["headline"] = [headline(v, q, qa) for v, q, qa in zip(table["verdict"], table["q_value"],
+                                                                  table["q_against"])]
     return table

@@ -84,15 +84,23 @@ def performance_profile(scores: dict[str, np.ndarray], taus: np.ndarray) -> dict
     return {m: np.array([(s > t).mean() for t in taus]) for m, s in scores.items()}
 
 
+def _full_window_above(returns: np.ndarray, threshold: float, window: int) -> np.ndarray:
+    """Per episode: is the `window`-episode moving average above `threshold`? False before the first full window
+    (the first episodes' average of what exists would let one lucky episode count as converged)."""
+    from qdp.study.runs import moving_average
+
+    above = moving_average(np.asarray(returns, float), window) > threshold
+    above[: window - 1] = False
+    return above
+
+
 def convergence_episode(returns: np.ndarray, threshold: float, window: int) -> float:
-    """First episode (1-based) after which the `window`-episode moving average stays above `threshold`.
+    """First episode (1-based) after which the `window`-episode moving average (over full windows: episode
+    `window` on) stays above `threshold`.
 
     NaN when the run never settles above it (not converged within its budget).
     """
-    from qdp.study.runs import moving_average
-
-    smoothed = moving_average(np.asarray(returns, float), window)
-    above = smoothed > threshold
+    above = _full_window_above(returns, threshold, window)
     if not above.any() or not above[-1]:
         return float("nan")
     below = np.flatnonzero(~above)
@@ -100,11 +108,10 @@ def convergence_episode(returns: np.ndarray, threshold: float, window: int) -> f
 
 
 def first_crossing(returns: np.ndarray, threshold: float, window: int) -> float:
-    """First episode (1-based) at which the `window`-episode moving average is above `threshold` (where a reader of
-    the smoothed reward curve sees it reach the level). NaN when it never gets there within the budget."""
-    from qdp.study.runs import moving_average
-
-    above = np.flatnonzero(moving_average(np.asarray(returns, float), window) > threshold)
+    """First episode (1-based) at which the `window`-episode moving average, over a full window, is above
+    `threshold` (where a reader of the smoothed reward curve sees it reach the level; episode `window` at the
+    earliest). NaN when it never gets there within the budget."""
+    above = np.flatnonzero(_full_window_above(returns, threshold, window))
     return float(above[0] + 1) if above.size else float("nan")
 
 

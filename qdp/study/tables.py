@@ -100,5 +100,6 @@ def compute(episodes: pd.DataFrame, evals: pd.DataFrame, cards: dict, experts: d
         "profile": (taus, stats.performance_profile(scores, taus)),
         "efficiency": sample_efficiency(evals, {t: totals[t] for t in scored}, baselines, methods, reps, seed),
         "human_cost": human_cost(per_seed, {t: render_fps(cards[t]) for t in tasks}),
-        "claims": judge_all(claims, per_seed, tasks, reps, seed, {t: cards[t].paper_episodes for t in tasks}),
+        "claims": judge_all(claims, per_seed, tasks, reps, seed, {t: cards[t].paper_episodes for t in tasks},
+                            {t: cards[t].budgets.get("paper") for t in tasks}),
     }

@@ -13,7 +13,8 @@
 - `fdr_q`: Benjamini-Hochberg q-values of a family of such p-values (many claims judged at once: the q of a
   verdict is the false-discovery rate at which it would still be called).
 - `t_interval`, `welch_interval`: intervals for `value` and `close` claims, judged as equivalence tests (TOST):
-  a 90% interval inside the margin is "reproduced" at the 5% level, one wholly outside it is "not reproduced".
+  a 90% interval inside the margin is "reproduced" at the 5% level, one wholly outside it is "not reproduced";
+  `equivalence_p` gives the same two answers as p-values (so that they join the family `fdr_q` controls).
 
 Arrays in, floats out; no pandas.
 """
@@ -29,8 +30,11 @@ from scipy import stats as sps
 
 ALPHA = 0.05
 """Each one-sided test's level: a verdict is at most this likely to be wrong in its direction."""
-EXACT_LIMIT = 50_000
-"""Enumerate every relabelling up to this many (C(20, 10) = 184756 is sampled instead)."""
+EXACT_LIMIT = 200_000
+"""Enumerate every relabelling up to this many (10 against 10 seeds: C(20, 10) = 184756, exact; 11 against 11 and
+2^18 sign patterns are sampled instead)."""
+CHUNK = 4_000_000
+"""Values of (studies x relabellings) computed at once: many studies against 184756 relabellings go in chunks."""
 MC_DRAWS = 20_000
 """Random relabellings of the Monte Carlo test beyond EXACT_LIMIT."""
 
@@ -61,6 +65,18 @@ def _p_value(observed: np.ndarray, permuted: np.ndarray, exact: bool) -> np.ndar
     return hits / permuted.shape[1] if exact else (hits + 1) / (permuted.shape[1] + 1)
 
 
+def _subset_medians(row: np.ndarray, masks: np.ndarray) -> np.ndarray:
+    """Median of row[mask] for every mask (R, n): the row sorted once, each mask's middle one or two ranks found
+    from its running count (the same numbers as np.median of each subset, without R sorts)."""
+    order = np.argsort(row, kind="stable")
+    ranked, chosen = row[order], masks[:, order]
+    counts = np.cumsum(chosen, axis=1)
+    k = int(chosen[0].sum())
+    low = np.argmax(counts >= (k + 1) // 2, axis=1)
+    high = np.argmax(counts >= k // 2 + 1, axis=1)
+    return (ranked[low] + ranked[high]) / 2 if k % 2 == 0 else ranked[low]
+
+
 def permutation_p(a, b, statistic: str = "mean", seed: int = 0):
     """One-sided p-value of stat(a) - stat(b) > 0 under exchangeable labels. a (n_a,), b (n_b,): per-seed values,
     a float out; or a (T, n_a), b (T, n_b): T studies at once (the same relabellings for each), (T,) out."""
@@ -71,14 +87,18 @@ def permutation_p(a, b, statistic: str = "mean", seed: int = 0):
     masks = _splits(n_a, n_b, seed)
     exact = masks.shape[0] == math.comb(n_a + n_b, n_a)
     if statistic == "mean":
-        sum_a = pooled @ masks.T.astype(float)
-        permuted = sum_a / n_a - (pooled.sum(axis=1, keepdims=True) - sum_a) / n_b
-        observed = a.mean(axis=1) - b.mean(axis=1)
+        weights, step = masks.T.astype(float), max(1, CHUNK // masks.shape[0])
+        p = np.empty(len(pooled))
+        for start in range(0, len(pooled), step):  # a chunk of studies at a time (bounded memory)
+            rows = pooled[start:start + step]
+            sum_a = rows @ weights
+            permuted = sum_a / n_a - (rows.sum(axis=1, keepdims=True) - sum_a) / n_b
+            observed = a[start:start + step].mean(axis=1) - b[start:start + step].mean(axis=1)
+            p[start:start + step] = _p_value(observed, permuted, exact)
     else:
-        permuted = np.stack([np.nanmedian(np.where(masks, row, np.nan), axis=1)
-                             - np.nanmedian(np.where(~masks, row, np.nan), axis=1) for row in pooled])
+        permuted = np.stack([_subset_medians(row, masks) - _subset_medians(row, ~masks) for row in pooled])
         observed = np.median(a, axis=1) - np.median(b, axis=1)
-    p = _p_value(observed, permuted, exact)
+        p = _p_value(observed, permuted, exact)
     return float(p[0]) if one else p
 
 
@@ -137,28 +157,54 @@ def fdr_q(p_values) -> np.ndarray:
     return q
 
 
-def t_interval(values, level: float = 0.90) -> tuple[float, float, float]:
-    """Mean with a Student-t interval (n - 1 degrees of freedom); zero width for one value or no spread."""
+def t_parts(values) -> tuple[float, float, float]:
+    """Mean, its standard error and degrees of freedom (n - 1); standard error 0 for one value or no spread."""
     values = np.asarray(values, float)
-    mean = float(values.mean())
     if values.size < 2:
-        return mean, mean, mean
-    half = sps.t.ppf(0.5 + level / 2, values.size - 1) * values.std(ddof=1) / math.sqrt(values.size)
-    return mean, float(mean - half), float(mean + half)
+        return float(values.mean()), 0.0, 0.0
+    return float(values.mean()), float(values.std(ddof=1) / math.sqrt(values.size)), float(values.size - 1)
 
 
-def welch_interval(a, b, level: float = 0.90) -> tuple[float, float, float]:
-    """mean(a) - mean(b) with a Welch-t interval (Welch-Satterthwaite degrees of freedom)."""
+def welch_parts(a, b) -> tuple[float, float, float]:
+    """mean(a) - mean(b), its standard error and Welch-Satterthwaite degrees of freedom."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     diff = float(a.mean() - b.mean())
     va = a.var(ddof=1) / a.size if a.size > 1 else 0.0
     vb = b.var(ddof=1) / b.size if b.size > 1 else 0.0
-    se = math.sqrt(va + vb)
-    if se == 0:
-        return diff, diff, diff
+    if va + vb == 0:
+        return diff, 0.0, 0.0
     dof = (va + vb) ** 2 / ((va**2 / (a.size - 1) if a.size > 1 else 0) + (vb**2 / (b.size - 1) if b.size > 1 else 0))
+    return diff, math.sqrt(va + vb), float(dof)
+
+
+def _interval(estimate: float, se: float, dof: float, level: float) -> tuple[float, float, float]:
+    if se == 0:
+        return estimate, estimate, estimate
     half = sps.t.ppf(0.5 + level / 2, dof) * se
-    return diff, float(diff - half), float(diff + half)
+    return estimate, float(estimate - half), float(estimate + half)
+
+
+def t_interval(values, level: float = 0.90) -> tuple[float, float, float]:
+    """Mean with a Student-t interval (n - 1 degrees of freedom); zero width for one value or no spread."""
+    return _interval(*t_parts(values), level)
+
+
+def welch_interval(a, b, level: float = 0.90) -> tuple[float, float, float]:
+    """mean(a) - mean(b) with a Welch-t interval (Welch-Satterthwaite degrees of freedom)."""
+    return _interval(*welch_parts(a, b), level)
+
+
+def equivalence_p(estimate: float, se: float, dof: float, lower: float, upper: float) -> tuple[float, float]:
+    """The p-values of the equivalence test's two answers: (inside, outside). 'inside' is TOST's (the larger of the
+    two one-sided t-tests that the value lies above `lower` and below `upper`): at most 0.05 exactly where the 90%
+    interval lies inside the margin. 'outside' is the smaller of the one-sided tests that it lies above `upper` or
+    below `lower`: at most 0.05 exactly where the 90% interval lies wholly beyond one end. With no spread (se 0):
+    0 or 1."""
+    if se == 0:
+        inside = lower <= estimate <= upper
+        return (0.0, 1.0) if inside else (1.0, 0.0)
+    above_lower, below_upper = sps.t.sf((estimate - lower) / se, dof), sps.t.sf((upper - estimate) / se, dof)
+    return float(max(above_lower, below_upper)), float(min(1 - above_lower, 1 - below_upper))
 
 
 def equivalence(low: float, high: float, lower: float, upper: float) -> str:
