@@ -56,26 +56,26 @@ def test_report_order_links_and_numbers(tmp_path):
     per_seed_html = text[text.index("<summary>Per seed (every run)</summary>"):]
     assert per_seed_html.index("<div class='scroll'>") < per_seed_html.index("<table>") \
         < per_seed_html.index("</div></details>")  # a table wider than the page scrolls in its own box
-    assert "Of the <b>3</b> claims of the paper checked here, <b>1</b> reproduced, <b>1</b> did not, and " \
-           "<b>1</b> could not be decided" in text
-    assert "<b>2</b> of the 2 verdicts are <i>robust</i>" in text
+    assert "Of the <b>3</b> claims judged here, <b>1</b> reproduced and <b>1</b> not reproduced under the " \
+           "false-discovery rule" in text
+    assert "Of these 2, <b>2</b> are <i>robust</i>" in text
     assert "0.010<br><small>q 0.015</small>" in text and "&lt; 0.001<br><small>q 0.001</small>" in text
-    assert "over the 3 comparisons judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% " \
-           "keeps 1 of the 1 'reproduced'" in text
+    assert "The 4 claims judged here are one family: a verdict counts in the summary only if its " \
+           "Benjamini-Hochberg q over the family is at most 0.05" in text
     assert "<b>1</b> survive leaving out any one seed" in text and "any one seed out: untestable at 3 seeds" in text
-    assert "Reproduced: pendulum_faster." in text and "Not reproduced: fewer_pendulum." in text  # the answer in words
+    assert "<b>reproduced</b>: pendulum_faster; <b>not reproduced</b>: fewer_pendulum" in text  # the answer in words
     assert "Holds for PHRL's p above" not in text and "&lt; 0.001" in text  # fewer_pendulum did not hold; a tiny p
     from qdp.study.report import _break_even
     assert "<br><small>Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
     assert _break_even({"verdict": "not enough budget/seeds to say", "break_even_p": 0.0712}) == ""
-    assert "<i>reproduced</i>: stays above to the end" in text and "(robust)" in text
+    assert "<i>reproduced</i>: stays above to the end" in text and "(every reading agrees)" in text
     for anchor in re.findall(r"<a href='#([^']+)'>", text):  # every claim's figure link lands on a figure
         assert f"id='{anchor}'" in text, anchor
     assert "QDP-HRL" in text and "qdp-hrl</td>" not in text  # method names, not ids
     assert "12,345" in text and "39%" in text and "−" not in number(-1580.0) and "-1,580" in text
     assert not re.search(r"\de[+-]\d", text.split("<details><summary>Configuration")[0])  # no 1e+03
     assert "≥ 151 [140, 160] (90%)" in text  # a censored value is a lower bound
-    assert "Of the undecided, 1 wait on a longer budget" in text and "and 0 wait on more seeds" in text
+    assert "1 undecided, waiting on a longer budget (1)." in text  # LunarLander's sentence
     matched = text[text.index(">pendulum_matched_score<"):]
     assert matched.index("~41 seeds; leans reproduced") < matched.index("</tr>")  # the extension row's last cell
     assert "(paper Fig. 4)" not in text or "Fig. 4, 8" not in text
@@ -187,11 +187,11 @@ def test_a_study_of_its_own_claims_only_is_summed_up_by_them_under_its_own_quest
     assert "<h1>Which rule buys the most? Study <code>zoo</code></h1>" in text
     assert "<title>Which rule buys the most? — zoo</title>" in text
     assert "claims of the paper checked here" not in text and "Beyond the paper" not in text
-    assert ("This study checks none of the paper's claims: its <b>3</b> claims are its own (marked "
-            "<i>extension</i>: each rule against random asking). <b>1</b> hold, <b>1</b> do not, and <b>1</b> could "
-            "not be decided") in text
-    assert ": 1 hold, 1 do not, 1 undecided. Hold: pendulum_faster. Do not hold: fewer_pendulum." in text
-    assert "Of the undecided, 0 wait on a longer budget" in text and "and 1 wait on more seeds" in text
+    assert ("It checks none of the paper's claims: its 3 claims are its own (marked <i>extension</i>: each rule "
+            "against random asking); <i>holds</i> means it holds in this study.") in text
+    assert ("<b>holds</b>: pendulum_faster; <b>does not hold</b>: fewer_pendulum; 1 undecided, waiting on more "
+            "seeds than this study has (1).") in text
+    assert "<b>1</b> hold and <b>1</b> do not hold under the false-discovery rule" in text
     # the replication keeps its question and its words for the extension rows
     build(page, "replication", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "x", "config": {}})
     text = page.read_text()
@@ -235,7 +235,7 @@ def test_a_study_of_one_undecided_claim_is_summed_up_without_empty_counts(tmp_pa
     frame = claims().iloc[[2]]  # one claim, undecided: no count of verdicts that are not there
     build(page, "confirm", ["lunarlander"], {}, {}, {"claims": frame}, {}, {"git": "x"})
     text = page.read_text()
-    assert "Of the <b>1</b> claim of the paper checked here" in text and "of the 0 verdicts" not in text
+    assert "Of the <b>1</b> claims judged here, <b>0</b> reproduced" in text and "Of these" not in text
 
 
 def test_the_seeds_caveat_says_how_many_seeds_this_study_judged_on(tmp_path):
@@ -249,7 +249,8 @@ def test_the_seeds_caveat_says_how_many_seeds_this_study_judged_on(tmp_path):
     assert "Study <code>replication</code>" in text
     build(page, "ci", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "x"})
     text = page.read_text()
-    assert "on 3 seeds per method;" in text and "a verdict from 3 seeds per method rests on every seed" in text
+    assert "on 3 seeds per method. With 3 seeds" in text and "a verdict from 3 seeds per method rests on every seed" \
+        in text
 
 
 def test_the_aggregates_name_the_tasks_left_out():
@@ -292,18 +293,20 @@ def test_other_readings_are_grouped_by_verdict_and_a_seed_still_advised_is_said_
     assert re.findall(r"<td[^>]*>([^<]*)</td>", counted)[2::5] == ["—", "still advised on 2 of 5 seeds", "36"]
 
 
-def test_the_many_claims_caveat_says_how_many_of_the_reproduced_are_extensions():
+def test_the_many_claims_caveat_counts_the_family_and_the_nominal_only_verdicts():
+    from qdp.study.claims import EARLY, NOMINAL_ONLY
     from qdp.study.report import caveats
-    table = pd.DataFrame({"id": ["a", "b", "c", "d"], "task": "pendulum",
-                          "source": ["Fig. 4", "Fig. 6", "extension", "extension"],
-                          "verdict": ["reproduced", "reproduced", "reproduced", "not enough budget/seeds to say"],
-                          "q_value": [0.01, 0.2, 0.03, 0.5]})
+    table = pd.DataFrame({"id": ["a", "b", "c", "d", "e"], "task": "pendulum",
+                          "source": ["Fig. 4", "Fig. 6", "extension", "extension", "Fig. 5"],
+                          "verdict": ["reproduced", "reproduced", "reproduced", "not enough budget/seeds to say",
+                                      EARLY],
+                          "headline": ["reproduced", NOMINAL_ONLY, "reproduced", "not enough budget/seeds to say",
+                                       EARLY],
+                          "q_value": [0.01, 0.2, 0.03, 0.5, float("nan")]})
     text = caveats(table)
-    assert "over the 4 comparisons judged here" in text
-    assert "keeps 2 of the 3 'reproduced' (2 of the paper's claims, 1 extension)" in text
-    assert "extension)" not in caveats(table[table["source"] != "extension"])
-    none = caveats(table.assign(verdict="not enough budget/seeds to say"))
-    assert "control of the false-discovery rate at 5% has no 'reproduced' to keep or drop" in none
+    assert "The 4 claims judged here are one family" in text  # the early-phase row is not judged
+    assert "1 passes its own 5% test but not this rule and reads <i>nominal only</i>" in text
+    assert "Many claims" not in caveats(table.iloc[[4]])  # nothing judged: no family to speak of
 
 
 def test_provenance_says_what_a_cell_computed_with_not_what_it_asked_for():
@@ -327,9 +330,9 @@ def test_the_reports_claims_are_judged_with_the_studys_bootstrap_seed_and_reps(m
 
     seen, judge_all = [], tables.judge_all
 
-    def recording(claims, per_seed, tasks, reps, seed, budgets):
+    def recording(claims, per_seed, tasks, reps, seed, *budgets):
         seen.append((reps, seed))
-        return judge_all(claims, per_seed, tasks, reps, seed, budgets)
+        return judge_all(claims, per_seed, tasks, reps, seed, *budgets)
 
     monkeypatch.setattr(tables, "judge_all", recording)
     tasks, methods = ["pendulum"], ["td3", "phrl"]
@@ -362,7 +365,7 @@ def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys
     assert f"<i>Re-tested since</i> by later studies on fresh seeds, each with its own report (the counts are this " \
            f"study's): pendulum_faster: undecided here; {said}.</li>" in text  # the summary's Pendulum item
     assert f"<small>re-tested in {said}</small>" in text  # and the claims table's row
-    assert "Of the <b>3</b> claims of the paper checked here, <b>0</b> reproduced" in text  # its own counts stay
+    assert "Of the <b>3</b> claims judged here, <b>0</b> reproduced" in text  # its own counts stay
     build(page, "replication", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"})
     assert "re-tested" not in page.read_text().lower()
 

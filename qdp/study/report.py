@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import math
 import re
 from pathlib import Path
@@ -17,8 +16,9 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import files
-from qdp.provenance import cpu_label
-from qdp.study.claims import LACK, MIN_SEEDS, paired_values
+from qdp.study import answer
+from qdp.study.answer import cell_record, headlines
+from qdp.study.claims import EARLY, LACK, MIN_SEEDS, NOMINAL_ONLY, paired_values
 from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS as METHODS
@@ -46,7 +46,7 @@ CAPTIONS = {"final_score": "Final expert-normalised score of every seed under ea
 WIDE_FIGURES = {"frontier"}
 """Figure kinds shown the page's whole width: the frontier's legend sits beside its axes, and its points are named."""
 VERDICTS = {"reproduced": "#d7f0d7", "not reproduced": "#f6d5d5", "not enough budget/seeds to say": "#f3ecd0",
-            "not run in this profile": "#eeeeee"}
+            "not run in this profile": "#eeeeee", NOMINAL_ONLY: "#e8efd9", EARLY: "#dde8f3"}
 COLUMNS = {
     "task": "Task", "method": "Method", "seeds": "Seeds", "seed": "Seed", "episodes": "Episodes",
     "steps": "Env steps", "final_return_mean": "Training return at the end", "final_return_std": "± std",
@@ -71,6 +71,7 @@ INTEGER = {"seeds", "seed", "episodes", "steps", "advice_total", "queries_total"
            "last_advice_episode_mean", "last_advice_episode_std", "convergence_first", "convergence_first_steps",
            "convergence_eval", "evaluations", "switches_total"}
 STYLE = (
+    "dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px;font-size:14px}dt{font-weight:600}dd{margin:0}"
     "body{font-family:system-ui,sans-serif;max-width:1150px;margin:auto;padding:1em 1.5em;color:#222;line-height:1.4}"
     "h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
     "table{border-collapse:collapse;font-size:13px;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px}"
@@ -230,6 +231,8 @@ def _measured(claim: pd.Series) -> str:
 
 def _decided_by(claim) -> str:
     """What would decide an undecided claim and which way it leans (claims.csv's decided_by and leans)."""
+    if claim.get("verdict") == EARLY:
+        return str(claim.get("decided_by") or "")
     if claim.get("verdict") != LACK:
         return ""
     words = str(claim.get("decided_by") or "")
@@ -304,7 +307,7 @@ def _follow_up(study: str, row: pd.Series) -> str:
     measured = _measured(row)
     measured = f": {html.escape(measured)}" if measured != "—" else ""
     return (f"<a href='../{html.escape(study)}/index.html#claims' title='{html.escape(str(row.get('text')))}'>"
-            f"{html.escape(study)}</a>: {html.escape(str(row.get('verdict')))} on "
+            f"{html.escape(study)}</a>: {html.escape(str(row.get('headline', row.get('verdict'))))} on "
             f"{number(row.get('seeds'), 'seeds')} seeds{paired}{measured}")
 
 
@@ -315,7 +318,8 @@ def follow_up_words(claims: pd.DataFrame, later: Later, task: str) -> str:
         claim = claims[claims["id"] == claim_id].iloc[0]
         if claim["task"] != task:
             continue
-        here = "undecided" if claim["verdict"] == LACK else str(claim["verdict"])
+        here = str(claim.get("headline", claim["verdict"]))
+        here = "undecided" if here == LACK else here
         said.append(f"{html.escape(str(claim['text']))}: {html.escape(here)} here; "
                     + "; ".join(_follow_up(study, row) for study, row in rows) + ".")
     if not said:
@@ -337,8 +341,9 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
         paper = claim.get("paper_value")
         paper = "—" if paper is None or pd.isna(paper) else number(paper, claim.get("metric", ""))
         verdict = str(claim["verdict"])
-        colour = VERDICTS.get(verdict, "#fff")
-        shown = "not run in this study" if verdict == "not run in this profile" else verdict  # claims.csv's old word
+        said = str(claim.get("headline", verdict)) if not pd.isna(claim.get("headline", verdict)) else verdict
+        colour = VERDICTS.get(said, "#fff")
+        shown = "not run in this study" if said == "not run in this profile" else said  # claims.csv's old word
         censored = claim.get("censored", 0)
         seeds = number(claim.get("seeds"), "seeds")
         if censored and claim.get("kind") == "value":
@@ -347,7 +352,11 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
             seeds += f" each ({number(censored, 'seeds')} of {2 * int(claim.get('seeds') or 0)} censored)"
         robust = claim.get("robust")
         decided = verdict in ("reproduced", "not reproduced")
-        mark = " (robust)" if decided and (robust is True or robust == "True") else ""
+        mark = " (every reading agrees)" if decided and (robust is True or robust == "True") else ""
+        if said == NOMINAL_ONLY:
+            q = claim.get("q_value") if verdict == "reproduced" else claim.get("q_against")
+            mark = (f"<br><small>nominal: {html.escape(verdict)} at its own 5% test; q {q:.3f} over the family"
+                    f"</small>{mark}")
         out = claim.get("one_seed_out")
         if decided and isinstance(out, str) and out:
             mark += f"<br><small>any one seed out: {html.escape(seeds_out_words(out))}</small>"
@@ -368,7 +377,9 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
 
 
 def _counts(part: pd.DataFrame) -> tuple[int, int, int]:
-    got = part["verdict"].value_counts()
+    """Reproduced, not reproduced and undecided under the false-discovery rule (early-phase and nominal-only rows
+    are neither)."""
+    got = headlines(part).value_counts()
     return int(got.get("reproduced", 0)), int(got.get("not reproduced", 0)), int(got.get(LACK, 0))
 
 
@@ -411,61 +422,41 @@ def budget_words(task: str, per_seed: pd.DataFrame | None) -> str:
 
 def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, later: Later | None = None,
                   extensions: str = EXTENSIONS) -> str:
-    """The answer in words: counts overall (robust ones apart), then per task what replicated, what did not, what
-    stays open, the budget against the paper's, and what later studies found of its claims (`later`). A study that
-    checks none of the paper's claims (the query-rule zoo: only rows marked extension, which test `extensions`) is
-    summed up by its own claims: which hold, which do not."""
+    """The answer in words: what kind of study this is (`answer.study_kind`), one sentence per task (what holds under
+    the false-discovery rule, what does not, what is undecided and what would decide it; what later studies found
+    of its claims, `later`), then the counts under the rule beside the nominal ones. A study that checks none of
+    the paper's claims (the query-rule zoo: only rows marked extension, which test `extensions`) is summed up by its
+    own claims: which hold, which do not."""
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
     own = paper.empty and not ran.empty
     judged = ran if own else paper
-    p_yes, p_no, p_open = _counts(judged)
-    thin = (f" (a verdict from {MIN_SEEDS} seeds per method rests on every seed and cannot be tested so)"
-            if "seeds" in judged and judged["seeds"].eq(MIN_SEEDS).any() else "")
-    robust = (f" <b>{_robust(judged)}</b> of the {p_yes + p_no} verdicts are <i>robust</i>: every reading of the "
-              f"claim (other final-score, convergence or success-rate measures) gives the same verdict; "
-              f"<b>{_holds(judged)}</b> survive leaving out any one seed of either method{thin}."
-              if p_yes + p_no else "")
+    tasks = list(dict.fromkeys(ran["task"]))
+    lines = [answer.study_kind(ran, tasks)]
     tested = html.escape(extensions, quote=False)
     if own:
-        lines = [f"<p class='summary'>This study checks none of the paper's claims: its <b>{len(ran)}</b> "
-                 f"claim{'s' * (len(ran) != 1)} are its own (marked <i>extension</i>: {tested}). "
-                 f"<b>{p_yes}</b> hold, <b>{p_no}</b> do not, and <b>{p_open}</b> could not be decided with this "
-                 f"study's budget and seeds.{robust}</p>"]
-    else:
-        lines = [f"<p class='summary'>Of the <b>{len(paper)}</b> claim{'s' * (len(paper) != 1)} of the paper "
-                 f"checked here, <b>{p_yes}</b> reproduced, <b>{p_no}</b> did not, and <b>{p_open}</b> could not be "
-                 f"decided with this study's budget and seeds.{robust}</p>"]
-    if p_open:
-        wants = judged.loc[judged["verdict"] == LACK, "decided_by"].astype(str)
-        budget = int(wants.eq("a longer budget").sum())
-        never = int(wants.eq("undecidable at the paper's budget").sum())
-        none = int(wants.str.startswith(">").sum())
-        lines.append(f"<p>Of the undecided, {budget} wait on a longer budget (seeds still unconverged or still "
-                     f"advised, or no success yet, when it ended), {never} are undecidable at the paper's own budget, "
-                     f"{none} show no difference that any affordable number of seeds could find, and "
-                     f"{p_open - budget - never - none} wait on more seeds (the claims table's last column says "
-                     f"how many, and which way each leans).</p>")
+        lines.append(f"<p>It checks none of the paper's claims: its {len(ran)} claim{'s' * (len(ran) != 1)} are its "
+                     f"own (marked <i>extension</i>: {tested}); <i>holds</i> means it holds in this study.</p>")
+    items = [answer.task_sentence(task, judged[judged["task"] == task], budget_words(task, per_seed)
+                                  or "budget unknown", own, follow_up_words(claims, later or {}, task))
+             for task in tasks if (judged["task"] == task).any()]
+    lines.append(f"<ul class='answer'>{''.join(items)}</ul>")
+    lines.append(answer.counts_sentence(judged, own))
+    p_yes, p_no, _ = _counts(judged)
+    decided = judged[headlines(judged).isin(["reproduced", "not reproduced"])]
+    if len(decided):
+        thin = (f" (a verdict from {MIN_SEEDS} seeds per method rests on every seed and cannot be tested so)"
+                if "seeds" in decided and decided["seeds"].eq(MIN_SEEDS).any() else "")
+        lines.append(f"<p>Of these {p_yes + p_no}, <b>{_robust(decided)}</b> are <i>robust</i> (every reading of "
+                     f"the claim gives the same verdict) and <b>{_holds(decided)}</b> survive leaving out any one "
+                     f"seed of either method{thin}.</p>")
     if len(ran) > len(paper) and not own:
         e_yes, e_no, e_open = _counts(ran[ran["source"] == "extension"])
         lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: "
                      f"{tested}): {e_yes} hold, {e_no} do not, {e_open} undecided.</p>")
-    yes, no = ("hold", "do not") if own else ("reproduced", "not")
-    items = []
-    for task in dict.fromkeys(ran["task"]):
-        part = judged[judged["task"] == task]
-        t_yes, t_no, t_open = _counts(part)
-        said = [f"<b>{html.escape(TASKS.get(task, task))}</b> ({budget_words(task, per_seed) or 'budget unknown'}): "
-                f"{t_yes} {yes}, {t_no} {no}, {t_open} undecided."]
-        if t_yes:
-            said.append(f"{'Hold' if own else 'Reproduced'}: {_listing(part[part['verdict'] == 'reproduced'])}.")
-        if t_no:
-            said.append(f"{'Do not hold' if own else 'Not reproduced'}: "
-                        f"{_listing(part[part['verdict'] == 'not reproduced'])}.")
-        items.append(f"<li>{' '.join(said)}{follow_up_words(claims, later or {}, task)}</li>")
     not_run = len(claims) - len(ran)
     tail = f"<p>{not_run} claims concern tasks or methods this study did not run.</p>" if not_run else ""
-    return "".join(lines) + f"<ul>{''.join(items)}</ul>" + tail
+    return "".join(lines) + tail
 
 
 def _paired(claims: pd.DataFrame) -> pd.Series:
@@ -486,45 +477,55 @@ def _seed_counts(claims: pd.DataFrame) -> str:
     return f", on {common} seeds per method{f' ({rest})' if rest else ''}"
 
 
-def caveats(claims: pd.DataFrame) -> str:
-    """The caveats a reader needs before trusting a verdict, as one short list."""
-    items = ["<b>Seeds.</b> Verdicts come from exact permutation tests over seeds (equivalence tests for 'about' "
-             f"and 'close' claims), each at the 5% level{_seed_counts(claims)}; with 3 seeds per method a comparison "
-             "is 'reproduced' only if every seed of one method lies beyond every seed of the other, and a median "
-             "needs 4 seeds at all."]
+def caveats(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) -> str:
+    """The caveats a reader needs before trusting a verdict, as one short list; a line that does not apply to this
+    study is left out."""
+    seeds = _seed_counts(claims)
+    items = ["<b>Seeds.</b> Verdicts come from exact permutation tests over seeds (Gehan's test where seeds are "
+             "censored; equivalence tests for 'about' and 'close' claims), each at the 5% level" + seeds + "."]
+    if "seeds" in claims and claims["seeds"].eq(MIN_SEEDS).any():
+        items[0] += (f" With {MIN_SEEDS} seeds per method a comparison is 'reproduced' only if every seed of one "
+                     "method lies beyond every seed of the other, and a median needs 4 seeds at all.")
     if _paired(claims).any():
         items.append("<b>Paired by seed.</b> Every method runs seed s from the same initial weights on the same "
                      "reset seeds, so a claim read 'paired by seed' compares the two methods seed by seed: an exact "
                      "sign-flip test of the mean per-seed difference and the 95% t interval of the differences, on the "
                      "seeds both ran; it is decided only where the two agree, and a censored seed leaves it undecided.")
-    breaks = claims.dropna(subset=["break_even_p"]) if "break_even_p" in claims else claims.iloc[:0]
-    if len(breaks):
-        values = ", ".join(f"{TASKS.get(t, t)} {p:.3f}" for t, p in zip(breaks["task"], breaks["break_even_p"]))
-        items.append("<b>PHRL's probability.</b> The paper does not give it; we ran p = 0.2 (docs/deviations.md). "
-                     "'Fewer suggestions than PHRL' holds for any p above the break-even value at which PHRL would "
-                     f"spend what QDP-HRL spent: {values}.")
-    tested = claims.dropna(subset=["q_value"]) if "q_value" in claims else claims.iloc[:0]
-    if len(tested):
-        said = tested[tested["verdict"] == "reproduced"]
-        kept = int((said["q_value"] <= 0.05).sum())
-        extensions = int((said["source"] == "extension").sum()) if "source" in said else 0
-        split = (f" ({len(said) - extensions} of the paper's claims, {extensions} extension{'s' * (extensions > 1)})"
-                 if extensions else "")
-        kept = (f"keeps {kept} of the {len(said)} 'reproduced'{split}" if len(said) else
-                "has no 'reproduced' to keep or drop")
-        items.append(f"<b>Many claims.</b> Each test is at the 5% level on its own; over the {len(tested)} comparisons "
-                     f"judged here, a Benjamini-Hochberg control of the false-discovery rate at 5% {kept} (q beside "
-                     f"p in the table; 'about' and 'close' claims are equivalence tests, outside this count).")
+    family = claims[~claims["verdict"].isin([EARLY, "not run in this profile"])]
+    if len(family):
+        nominal = headlines(family) == NOMINAL_ONLY
+        items.append(f"<b>Many claims.</b> The {len(family)} claims judged here are one family: a verdict counts in "
+                     "the summary only if its Benjamini-Hochberg q over the family is at most 0.05 (q beside p in the "
+                     f"table); {int(nominal.sum())} pass{'es' * (int(nominal.sum()) == 1)} its own 5% test but not "
+                     f"this rule and read{'s' * (int(nominal.sum()) == 1)} <i>nominal only</i>.")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
                  "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, the first "
                  "crossing in env steps, or the first evaluation above the threshold (the agent alone, without the "
                  "expert's help); success: median, mean). The table's verdict is the primary reading's (hover "
                  "for why); a verdict is robust only where all agree. Each decided verdict is judged again with any "
                  "one seed of either method left out ('any one seed out': holds, or the seeds it rests on).")
-    items.append("<b>Budgets.</b> The runs are shorter than the paper's on every task but Pendulum (see each task's "
-                 "episodes below); claims about late episodes wait on longer runs.")
+    short = _short_tasks(claims, per_seed)
+    if short:
+        items.append(f"<b>Budgets.</b> The runs are shorter than the paper's on {html.escape(', '.join(short))} (see "
+                     "each task's episodes below); claims about late episodes wait on longer runs.")
     items.append("<b>—</b> in a table: the value does not apply (TD3 asks for nothing) or could not be measured.")
     return "<ul id='caveats'>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
+
+
+def _short_tasks(claims: pd.DataFrame, per_seed: pd.DataFrame | None) -> list[str]:
+    """The tasks whose runs are shorter than the paper's (its card's `budgets.paper` env steps)."""
+    if per_seed is None or "steps" not in per_seed:
+        return []
+    short = []
+    for task in dict.fromkeys(claims["task"]):
+        steps = per_seed.loc[per_seed["task"] == task, "steps"]
+        try:
+            paper = get_card(task).budgets.get("paper")
+        except ValueError:
+            continue
+        if len(steps) and paper and steps.max() < 0.95 * paper:
+            short.append(TASKS.get(task, task))
+    return short
 
 
 def task_caption(caption: str, task: str, kind: str) -> str:
@@ -567,25 +568,13 @@ def human_cost_table(frame: pd.DataFrame) -> str:
     return table(frame, [c for c in HUMAN_COST if c in frame.columns], HUMAN_COST)
 
 
-def _cell_record(record: dict) -> dict[str, str]:
-    """What a cell's config.json says of how it was trained (old records lack some fields: 'not recorded')."""
-    config, effective = record.get("config", {}), record.get("effective") or {}
-    git = str(record.get("git", "not recorded"))
-    return {"commit": git[:12] + ("-dirty" if git.endswith("-dirty") else ""),
-            "cpu": cpu_label(record.get("versions", {})),
-            # what the run computed with (`effective`: a bf16 request on a CPU without it runs float32), else its config
-            "dtype": str(effective.get("td3.hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
-            "compile": str(effective.get("td3.compile", config.get("td3", {}).get("compile", False))),
-            "steps": f"{config.get('total_steps', 0):,}"}
-
-
 def provenance(cells: dict[str, dict[str, list[dict]]], meta: dict) -> str:
     """Where the numbers come from, from each cell's own config.json: per task and method the commit(s) its
     seeds were trained at, the CPU capability, the hidden dtype and whether the update was compiled."""
     rows = []
     for task, methods in cells.items():
         for method, records in methods.items():
-            described = [_cell_record(r) for r in records]
+            described = [cell_record(r) for r in records]
             cell = "".join(f"<td>{html.escape(', '.join(sorted({d[k] for d in described})))}</td>"
                            for k in ("commit", "cpu", "dtype", "compile", "steps"))
             name = html.escape(METHODS.get(method, method))
@@ -759,9 +748,25 @@ def config_table(config: dict) -> str:
                 yield from flat(f"{prefix}.{key}" if prefix else str(key), inner)
         else:
             yield prefix, value
-    rows = "".join(f"<tr><td><code>{html.escape(k)}</code></td><td>{html.escape(json.dumps(v, default=str))}</td></tr>"
+    rows = "".join(f"<tr><td><code>{html.escape(k)}</code></td><td>{html.escape(_plain(v))}</td></tr>"
                    for k, v in flat("", config))
     return f"<table><thead><tr><th>Key</th><th>Value</th></tr></thead><tbody>{rows}</tbody></table>"
+
+
+def _methods(config: dict, per_seed: pd.DataFrame | None) -> list[str]:
+    """The study's methods: its config's list, else those its per-seed table holds."""
+    if config.get("methods"):
+        return list(config["methods"])
+    return list(dict.fromkeys(per_seed["method"])) if per_seed is not None and "method" in per_seed else []
+
+
+def _plain(value) -> str:
+    """A configuration value as a reader writes it: a list comma-separated, a mapping as 'key: value' pairs."""
+    if isinstance(value, dict):
+        return "; ".join(f"{k}: {_plain(v)}" for k, v in value.items()) or "—"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_plain(v) for v in value) or "—"
+    return "—" if value is None else str(value)
 
 
 def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], captions: dict[str, str],
@@ -789,8 +794,13 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         ran = claims["verdict"] != "not run in this profile"
         sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
         extensions = meta.get("config", {}).get("extensions") or EXTENSIONS
+        config = meta.get("config", {})
+        setup = answer.setup_items(cells, experts, claims[ran])
         parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later, extensions),
-                  caveats(claims[ran]),
+                  ("<p><b>Setup</b></p><ul id='setup'>" + "".join(f"<li>{i}</li>" for i in setup) + "</ul>"
+                   if setup else ""),
+                  answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks),
+                  caveats(claims[ran], tables.get("per_seed")),
                   "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                   "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
                   "its budget ended is <i>censored</i>: its value is known only to lie beyond its episode count. "
@@ -811,8 +821,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
             part = claims[(claims["task"] == task) & (claims["source"] != "extension")]
             if len(part):
                 yes, no, undecided = _counts(part)
-                parts.append(f"<p>{budget_words(task, tables.get('per_seed'))}. The paper's claims here: {yes} "
-                             f"reproduced, {no} not, {undecided} undecided.</p>")
+                parts.append(f"<p>{budget_words(task, tables.get('per_seed'))}. The paper's claims here, under the "
+                             f"false-discovery rule: {yes} reproduced, {no} not, {undecided} undecided.</p>")
         if summary is not None:
             parts.append(table(summary[summary["task"] == task], [
                 "method", "seeds", "final_return_mean", "final_return_std", "success_rate_mean", "advice_total_mean",
@@ -847,7 +857,9 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                   "</details>"]
     parts += ["<details><summary>Configuration, versions, revision</summary>",
               config_table(meta.get("config", {})),
-              f"<p>Versions: {html.escape(json.dumps(meta.get('versions', {}), sort_keys=True))}; revision "
-              f"<code>{html.escape(str(meta.get('git', 'unknown')))}</code>.</p></details>",
+              "<p>Versions the report was built with:</p><dl class='versions'>"
+              + "".join(f"<dt>{html.escape(str(k))}</dt><dd>{html.escape(_plain(v))}</dd>"
+                        for k, v in sorted(meta.get("versions", {}).items()))
+              + f"</dl><p>Revision <code>{html.escape(str(meta.get('git', 'unknown')))}</code>.</p></details>",
               "</body></html>"]
     files.write_text(Path(out), "\n".join(parts))

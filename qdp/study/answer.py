@@ -1,0 +1,257 @@
+"""The report's first section in plain words: what kind of study it is, one sentence per task (what holds under the
+false-discovery rule, what does not, what is undecided and what would decide it), the setup a reader must know
+before trusting a verdict, and a glossary of every method, rule and term the page uses.
+
+Frames in (claims.csv, per_seed.csv), HTML strings out; report.py places them.
+"""
+
+from __future__ import annotations
+
+import html
+import re
+
+import pandas as pd
+
+from qdp.provenance import cpu_label
+from qdp.study.claims import EARLY, EARLY_SHARE, LACK, NOMINAL_ONLY
+from qdp.study.runs import METHOD_LABELS
+from qdp.tasks import get_card
+
+TASK_NAMES = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
+              "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
+NOT_RUN = "not run in this profile"
+
+
+def task_name(task: str) -> str:
+    return TASK_NAMES.get(task, task)
+
+
+def headlines(claims: pd.DataFrame) -> pd.Series:
+    """Each claim's verdict under the study's false-discovery rule (claims.csv `headline`; a table written before
+    it existed: its per-test verdict)."""
+    return claims["headline"] if "headline" in claims else claims["verdict"]
+
+
+def _short(text: str, task: str) -> str:
+    """A claim's words without the task they name (the sentence already says it): 'QDP-HRL converges faster than
+    TD3 (LunarLander)' -> 'QDP-HRL converges faster than TD3'; '(final score; Walker2d)' -> '(final score)'."""
+    names = "|".join(re.escape(n) for n in {task_name(task), task_name(task).split(" (")[0]})
+    text = re.sub(rf"\s*\((?:{names})\)$", "", str(text))
+    return re.sub(rf";\s*(?:{names})\)$", ")", text)
+
+
+def _listed(part: pd.DataFrame, task: str) -> str:
+    return "; ".join(html.escape(_short(t, task)) for t in part["text"])
+
+
+def early_tasks(claims: pd.DataFrame) -> list[str]:
+    """The tasks whose runs are an early phase (some claim there reads EARLY), in table order."""
+    return list(dict.fromkeys(claims.loc[claims["verdict"] == EARLY, "task"]))
+
+
+def study_kind(claims: pd.DataFrame, tasks: list[str]) -> str:
+    """The first sentence: what this page is (a replication, an early-phase run on some or every task)."""
+    early = early_tasks(claims)
+    share = f"under {EARLY_SHARE:.0%} of the paper's length in env steps"
+    if early and set(tasks) <= set(early):
+        return (f"<p class='summary'><b>This is an early-phase run, not a replication</b>: on every task the runs "
+                f"are {share}. It shows how the methods start; its claims about the end of training (final scores, "
+                f"convergence) are measured and shown, never called reproduced or not.</p>")
+    if early:
+        names = ", ".join(task_name(t) for t in early)
+        return (f"<p class='summary'>This study re-runs the paper's experiments. On <b>{html.escape(names)}</b> its "
+                f"runs are an <b>early phase</b> ({share}): claims there about the end of training (final scores, "
+                f"convergence) are measured, not judged.</p>")
+    return "<p class='summary'>This study re-runs the paper's experiments at (or near) the paper's length.</p>"
+
+
+def _remedies(part: pd.DataFrame) -> str:
+    """What the undecided claims wait on, counted: 'a longer budget (2), more seeds (3)'."""
+    wants = part["decided_by"].astype(str) if "decided_by" in part else pd.Series("", index=part.index)
+    groups = {"a longer budget": wants.eq("a longer budget"),
+              "more seeds than this study has": wants.str.startswith("~") | wants.str.startswith("≥"),
+              "nothing affordable (no difference to find)": wants.str.startswith(">"),
+              "nothing: undecidable at the paper's own budget": wants.eq("undecidable at the paper's budget")}
+    said = [f"{name} ({int(mask.sum())})" for name, mask in groups.items() if mask.any()]
+    return ", ".join(said)
+
+
+def task_sentence(task: str, part: pd.DataFrame, budget: str, own: bool, extra: str = "") -> str:
+    """One task's answer: what holds under the false-discovery rule, what does not, what holds only at its own 5%
+    test, what is undecided and what would decide it, what an early phase measured without judging (then `extra`,
+    HTML)."""
+    head = headlines(part)
+    yes, no = ("holds", "does not hold") if own else ("reproduced", "not reproduced")
+    said = []
+    if (head == "reproduced").any():
+        said.append(f"<b>{yes}</b>: {_listed(part[head == 'reproduced'], task)}")
+    if (head == "not reproduced").any():
+        said.append(f"<b>{no}</b>: {_listed(part[head == 'not reproduced'], task)}")
+    if (head == NOMINAL_ONLY).any():
+        nominal = part[head == NOMINAL_ONLY]
+        sides = "/".join(dict.fromkeys("passes" if v == "reproduced" else "fails" for v in nominal["verdict"]))
+        said.append(f"{sides} its own 5% test but not the false-discovery rule: {_listed(nominal, task)}")
+    if not said:
+        said.append(f"nothing is {yes} or {no} yet")
+    open_ = part[head == LACK]
+    if len(open_):
+        said.append(f"{len(open_)} undecided, waiting on {_remedies(open_)}")
+    early = part[head == EARLY]
+    if len(early):
+        said.append(f"{len(early)} claim{'s' * (len(early) != 1)} about the end of training measured, not judged "
+                    "(early phase)")
+    return f"<li><b>{html.escape(task_name(task))}</b> ({html.escape(budget)}): {'; '.join(said)}.{extra}</li>"
+
+
+def counts_sentence(judged: pd.DataFrame, own: bool) -> str:
+    """The headline counts under the false-discovery rule, beside the per-test (nominal) ones."""
+    head, nominal = headlines(judged), judged["verdict"]
+    family = int((~nominal.isin([EARLY, NOT_RUN])).sum())
+    yes, no = ("hold", "do not hold") if own else ("reproduced", "not reproduced")
+    early = int((nominal == EARLY).sum())
+    early_words = f"; {early} about the end of training sit in an early phase and are not judged" if early else ""
+    return (f"<p>Of the <b>{family}</b> claims judged here, <b>{int((head == 'reproduced').sum())}</b> {yes} and "
+            f"<b>{int((head == 'not reproduced').sum())}</b> {no} under the false-discovery rule (Benjamini-Hochberg "
+            f"q ≤ 0.05 over these {family}); at each claim's own 5% test (<i>nominal</i>) "
+            f"{int((nominal == 'reproduced').sum())} and {int((nominal == 'not reproduced').sum())}"
+            f"{early_words}.</p>")
+
+
+# ---- the setup a reader must know ----------------------------------------------------------------------------------
+
+def cell_record(record: dict) -> dict[str, str]:
+    """What a cell's config.json says of how it was trained (old records lack some fields: 'not recorded')."""
+    config, effective = record.get("config", {}), record.get("effective") or {}
+    git = str(record.get("git", "not recorded"))
+    return {"commit": git[:12] + ("-dirty" if git.endswith("-dirty") else ""),
+            "cpu": cpu_label(record.get("versions", {})),
+            # what the run computed with (`effective`: a bf16 request on a CPU without it runs float32), else its config
+            "dtype": str(effective.get("td3.hidden_dtype", config.get("td3", {}).get("hidden_dtype", "float32"))),
+            "compile": str(effective.get("td3.compile", config.get("td3", {}).get("compile", False))),
+            "steps": f"{config.get('total_steps', 0):,}"}
+
+
+def setup_items(cells: dict[str, dict[str, list[dict]]], experts: dict[str, dict], claims: pd.DataFrame) -> list[str]:
+    """Setup facts that qualify the verdicts, each one line: the numeric path of each task's cells (what they
+    computed with), the commits they were trained at, experts below their target, PHRL's probability."""
+    items = []
+    paths, commits = [], set()
+    for task, methods in cells.items():
+        described = [cell_record(r) for records in methods.values() for r in records]
+        if not described:
+            continue
+        kinds = sorted({f"{d['dtype']} {'compiled' if d['compile'] == 'True' else 'eager'}" for d in described})
+        paths.append(f"{task_name(task)}: {' and '.join(kinds)}")
+        commits |= {d["commit"] for d in described}
+    if paths:
+        items.append("<b>Numeric path</b> (what each task's cells computed with, from their records): "
+                     + html.escape("; ".join(paths)) + ".")
+    if commits:
+        items.append(f"<b>Code</b>: the cells were trained at {len(commits)} commit{'s' * (len(commits) > 1)} "
+                     f"({html.escape(', '.join(sorted(commits)))}; the Provenance table says which).")
+    weak = []
+    for task, record in experts.items():
+        for name in ("expert", "subexpert"):
+            r = record.get(name, {})
+            if r.get("target_reached") is False:
+                weak.append(f"{task_name(task)} {name} {r.get('eval_mean', float('nan')):.0f} of its target "
+                            f"{r.get('target', float('nan')):.0f}")
+    if weak:
+        items.append("<b>Experts below their target</b> (the best checkpoint was kept; scores are normalised by "
+                     "it): " + html.escape("; ".join(weak)) + ".")
+    breaks = claims.dropna(subset=["break_even_p"]) if "break_even_p" in claims else claims.iloc[:0]
+    if len(breaks):
+        values = ", ".join(f"{task_name(t)} {p:.3f}" for t, p in zip(breaks["task"], breaks["break_even_p"]))
+        items.append("<b>PHRL's probability</b>: the paper does not give it; PHRL here asks with p = 0.2. "
+                     "'Fewer suggestions than PHRL' holds for any p above its break-even value (where PHRL would "
+                     f"spend what QDP-HRL spent): {html.escape(values)}.")
+    return items
+
+
+# ---- the glossary --------------------------------------------------------------------------------------------------
+
+METHOD_WORDS = {
+    "td3": "TD3 (Fujimoto et al., 2018) without advice: the learner every advised method builds on.",
+    "qdp-hrl": "the paper's method: TD3 that asks the expert for the action when its twin critics disagree more "
+               "than at any step of a sliding window of recent steps, only while the return gate is open; advised "
+               "actions are executed and kept in a second buffer that adds an advantage loss to the critic.",
+    "phrl": "the paper's baseline: the same advice path, asking at random (each step with probability p while the "
+            "return gate is open) and without the advantage loss.",
+    "qdp-subhrl": "QDP-HRL advised by a sub-optimal expert (a policy stopped at about half the expert's level).",
+    "phrl-matched": "PHRL whose advice is capped at what QDP-HRL spent on the same task and seed: the two compared "
+                    "at equal advice (an addition of this harness).",
+}
+RULE_WORDS = {
+    "never": "never asks (TD3)", "bernoulli": "asks at random, each step with a fixed probability",
+    "qdp": "asks where the twin critics disagree more than anywhere in the recent window (the paper's rule)",
+    "always": "asks at every step while the return gate is open",
+    "novelty": "asks where |Q1 − Q2| is in the top share (target rate) of the recent window",
+    "risk": "asks where min(Q1, Q2) of the agent's own action is in the bottom share of the recent window",
+    "hysteresis": "starts asking on novelty's threshold and stops only below a lower one",
+}
+TERMS = {
+    "return gate": "advice is asked for only while the agent's moving-average episode return is below the task's "
+                   "gate (paper eq. 8); above it no one needs to watch.",
+    "success threshold": "an episode whose raw return is above it is a success; a method converges when the "
+                         "moving average of its training returns, over full windows, first passes it.",
+    "censored": "a seed that had not converged (or was still advised) when its budget ended: its value is known only "
+                "to lie beyond its budget; comparisons are made over the horizon every seed of both methods was "
+                "watched.",
+    "expert-normalised score": "(return − random policy's) / (expert's − random policy's): 0 is random, 1 the "
+                               "shipped expert.",
+    "nominal": "a verdict of a claim's own one-sided test at the 5% level (exact permutation or Gehan tests over "
+               "seeds; equivalence tests for 'about' and 'close' claims).",
+    "false-discovery rule": "a claim counts as reproduced (or not) in the headline only if its Benjamini-Hochberg q "
+                            "over all claims judged in the study is at most 0.05.",
+    "early phase": f"runs under {EARLY_SHARE:.0%} of the paper's length: claims about the end of training are "
+                   "measured there, not judged.",
+    "robust": "every reading of a claim (other final-score, convergence or success measures) gives the same "
+              "verdict.",
+}
+
+
+def variant_words(name: str, variant: dict, tasks: list[str]) -> str:
+    """A study variant in words, from its definition (config `variants`): its base method, rule, probability,
+    advice cap and the method whose advice it matches."""
+    base = METHOD_LABELS.get(variant.get("method", ""), variant.get("method", ""))
+    settings = dict(variant.get("set") or {})
+    said = [f"{base}'s advice path"]
+    gate = settings.get("advice.gate")
+    if gate:
+        said.append(RULE_WORDS.get(gate, f"rule {gate}"))
+    if "advice.bernoulli_p" in settings:
+        said.append(f"p = {settings['advice.bernoulli_p']}")
+    caps = [(task, s["advice.advice_budget"]) for task, s in (variant.get("task_set") or {}).items()
+            if "advice.advice_budget" in s]
+    if "advice.advice_budget" in settings:
+        caps = [(t, settings["advice.advice_budget"]) for t in tasks]
+    if caps:
+        said.append("advice capped at " + ", ".join(f"{c:,} steps a seed on {task_name(t)}" for t, c in caps))
+    if variant.get("match_advice"):
+        matched = METHOD_LABELS.get(variant["match_advice"], variant["match_advice"])
+        said.append(f"its probability set per task and seed so that it spends what {matched} spent (equal advice)")
+    return "; ".join(said) + "."
+
+
+def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str]) -> str:
+    """Every method of the study (its display name), every term the page uses, and each task's thresholds, as a
+    definition list."""
+    rows = []
+    for method in methods:
+        words = (variant_words(method, variants[method], tasks) if method in variants
+                 else METHOD_WORDS.get(method, "a method of this study."))
+        rows.append((METHOD_LABELS.get(method, method), words))
+    for term, words in TERMS.items():
+        if term in ("return gate", "success threshold"):
+            values = []
+            for task in tasks:
+                try:
+                    card = get_card(task)
+                except ValueError:
+                    continue
+                value = card.return_gate if term == "return gate" else card.success_threshold
+                values.append(f"{task_name(task)} {value:g}")
+            words += f" Here: {', '.join(values)}." if values else ""
+        rows.append((term, words))
+    body = "".join(f"<dt>{html.escape(term)}</dt><dd>{html.escape(words)}</dd>" for term, words in rows)
+    return f"<details open id='glossary'><summary>What the page's names mean</summary><dl>{body}</dl></details>"
