@@ -23,3 +23,11 @@ experts_dir: experts
 smoothing_window: 10
 claims: analysis/reference/confirm_claims.yaml
 set: {td3.hidden_dtype: float32}           # compiled float32 (the default's fallback without native bf16)
+title: "Does QDP-HRL converge faster than TD3 on Pendulum's fresh seeds 10-19?"
+preregistration:
+  confirms: replication/pendulum_faster
+  fixed: "2026-12-21 19:48 UTC, before any of its runs (numeric path amended 20:15, before any cell finished)"
+  commit: 7dd347b
+  hypothesis: "QDP-HRL's first crossing of -200 (10-episode moving average) comes earlier than TD3's, seed by seed"
+  test: "one-sided exact sign-flip test of the mean paired difference at 5%, decided only where the 95% t interval clears 0 too"
+  seeds: "10 fresh seeds (10-19), the replication's count on Pendulum"

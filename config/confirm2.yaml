@@ -25,3 +25,11 @@ experts_dir: experts
 smoothing_window: 10
 claims: analysis/reference/confirm2_claims.yaml
 set: {td3.hidden_dtype: float32}           # compiled float32 (the default's fallback without native bf16), as confirm.yaml
+title: "Does QDP-HRL converge faster than TD3 on Pendulum's fresh seeds 20-49?"
+preregistration:
+  confirms: replication/pendulum_faster
+  fixed: "2026-12-21 22:16 UTC, before any of its runs (and after confirm's seeds 10-19 were undecided)"
+  commit: 82db286
+  hypothesis: "QDP-HRL's first crossing of -200 (10-episode moving average) comes earlier than TD3's, seed by seed"
+  test: "one-sided exact sign-flip test of the mean paired difference at 5%, decided only where the 95% t interval clears 0 too"
+  seeds: "30 fresh seeds (20-49), sized from seeds 0-19 for power 0.74-0.98; no seed of another study counts"

@@ -133,6 +133,19 @@ properties:
       items: {type: string, pattern: "^[A-Za-z0-9_.-]+/[A-Za-z0-9_.-]+$"}
     description: Later studies that re-test a claim of this one on fresh seeds - claim id -> [<study>/<claim id>, ...]; the report shows each one's verdict beside this study's own (read from reports/<study>/tables/claims.csv, which must be built) and keeps its own verdicts.
     default: {}
+  preregistration:
+    type: object
+    additionalProperties: false
+    required: [confirms, fixed, commit, hypothesis, test, seeds]
+    properties:
+      confirms: {type: string, pattern: "^[A-Za-z0-9_.-]+/[A-Za-z0-9_.-]+$"}
+      fixed: {type: string}
+      commit: {type: string}
+      hypothesis: {type: string}
+      test: {type: string}
+      seeds: {type: string}
+    description: A confirmation study's pre-registration, said first in its report - the claim it re-tests (<study>/<claim id>, linked), when and at which commit it was fixed (before any of its runs), the hypothesis, the test and the seed count with why; {} for a study that confirms nothing.
+    default: {}
   smoothing_window:
     type: integer
     minimum: 1

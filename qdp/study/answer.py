@@ -65,6 +65,17 @@ def study_kind(claims: pd.DataFrame, tasks: list[str]) -> str:
     return "<p class='summary'>This study re-runs the paper's experiments at (or near) the paper's length.</p>"
 
 
+def preregistered(pre: dict) -> str:
+    """A confirmation's first paragraph: what was fixed in advance, when and at which commit, and the claim it
+    re-tests (linked to that study's report)."""
+    study, _, claim = str(pre["confirms"]).partition("/")
+    link = f"<a href='../{html.escape(study)}/index.html#claims'>{html.escape(study)}'s claim {html.escape(claim)}</a>"
+    return (f"<p class='summary'><b>A pre-registered confirmation</b> of {link}, on seeds no other study used and "
+            f"judged on them alone. Fixed {html.escape(str(pre['fixed']))}, at commit "
+            f"<code>{html.escape(str(pre['commit']))}</code>: the hypothesis ({html.escape(str(pre['hypothesis']))}), "
+            f"the test ({html.escape(str(pre['test']))}) and the seeds ({html.escape(str(pre['seeds']))}).</p>")
+
+
 def _remedies(part: pd.DataFrame) -> str:
     """What the undecided claims wait on, counted: 'a longer budget (2), more seeds (3)'."""
     wants = part["decided_by"].astype(str) if "decided_by" in part else pd.Series("", index=part.index)

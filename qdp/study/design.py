@@ -53,6 +53,7 @@ class StudyConfig:
     extensions: str = _default("extensions")
     claims: str = _default("claims")
     follow_ups: dict = field(default_factory=lambda: _default("follow_ups"))
+    preregistration: dict = field(default_factory=lambda: _default("preregistration"))
     smoothing_window: int = _default("smoothing_window")
     random_episodes: int = _default("random_episodes")
     bootstrap_reps: int = _default("bootstrap_reps")

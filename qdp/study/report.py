@@ -421,18 +421,18 @@ def budget_words(task: str, per_seed: pd.DataFrame | None) -> str:
 
 
 def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, later: Later | None = None,
-                  extensions: str = EXTENSIONS) -> str:
+                  extensions: str = EXTENSIONS, preregistration: dict | None = None) -> str:
     """The answer in words: what kind of study this is (`answer.study_kind`), one sentence per task (what holds under
     the false-discovery rule, what does not, what is undecided and what would decide it; what later studies found
     of its claims, `later`), then the counts under the rule beside the nominal ones. A study that checks none of
     the paper's claims (the query-rule zoo: only rows marked extension, which test `extensions`) is summed up by its
-    own claims: which hold, which do not."""
+    own claims: which hold, which do not; a confirmation (`preregistration`) first says what it fixed in advance."""
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
     own = paper.empty and not ran.empty
     judged = ran if own else paper
     tasks = list(dict.fromkeys(ran["task"]))
-    lines = [answer.study_kind(ran, tasks)]
+    lines = [answer.preregistered(preregistration) if preregistration else answer.study_kind(ran, tasks)]
     tested = html.escape(extensions, quote=False)
     if own:
         lines.append(f"<p>It checks none of the paper's claims: its {len(ran)} claim{'s' * (len(ran) != 1)} are its "
@@ -796,7 +796,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         extensions = meta.get("config", {}).get("extensions") or EXTENSIONS
         config = meta.get("config", {})
         setup = answer.setup_items(cells, experts, claims[ran])
-        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later, extensions),
+        parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later, extensions,
+                                                    config.get("preregistration")),
                   ("<p><b>Setup</b></p><ul id='setup'>" + "".join(f"<li>{i}</li>" for i in setup) + "</ul>"
                    if setup else ""),
                   answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks),
@@ -833,7 +834,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                     figure_anchor(task, kind), wide=kind in WIDE_FIGURES)
             for kind, path in shown) + "</div>")
         parts.append(frontier_numbers(tables.get("per_seed"), task))
-    parts.append("<h2>Across tasks</h2>")
+    parts.append("<h2>Across tasks</h2>" if len(tasks) > 1 else "<h2>Aggregates over seeds</h2>")
     if "aggregates" in tables:
         parts += [aggregates_words(tables["aggregates"], tasks), aggregates_table(tables["aggregates"])]
     if "probability_of_improvement" in tables:
