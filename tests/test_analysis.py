@@ -120,12 +120,16 @@ def test_a_study_of_many_methods_keeps_its_legend_and_names_off_the_data(tmp_pat
         outside = [ax.get_legend().get_bbox_to_anchor().transformed(ax.transAxes.inverted()).x0 > 1
                    for ax in (reward, suggestions)]
         names = success.get_xticklabels()
-        lines = suggestions.get_legend_handles_labels()[0]  # from the 11th on, the first ten's colours dashed
-        styles = [(line.get_color(), line.get_linestyle()) for line in lines]
-        assert styles == ([(f"C{i}", "-") for i in range(min(n, 10))] + [(f"C{i}", "--") for i in range(n - 10)])
+        lines = suggestions.get_legend_handles_labels()[0]  # the paper's 5 methods keep C0-C4; others from C5, in
+        styles = [(line.get_color(), line.get_linestyle()) for line in lines]  # name order, past C9 dashed
+        assert styles == [(f"C{(5 + i) % 10}", "-" if 5 + i < 10 else "--") for i in range(n)]
         return outside, {(t.get_rotation(), t.get_horizontalalignment()) for t in names}, len(names)
 
     assert study(15) == ([True, True], {(45.0, "right")}, 15)  # 16 and 15 legend entries: beside the axes
+    # a method keeps its colour whatever else the figure draws, and in whichever order
+    assert figures._line("phrl", ["phrl", "td3"]) == figures._line("phrl", ["qdp-hrl", "x", "phrl"]) == \
+        {"color": "C2", "ls": "-"}
+    assert figures._line("novelty", ["td3", "risk", "novelty"]) == figures._line("novelty", ["novelty", "risk"])
     assert study(5) == ([False, False], {(25.0, "center")}, 5)  # 6 and 5: on them, as before
 
 

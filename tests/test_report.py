@@ -58,11 +58,11 @@ def test_report_order_links_and_numbers(tmp_path):
         < per_seed_html.index("</div></details>")  # a table wider than the page scrolls in its own box
     assert "Of the <b>3</b> claims judged here, <b>1</b> reproduced and <b>1</b> not reproduced under the " \
            "false-discovery rule" in text
-    assert "Of these 2, <b>2</b> are <i>robust</i>" in text
+    assert "Of the 2 counted: <i>robust</i> (every reading of the claim gives the same verdict) <b>2</b>" in text
     assert "0.010<br><small>q 0.015</small>" in text and "&lt; 0.001<br><small>q 0.001</small>" in text
     assert "The 4 claims judged here are one family: a verdict counts in the summary only if its " \
            "Benjamini-Hochberg q over the family is at most 0.05" in text
-    assert "<b>1</b> survive leaving out any one seed" in text and "any one seed out: untestable at 3 seeds" in text
+    assert "any one seed of either method left out <b>1</b>" in text and "any one seed out: untestable at 3 seeds" in text
     assert "<b>reproduced</b>: pendulum_faster; <b>not reproduced</b>: fewer_pendulum" in text  # the answer in words
     assert "Holds for PHRL's p above" not in text and "&lt; 0.001" in text  # fewer_pendulum did not hold; a tiny p
     from qdp.study.report import _break_even
@@ -235,7 +235,7 @@ def test_a_study_of_one_undecided_claim_is_summed_up_without_empty_counts(tmp_pa
     frame = claims().iloc[[2]]  # one claim, undecided: no count of verdicts that are not there
     build(page, "confirm", ["lunarlander"], {}, {}, {"claims": frame}, {}, {"git": "x"})
     text = page.read_text()
-    assert "Of the <b>1</b> claims judged here, <b>0</b> reproduced" in text and "Of these" not in text
+    assert "Of the <b>1</b> claim judged here, <b>0</b> reproduced" in text and "counted:" not in text
 
 
 def test_the_seeds_caveat_says_how_many_seeds_this_study_judged_on(tmp_path):

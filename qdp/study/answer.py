@@ -121,11 +121,13 @@ def counts_sentence(judged: pd.DataFrame, own: bool) -> str:
     yes, no = ("hold", "do not hold") if own else ("reproduced", "not reproduced")
     early = int((nominal == EARLY).sum())
     early_words = f"; {early} about the end of training sit in an early phase and are not judged" if early else ""
-    return (f"<p>Of the <b>{family}</b> claims judged here, <b>{int((head == 'reproduced').sum())}</b> {yes} and "
-            f"<b>{int((head == 'not reproduced').sum())}</b> {no} under the false-discovery rule (Benjamini-Hochberg "
-            f"q ≤ 0.05 over these {family}); at each claim's own 5% test (<i>nominal</i>) "
-            f"{int((nominal == 'reproduced').sum())} and {int((nominal == 'not reproduced').sum())}"
-            f"{early_words}.</p>")
+    rule = (f"under the false-discovery rule (Benjamini-Hochberg q ≤ 0.05 over these {family})" if family > 1 else
+            "(one claim: no multiplicity to correct)")
+    nominal_words = (f"; at each claim's own 5% test (<i>nominal</i>) {int((nominal == 'reproduced').sum())} and "
+                     f"{int((nominal == 'not reproduced').sum())}" if family > 1 else "")
+    return (f"<p>Of the <b>{family}</b> claim{'s' * (family != 1)} judged here, "
+            f"<b>{int((head == 'reproduced').sum())}</b> {yes} and <b>{int((head == 'not reproduced').sum())}</b> "
+            f"{no} {rule}{nominal_words}{early_words}.</p>")
 
 
 # ---- the setup a reader must know ----------------------------------------------------------------------------------

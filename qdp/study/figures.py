@@ -14,6 +14,7 @@ import pandas as pd  # noqa: E402
 from matplotlib import patheffects, ticker  # noqa: E402
 
 from qdp import files
+from qdp.study.answer import task_name  # noqa: E402
 from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
 
 DPI = 160
@@ -32,10 +33,22 @@ def _save(fig, path: Path) -> None:
         plt.close(fig)
 
 
-def _line(i: int) -> dict:
-    """The i-th method's line: matplotlib's ten colours, then the same ten dashed (a study of more than ten methods
-    had two with one colour and no way to tell them apart)."""
+PAPER_ORDER = ("td3", "qdp-hrl", "phrl", "qdp-subhrl", "phrl-matched")
+"""The paper's methods keep one colour each in every figure of every study (C0, C1, ...)."""
+
+
+def _line(method: str, methods) -> dict:
+    """A method's line, the same in every figure of a study: the paper's methods their own colours (PAPER_ORDER),
+    any other one the next colours in name order among the study's others (`methods`: every method the figure
+    draws); past ten colours the same ten dashed (a study of more than ten methods had two with one colour)."""
+    others = sorted(m for m in dict.fromkeys(methods) if m not in PAPER_ORDER)
+    i = PAPER_ORDER.index(method) if method in PAPER_ORDER else len(PAPER_ORDER) + others.index(method)
     return {"color": f"C{i % 10}", "ls": "-" if i < 10 else "--"}
+
+
+def _name(task: str) -> str:
+    """A task's display name in a figure's title (Pendulum, not pendulum)."""
+    return task_name(task)
 
 
 def _legend(ax) -> None:
@@ -88,7 +101,7 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
     """Moving-average raw training return vs episode (or env steps), mean and 95% band over seeds, drawn while at
     least half of the seeds have data; the y-axis fits the curves, the expert levels are lines or edge notes."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
+    for method, part in table.groupby("method", sort=False):
         smoothed = part.sort_values("episode").copy()
         smoothed["smoothed"] = smoothed.groupby("seed")["return_raw"].transform(
             lambda s: moving_average(s.to_numpy(), window))
@@ -101,12 +114,12 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
         matrix = _with_half_the_seeds(matrix)
         mean, lo, hi = mean_ci(matrix.to_numpy())
         line, = ax.plot(matrix.index, mean, label=f"{METHOD_LABELS.get(method, method)} ({matrix.shape[1]} seeds)",
-                        **_line(i))
+                        **_line(method, table["method"]))
         ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
     _expert_lines(ax, experts)
     ax.set_xlabel("training episode" if x == "episode" else "env steps")
     ax.set_ylabel(f"return ({window}-episode moving average)")
-    ax.set_title(f"{task}: reward (mean, 95% CI over seeds; drawn while at least half have data)", fontsize=10)
+    ax.set_title(f"{_name(task)}: reward (mean, 95% CI over seeds; drawn while at least half have data)", fontsize=10)
     _legend(ax)
     _save(fig, path)
 
@@ -122,7 +135,7 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
                 f"({len(methods)} methods, {rates['seed'].nunique()} seeds each)", ha="center", va="center",
                 transform=ax.transAxes, fontsize=11)
         ax.set_axis_off()
-        ax.set_title(f"{task}: success rate per seed")
+        ax.set_title(f"{_name(task)}: success rate per seed")
         _save(fig, path)
         return
     ax.boxplot(data)
@@ -130,21 +143,21 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
     for i, values in enumerate(data, start=1):
         ax.scatter([i] * len(values), values, s=12, color="k", zorder=3)
     ax.set_ylabel("success rate over training episodes")
-    ax.set_title(f"{task}: success rate per seed")
+    ax.set_title(f"{_name(task)}: success rate per seed")
     _save(fig, path)
 
 
 def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
     """Cumulative advice vs training episode, mean and 95% band over seeds."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
+    for method, part in table.groupby("method", sort=False):
         matrix = seed_matrix(part, "advice_cumulative").ffill()
         mean, lo, hi = mean_ci(matrix.to_numpy())
-        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method), **_line(i))
+        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method), **_line(method, table["method"]))
         ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
     ax.set_xlabel("training episode")
     ax.set_ylabel("cumulative advice (steps advised)")
-    ax.set_title(f"{task}: suggestions")
+    ax.set_title(f"{_name(task)}: suggestions")
     _legend(ax)
     _save(fig, path)
 
@@ -152,16 +165,17 @@ def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
 def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: int = 10) -> None:
     """Moving-average raw return against cumulative advice, one line per seed: what each piece of advice buys."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for i, (method, part) in enumerate(table.groupby("method", sort=False)):
+    for method, part in table.groupby("method", sort=False):
         if part["advice"].sum() == 0:
             continue
         for j, (_, run) in enumerate(part.groupby("seed")):
             run = run.sort_values("episode")
-            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window), **_line(i),
+            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window),
+                    **_line(method, table["method"]),
                     alpha=0.7, lw=1, label=METHOD_LABELS.get(method, method) if j == 0 else None)
     ax.set_xlabel("cumulative advice (steps advised)")
     ax.set_ylabel(f"return ({window}-episode moving average)")
-    ax.set_title(f"{task}: return vs advice given")
+    ax.set_title(f"{_name(task)}: return vs advice given")
     if ax.get_legend_handles_labels()[0]:
         _legend(ax)
     _save(fig, path)
@@ -179,8 +193,8 @@ def _legend_or_nothing(ax, drawn: bool) -> None:
 def plot_performance_profile(profile: dict, taus, path: Path) -> None:
     """Fraction of runs with expert-normalised score above tau, per method (rliable-style)."""
     fig, ax = plt.subplots(figsize=(5, 4))
-    for i, (method, fractions) in enumerate(profile.items()):
-        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method), **_line(i))
+    for method, fractions in profile.items():
+        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method), **_line(method, profile))
     ax.set_xlabel("expert-normalised score tau")
     ax.set_ylabel("fraction of runs with score > tau")
     ax.set_title("performance profile (all tasks, all seeds)")
@@ -194,9 +208,9 @@ def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
     `curves` columns: method, step, value, ci_low, ci_high.
     """
     fig, ax = plt.subplots(figsize=(6, 4))
-    for i, (method, part) in enumerate(curves.groupby("method", sort=False)):
+    for method, part in curves.groupby("method", sort=False):
         line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method),
-                        **_line(i))
+                        **_line(method, curves["method"]))
         ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
     ax.set_xlabel("fraction of each task's step budget")
     ax.set_ylabel("IQM expert-normalised score")
@@ -211,14 +225,17 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
     methods = list(dict.fromkeys(per_seed["method"]))
     fig, ax = plt.subplots(figsize=(6, 4))
     width = 0.8 / len(readings)
+    markers = ("o", "x", "^")  # the reading is the marker; the colour stays the method's, as in every figure
     for j, (name, column) in enumerate(readings):
         for i, method in enumerate(methods):
             values = per_seed.loc[per_seed["method"] == method, column].to_numpy(float)
             xs = [i + (j - (len(readings) - 1) / 2) * width] * len(values)
-            ax.scatter(xs, values, s=22, color=f"C{j}", marker="o" if j == 0 else "x", zorder=3,
-                       label=(f"{name} (primary)" if j == 0 else name) if i == 0 else None)
+            colour = _line(method, methods)["color"]
+            ax.scatter(xs, values, s=22, color=colour, marker=markers[j % len(markers)], zorder=3)
             if len(values):
-                ax.hlines(values.mean(), xs[0] - width / 2.5, xs[0] + width / 2.5, color=f"C{j}", lw=2)
+                ax.hlines(values.mean(), xs[0] - width / 2.5, xs[0] + width / 2.5, color=colour, lw=2)
+        ax.scatter([], [], s=22, color="0.35", marker=markers[j % len(markers)],
+                   label=f"{name} (primary)" if j == 0 else name)
     _method_ticks(ax, range(len(methods)), methods)
     low, high = ax.get_ylim()
     for level, style in ((0.0, ":"), (1.0, "-")):  # the random policy and the expert, where the data reach them
@@ -226,7 +243,7 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
             ax.axhline(level, color="grey", lw=0.8, ls=style)
     ax.set_ylim(low, high)
     ax.set_ylabel("expert-normalised score (0 random, 1 expert)")
-    ax.set_title(f"{task}: final score per seed, each reading (bar: mean)", fontsize=10)
+    ax.set_title(f"{_name(task)}: final score per seed, each reading (bar: mean)", fontsize=10)
     ax.legend(fontsize=LEGEND)
     _save(fig, path)
 
@@ -355,6 +372,6 @@ def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str
         ax.set_ylabel(label, fontsize=9)
     axes[-1, 0].set_xlabel("advice spent per seed (advised steps" + (f"; log scale above {linear_below:,.0f})"
                                                                      if linear_below else ")"))
-    axes[0, 0].set_title(f"{task}: score against advice, by query rule", fontsize=10)
+    axes[0, 0].set_title(f"{_name(task)}: score against advice, by query rule", fontsize=10)
     axes[0, 0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     _save(fig, path)

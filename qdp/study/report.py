@@ -28,12 +28,15 @@ from qdp.tasks import get_card
 TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
          "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
 TITLE, EXTENSIONS = StudyConfig.title, StudyConfig.extensions  # config/schema.yaml's defaults: the replication's
+EARLY_TITLE = "How do the methods start? (an early-phase run, not a replication)"
+"""The heading of a study with the default title whose every task is an early phase (answer.study_kind)."""
 PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hardcore": (12, 13, 14),
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
 CAPTIONS = {"final_score": "Final expert-normalised score of every seed under each reading: the mean raw return of "
-                           "the last 10% of training episodes (primary, dots), the last evaluation and the mean of "
-                           "the last 3 evaluations (crosses); bars are means. The final-score claims are read here.",
+                           "the last 10% of training episodes (primary, dots), the last evaluation (crosses) and the "
+                           "mean of the last 3 evaluations (triangles), in each method's colour; bars are means. The "
+                           "final-score claims are read here.",
             "frontier": "Final score against advice spent: small points are seeds, large ones a method's means; "
                         "the methods of one query rule (and advisor) are joined in order of advice, each named by "
                         "its mean, so a rule is a curve across its budgets (the advice-efficiency frontier). Top: "
@@ -447,9 +450,9 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
     if len(decided):
         thin = (f" (a verdict from {MIN_SEEDS} seeds per method rests on every seed and cannot be tested so)"
                 if "seeds" in decided and decided["seeds"].eq(MIN_SEEDS).any() else "")
-        lines.append(f"<p>Of these {p_yes + p_no}, <b>{_robust(decided)}</b> are <i>robust</i> (every reading of "
-                     f"the claim gives the same verdict) and <b>{_holds(decided)}</b> survive leaving out any one "
-                     f"seed of either method{thin}.</p>")
+        lines.append(f"<p>Of the {p_yes + p_no} counted: <i>robust</i> (every reading of the claim gives the same "
+                     f"verdict) <b>{_robust(decided)}</b>; surviving any one seed of either method left out "
+                     f"<b>{_holds(decided)}</b>{thin}.</p>")
     if len(ran) > len(paper) and not own:
         e_yes, e_no, e_open = _counts(ran[ran["source"] == "extension"])
         lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: "
@@ -492,7 +495,9 @@ def caveats(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) -> str:
                      "sign-flip test of the mean per-seed difference and the 95% t interval of the differences, on the "
                      "seeds both ran; it is decided only where the two agree, and a censored seed leaves it undecided.")
     family = claims[~claims["verdict"].isin([EARLY, "not run in this profile"])]
-    if len(family):
+    if len(family) == 1:
+        items.append("<b>One claim.</b> It is the only one judged here: no multiplicity to correct.")
+    elif len(family):
         nominal = headlines(family) == NOMINAL_ONLY
         items.append(f"<b>Many claims.</b> The {len(family)} claims judged here are one family: a verdict counts in "
                      "the summary only if its Benjamini-Hochberg q over the family is at most 0.05 (q beside p in the "
@@ -783,6 +788,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     cells, later = cells or {}, later or {}
     claims = tables.get("claims")
     title = meta.get("config", {}).get("title") or TITLE
+    if claims is not None and title == TITLE and set(tasks) <= set(answer.early_tasks(claims)):
+        title = EARLY_TITLE  # every task an early phase: the page does not ask whether the paper replicates
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
