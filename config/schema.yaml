@@ -136,7 +136,7 @@ properties:
   preregistration:
     type: object
     additionalProperties: false
-    required: [confirms, fixed, commit, hypothesis, test, seeds]
+    anyOf: [{maxProperties: 0}, {required: [confirms, fixed, commit, hypothesis, test, seeds]}]
     properties:
       confirms: {type: string, pattern: "^[A-Za-z0-9_.-]+/[A-Za-z0-9_.-]+$"}
       fixed: {type: string}

@@ -140,3 +140,15 @@ def test_follow_ups_name_later_studies_tables_once_and_never_the_study_itself():
     assert twice.follow_up_tables() == ["reports/c/tables/claims.csv"]
     with pytest.raises(ConfigError, match="follow_ups name this study .r. itself: r/x"):
         StudyConfig.from_dict({"name": "r", "follow_ups": {"a": ["r/x"]}})
+
+
+def test_a_preregistration_is_all_of_its_keys_or_none():
+    import jsonschema
+
+    schema = SCHEMA["properties"]["preregistration"]
+    full = {"confirms": "replication/x", "fixed": "today", "commit": "abc", "hypothesis": "h", "test": "t", "seeds": "s"}
+    for good in ({}, full):
+        jsonschema.validate(good, schema)
+    for bad in ({k: v for k, v in full.items() if k != "commit"}, full | {"when": "x"}, full | {"confirms": "x"}):
+        with pytest.raises(jsonschema.ValidationError):
+            jsonschema.validate(bad, schema)
