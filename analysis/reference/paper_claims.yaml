@@ -2,8 +2,8 @@
 # Metrics (per seed, from episodes.csv and evals.csv), each read every reasonable way (qdp/study/claims.py READINGS;
 # the first reading is the primary one, the verdict; the others' verdicts are listed beside it, and a verdict is
 # *robust* only where every reading gives the same one):
-#   convergence   the episode at which the moving-average raw return (smoothing_window episodes) first exceeds
-#                 the task's success threshold (primary: where a reader of the reward figure sees the curve
+#   convergence   the episode at which the moving-average raw return (smoothing_window episodes, full windows
+#                 only: episode smoothing_window at the earliest) first exceeds the task's success threshold (primary: where a reader of the reward figure sees the curve
 #                 reach the level), or the first episode after which it stays above it to the end, or the first
 #                 crossing counted in env steps (is "faster" also true per sample?; not for `value` claims, whose
 #                 paper value is in episodes), or the episodes trained when the first periodic evaluation (the
@@ -18,11 +18,14 @@
 #                 (primary: the paper's reward figures plot the training return), the last deterministic
 #                 evaluation, or the mean of the last 3 evaluations
 # Right-censoring: a seed with no convergence or last_advice value ran out of budget first, so its value lies
-# beyond its number of episodes (its bound).
+# beyond its number of episodes (its bound). A comparison of two methods on such a metric is made over their common
+# horizon: every seed of both is censored at the shortest budget of any seed of either (in episodes, or env steps
+# for the env-steps reading; `factor` scales versus's budget as it scales its values), so both were watched as long
+# (Gehan's test is exact only under equal censoring; tests/test_verdicts.py measures it with unequal budgets).
 # Verdicts (qdp/study/verdicts.py; each one-sided test at the 5% level, so a verdict is wrong in its direction at
 # most 5% of the time whatever the seeds' distribution; tests/test_verdicts.py measures it on simulated null data):
-#   less / more   an exact permutation test over seeds (every relabelling of the pooled seeds; Monte Carlo with
-#           20000 when there are more than 50000) of the difference in the reading's statistic (mean or
+#   less / more   an exact permutation test over seeds (every relabelling of the pooled seeds, 10 against 10
+#           included; Monte Carlo with 20000 when there are more than 200000) of the difference in the reading's statistic (mean or
 #           median): reproduced if p <= 0.05 in the claimed direction and the 95% interval shown (below) excludes
 #           0 on that side, not reproduced if both say the other direction, otherwise not enough to say (the
 #           interval only makes the test stricter: a rejection of the exact test alone is at most 5% likely
@@ -32,7 +35,7 @@
 #           The 95% interval: Welch-t of the difference of means; a percentile bootstrap for medians.
 #           `paired: true` (the zoo's "beats random" claims, the confirmation study's): the same rule on the seeds
 #           both methods have, seed by seed: an exact sign-flip test of the mean per-seed difference (every one of
-#           the 2^n sign patterns; Monte Carlo beyond 50000) and the 95% Student-t interval of the differences;
+#           the 2^n sign patterns; Monte Carlo beyond 200000) and the 95% Student-t interval of the differences;
 #           means only, 5 seeds in common at least (1/2^5 = 0.031; 4 cannot reach 0.05), and no verdict from a
 #           reading on which a seed was censored (no bound stands in for a paired value).
 #   value   an equivalence test: the 90% Student-t interval of the mean (two one-sided 5% tests) inside the
@@ -42,7 +45,17 @@
 #   close   |metric(method) - metric(versus)| <= tolerance (x versus's mean with `relative: true`): the same
 #           equivalence test on the 90% Welch-t interval of the difference (means only: a close claim has no
 #           median reading). No censored metric: a bound cannot show "close"; `more` likewise takes none
-#           (write it as `less` with the methods swapped)
+#           (write it as `less` with the methods swapped). Both equivalence tests give their answers as
+#           p-values too (TOST's for "inside", the one-sided test beyond the nearer end for "outside"), which
+#           join the study's family below.
+# The headline (claims.csv `headline`; the report's counts and summary): the claims a study judges are one family.
+#   A verdict counts only where its Benjamini-Hochberg q over the family is at most 0.05 (`q_value`, of the p for
+#   "reproduced"; `q_against`, of the p for "not reproduced"); a verdict its own 5% test gives that does not
+#   survive reads "nominal only" (`verdict` keeps the per-test one, shown beside it as nominal).
+# Early phase: a claim about the end of training (metric final_score or convergence, `close` claims on them too)
+#   whose seeds ran under 25% of the paper's length (the task card's budgets.paper, env steps) reads "early phase"
+#   under every reading: its numbers are measured and shown, never judged, and it is outside the family;
+#   `decided_by` names the length that would judge it.
 # Smallest seed count at which a verdict is possible at all: 3 seeds per method (3 against 3 has 20
 #   relabellings: the most extreme one has p = 1/20 = 0.05; 2 against 2 cannot go below 1/6), and 4 for a
 #   median reading (at 3 the swap of a's lowest seed with b's highest keeps both medians: p >= 2/20). Fewer: no
