@@ -532,13 +532,13 @@ def test_a_claim_about_the_end_of_training_on_an_early_phase_budget_is_measured_
 
     decided = metrics((40, 41, 42), (80, 81, 82))  # qdp-hrl crosses first on every seed, 30000 steps a seed
     claims = [claim_of("less", "convergence", id="conv"), claim_of("less", "advice_total", versus="phrl", id="adv")]
-    at = judge_all(claims, decided, ["lunarlander"], 100, 0, paper_steps={"lunarlander": 120_000})  # a quarter
-    assert list(at["verdict"]) == ["reproduced", "reproduced"]
-    early = judge_all(claims, decided, ["lunarlander"], 100, 0, paper_steps={"lunarlander": 120_001})
+    over = judge_all(claims, decided, ["lunarlander"], 100, 0, paper_steps={"lunarlander": 119_999})  # > a quarter
+    assert list(over["verdict"]) == ["reproduced", "reproduced"]
+    early = judge_all(claims, decided, ["lunarlander"], 100, 0, paper_steps={"lunarlander": 120_000})  # a quarter
     conv, adv = early.iloc[0], early.iloc[1]
     assert conv["verdict"] == EARLY == conv["headline"] and np.isnan(conv["q_value"]) and conv["ours"] == 40
     assert "early phase" in conv["other_readings"] and "reproduced" not in conv["other_readings"]
-    assert conv["decided_by"] == "runs of ≥ 25% of the paper's length (30,000 env steps)"
+    assert conv["decided_by"] == "runs of more than 25% of the paper's length (30,000 env steps)"
     assert adv["verdict"] == "reproduced"  # suggestion counts are not about the end of training
     assert adv["q_value"] == pytest.approx(adv["p_value"])  # a family of one: the early-phase row is not in it
 

@@ -70,9 +70,10 @@ def test_a_reader_of_a_shipped_report_finds_the_answer_and_every_name_defined(st
 
 
 def test_the_reader_check_sees_a_missing_sentence_an_undefined_method_and_a_judged_early_claim(tmp_path):
+    from test_claims import claim_of, metrics
+
     from qdp.study.claims import judge_all
     from qdp.study.report import build
-    from test_claims import claim_of, metrics
 
     per_seed = metrics((40, 41, 42), (80, 81, 82))  # 30,000 env steps a seed: a quarter of 120,000
     claims = judge_all([claim_of("less", "convergence", text="QDP-HRL converges faster than TD3 (LunarLander)"),

@@ -53,7 +53,7 @@
 #   "reproduced"; `q_against`, of the p for "not reproduced"); a verdict its own 5% test gives that does not
 #   survive reads "nominal only" (`verdict` keeps the per-test one, shown beside it as nominal).
 # Early phase: a claim about the end of training (metric final_score or convergence, `close` claims on them too)
-#   whose seeds ran under 25% of the paper's length (the task card's budgets.paper, env steps) reads "early phase"
+#   whose seeds ran at most 25% of the paper's length (the task card's budgets.paper, env steps) reads "early phase"
 #   under every reading: its numbers are measured and shown, never judged, and it is outside the family;
 #   `decided_by` names the length that would judge it.
 # Smallest seed count at which a verdict is possible at all: 3 seeds per method (3 against 3 has 20

@@ -35,7 +35,7 @@ def headlines(claims: pd.DataFrame) -> pd.Series:
 def _short(text: str, task: str) -> str:
     """A claim's words without the task they name (the sentence already says it): 'QDP-HRL converges faster than
     TD3 (LunarLander)' -> 'QDP-HRL converges faster than TD3'; '(final score; Walker2d)' -> '(final score)'."""
-    names = "|".join(re.escape(n) for n in {task_name(task), task_name(task).split(" (")[0]})
+    names = "|".join(re.escape(n) for n in {task_name(task), task_name(task).split(" (")[0], task})
     text = re.sub(rf"\s*\((?:{names})\)$", "", str(text))
     return re.sub(rf";\s*(?:{names})\)$", ")", text)
 
@@ -49,10 +49,17 @@ def early_tasks(claims: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(claims.loc[claims["verdict"] == EARLY, "task"]))
 
 
-def study_kind(claims: pd.DataFrame, tasks: list[str]) -> str:
-    """The first sentence: what this page is (a replication, an early-phase run on some or every task)."""
+def study_kind(claims: pd.DataFrame, tasks: list[str], own: bool = False) -> str:
+    """The first sentence: what this page is (a replication, an early-phase run on some or every task; `own`: a
+    study of its own claims, not the paper's)."""
     early = early_tasks(claims)
-    share = f"under {EARLY_SHARE:.0%} of the paper's length in env steps"
+    share = f"at most {EARLY_SHARE:.0%} of the paper's length in env steps"
+    if own:
+        words = ("This study tests claims of its own beyond the paper (its question is the title)." +
+                 (f" On <b>{html.escape(', '.join(task_name(t) for t in early))}</b> its runs are an <b>early "
+                  f"phase</b> ({share}): claims there about the end of training are measured, not judged."
+                  if early else ""))
+        return f"<p class='summary'>{words}</p>"
     if early and set(tasks) <= set(early):
         return (f"<p class='summary'><b>This is an early-phase run, not a replication</b>: on every task the runs "
                 f"are {share}. It shows how the methods start; its claims about the end of training (final scores, "
@@ -98,10 +105,12 @@ def task_sentence(task: str, part: pd.DataFrame, budget: str, own: bool, extra: 
         said.append(f"<b>{yes}</b>: {_listed(part[head == 'reproduced'], task)}")
     if (head == "not reproduced").any():
         said.append(f"<b>{no}</b>: {_listed(part[head == 'not reproduced'], task)}")
-    if (head == NOMINAL_ONLY).any():
-        nominal = part[head == NOMINAL_ONLY]
-        sides = "/".join(dict.fromkeys("passes" if v == "reproduced" else "fails" for v in nominal["verdict"]))
-        said.append(f"{sides} its own 5% test but not the false-discovery rule: {_listed(nominal, task)}")
+    nominal = part[head == NOMINAL_ONLY]
+    for side, words in (("reproduced", yes), ("not reproduced", no)):
+        these = nominal[nominal["verdict"] == side]
+        if len(these):
+            said.append(f"{words} at {'its' if len(these) == 1 else 'their'} own 5% test only, not under the "
+                        f"false-discovery rule: {_listed(these, task)}")
     if not said:
         said.append(f"nothing is {yes} or {no} yet")
     open_ = part[head == LACK]
@@ -216,7 +225,7 @@ TERMS = {
                "seeds; equivalence tests for 'about' and 'close' claims).",
     "false-discovery rule": "a claim counts as reproduced (or not) in the headline only if its Benjamini-Hochberg q "
                             "over all claims judged in the study is at most 0.05.",
-    "early phase": f"runs under {EARLY_SHARE:.0%} of the paper's length: claims about the end of training are "
+    "early phase": f"runs of at most {EARLY_SHARE:.0%} of the paper's length: claims about the end of training are "
                    "measured there, not judged.",
     "robust": "every reading of a claim (other final-score, convergence or success measures) gives the same "
               "verdict.",

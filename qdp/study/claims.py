@@ -59,7 +59,7 @@ IN_STEPS = ("convergence_first_steps",)
 EVALUATED = ("final_score", "final_score_last3", "convergence_eval")
 """Per-seed columns read off the periodic evaluations: runs without them (eval_every = 0) have no such reading."""
 EARLY_SHARE = 0.25
-"""A task's runs shorter than this share of the paper's length (its card's `budgets.paper`, in env steps) are an early
+"""A task's runs of at most this share of the paper's length (its card's `budgets.paper`, in env steps) are an early
 phase: claims about the end of training (END_OF_TRAINING) are measured there, never given a verdict."""
 END_OF_TRAINING = ("final_score", "convergence")
 """The metrics whose claims speak of the end of the paper's training (the final score, when a method converges;
@@ -400,10 +400,10 @@ def one_seed_out(claim: dict, part: pd.DataFrame, column: str, statistic: str, v
 
 
 def early_phase(claim: dict, steps: np.ndarray, paper_steps: float | None) -> bool:
-    """Is this a claim about the end of training (END_OF_TRAINING) judged on runs shorter than EARLY_SHARE of the
-    paper's env steps (`steps`: each involved seed's)?"""
+    """Is this a claim about the end of training (END_OF_TRAINING) judged on runs of at most EARLY_SHARE of the
+    paper's env steps (`steps`: each involved seed's logged steps; a run of exactly a quarter is an early phase)?"""
     return bool(claim["metric"] in END_OF_TRAINING and paper_steps and steps.size
-                and steps.min() < EARLY_SHARE * paper_steps)
+                and steps.min() <= EARLY_SHARE * paper_steps)
 
 
 def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
@@ -434,7 +434,7 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     out["one_seed_out"] = one_seed_out(claim, part, listed[0][1], listed[0][2], primary["verdict"], reps, seed)
     out["decided_by"] = decided_by(primary, episodes.to_numpy(float), paper_episodes)
     if early:
-        out["decided_by"] = (f"runs of ≥ {EARLY_SHARE:.0%} of the paper's length "
+        out["decided_by"] = (f"runs of more than {EARLY_SHARE:.0%} of the paper's length "
                              f"({EARLY_SHARE * paper_steps:,.0f} env steps)")
     if out["decided_by"] and not out["decided_by"].startswith("~"):
         out["seeds_to_decide"] = float("nan")

@@ -435,7 +435,7 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
     own = paper.empty and not ran.empty
     judged = ran if own else paper
     tasks = list(dict.fromkeys(ran["task"]))
-    lines = [answer.preregistered(preregistration) if preregistration else answer.study_kind(ran, tasks)]
+    lines = [answer.preregistered(preregistration) if preregistration else answer.study_kind(ran, tasks, own)]
     tested = html.escape(extensions, quote=False)
     if own:
         lines.append(f"<p>It checks none of the paper's claims: its {len(ran)} claim{'s' * (len(ran) != 1)} are its "
