@@ -62,7 +62,8 @@ def test_report_order_links_and_numbers(tmp_path):
     assert "0.010<br><small>q 0.015</small>" in text and "&lt; 0.001<br><small>q 0.001</small>" in text
     assert "The 4 claims judged here are one family: a verdict counts in the summary only if its " \
            "Benjamini-Hochberg q over the family is at most 0.05" in text
-    assert "any one seed of either method left out <b>1</b>" in text and "any one seed out: untestable at 3 seeds" in text
+    assert "any one seed of either method left out <b>1</b>" in text
+    assert "any one seed out: untestable at 3 seeds" in text
     assert "<b>reproduced</b>: pendulum_faster; <b>not reproduced</b>: fewer_pendulum" in text  # the answer in words
     assert "Holds for PHRL's p above" not in text and "&lt; 0.001" in text  # fewer_pendulum did not hold; a tiny p
     from qdp.study.report import _break_even

@@ -146,7 +146,8 @@ def test_a_preregistration_is_all_of_its_keys_or_none():
     import jsonschema
 
     schema = SCHEMA["properties"]["preregistration"]
-    full = {"confirms": "replication/x", "fixed": "today", "commit": "abc", "hypothesis": "h", "test": "t", "seeds": "s"}
+    full = {"confirms": "replication/x", "fixed": "today", "commit": "abc", "hypothesis": "h", "test": "t",
+            "seeds": "s"}
     for good in ({}, full):
         jsonschema.validate(good, schema)
     for bad in ({k: v for k, v in full.items() if k != "commit"}, full | {"when": "x"}, full | {"confirms": "x"}):
