@@ -15,4 +15,3 @@ set: {td3.hidden: 64, td3.batch_size: 64, td3.learning_starts_episodes: 0.25}
 smoothing_window: 3
 variants:
   novelty: {method: qdp-hrl, set: {advice.gate: novelty}}
-title: "Does the pipeline run end to end? A minutes-long smoke study, not a replication"

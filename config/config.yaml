@@ -18,4 +18,3 @@ eval_episodes: 10
 experts_dir: experts
 pretrain_steps: {pendulum: 40000, lunarlander: 600000, bipedal_hardcore: 300000, walker2d: 1500000}  # the shipped experts' budgets
 smoothing_window: 10
-title: "How do TD3, PHRL, QDP-HRL and QDP-subHRL start out? An early-phase run, not a replication"

@@ -153,3 +153,10 @@ def test_a_preregistration_is_all_of_its_keys_or_none():
     for bad in ({k: v for k, v in full.items() if k != "commit"}, full | {"when": "x"}, full | {"confirms": "x"}):
         with pytest.raises(jsonschema.ValidationError):
             jsonschema.validate(bad, schema)
+
+
+def test_the_default_config_sets_nothing_another_study_would_inherit_as_its_own_words():
+    # the Snakefile loads config/config.yaml and merges each --configfile over it: a title or preregistration set
+    # there would head every study that sets none (the replication's report was once titled as the default's)
+    default = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    assert not {"title", "extensions", "preregistration", "follow_ups"} & set(default)

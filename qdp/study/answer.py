@@ -123,18 +123,20 @@ def task_sentence(task: str, part: pd.DataFrame, budget: str, own: bool, extra: 
     return f"<li><b>{html.escape(task_name(task))}</b> ({html.escape(budget)}): {'; '.join(said)}.{extra}</li>"
 
 
-def counts_sentence(judged: pd.DataFrame, own: bool) -> str:
-    """The headline counts under the false-discovery rule, beside the per-test (nominal) ones."""
+def counts_sentence(judged: pd.DataFrame, own: bool, family: int) -> str:
+    """The headline counts of `judged` (the paper's claims, or a study's own) under the false-discovery rule over
+    the study's `family` (every claim it judged, extension rows included), beside the per-test (nominal) ones."""
     head, nominal = headlines(judged), judged["verdict"]
-    family = int((~nominal.isin([EARLY, NOT_RUN])).sum())
+    counted = int((~nominal.isin([EARLY, NOT_RUN])).sum())
     yes, no = ("hold", "do not hold") if own else ("reproduced", "not reproduced")
     early = int((nominal == EARLY).sum())
     early_words = f"; {early} about the end of training sit in an early phase and are not judged" if early else ""
-    rule = (f"under the false-discovery rule (Benjamini-Hochberg q ≤ 0.05 over these {family})" if family > 1 else
+    over = "these" if family == counted else f"all {family} claims the study judged, its extension rows too"
+    rule = (f"under the false-discovery rule (Benjamini-Hochberg q ≤ 0.05 over {over})" if family > 1 else
             "(one claim: no multiplicity to correct)")
     nominal_words = (f"; at each claim's own 5% test (<i>nominal</i>) {int((nominal == 'reproduced').sum())} and "
                      f"{int((nominal == 'not reproduced').sum())}" if family > 1 else "")
-    return (f"<p>Of the <b>{family}</b> claim{'s' * (family != 1)} judged here, "
+    return (f"<p>Of the <b>{counted}</b> claim{'s' * (counted != 1)} judged here, "
             f"<b>{int((head == 'reproduced').sum())}</b> {yes} and <b>{int((head == 'not reproduced').sum())}</b> "
             f"{no} {rule}{nominal_words}{early_words}.</p>")
 

@@ -444,7 +444,7 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
                                   or "budget unknown", own, follow_up_words(claims, later or {}, task))
              for task in tasks if (judged["task"] == task).any()]
     lines.append(f"<ul class='answer'>{''.join(items)}</ul>")
-    lines.append(answer.counts_sentence(judged, own))
+    lines.append(answer.counts_sentence(judged, own, int((~ran["verdict"].isin([EARLY])).sum())))
     p_yes, p_no, _ = _counts(judged)
     decided = judged[headlines(judged).isin(["reproduced", "not reproduced"])]
     if len(decided):
@@ -788,8 +788,10 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     cells, later = cells or {}, later or {}
     claims = tables.get("claims")
     title = meta.get("config", {}).get("title") or TITLE
-    if claims is not None and title == TITLE and set(tasks) <= set(answer.early_tasks(claims)):
-        title = EARLY_TITLE  # every task an early phase: the page does not ask whether the paper replicates
+    early = answer.early_tasks(claims) if claims is not None else []
+    if title == TITLE and early:  # the paper's question, asked of runs that cannot answer all of it, says so
+        title = (EARLY_TITLE if set(tasks) <= set(early) else
+                 f"{TITLE} (an early phase on {len(early)} of {len(tasks)} tasks)")
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
