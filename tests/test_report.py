@@ -128,7 +128,7 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
           cells=cells)
     text = page.read_text()
     assert text.index("built from a modified tree") < text.index("<h2>Summary</h2>")
-    assert "cells trained from a modified tree: pendulum/td3 (modified paths not recorded)" in text
+    assert "the paths changed are named): pendulum/td3 (modified paths not recorded)" in text
     row = text[text.index("<td>Pendulum</td><td>TD3</td>"):]
     row = row[:row.index("</tr>")]
     assert "abcdef123456" in row and "1234567890ab-dirty" in row and "AVX2" in row and "300,000" in row
@@ -140,7 +140,7 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
     named = tmp_path / "named.html"
     build(named, "p", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "ffff"},
           cells={"pendulum": {"td3": [record | {"git": "1234567890ab-dirty", "git_changes": ["qdp/engine/td3.py"]}]}})
-    assert "cells trained from a modified tree: pendulum/td3 (qdp/engine/td3.py)" in named.read_text()
+    assert "the paths changed are named): pendulum/td3 (qdp/engine/td3.py)" in named.read_text()
 
 
 def test_number_formats():
@@ -186,6 +186,7 @@ def test_a_study_of_its_own_claims_only_is_summed_up_by_them_under_its_own_quest
     build(page, "zoo", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x", "config": config})
     text = page.read_text()
     assert "<h1>Which rule buys the most? Study <code>zoo</code></h1>" in text
+    assert ">holds</span>" in text and ">does not hold</span>" in text and ">reproduced</span>" not in text
     assert "<title>Which rule buys the most? — zoo</title>" in text
     assert "claims of the paper checked here" not in text and "Beyond the paper" not in text
     assert ("It checks none of the paper's claims: its 3 claims are its own (marked <i>extension</i>: each rule "
@@ -366,6 +367,10 @@ def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys
     assert f"<i>Re-tested since</i> by later studies on fresh seeds, each with its own report (the counts are this " \
            f"study's): pendulum_faster: undecided here; {said}.</li>" in text  # the summary's Pendulum item
     assert f"<small>re-tested in {said}</small>" in text  # and the claims table's row
+    from qdp.study.report import _follow_up
+    shaky = _later_claims().iloc[0].copy()
+    shaky["robust"] = False  # decided on its primary reading only: cited with that qualifier
+    assert "paired by seed (its primary reading; not every reading agrees): Δ 9.6" in _follow_up("confirm2", shaky)
     assert "Of the <b>3</b> claims judged here, <b>0</b> reproduced" in text  # its own counts stay
     build(page, "replication", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x"})
     assert "re-tested" not in page.read_text().lower()

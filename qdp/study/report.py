@@ -307,6 +307,9 @@ def _follow_up(study: str, row: pd.Series) -> str:
     """One follow-up's verdict, linked to its report (its claim's words on hover): 'confirm2: reproduced on 30 seeds,
     paired by seed: Δ 9.6 [6.2, 13.0] (95%)'."""
     paired = ", paired by seed" if str(row.get("paired")) == "True" else ""
+    decided = str(row.get("headline", row.get("verdict"))) in ("reproduced", "not reproduced")
+    if decided and str(row.get("robust")) == "False":  # its primary reading's verdict, not every reading's
+        paired += " (its primary reading; not every reading agrees)"
     measured = _measured(row)
     measured = f": {html.escape(measured)}" if measured != "—" else ""
     return (f"<a href='../{html.escape(study)}/index.html#claims' title='{html.escape(str(row.get('text')))}'>"
@@ -347,6 +350,8 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
         said = str(claim.get("headline", verdict)) if not pd.isna(claim.get("headline", verdict)) else verdict
         colour = VERDICTS.get(said, "#fff")
         shown = "not run in this study" if said == "not run in this profile" else said  # claims.csv's old word
+        if claim.get("source") == "extension":  # a claim of this study's own holds or not; only the paper's reproduce
+            shown = {"reproduced": "holds", "not reproduced": "does not hold"}.get(shown, shown)
         censored = claim.get("censored", 0)
         seeds = number(claim.get("seeds"), "seeds")
         if censored and claim.get("kind") == "value":
@@ -608,7 +613,8 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
         said.append("this report was <b>built from a modified tree</b> (uncommitted changes: its tables may not "
                     "match any commit)")
     if dirty:
-        said.append(f"cells trained from a modified tree: {html.escape(', '.join(dirty))}")
+        said.append(f"cells trained from a modified tree (code that differed from its recorded commit, so the commit "
+                    f"alone may not reproduce them; the paths changed are named): {html.escape(', '.join(dirty))}")
     return f"<p style='background:#f6d5d5;padding:6px'>Warning: {'; '.join(said)}.</p>" if said else ""
 
 
