@@ -85,6 +85,8 @@ def test_sample_efficiency_reads_each_seeds_last_evaluation_up_to_each_fraction_
 
 
 def test_compute_builds_every_table_from_the_same_per_seed_rows():
+    import dataclasses
+
     from qdp.study.cost import render_fps
     from qdp.study.tables import compute
     from qdp.tasks import get_card
@@ -94,7 +96,8 @@ def test_compute_builds_every_table_from_the_same_per_seed_rows():
                                                     "lunarlander": {"td3": -100.0, "phrl": 100.0}})
     experts = {"pendulum": {"expert": {"eval_mean": -150.0}}, "lunarlander": {"expert": {"eval_mean": 200.0}}}
     randoms = {"pendulum": {"mean": -1300.0}, "lunarlander": {"mean": -200.0}}
-    cards = {t: get_card(t) for t in tasks}
+    # the paper's length here: the runs' 200 env steps (a shorter run is an early phase, its final score not judged)
+    cards = {t: dataclasses.replace(get_card(t), budgets={"paper": 200}) for t in tasks}
     claim = {"id": "c", "task": "lunarlander", "source": "", "kind": "more", "metric": "final_score",
              "method": "phrl", "versus": "td3", "text": ""}
     result = compute(episodes, evals, cards, experts, randoms, {t: 200 for t in tasks}, methods, [claim],
@@ -149,7 +152,7 @@ def test_compute_is_deterministic_in_its_seed_and_judges_claims_at_each_tasks_pa
     experts = {"pendulum": {"expert": {"eval_mean": -150.0}}, "lunarlander": {"expert": {"eval_mean": 200.0}}}
     randoms = {"pendulum": {"mean": -1300.0}, "lunarlander": {"mean": -200.0}}
     # the paper's figures span 10 episodes here: a claim still open after the runs' 20 cannot be decided by budget
-    cards = {t: dataclasses.replace(get_card(t), paper_episodes=10) for t in tasks}
+    cards = {t: dataclasses.replace(get_card(t), paper_episodes=10, budgets={"paper": 200}) for t in tasks}
     claims = [{"id": "s", "task": "pendulum", "source": "", "kind": "more", "metric": "success_rate",
                "method": "phrl", "versus": "td3", "text": ""},
               {"id": "c", "task": "lunarlander", "source": "", "kind": "less", "metric": "convergence",

@@ -475,7 +475,8 @@ def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile",
                            "paired": bool(claim.get("paired"))})
-    table = pd.DataFrame(rows)
+    table = pd.DataFrame(rows, columns=None if rows else ["id", "task", "source", "kind", "metric", "text",
+                                                          "paper_value", "seeds", "censored", "verdict", "paired"])
     for column in ("p_value", "p_against"):
         if column not in table:
             table[column] = np.nan
