@@ -130,7 +130,8 @@ def test_a_study_of_many_methods_keeps_its_legend_and_names_off_the_data(tmp_pat
     assert figures._line("phrl", ["phrl", "td3"]) == figures._line("phrl", ["qdp-hrl", "x", "phrl"]) == \
         {"color": "C2", "ls": "-"}
     assert figures._line("novelty", ["td3", "risk", "novelty"]) == figures._line("novelty", ["novelty", "risk"])
-    assert study(5) == ([False, False], {(25.0, "center")}, 5)  # 6 and 5: on them, as before
+    assert study(5) == ([False, True], {(25.0, "center")}, 5)  # 6 and 5: reward's on the axes; suggestions' always
+    # beside them (cumulative curves leave no corner empty on every task: Pendulum's PHRL curve was covered)
 
 
 def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_path, monkeypatch):

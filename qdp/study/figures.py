@@ -51,10 +51,10 @@ def _name(task: str) -> str:
     return task_name(task)
 
 
-def _legend(ax) -> None:
+def _legend(ax, beside: bool = False) -> None:
     """The axes' legend: on the axes where it is short, beside them (right, top-aligned) where it has more than
-    CROWDED entries."""
-    if len(ax.get_legend_handles_labels()[1]) > CROWDED:
+    CROWDED entries or where `beside` (curves that fill every corner)."""
+    if beside or len(ax.get_legend_handles_labels()[1]) > CROWDED:
         ax.legend(fontsize=LEGEND - 1, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     else:
         ax.legend(fontsize=LEGEND)
@@ -158,7 +158,7 @@ def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
     ax.set_xlabel("training episode")
     ax.set_ylabel("cumulative advice (steps advised)")
     ax.set_title(f"{_name(task)}: suggestions")
-    _legend(ax)
+    _legend(ax, beside=True)  # cumulative curves leave no corner empty on every task (Pendulum's PHRL was covered)
     _save(fig, path)
 
 
