@@ -66,7 +66,9 @@
 # step_cost.py): per seed QDP-HRL ~2.1 h, QDP-subHRL ~2.1 h, TD3 ~1.4 h, PHRL ~1.4 h, phrl-matched ~1.4 h; per method
 # 5 seeds: QDP-HRL 10.3, TD3 7.1, PHRL 7.2, QDP-subHRL 10.3, phrl-matched 7.2 job-hours; the first three 24.6
 # job-hours = ~12.3 h of the machine, all five ~21 h. A job lost to a fresh machine costs at most ~2.1 h.
-# Measured hours: to be written here as the jobs finish (qdp status).
+# Measured hours (the cells' own wall_time, over the sessions a job spanned): QDP-HRL seed 1 2.43 h, seed 2 2.44 h
+# (112-128 env steps/s per job beside the other, 84-100 while report rebuilds or the test suite shared the cores);
+# the rest as they finish (qdp status).
 name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
