@@ -17,7 +17,7 @@ import pandas as pd
 
 from qdp import files
 from qdp.study import answer
-from qdp.study.answer import cell_record, headlines
+from qdp.study.answer import TASK_NAMES, cell_record, headlines
 from qdp.study.claims import EARLY, LACK, MIN_SEEDS, NOMINAL_ONLY, paired_values
 from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
@@ -25,8 +25,7 @@ from qdp.study.runs import METHOD_LABELS as METHODS
 from qdp.study.verdicts import t_interval
 from qdp.tasks import get_card
 
-TASKS = {"pendulum": "Pendulum", "lunarlander": "LunarLander (continuous)",
-         "bipedal_hardcore": "BipedalWalker hardcore", "walker2d": "Walker2d"}
+TASKS = TASK_NAMES  # (qdp.study.answer spells the tasks' display names once)
 TITLE, EXTENSIONS = StudyConfig.title, StudyConfig.extensions  # config/schema.yaml's defaults: the replication's
 EARLY_TITLE = "How do the methods start? (an early-phase run, not a replication)"
 """The heading of a study with the default title whose every task is an early phase (answer.study_kind)."""
