@@ -383,8 +383,14 @@ def test_a_convergence_claim_is_rarely_wrong_on_null_data_whatever_the_methods_b
     from qdp.study.claims import judge_reading
 
     claim = {"kind": "less", "method": "a", "versus": "b", "metric": "convergence_first"}
-    verdict = [judge_reading(claim, table, "convergence_first", "mean")["verdict"]
-               for table in _censored_studies(a_budgets, b_budgets, TRIALS[10])]
+    verdict, uncut = [], []
+    for table in _censored_studies(a_budgets, b_budgets, TRIALS[10]):
+        verdict.append(judge_reading(claim, table, "convergence_first", "mean")["verdict"])
+        a, b = (table[table["method"] == m] for m in ("a", "b"))  # Gehan's test at each seed's own budget, for contrast
+        bound = [np.where(t["convergence_first"].notna(), t["convergence_first"], t["episodes"]) for t in (b, a)]
+        uncut.append(verdicts.gehan_p(bound[0], b["convergence_first"].notna(), bound[1],
+                                      a["convergence_first"].notna()) <= verdicts.ALPHA)
     rate = float(np.mean(np.array(verdict) == "reproduced"))
-    print(f"\nn = 10, budgets a {a_budgets}, b {b_budgets}: false 'a converges earlier' {rate:.3f}")
+    print(f"\nn = 10, budgets a {a_budgets}, b {b_budgets}: false 'a converges earlier' {rate:.3f} over the common "
+          f"horizon; {np.mean(uncut):.3f} for Gehan's p alone at each seed's own budget")
     assert rate <= 0.05 + _allowance(10), rate
