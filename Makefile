@@ -7,11 +7,13 @@ STAMP  := $(VENV)/.installed
 
 install: $(STAMP)
 
-$(STAMP): pyproject.toml constraints.txt
+$(STAMP): pyproject.toml constraints.txt examples/qdp-aim/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -c constraints.txt torch==2.13.0
 	$(VENV)/bin/pip install -q -c constraints.txt -e ".[test]"
+	# the example plugin (docs/plugins.md): tests/test_plugins.py runs it through entry points
+	$(VENV)/bin/pip install -q --no-deps --no-build-isolation -e examples/qdp-aim
 	touch $@
 
 test: $(STAMP) lint
@@ -21,7 +23,7 @@ test-fast: $(STAMP)
 	$(VENV)/bin/python -m pytest -q -m "not slow"
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check qdp tests analysis scripts
+	$(VENV)/bin/ruff check qdp tests analysis scripts examples
 	$(VENV)/bin/snakemake --lint  # its rule/def regexes also match comments and messages in rules/*.smk
 
 # the rules call `qdp`, so the venv's bin goes first on PATH

@@ -102,7 +102,7 @@ properties:
       additionalProperties: false
       required: [method]
       properties:
-        method: {type: string, enum: [td3, phrl, qdp-hrl, qdp-subhrl]}
+        method: {type: string, description: 'A registered method (td3, phrl, qdp-hrl, qdp-subhrl, or a plugin''s; qdp keys lists them).'}
         set: {type: object}
         task_set:
           type: object

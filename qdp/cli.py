@@ -1,4 +1,4 @@
-"""The `qdp` command line: train, pretrain, evaluate, tasks, keys, status (and bench).
+"""The `qdp` command line: train, pretrain, evaluate, export, tasks, keys, status, cost (and bench).
 
 Bad input (unknown task, method or config key, wrong type, missing or corrupt expert) ends with one
 line on stderr and exit code 2, never a traceback.
@@ -56,7 +56,7 @@ def cmd_train(args) -> int:
         print(f"qdp: note: --expert is not used: method '{config.method}' asks no advice", file=sys.stderr)
     out = Path(args.out)
     if RunDir.completion_marker(out, config.seeds).exists() and not args.force:
-        _same_completed_config(out, config, args.expert)
+        RunDir(out, config.seeds).check_completed(config, args.expert)
         print(f"{out} already holds a completed run; use --force to train it again", file=sys.stderr)
         return 0
     trainer = Trainer(config, card, out, expert=args.expert, checkpoint_every=args.checkpoint_every,
@@ -86,31 +86,6 @@ def cmd_cost(args) -> int:
     return 0
 
 
-def _same_completed_config(out: Path, config, expert: str | None = None) -> None:
-    """A completed run in `out` must be of this config and, if `expert` is given, advised by that file (else a
-    ConfigError naming what differs)."""
-    import json
-
-    from qdp.config import to_dict
-    from qdp.engine.checkpoint import config_differences
-    from qdp.files import file_sha256
-
-    record = out / f"seed{config.seeds[-1]}" / "config.json"  # out/config.json is the last seed group's
-    try:
-        saved = json.loads(record.read_text())["config"]
-    except (OSError, ValueError, KeyError):
-        raise ConfigError(f"{out} holds a completed run without a readable {record.name}; use --force to train it "
-                          "again or another --out") from None
-    diff = config_differences(saved, json.loads(json.dumps(to_dict(config))))  # tuples as JSON lists
-    if diff:
-        raise ConfigError(f"{out} holds a completed run of another config (differs in: {', '.join(diff)}); use "
-                          "--force to replace it or another --out")
-    recorded = json.loads(record.read_text()).get("expert_sha256")
-    if expert and config.advice.gate != "never" and Path(expert).is_file() and recorded != file_sha256(expert):
-        raise ConfigError(f"{out} holds a completed run advised by another expert file than {expert} (SHA-256 "
-                          f"differs); use --force to replace it or another --out")
-
-
 def _sub(card) -> str:
     if card.subexpert_level is None:
         return f"{card.subexpert_target:g}"
@@ -132,17 +107,20 @@ def cmd_pretrain(args) -> int:
         reached = "reached" if r["target_reached"] else "NOT reached (best checkpoint kept)"
         print(f"{name}: target {r['target']} {reached} at step {r['step']} (seed {r['seed']}); "
               f"eval {r['eval_mean']:.1f} ± {r['eval_std']:.1f} over {record['evaluation']['episodes']} episodes")
+    rnd = record["random"]
+    print(f"random policy: eval {rnd['eval_mean']:.1f} ± {rnd['eval_std']:.1f} over {rnd['episodes']} episodes")
+    for role, found in record["problems"].items():
+        for problem in found:
+            print(f"qdp: warning: {role}: {problem}; `qdp train` and the study refuse to advise with it unless "
+                  "advice.expert_check is false", file=sys.stderr)
     return 0
 
 
 def cmd_evaluate(args) -> int:
-    import numpy as np
+    from qdp.api import evaluate
+    from qdp.tasks import get_card
 
-    from qdp.engine.evaluate import Evaluator, eval_reset_seeds
-    from qdp.engine.policy_io import load_policy
-    from qdp.tasks import env_dims, get_card
-
-    card = get_card(args.task)
+    get_card(args.task)
     if args.episodes <= 0:
         raise ConfigError(f"--episodes must be > 0, got {args.episodes}")
     if args.seed < 0:
@@ -151,22 +129,20 @@ def cmd_evaluate(args) -> int:
         raise ConfigError(f"--json {args.json} is a folder; give a file name")
     if args.json:
         _check_out(Path(args.json).resolve().parent, flag="--json's folder")
-    obs_dim, act_dim = env_dims(card)
-    actor = load_policy(Path(args.policy), card.id, obs_dim, act_dim)
-    evaluator = Evaluator(card, 1, actor.weights[0].device)
-    result = evaluator.run(actor, eval_reset_seeds(args.seed, args.episodes))
-    evaluator.close()
-    raw = result["return_raw"][0]
-    summary = {"task": card.id, "policy": args.policy, "episodes": args.episodes, "first_reset_seed": args.seed,
-               "mean": float(raw.mean()), "std": float(raw.std()),
-               "stderr": float(raw.std(ddof=1) / np.sqrt(len(raw))) if len(raw) > 1 else float("nan"),
-               "shaped_mean": float(result["return"][0].mean()), "returns": [float(x) for x in raw]}
-    print(f"{card.id}: {summary['mean']:.2f} ± {summary['std']:.2f} (raw return, {args.episodes} episodes, "
+    summary = evaluate(args.policy, args.task, args.episodes, args.seed)
+    print(f"{summary['task']}: {summary['mean']:.2f} ± {summary['std']:.2f} (raw return, {args.episodes} episodes, "
           f"reset seeds {args.seed}..{args.seed + args.episodes - 1})")
     if args.json:
         from qdp.files import write_json
 
         write_json(Path(args.json), summary)
+    return 0
+
+
+def cmd_export(args) -> int:
+    from qdp.api import export
+
+    print(f"wrote {export(args.folder, args.out, args.format)}")
     return 0
 
 
@@ -192,7 +168,26 @@ def cmd_keys(args) -> int:
         print(f"{key:30s} {value!s:12s} {documentation.get(key, '')}")
     for alias, key in ALIASES.items():
         print(f"{alias:30s} {'':12s} another name for {key}")
+    from qdp import plugins
+
+    for key, setting in plugins.setting_keys().items():
+        print(f"{key:30s} {setting.default!s:12s} {setting.doc}")
+    for kind, title in (("method", "methods"), ("rule", "query rules (advice.gate)"),
+                        ("advisor", "advisors (advice.advisor)")):
+        print(f"\n{title}:")
+        for name, part in plugins.parts(kind).items():
+            where = "" if part.origin == "qdp" else f"  [{part.origin}]"
+            print(f"  {name:28s} {_part_line(part)}{where}")
     return 0
+
+
+def _part_line(part) -> str:
+    """One line about a registered part: a method's delta, a rule's or advisor's first doc line."""
+    if part.kind == "method":
+        return ", ".join(f"{k}={v}" for k, v in part.target.items())
+    from qdp.plugins import first_sentence
+
+    return part.doc or first_sentence(part.load().__doc__)
 
 
 def cmd_status(args) -> int:
@@ -205,16 +200,16 @@ def cmd_status(args) -> int:
 
 def cmd_bench(args) -> int:
     from qdp.bench.command import main as bench_main
-    from qdp.config import METHODS
+    from qdp.plugins import methods
     from qdp.validation import check_device
 
     if any(e < 1 for e in args.seeds):
         raise ConfigError(f"--seeds are the seed counts E of the rows and must be >= 1, got {args.seeds}")
     if args.threads is not None and args.threads < 1:
         raise ConfigError(f"--threads must be >= 1, got {args.threads}")
-    unknown = [m for m in args.method if m not in METHODS]
+    unknown = [m for m in args.method if m not in methods()]
     if unknown:
-        raise ConfigError(f"unknown method '{unknown[0]}' in --method; known methods: {', '.join(METHODS)}")
+        raise ConfigError(f"unknown method '{unknown[0]}' in --method; known methods: {', '.join(methods())}")
     if args.whole_process and args.method != ["td3"]:
         raise ConfigError("--whole-process times TD3 only (it compares with SB3's TD3); drop --method")
     if args.whole_process and args.steps < 1:
@@ -272,6 +267,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("tasks", help="list the task cards")
     p.set_defaults(func=cmd_tasks)
+    p = sub.add_parser("export", help="write runs for another library (rliable's score matrices)")
+    p.add_argument("folder", help="a run's --out, a method's folder or a study's results tree")
+    p.add_argument("--format", default="rliable", choices=["rliable"])
+    p.add_argument("--out", required=True, help="the file to write (.npz)")
+    p.set_defaults(func=cmd_export)
     p = sub.add_parser("keys", help="list every config key with its default and meaning")
     p.set_defaults(func=cmd_keys)
 

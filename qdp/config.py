@@ -3,9 +3,10 @@
 The values' conversion and `--set` parsing are in qdp.overrides, the range checks in qdp.validation, the
 comparison of a saved config with ours (resume, completed runs) next to the checkpoint (qdp.engine.checkpoint).
 
-Every reading of the paper that SPEC.md fixes is a field here. A method (``td3``, ``phrl``,
-``qdp-hrl``, ``qdp-subhrl``) is a small dict of overrides on top of the defaults, never a subclass,
-so an ablation can not drift from the method it ablates.
+Every reading of the paper that docs/method.md fixes is a field here. A method (``td3``, ``phrl``,
+``qdp-hrl``, ``qdp-subhrl``, or one a plugin registers) is a small dict of overrides on top of the defaults, never
+a subclass, so an ablation can not drift from the method it ablates; the methods, query rules and advisors are
+registered in qdp.plugins, and a plugin part's own settings are the keys `plugin.<part>.<setting>`.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from qdp import plugins
 from qdp.errors import ConfigError
 from qdp.overrides import build, coerce, field_types, nest
 from qdp.validation import validate
@@ -71,13 +73,19 @@ class AdviceConfig:
     """When to ask for advice, who answers, and how advice enters the critic (SPEC §4)."""
 
     gate: str = "never"
-    """Query rule (the `QUERY_RULES` table, qdp/engine/advice/rules.py): `never` (TD3), `bernoulli` (PHRL), `qdp` (paper
-    eq. 6-8); `always` (every step the return gate is open), `novelty` (|Q1 - Q2| in the top `target_rate` of the
-    last `rule_window` steps), `risk` (min(Q1, Q2) of the agent's action in the bottom `target_rate`),
-    `hysteresis` (start on novelty's threshold, stop below the top-`stop_rate` threshold)."""
+    """Query rule (registered in qdp.plugins; the built-in ones in qdp/engine/advice/rules.py): `never` (TD3),
+    `bernoulli` (PHRL), `qdp` (paper eq. 6-8); `always` (every step the return gate is open), `novelty` (|Q1 - Q2|
+    in the top `target_rate` of the last `rule_window` steps), `risk` (min(Q1, Q2) of the agent's action in the
+    bottom `target_rate`), `hysteresis` (start on novelty's threshold, stop below the top-`stop_rate` threshold); a
+    plugin's rule by its registered name."""
     advisor: str = "expert"
     """Who answers: `expert` or `subexpert` (a pretrained policy), `human` (a person at a window, one seed),
-    `replay` (a recorded person's answers, `advice_log`), `clone` (a policy fitted to them)."""
+    `replay` (a recorded person's answers, `advice_log`), `clone` (a policy fitted to them); a plugin's advisor by its
+    registered name."""
+    expert_check: bool = field(default=True, metadata=EXECUTION)
+    """With `expert`/`subexpert`: refuse a policy file whose pretraining record (expert.json beside it) flags it: an
+    expert not clearly above the random policy, or a sub-optimal expert identical to the expert
+    (qdp.expert_check). false: advise with it anyway."""
     advice_log: str | None = None
     """With `replay` or `clone`: the advice_log.csv that a human run wrote."""
     human_timeout: float = 10.0
@@ -151,13 +159,22 @@ class AdviceConfig:
 
 
 @dataclass(frozen=True)
+class LogConfig:
+    """Writers beside the run's CSV logs (qdp.engine.loggers); they change nothing the run computes."""
+
+    tensorboard: str | None = field(default=None, metadata=EXECUTION)
+    """A folder for TensorBoard event files (DIR/<task>/<method>/seed<k>/: episodes.csv's and evals.csv's columns
+    as scalars at the env step); None: none. Needs the tensorboard package."""
+
+
+@dataclass(frozen=True)
 class RunConfig:
     """One training run: a task, a method, seeds and budgets."""
 
     task: str = "pendulum"
     """Task card id (see `qdp tasks`)."""
     method: str = "td3"
-    """Method id: td3, phrl, qdp-hrl or qdp-subhrl."""
+    """Method id: td3, phrl, qdp-hrl, qdp-subhrl, or a method a plugin registers (`qdp keys` lists them)."""
     seeds: tuple[int, ...] = (0,)
     """Seeds trained together in one process, batched."""
     total_steps: int = 10_000
@@ -178,19 +195,15 @@ class RunConfig:
     """TD3 hyper-parameters."""
     advice: AdviceConfig = field(default_factory=AdviceConfig)
     """Advice settings."""
+    log: LogConfig = field(default_factory=LogConfig)
+    """Writers beside the CSV logs (TensorBoard)."""
+    plugin: dict = field(default_factory=dict, hash=False)
+    """The settings of the run's plugin rule and advisor: part name -> {setting: value}, every setting of theirs
+    with the user's value or its default (keys `plugin.<part>.<setting>`, qdp.plugins); empty for built-in parts.
+    Left out of `to_dict` when empty, so the records of runs without plugins read as before."""
 
-
-METHODS: dict[str, dict[str, object]] = {
-    "td3": {"advice.gate": "never", "advice.advantage_loss": False},
-    "phrl": {"advice.gate": "bernoulli", "advice.advisor": "expert", "advice.advantage_loss": False},
-    "qdp-hrl": {"advice.gate": "qdp", "advice.advisor": "expert", "advice.advantage_loss": True},
-    "qdp-subhrl": {"advice.gate": "qdp", "advice.advisor": "subexpert", "advice.advantage_loss": True},
-}
-"""Each method as a delta over the defaults (SPEC §4)."""
 
 _CHOICES = {
-    "advice.gate": ("never", "bernoulli", "qdp", "always", "novelty", "risk", "hysteresis"),
-    "advice.advisor": ("expert", "subexpert", "human", "replay", "clone"),
     "advice.human_pace": ("pause", "takeover"),
     "advice.return_average": ("ema", "last"),
     "advice.advantage_critics": ("q1", "both"),
@@ -218,6 +231,8 @@ def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
     """All settable dotted keys of a config class, mapped to their type."""
     out: dict[str, object] = {}
     for name, tp in field_types(cls).items():
+        if cls is RunConfig and name == "plugin":  # its keys are the registered parts' (`plugin_keys`)
+            continue
         if dataclasses.is_dataclass(tp):
             out.update(flat_keys(tp, f"{prefix}{name}."))
         else:
@@ -232,8 +247,9 @@ ALIASES = {"advice.rule": "advice.gate"}
 def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
     """Resolve a RunConfig: defaults, then the method's delta, then the user's overrides.
 
-    `overrides` maps dotted keys (``advice.queue_prefill``) to values, either typed or strings; an alias
-    (`ALIASES`) stands for its key. Unknown keys, wrong types and invalid choices raise ConfigError naming the key.
+    `overrides` maps dotted keys (``advice.queue_prefill``, a plugin's ``plugin.aim.delta``) to values, either typed
+    or strings; an alias (`ALIASES`) stands for its key. Unknown keys, wrong types and invalid choices raise
+    ConfigError naming the key; so does a plugin setting of a part the run does not use.
     """
     overrides = dict(overrides or {})
     for alias, key in ALIASES.items():
@@ -243,15 +259,14 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
                                   f"({overrides[alias]} and {overrides[key]}); give one")
             overrides[key] = overrides.pop(alias)
     known = flat_keys()
-    for key in overrides:
+    method = str(overrides.get("method", RunConfig.method))
+    merged = {**plugins.get("method", method).target, **overrides}
+    own = {key: merged.pop(key) for key in list(merged) if key.startswith("plugin.")}
+    for key in merged:
         if key not in known:
             close = [k for k in known if k.split(".")[-1] == key.split(".")[-1]]
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise ConfigError(f"unknown config key '{key}'{hint}; see `qdp keys`")
-    method = str(overrides.get("method", RunConfig.method))
-    if method not in METHODS:
-        raise ConfigError(f"unknown method '{method}'; known methods: {', '.join(METHODS)}")
-    merged = {**METHODS[method], **overrides}
     typed = {key: coerce(key, value, known[key]) for key, value in merged.items()}
     if typed.get("advice.human_pace") == "realtime":
         raise ConfigError("advice.human_pace=realtime was redone as `takeover` (2026-12-17): the env runs live and "
@@ -260,13 +275,51 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
         if key in typed and typed[key] not in choices:
             raise ConfigError(f"config key '{key}' must be one of {', '.join(choices)}, got {typed[key]!r}")
     config = build(RunConfig, nest(typed))
+    config = dataclasses.replace(config, plugin=_plugin_settings(config.advice, own))
     validate(config)
     return config
 
 
+def _plugin_settings(advice: AdviceConfig, given: dict[str, object]) -> dict[str, dict[str, object]]:
+    """The run's parts checked against the registry (advice.gate, advice.advisor) and the settings of those that
+    declare any: each setting the user's value (`given`, keys `plugin.<part>.<setting>`) or its default."""
+    rules, advisors = plugins.parts("rule"), plugins.parts("advisor")
+    for key, value, known in (("advice.gate", advice.gate, ["never", *rules]),
+                              ("advice.advisor", advice.advisor, list(advisors))):
+        if value not in known:
+            raise ConfigError(f"config key '{key}' must be one of {', '.join(known)}, got {value!r} (a plugin's part "
+                              "is found through its package's entry point, or registered with qdp.plugins)")
+    used = {} if advice.gate == "never" else {advice.gate: rules[advice.gate]}
+    used.setdefault(advice.advisor, advisors[advice.advisor])
+    for key in given:
+        _, part, setting = (key.split(".", 2) + ["", ""])[:3]
+        if part not in used:
+            other = "; " + ", ".join(n for n, p in used.items() if p.settings) if any(p.settings for p in
+                                                                                      used.values()) else ""
+            raise ConfigError(f"config key '{key}': this run uses no part '{part}' (advice.gate={advice.gate}, "
+                              f"advice.advisor={advice.advisor}){other}; see `qdp keys`")
+        if setting not in used[part].settings:
+            raise ConfigError(f"unknown config key '{key}'; {part}'s settings: "
+                              f"{', '.join(used[part].settings) or 'none'} (see `qdp keys`)")
+    out = {}
+    for name, part in used.items():
+        if part.settings:
+            mine = {key.split(".", 2)[2]: value for key, value in given.items() if key.split(".")[1] == name}
+            out[name] = plugins.plugin_settings(part, mine)
+    return out
+
+
 def to_dict(config: RunConfig) -> dict:
-    """A JSON-ready nested dict of the config."""
-    return dataclasses.asdict(config)
+    """A JSON-ready nested dict of the config (no `plugin` entry when the run uses no plugin settings)."""
+    out = dataclasses.asdict(config)
+    if not out["plugin"]:
+        del out["plugin"]
+    return out
+
+
+def methods() -> dict[str, dict[str, object]]:
+    """Each registered method's config delta, by name (qdp.plugins)."""
+    return plugins.methods()
 
 
 def config_hash(config: dict) -> str:

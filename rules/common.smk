@@ -2,7 +2,8 @@
 import re
 from pathlib import Path
 
-from qdp.config import METHODS, make_config
+from qdp import expert_check, plugins
+from qdp.config import make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
 from qdp.study.design import StudyConfig
@@ -67,9 +68,10 @@ def get_set_args(wildcards):
 
 
 def get_advisor_file(method):
-    """Which expert file a method's advisor reads (None when it takes no advice), from qdp's method deltas."""
+    """Which file under experts/<task>/ a method's advisor reads (None when it takes no advice or reads none, like
+    a plugin advisor with its own file), from the method's delta and the advisor's registration (qdp.plugins)."""
     advice = get_method_config(method).advice
-    return None if advice.gate == "never" else f"{advice.advisor}.pt"
+    return None if advice.gate == "never" else plugins.get("advisor", advice.advisor).expert_file
 
 
 def get_advisor_input(wildcards):
@@ -126,6 +128,7 @@ def refuse_partial_experts(wildcards):
 # check the config's tasks and methods before any job is scheduled
 for _task in STUDY.tasks:
     get_card(_task)
+METHODS = plugins.methods()  # the registered methods' deltas (a plugin's, from its entry point, included)
 _DEFINING = sorted({key for delta in METHODS.values() for key in delta} | {"method"})  # what makes a method itself
 _STUDY_SETS = [("set", STUDY.set)] + [(f"task_set.{t}", s) for t, s in STUDY.task_set.items()]
 _VARIANT_TASK_SETS = [(f"variants.{n}.task_set.{t}", n, t, s) for n, v in STUDY.variants.items()
@@ -151,6 +154,20 @@ for _method in STUDY.methods:
         raise ValueError(f"config lists unknown method '{_method}'; known: {', '.join(METHODS)} and variants")
     for _task in STUDY.tasks:
         get_method_config(_method, _task)
+# an advisor's pretrained file that its record flags (near-random expert, sub-optimal expert = expert) is refused
+# here, in one line, unless the method's config sets advice.expert_check false (qdp.expert_check)
+for _method in STUDY.methods:
+    for _task in STUDY.tasks:
+        _config = get_method_config(_method, _task)
+        _file = get_advisor_file(_method)
+        if _file is None or not _config.advice.expert_check:
+            continue
+        _found = expert_check.check_file(Path(EXPERTS) / _task / _file, _config.advice.advisor,
+                                         get_card(_task).expert_target)
+        if _found:
+            raise ValueError(expert_check.refusal(_found, f"{_task}/{_method}: {EXPERTS}/{_task}/{_file}",
+                                                  f"set: {{advice.expert_check: false}} in the study config (or "
+                                                  f"the variant's)"))
 for _method in MATCHED:
     _target = STUDY.variants[_method]["match_advice"]
     if _target not in STUDY.methods or _target in MATCHED:

@@ -9,7 +9,6 @@ import torch
 
 from conftest import TINY
 from qdp.config import AdviceConfig, make_config
-from qdp.engine.advice import gates
 from qdp.engine.advice.advisors import (
     Abstain,
     Advisor,
@@ -219,7 +218,7 @@ def test_the_advice_path_passes_start_interrupt_and_close_and_averages_the_known
             self.calls.append("close")
 
     hooks = Hooks()
-    advice = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), hooks, None, None, CPU)
+    advice = Advice(AdviceConfig(), 0.0, 3, None, hooks, None, CPU)
     advice.start(), advice.interrupt(), advice.close()
     assert hooks.calls == ["start", "interrupt", "close"]
     with warnings.catch_warnings():  # NaN before any episode ended, and no "mean of empty slice" in the log
@@ -227,7 +226,7 @@ def test_the_advice_path_passes_start_interrupt_and_close_and_averages_the_known
         assert advice.mean_r_episode() != advice.mean_r_episode()
     advice.r_episode[:] = [float("nan"), 2.0, 5.0]
     assert advice.mean_r_episode() == 3.5
-    silent = Advice(AdviceConfig(), 0.0, 3, gates.empty_queue(3, 2), None, None, None, CPU)  # TD3: no advisor
+    silent = Advice(AdviceConfig(), 0.0, 3, None, None, None, CPU)  # TD3: no advisor
     silent.start(), silent.interrupt(), silent.close()
 
 
@@ -300,7 +299,7 @@ def test_the_delay_model_keeps_its_state_on_the_runs_device_and_passes_episode_e
 
 def test_the_advice_path_checkpoints_its_advisors_state():
     def advice_with(advisor):
-        return Advice(AdviceConfig(), 0.0, 2, gates.empty_queue(2, 2), advisor, None, None, CPU)
+        return Advice(AdviceConfig(), 0.0, 2, None, advisor, None, CPU)
 
     first = Fixed([[0.0], [0.0]])
     first.state = {"calls": 5}
@@ -310,21 +309,21 @@ def test_the_advice_path_checkpoints_its_advisors_state():
 
 
 def test_the_qdp_rule_reads_the_critics_at_the_agents_action_of_several_dimensions():
-    from qdp.engine.advice.rules import _ask_qdp
+    from qdp.engine.advice.pipeline import build_rule
     from qdp.engine.networks import TwinCritic
 
     critic = TwinCritic(3, 2, 8, [torch.Generator().manual_seed(s) for s in (0, 1)])
     obs = torch.tensor([[0.1, -0.2, 0.3], [1.0, 0.5, -0.5]])
     agent = torch.tensor([[0.9, -0.9], [-0.3, 0.6]])
-    advice = Advice(dataclasses.replace(AdviceConfig(), queue_len=2), 0.0, 2, gates.empty_queue(2, 2), Fixed([[0.0]]),
-                    None, None, CPU)
+    config = dataclasses.replace(AdviceConfig(), gate="qdp", queue_len=2)
+    advice = Advice(config, 0.0, 2, build_rule(config, (0, 1), 3, 2, 0.0, {}, CPU), Fixed([[0.0]]), None, CPU)
     with torch.no_grad():
-        ask = _ask_qdp(advice, obs, agent, critic)
+        ask = advice.rule.ask(advice.inputs(obs, agent, critic))
         q = torch.stack([critic.q(obs[k].view(1, 1, 3).repeat(2, 1, 1), agent[k].view(1, 1, 2).repeat(2, 1, 1))[k, :, 0]
                          for k in range(2)])
     assert ask.tolist() == [True, True]  # an empty queue blocks nothing, the gate is open before any episode
-    assert torch.allclose(advice.counters["dis_sum"], q[:, 0] - q[:, 1])  # I(s) = Q1(s, a) - Q2(s, a)
-    assert torch.allclose(advice.queue[:, -1], q[:, 0] - q[:, 1])
+    assert torch.allclose(advice.rule.sums["disagreement"], q[:, 0] - q[:, 1])  # I(s) = Q1(s, a) - Q2(s, a)
+    assert torch.allclose(advice.rule.queue[:, -1], q[:, 0] - q[:, 1])
 
 
 def test_every_state_tensor_of_the_advice_path_and_buffers_lives_on_the_runs_device():
@@ -332,7 +331,7 @@ def test_every_state_tensor_of_the_advice_path_and_buffers_lives_on_the_runs_dev
 
     meta = torch.device("meta")
     replay, human = ReplayBuffer(2, 8, 3, 1, meta), AdviceBuffer(2, 8, 3, 1, meta)
-    advice = Advice(AdviceConfig(), 0.0, 2, torch.zeros(2, 3, device=meta), None, human, None, meta)
+    advice = Advice(AdviceConfig(), 0.0, 2, None, None, human, meta)
     tensors = {**{f"replay.{k}": getattr(replay, k) for k in ReplayBuffer.FIELDS},
                **{f"human.{k}": getattr(human, k) for k in AdviceBuffer.FIELDS},
                **{f"counter.{k}": v for k, v in advice.counters.items()},
@@ -347,7 +346,7 @@ def test_a_runs_advice_path_is_built_on_its_device_and_a_person_logs_into_its_fo
     advice = Advice.for_run(config, get_card("pendulum"), 3, 1, 8, streams, None, meta)
     assert isinstance(advice.advisor, PolicyAdvisor)  # the shipped expert, moved to the run's device
     assert {p.device.type for p in advice.advisor.actor.parameters()} == {"meta"}
-    assert advice.human.obs.device.type == "meta" and advice.queue.device.type == "meta"
+    assert advice.human.obs.device.type == "meta" and advice.rule.queue.device.type == "meta"
     assert advice.counters["asked"].device.type == "meta" and advice.r_episode_t.device.type == "meta"
     phrl = make_config({"task": "pendulum", "method": "phrl", "seeds": (0, 1), **TINY})
     assert Advice.for_run(phrl, get_card("pendulum"), 3, 1, 8, streams, None, meta).human is None  # no B_h: no A loss
@@ -366,7 +365,7 @@ def test_a_runs_advice_path_is_built_on_its_device_and_a_person_logs_into_its_fo
 def test_end_episodes_folds_only_the_finished_seeds_by_hand():
     config = dataclasses.replace(AdviceConfig(), return_average="last")
     delayed = Delay(Echo(), 2, 2, 1, CPU)
-    advice = Advice(config, 0.0, 2, gates.empty_queue(2, 2), delayed, None, None, CPU)
+    advice = Advice(config, 0.0, 2, None, delayed, None, CPU)
     delayed(torch.zeros(2, 1), AGENT, ASK, 1)  # both seeds one step into their episodes
     counts = {"advised": np.array([3, 4]), "asked": np.array([5, 6])}
     advice.end_episodes([0], counts, np.array([10.0, 99.0]))

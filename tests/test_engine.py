@@ -450,7 +450,7 @@ def test_queue_prefill_and_absolute_disagreement_reach_the_gate(tmp_path, policy
     config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 5, **TINY,
                           "advice.queue_prefill": 10, "advice.disagreement_abs": True})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "q", expert=policy_file("pendulum"))
-    queue = trainer.advice.queue.clone()
+    queue = trainer.advice.rule.queue.clone()
     trainer.run()
     trainer.close()
     assert torch.equal(queue, gates.empty_queue(2, 15, 10))  # 5 slots of -inf, then 10 zeros

@@ -77,12 +77,12 @@ def test_the_novelty_ensemble_adds_no_read_back(tmp_path, policy_file, count_rea
     for _ in range(80):  # past learning start (50 steps): the members' Adam states exist
         trainer.step_once()
     calls, skip = count_reads
-    for opt in (trainer.learner.actor_opt, trainer.learner.critic_opt, trainer.advice.ensemble.opt):
+    for opt in (trainer.learner.actor_opt, trainer.learner.critic_opt, trainer.advice.rule.ensemble.opt):
         skip.update(id(state["step"]) for state in opt.state.values())
     calls.clear()
     steps = 40  # steps 81-120: the window is rescored before step 101's score
     for _ in range(steps):
         trainer.step_once()
     trainer.close()
-    assert trainer.advice.ensemble.seen == 120
+    assert trainer.advice.rule.ensemble.seen == 120
     assert dict(calls) == {"cpu": steps, "numpy": steps}, dict(calls)

@@ -1,5 +1,6 @@
 """The run's state owners: each part's state_dict round trip, and a checkpoint of the code before them loads."""
 
+import dataclasses
 import shutil
 from pathlib import Path
 
@@ -10,8 +11,7 @@ import torch
 
 from conftest import TINY, make_policy_file
 from qdp.config import make_config
-from qdp.engine.advice.gates import empty_queue
-from qdp.engine.advice.pipeline import Advice
+from qdp.engine.advice.pipeline import Advice, build_rule
 from qdp.engine.buffers import AdviceBuffer, ReplayBuffer
 from qdp.engine.episodes import EpisodeBook
 from qdp.engine.rng import Stream, Streams
@@ -50,11 +50,14 @@ def test_advice_buffer_and_advice_round_trip():
     config = make_config({"method": "qdp-hrl"}).advice
     human = AdviceBuffer(2, 4, 3, 1, dev)
     human.add(torch.ones(2, 3), torch.ones(2, 1), torch.tensor([True, False]))
-    a = Advice(config, -800.0, 2, empty_queue(2, 15, 3), None, human, None, dev)
-    a.queue[:, -1] = 2.5
+    def rule(prefill):
+        return build_rule(dataclasses.replace(config, queue_prefill=prefill), (0, 1), 3, 1, -800.0, {}, dev)
+
+    a = Advice(config, -800.0, 2, rule(3), None, human, dev)
+    a.rule.queue[:, -1] = 2.5
     a.counters["asked"] += torch.tensor([1.0, 2.0])
     a.end_episodes([1], a.episode_counts(), np.array([-100.0, -200.0]))
-    b = Advice(config, -800.0, 2, empty_queue(2, 15, 0), None, AdviceBuffer(2, 4, 3, 1, dev), None, dev)
+    b = Advice(config, -800.0, 2, rule(0), None, AdviceBuffer(2, 4, 3, 1, dev), dev)
     b.load_state_dict(a.state_dict())
     assert same(a.state_dict(), b.state_dict())
     assert b.queries_total.tolist() == [0, 2] and np.isnan(b.r_episode[0]) and b.r_episode[1] == -200.0

@@ -7,10 +7,11 @@ import pytest
 import torch
 from test_advisors import Fixed
 
+from qdp import plugins
 from qdp.config import AdviceConfig, make_config
 from qdp.engine.advice import gates
-from qdp.engine.advice.pipeline import Advice
-from qdp.engine.advice.rules import QUERY_RULES
+from qdp.engine.advice.pipeline import Advice, build_rule
+from qdp.engine.rng import training_streams
 from qdp.errors import ConfigError
 
 CPU = torch.device("cpu")
@@ -27,16 +28,22 @@ class Critic:
         return self.values.unsqueeze(2).clone()
 
 
+QUERY_RULES = tuple(plugins.parts("rule"))
+"""Every registered rule (the built-in ones, and any plugin installed beside)."""
+BUILT_IN = ("qdp", "bernoulli", "always", "novelty", "risk", "hysteresis")
+
+
 def advice_for(rule, seeds=2, **extra):
-    config = dataclasses.replace(AdviceConfig(), gate=rule, **extra)
-    return Advice(config, 0.0, seeds, gates.empty_queue(seeds, 2), Fixed([[0.5]] * seeds, (True,) * seeds), None,
-                  None, CPU)
+    config = dataclasses.replace(AdviceConfig(), gate=rule, **{"queue_len": 2, **extra})
+    streams = training_streams(tuple(range(seeds)), 1, 4, 16, CPU)
+    query = build_rule(config, tuple(range(seeds)), 3, 1, 0.0, streams, CPU)
+    return Advice(config, 0.0, seeds, query, Fixed([[0.5]] * seeds, (True,) * seeds), None, CPU)
 
 
 def step(advice, critic, q):
     critic.values = torch.tensor(q, dtype=torch.float32)
     obs, agent = torch.zeros(len(q), 3), torch.zeros(len(q), 1)
-    return QUERY_RULES[advice.config.gate](advice, obs, agent, critic).tolist()
+    return advice.rule.ask(advice.inputs(obs, agent, critic)).tolist()
 
 
 def test_the_window_threshold_by_hand():
@@ -84,8 +91,8 @@ def test_novelty_asks_in_the_top_rate_of_recent_disagreement():
     # seed 0: empty window asks; 3 > max{1}; 2 < 3; 4 > 3 (top 1 of 3: k = round(0.25 x 4) = 1); 2.5 < 4
     assert [a[0] for a in asks] == [True, True, False, True, False]
     assert [a[1] for a in asks] == [True, False, False, False, False]  # a tie never exceeds the threshold
-    assert advice.window[0].tolist() == [3.0, 2.0, 4.0, 2.5]  # the last rule_window scores, newest last
-    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([12.5, 5.0]))
+    assert advice.rule.window[0].tolist() == [3.0, 2.0, 4.0, 2.5]  # the last rule_window scores, newest last
+    assert torch.allclose(advice.rule.sums["disagreement"], torch.tensor([12.5, 5.0]))
 
 
 def test_risk_asks_where_the_pessimistic_value_is_low():
@@ -93,7 +100,7 @@ def test_risk_asks_where_the_pessimistic_value_is_low():
     # min(Q1, Q2) of seed 0: 5, 1, 3, 0.5 -> risk scores -5, -1, -3, -0.5: asks where it is lowest so far
     asks = [step(advice, critic, [[q, q + 1.0], [0.0, 0.0]]) for q in (5.0, 1.0, 3.0, 0.5)]
     assert [a[0] for a in asks] == [True, True, False, True]
-    assert torch.equal(advice.window[0, -4:], torch.tensor([-5.0, -1.0, -3.0, -0.5]))
+    assert torch.equal(advice.rule.window[0, -4:], torch.tensor([-5.0, -1.0, -3.0, -0.5]))
 
 
 def test_hysteresis_rule_switches_less_often_than_novelty():
@@ -133,13 +140,18 @@ def test_a_rules_window_and_switch_survive_a_checkpoint():
         step(advice, critic, [[d, 0.0], [0.0, d]])
     again = advice_for("hysteresis", seeds=2, rule_window=3)
     again.load_state_dict(advice.state_dict())
-    assert torch.equal(again.window, advice.window) and torch.equal(again.asking, advice.asking)
+    assert torch.equal(again.rule.window, advice.rule.window) and torch.equal(again.rule.asking, advice.rule.asking)
     old = advice.state_dict()
-    del old["window"], old["asking"]  # a checkpoint from before the zoo (qdp/bernoulli runs): the fresh state stays
-    advice_for("qdp").load_state_dict(old)
+    legacy = {**old, "queue": torch.tensor([[1.0, 2.0], [3.0, 4.0]]), "counters": {**old["counters"],
+                                                                                  "dis_sum": torch.tensor([5.0, 6.0])}}
+    del legacy["rule"]  # a checkpoint from before the zoo (qdp/bernoulli runs): Que and the sums at the top
+    qdp = advice_for("qdp")
+    qdp.load_state_dict(legacy)
+    assert qdp.rule.queue.tolist() == [[1.0, 2.0], [3.0, 4.0]] and qdp.rule.sums["disagreement"].tolist() == [5, 6]
 
 
 def test_each_rule_is_a_set_away_and_its_keys_are_checked():
+    assert set(BUILT_IN) <= set(QUERY_RULES)
     for rule in QUERY_RULES:
         assert make_config({"method": "qdp-hrl", "advice.gate": rule}).advice.gate == rule
     with pytest.raises(ConfigError, match="advice.gate"):
@@ -211,19 +223,19 @@ def test_novelty_and_hysteresis_read_the_size_of_the_disagreement_not_its_sign()
     advice, critic = advice_for("novelty", target_rate=0.25, rule_window=4), Critic()
     asks = [step(advice, critic, [[0.0, d], [0.0, 1.0]]) for d in (1.0, 3.0, 2.0, 4.0, 2.5)]
     assert [a[0] for a in asks] == [True, True, False, True, False]
-    assert advice.window[0].tolist() == [3.0, 2.0, 4.0, 2.5]
-    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([12.5, 5.0]))
+    assert advice.rule.window[0].tolist() == [3.0, 2.0, 4.0, 2.5]
+    assert torch.allclose(advice.rule.sums["disagreement"], torch.tensor([12.5, 5.0]))
     sequence = [1.0, 9.0, 6.0, 6.5, 6.0, 1.0, 1.2]
     advice, critic = advice_for("hysteresis", seeds=1, target_rate=0.2, stop_rate=0.6, rule_window=5), Critic()
     assert [step(advice, critic, [[0.0, d]])[0] for d in sequence] == [True, True, True, True, True, False, False]
-    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([sum(sequence)]))
+    assert torch.allclose(advice.rule.sums["disagreement"], torch.tensor([sum(sequence)]))
 
 
 def test_risk_logs_the_signed_disagreement_like_qdp():
     advice, critic = advice_for("risk", target_rate=0.25, rule_window=4), Critic()
     for q in (5.0, 1.0, 3.0, 0.5):
         step(advice, critic, [[q, q + 1.0], [2.0, 0.5]])
-    assert torch.allclose(advice.counters["dis_sum"], torch.tensor([-4.0, 6.0]))  # Q1 - Q2: -1 and +1.5, 4 steps
+    assert torch.allclose(advice.rule.sums["disagreement"], torch.tensor([-4.0, 6.0]))  # Q1 - Q2: -1 and +1.5, 4 steps
 
 
 def test_a_window_with_one_score_has_it_as_every_rates_threshold():
@@ -253,8 +265,8 @@ def test_an_ended_episode_forgets_only_its_seeds_prompt_and_hands_the_returns_to
             self.got = (list(done), returns)
 
     advisor = Recording([[0.5]] * 2)
-    advice = Advice(dataclasses.replace(AdviceConfig(), gate="qdp"), 0.0, 2, gates.empty_queue(2, 2), advisor, None,
-                    None, CPU)
+    config = dataclasses.replace(AdviceConfig(), gate="qdp", queue_len=2)
+    advice = Advice(config, 0.0, 2, build_rule(config, (0, 1), 3, 1, 0.0, {}, CPU), advisor, None, CPU)
     advice.prompted = torch.tensor([True, True])
     returns = np.array([-120.0, -80.0])
     advice.end_episodes([0], advice.episode_counts(), returns)

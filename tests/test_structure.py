@@ -67,8 +67,9 @@ def test_engine_does_not_import_the_study_side():
 
 def test_shared_modules_import_neither_wing():
     """The modules both wings use (config, tasks, wrappers, files, errors) sit below them: only the entry points
-    (`cli`, `bench`) reach into a wing from the top of qdp/."""
-    shared = {m for m in MODULES if m.count(".") == 1 and m not in ("qdp.engine", "qdp.study", "qdp.cli", "qdp.bench")}
+    (`cli`, `api`, `bench`) reach into a wing from the top of qdp/."""
+    entry = ("qdp.engine", "qdp.study", "qdp.cli", "qdp.api", "qdp.bench")
+    shared = {m for m in MODULES if m.count(".") == 1 and m not in entry}
     upward = sorted((m, d) for m in shared for d in GRAPH[m] if d.startswith(("qdp.engine", "qdp.study")))
     assert {"qdp.config", "qdp.tasks", "qdp.wrappers"} <= shared and upward == [], upward
 

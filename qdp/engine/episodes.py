@@ -6,9 +6,12 @@ from __future__ import annotations
 import numpy as np
 
 FIELDS = ("episode", "episode_start", "ep_return", "ep_raw")
-CRITIC_RULES = ("qdp", "novelty", "risk", "hysteresis")
-"""Query rules that read the twin critics: their episodes log the mean Q1 - Q2 (|Q1 - Q2| for novelty and
-hysteresis) as `disagreement_mean`."""
+
+
+def log_columns(logs: tuple[str, ...]) -> list[str]:
+    """The episodes.csv columns a query rule's per-episode logs add beyond the standard ones (`disagreement` is
+    the standard column disagreement_mean)."""
+    return [f"{name}_mean" for name in logs if name != "disagreement"]
 
 
 class EpisodeBook:
@@ -24,9 +27,11 @@ class EpisodeBook:
     def row(self, k: int, step: int, counts: dict[str, np.ndarray], advice, success_threshold: float, sigma: float,
             wall: float) -> dict:
         """Close seed k's episode at `step` and return its episodes.csv row (advice: the run's Advice, whose
-        totals and R_episode already include this episode)."""
+        totals and R_episode already include this episode; `counts` holds the rule's log sums as `log:<name>`: the
+        episode's means; disagreement_mean is NaN for a rule that logs no disagreement)."""
         length = step - self.episode_start[k]
         self.episode[k] += 1
+        means = {name[4:]: float(total[k] / length) for name, total in counts.items() if name.startswith("log:")}
         return {
             "episode": int(self.episode[k]), "step": step, "length": int(length),
             "return": float(self.ep_return[k]), "return_raw": float(self.ep_raw[k]),
@@ -35,9 +40,9 @@ class EpisodeBook:
             "queries": int(counts["asked"][k]), "queries_cumulative": int(advice.queries_total[k]),
             "rejected_gap": int(counts["rejected"][k]), "abstained": int(counts["abstained"][k]),
             "switches": int(counts["switches"][k]), "sigma": sigma,
-            "disagreement_mean": float(counts["dis_sum"][k] / length) if advice.config.gate in CRITIC_RULES
-            else float("nan"),
+            "disagreement_mean": means.pop("disagreement", float("nan")),
             "r_episode": float(advice.r_episode[k]), "wall_time": round(wall, 3),
+            **{f"{name}_mean": value for name, value in means.items()},
         }
 
     def start(self, k: int, step: int) -> None:

@@ -67,6 +67,14 @@ def eval_rows(result: dict[str, np.ndarray], step: int, success_threshold: float
     return rows
 
 
+def eval_return_rows(result: dict[str, np.ndarray], step: int, success_threshold: float,
+                     reset_seeds: np.ndarray) -> list[list[dict]]:
+    """Per seed, one eval_returns.csv row per evaluation episode from `Evaluator.run`'s result."""
+    return [[{"step": step, "episode": i + 1, "reset_seed": int(reset[i]), "return": float(ret[i]),
+              "return_raw": float(raw[i]), "success": int(raw[i] > success_threshold)} for i in range(ret.size)]
+            for ret, raw, reset in zip(result["return"], result["return_raw"], reset_seeds)]
+
+
 def periodic_eval_seeds(seeds: tuple[int, ...], episodes: int) -> np.ndarray:
     """(E, episodes) reset seeds of a training run's periodic evaluations: the same set at every evaluation."""
     return np.array([[derive_seed(s, "eval") % 2**31 + i for i in range(episodes)] for s in seeds], dtype=np.int64)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from qdp.config import to_dict
 from qdp.engine import checkpoint
+from qdp.engine.loggers import RunLoggers
 from qdp.engine.policy_io import save_actors
 from qdp.provenance import run_record
 
@@ -34,10 +35,12 @@ class RunLifecycle:
             self.advice.start()
             for k in range(self.E):
                 self.env_group.reset(k, 0)
+        self.loggers = RunLoggers(self.config, resume_step=self.step + 1 if self.step else None)
 
     def save_checkpoint(self) -> None:
         self.wall_offset = self._wall()
         checkpoint.save(self.dir.checkpoint, self.config, self.step, self.wall_offset, self.obs, self.parts())
+        self.loggers.flush()
 
     def load_checkpoint(self, path: Path) -> None:
         state = checkpoint.read(path, self.config, self.device)
@@ -57,6 +60,7 @@ class RunLifecycle:
         self.dir.publish()
 
     def close(self) -> None:
+        self.loggers.close()
         self.advice.close()
         self.env_group.close()
         self.evaluator.close()

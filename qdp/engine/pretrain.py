@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from qdp import expert_check
 from qdp.config import RunConfig, config_hash, to_dict
 from qdp.engine import checkpoint
 from qdp.engine.evaluate import RECORD_EVAL_SEED, Evaluator, eval_reset_seeds, random_policy_return
@@ -167,6 +168,10 @@ def finish(config: RunConfig, card: TaskCard, out: Path, found: dict, obs_dim: i
             "eval_shaped_mean": float(result["return"][0].mean()),
             "eval_returns": [float(x) for x in raw], "file": dest.name, "sha256": file_sha256(dest),
         }
+    mean, std = random_policy_return(card, eval_episodes, RECORD_EVAL_SEED)
+    record["random"] = {"eval_mean": mean, "eval_std": std, "episodes": eval_episodes,
+                        "first_reset_seed": RECORD_EVAL_SEED}
+    record["problems"] = expert_check.problems(record, card.expert_target)
     write_json(out / "expert.json", record)
     return record
 

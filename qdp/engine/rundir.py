@@ -10,7 +10,7 @@ import shutil
 from pathlib import Path
 
 from qdp.engine.checkpoint import config_differences
-from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, CsvLog
+from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, EVAL_RETURN_COLUMNS, CsvLog
 from qdp.errors import ConfigError
 from qdp.files import write_bytes, write_json
 
@@ -36,11 +36,15 @@ def _copy(src: Path, dst: Path) -> None:
 class RunDir:
     """The work folder of one seed group (several groups can fill one method folder) and its logs."""
 
-    def __init__(self, out: Path, seeds: tuple[int, ...]):
+    def __init__(self, out: Path, seeds: tuple[int, ...], extra_columns: list[str] | tuple = ()):
+        """extra_columns: episodes.csv's columns after the standard ones (a plugin rule's per-episode logs)."""
         self.out, self.seeds = Path(out), seeds
         self.partial = self.out / f".partial-s{'-'.join(map(str, seeds))}"
-        self.episode_logs = [CsvLog(self.partial / f"seed{s}" / "episodes.csv", EPISODE_COLUMNS) for s in seeds]
+        columns = EPISODE_COLUMNS + list(extra_columns)
+        self.episode_logs = [CsvLog(self.partial / f"seed{s}" / "episodes.csv", columns) for s in seeds]
         self.eval_logs = [CsvLog(self.partial / f"seed{s}" / "evals.csv", EVAL_COLUMNS) for s in seeds]
+        self.eval_return_logs = [CsvLog(self.partial / f"seed{s}" / "eval_returns.csv", EVAL_RETURN_COLUMNS)
+                                 for s in seeds]
         self._lock = None
 
     @property
@@ -80,23 +84,32 @@ class RunDir:
             log.reset()
 
     @property
+    def groups(self) -> list[list[CsvLog]]:
+        """The logs by kind, in the order a checkpoint records their sizes."""
+        return [self.episode_logs, self.eval_logs, self.eval_return_logs]
+
+    @property
     def logs(self) -> list[CsvLog]:
-        return self.episode_logs + self.eval_logs
+        return sum(self.groups, [])
 
     def state_dict(self) -> dict:
         """The logs' byte lengths and the SHA-256 of those bytes, forced to disk first (the checkpoint that records
         them must not outlive them)."""
         for log in self.logs:
             log.sync()
-        sizes = [[log.size() for log in self.episode_logs], [log.size() for log in self.eval_logs]]
+        sizes = [[log.size() for log in group] for group in self.groups]
         logs = zip(self.logs, sum(sizes, []))
         return {"sizes": sizes, "sha256": [log.digest(size) for log, size in logs]}
 
     def load_state_dict(self, state: dict | list) -> None:
         """Drop the rows written after the checkpoint. A log shorter than the checkpoint says it was (its rows are
         gone: resuming would log episodes that are not there), or whose checkpointed rows changed (a damaged or
-        edited file), is a ConfigError naming it. (Checkpoints before 2026-12-17 hold the sizes alone.)"""
+        edited file), is a ConfigError naming it. (Checkpoints before 2026-12-17 hold the sizes alone; those before
+        2026-12-24 no eval_returns.csv sizes: that log of a run resumed from one starts at the resume.)"""
         sizes, digests = (state, None) if isinstance(state, list) else (state["sizes"], state["sha256"])
+        for group in self.groups[len(sizes):]:  # a log the checkpoint predates starts afresh at the resume
+            for log in group:
+                log.reset()
         short = [f"{log.path} ({log.size()} < {size} bytes)" for log, size in zip(self.logs, sum(sizes, []))
                  if log.size() < size]
         if short:
@@ -109,7 +122,7 @@ class RunDir:
             raise ConfigError(f"{', '.join(changed)}: the rows the checkpoint {self.checkpoint} covers have changed "
                               f"since it was written (damaged or edited); restore the file or delete {self.partial} "
                               "to start over")
-        for logs, group in zip((self.episode_logs, self.eval_logs), sizes):
+        for logs, group in zip(self.groups, sizes):  # (zip: the groups the checkpoint records)
             for log, size in zip(logs, group):
                 log.truncate_to(size)
 
@@ -126,6 +139,28 @@ class RunDir:
         if diff:
             raise ConfigError(f"{path} records another config than the checkpoint beside it (differs in: "
                               f"{', '.join(diff)}): restore it, or delete {self.partial} to start over")
+
+    def check_completed(self, config, expert: str | Path | None = None) -> None:
+        """The published run in `out` must be of RunConfig `config` (execution keys may differ) and, if `expert`
+        names a file, advised by that file; else a ConfigError naming what differs."""
+        from qdp.config import to_dict
+        from qdp.files import file_sha256
+
+        record = self.out / f"seed{self.seeds[-1]}" / "config.json"  # out/config.json is the last seed group's
+        try:
+            written = json.loads(record.read_text())
+            saved = written["config"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise ConfigError(f"{self.out} holds a completed run without a readable {record.name}; use --force to "
+                              "train it again or another --out") from None
+        diff = config_differences(saved, json.loads(json.dumps(to_dict(config))))  # tuples as JSON lists
+        if diff:
+            raise ConfigError(f"{self.out} holds a completed run of another config (differs in: {', '.join(diff)}); "
+                              "use --force to replace it or another --out")
+        if expert and config.advice.gate != "never" and Path(expert).is_file() and \
+                written.get("expert_sha256") != file_sha256(expert):
+            raise ConfigError(f"{self.out} holds a completed run advised by another expert file than {expert} "
+                              "(SHA-256 differs); use --force to replace it or another --out")
 
     @property
     def journal(self) -> Path:

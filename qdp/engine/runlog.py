@@ -23,6 +23,9 @@ run resumes, and the study reads them as NaN there."""
 EVAL_COLUMNS = ["step", "episodes", "return_mean", "return_std", "return_raw_mean", "return_raw_std",
                 "success_rate", "wall_time"]
 """Columns of evals.csv: deterministic evaluation of the seed's current actor."""
+EVAL_RETURN_COLUMNS = ["step", "episode", "reset_seed", "return", "return_raw", "success"]
+"""Columns of eval_returns.csv: each evaluation episode's own return (what rliable and openrlbenchmark aggregate),
+one row per episode, beside evals.csv's mean and std."""
 
 
 class CsvLog:

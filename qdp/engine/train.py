@@ -16,12 +16,13 @@ import torch
 
 from qdp.config import RunConfig
 from qdp.engine import health
-from qdp.engine.advice.pipeline import Advice
+from qdp.engine.advice.pipeline import Advice, rule_logs
 from qdp.engine.buffers import ReplayBuffer
 from qdp.engine.envs import EnvGroup
-from qdp.engine.episodes import EpisodeBook
-from qdp.engine.evaluate import Evaluator, eval_rows, periodic_eval_seeds
+from qdp.engine.episodes import EpisodeBook, log_columns
+from qdp.engine.evaluate import Evaluator, eval_return_rows, eval_rows, periodic_eval_seeds
 from qdp.engine.lifecycle import RunLifecycle
+from qdp.engine.loggers import RunLoggers
 from qdp.engine.progress import Progress, stop_requests
 from qdp.engine.rng import training_streams
 from qdp.engine.rundir import RunDir
@@ -44,7 +45,7 @@ class Trainer(RunLifecycle):
                  on_episode=None, checkpoint_every: int = 10_000, skip_if_complete: bool = False):
         self.config, self.card, self.on_episode, self.checkpoint_every = config, card, on_episode, checkpoint_every
         self.skip_if_complete, self.finish_early, self._stop = skip_if_complete, False, False
-        self.dir = RunDir(out, config.seeds)
+        self.dir = RunDir(out, config.seeds, log_columns(rule_logs(config)))
         self.device = dev = torch.device(config.device)
         if config.threads:
             torch.set_num_threads(config.threads)
@@ -65,6 +66,7 @@ class Trainer(RunLifecycle):
         self.learning_starts = int(td3.learning_starts_episodes * card.max_episode_steps)
         self.evaluator, self.eval_reset = Evaluator(card, self.E, dev), periodic_eval_seeds(seeds, config.eval_episodes)
         self.book, self.step, self.wall_offset = EpisodeBook(self.E), 0, 0.0
+        self.loggers = RunLoggers()  # (its writers open in `prepare`, which knows the step a resume starts at)
 
     partial = property(lambda self: self.dir.partial, doc="The run's work folder (logs, checkpoint).")
     human = property(lambda self: self.advice.human, doc="B_h (None without the advantage loss).")
@@ -79,9 +81,9 @@ class Trainer(RunLifecycle):
     @torch.no_grad()
     def act(self, obs: torch.Tensor, sigma: float) -> torch.Tensor:
         """One step of acting for all seeds: obs (E, obs_dim) -> executed action (E, act_dim)."""
-        agent = self.learner.actor(obs.unsqueeze(1)).squeeze(1)
-        agent = (agent + sigma * self.streams["explore"].next()).clamp(-1.0, 1.0)
-        return self.advice.act(obs, agent, self.learner.critic, self.step + 1)
+        own = self.learner.actor(obs.unsqueeze(1)).squeeze(1)
+        agent = (own + sigma * self.streams["explore"].next()).clamp(-1.0, 1.0)
+        return self.advice.act(obs, agent, self.learner.critic, self.step + 1, actor_action=own)
 
     def step_once(self) -> None:
         """One env step for every seed, then (once learning has started) one update per seed."""
@@ -110,6 +112,7 @@ class Trainer(RunLifecycle):
             row = self.book.row(k, self.step, counts, self.advice, self.card.success_threshold, sigma, wall)
             health.check_episode(self.config.seeds[k], self.step, row["return"], td_loss[k], self.partial)
             self.dir.episode_logs[k].write(row)
+            self.loggers.episode(k, row)
             if self.on_episode is not None:
                 self.on_episode(self, k, row)
             self.env_group.reset(k, int(self.book.episode[k]))
@@ -147,6 +150,10 @@ class Trainer(RunLifecycle):
 
     def _evaluate(self) -> None:
         result = self.evaluator.run(self.learner.actor, self.eval_reset)
-        for log, row in zip(self.dir.eval_logs, eval_rows(result, self.step, self.card.success_threshold,
-                                                          self._wall())):
-            log.write(row)
+        for k, row in enumerate(eval_rows(result, self.step, self.card.success_threshold, self._wall())):
+            self.dir.eval_logs[k].write(row)
+            self.loggers.evaluation(k, row)
+        per_episode = eval_return_rows(result, self.step, self.card.success_threshold, self.eval_reset)
+        for log, rows in zip(self.dir.eval_return_logs, per_episode):
+            for row in rows:
+                log.write(row)

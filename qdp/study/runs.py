@@ -13,13 +13,14 @@ import numpy as np
 import pandas as pd
 
 from qdp.engine.runlog import ADDED_COLUMNS, EPISODE_COLUMNS, EVAL_COLUMNS
+from qdp.plugins import method_labels
 
 STILL_ADVISING = 0.9
 """Advice in the last 10% of a run's episodes means it had not stopped: its last episode is unknown (NaN)."""
 
-METHOD_LABELS = {"td3": "TD3", "phrl": "PHRL", "qdp-hrl": "QDP-HRL", "qdp-subhrl": "QDP-subHRL",
-                 "phrl-matched": "PHRL (matched)"}
-"""The paper's names of the methods (and of the budget-matched PHRL), for figures and the report."""
+METHOD_LABELS = {**method_labels(), "phrl-matched": "PHRL (matched)"}
+"""The methods' display names (the paper's for its four, a plugin method's registered label, and the
+budget-matched PHRL's), for figures and the report."""
 
 
 class LogError(ValueError):

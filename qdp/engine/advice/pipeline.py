@@ -1,9 +1,9 @@
-"""The advice path of a run: when to ask (a table of query rules over `gates`), who answers, which answers
-count, what goes into B_h, and the per-episode and per-run advice counts. One object per run, batched
-over the E seeds; it saves and loads its own state.
+"""The advice path of a run: when to ask (the run's query rule, qdp.engine.advice.rules), who answers, which
+answers count, what goes into B_h, and the per-episode and per-run advice counts. One object per run, batched
+over the E seeds; it saves and loads its own state (the rule's and the advisor's with it).
 
-Per step: ``act(obs, agent, critic)`` -> the executed actions (E, act_dim). Per finished episode:
-``end_episodes(done, returns)`` folds the episode's counters into the run totals and R_episode.
+Per step: ``act(obs, agent, critic, step, actor_action)`` -> the executed actions (E, act_dim). Per finished
+episode: ``end_episodes(done, counts, returns)`` folds the episode's counters into the run totals and R_episode.
 """
 
 from __future__ import annotations
@@ -11,35 +11,51 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from qdp import plugins
 from qdp.engine.advice import gates
 from qdp.engine.advice.backends import load_advisor
-from qdp.engine.advice.ensemble import ActorEnsemble
-from qdp.engine.advice.rules import QUERY_RULES
+from qdp.engine.advice.rules import QueryRule, RuleContext, RuleInputs
 from qdp.engine.buffers import AdviceBuffer
 
-COUNTERS = ("asked", "advised", "rejected", "abstained", "switches", "dis_sum")
-"""Per-episode device counters (E,), zeroed when a seed's episode ends."""
+COUNTERS = ("asked", "advised", "rejected", "abstained", "switches")
+"""Per-episode device counters (E,), zeroed when a seed's episode ends (the rule's own log sums beside them)."""
+
+
+def build_rule(advice, seeds: tuple[int, ...], obs_dim: int, act_dim: int, threshold: float, streams: dict,
+               device, td3=None, rng_chunk: int = 256, plugin: dict | None = None) -> QueryRule | None:
+    """The query rule of AdviceConfig `advice` (None for `never`): its registered class built with the run's context
+    (`td3`: the TD3Config, default the defaults) and, for a plugin rule, its settings (`plugin`: a RunConfig's
+    `plugin` field, part -> {setting: value}; missing ones take their defaults)."""
+    if advice.gate == "never":
+        return None
+    from qdp.config import TD3Config
+
+    part = plugins.get("rule", advice.gate)
+    values = plugins.plugin_settings(part, dict((plugin or {}).get(advice.gate, {})))
+    context = RuleContext(advice, plugins.settings_view(values), tuple(seeds), obs_dim, act_dim, device, threshold,
+                          streams, td3 or TD3Config(), rng_chunk)
+    return part.load()(context)
+
+
+def rule_logs(run_config) -> tuple[str, ...]:
+    """The per-episode logs of the run's query rule (empty for `never`)."""
+    gate = run_config.advice.gate
+    return () if gate == "never" else tuple(plugins.get("rule", gate).load().logs)
 
 
 class Advice:
-    """Query rule, queue, R_episode, advisor, min-gap rule, advice cap, B_h writes and the advice counts.
+    """Query rule, R_episode, advisor, min-gap rule, advice cap, B_h writes and the advice counts.
 
-    config: an AdviceConfig; threshold: I_R; advisor: the advisor chain (None for TD3); human: B_h (None
-    without the advantage loss); ask_stream: the `ask` draws of the bernoulli rule; queue: Que at the start.
+    config: an AdviceConfig; threshold: I_R; seeds: E; rule: the run's QueryRule and advisor its advisor chain
+    (None both for TD3); human: B_h (None without the advantage loss).
     """
 
-    def __init__(self, config, threshold: float, seeds: int, queue: torch.Tensor, advisor,
-                 human: AdviceBuffer | None, ask_stream, device: torch.device):
+    def __init__(self, config, threshold: float, seeds: int, rule: QueryRule | None, advisor,
+                 human: AdviceBuffer | None, device: torch.device):
         self.config, self.threshold, self.E, self.device = config, threshold, seeds, device
-        self.advisor, self.human, self.ask_stream = advisor, human, ask_stream
+        self.rule, self.advisor, self.human = rule, advisor, human
         self.expert_path = None
         """The policy file the advisor came from (set by `for_run`)."""
-        self.ensemble: ActorEnsemble | None = None
-        """`advice.novelty_ensemble`'s members (set by `for_run`; None: novelty is the twin critics')."""
-        self.rule = QUERY_RULES.get(config.gate)
-        self.queue = queue
-        self.window = gates.empty_window(seeds, config.rule_window, device)  # novelty/risk/hysteresis scores
-        self.asking = torch.zeros(seeds, dtype=torch.bool, device=device)   # hysteresis: whether each seed asks
         self.prompted = torch.zeros(seeds, dtype=torch.bool, device=device)  # last step prompted (context switches)
         self.r_episode = np.full(seeds, np.nan)        # host, float64: the gate's R_episode
         self.advice_total = np.zeros(seeds, dtype=np.int64)
@@ -51,30 +67,23 @@ class Advice:
     def for_run(cls, config, card, obs_dim: int, act_dim: int, capacity: int, streams, expert, device,
                 folder=None, frame=None, render_fps: float = 30.0) -> Advice:
         """The advice path of a run of RunConfig `config` on `card`: its advisor (read from `expert`, else the
-        shipped file; none for TD3), whose random streams join `streams`, an empty Que, B_h of `capacity` slots
-        per seed when the advantage loss is on, and I_R (the config's, else the card's). `expert_path` says
-        which file the advisor came from (None without one). folder, frame, render_fps: where a human advisor
-        writes its log, how it gets the env's picture and at what rate (qdp.engine.advice.backends.load_advisor)."""
+        shipped file; none for TD3), whose random streams join `streams`, its query rule (`build_rule`), B_h of
+        `capacity` slots per seed when the advantage loss is on, and I_R (the config's, else the card's).
+        `expert_path` says which file the advisor came from (None without one). folder, frame, render_fps: where a
+        human advisor writes its log, how it gets the env's picture and at what rate (backends.load_advisor)."""
         advice, seeds = config.advice, config.seeds
         advisor, path = None, None
         if advice.gate != "never":
-            advisor, advisor_streams, path = load_advisor(advice, card, expert, obs_dim, act_dim, seeds,
-                                                          config.rng_chunk, device, folder, frame,
-                                                          config.total_steps, render_fps)
+            advisor, advisor_streams, path = load_advisor(config, card, expert, obs_dim, act_dim, device, folder,
+                                                          frame, render_fps)
             streams.update(advisor_streams)
         E = len(seeds)
         human = AdviceBuffer(E, capacity, obs_dim, act_dim, device) if advice.advantage_loss else None
         threshold = card.return_gate if advice.return_gate is None else advice.return_gate
-        queue = gates.empty_queue(E, advice.queue_len, advice.queue_prefill, device)
-        out = cls(advice, threshold, E, queue, advisor, human, streams["ask"], device)
+        rule = build_rule(advice, seeds, obs_dim, act_dim, threshold, streams, device, config.td3, config.rng_chunk,
+                          config.plugin)
+        out = cls(advice, threshold, E, rule, advisor, human, device)
         out.expert_path = path
-        if advice.novelty_ensemble:
-            members = advice.novelty_ensemble
-            streams["novelty_ensemble"] = ActorEnsemble.batch_stream(seeds, members, config.td3.batch_size,
-                                                                     config.rng_chunk, device)
-            out.ensemble = ActorEnsemble(seeds, members, obs_dim, act_dim, advice.ensemble_hidden,
-                                         config.td3.actor_lr, streams["novelty_ensemble"], device,
-                                         window=advice.rule_window)
         return out
 
     def sync(self) -> None:
@@ -83,15 +92,18 @@ class Advice:
         self.advice_total_t = torch.as_tensor(self.advice_total, dtype=torch.float32, device=self.device)
 
     @torch.no_grad()
-    def act(self, obs: torch.Tensor, agent: torch.Tensor, critic, step: int = 0) -> torch.Tensor:
-        """The executed actions at env step `step` (1-based): the advisor's where the rule asked and the answer was
+    def act(self, obs: torch.Tensor, agent: torch.Tensor, critic, step: int = 0,
+            actor_action: torch.Tensor | None = None) -> torch.Tensor:
+        """The executed actions at env step `step` (1-based) for the proposal `agent` (the actor's action
+        `actor_action` with its exploration noise): the advisor's where the rule asked and the answer was
         given and counts, else the agent's. An interactive advisor is prompted only where the rule asked and the
         advice cap (if any) is not reached; one that `takes_over` (a person in take-over pace, its replay) may also
         give advice unasked wherever the return gate is open and the cap not reached (`may`)."""
         if self.advisor is None:
             return agent
         config, counters = self.config, self.counters
-        ask = prompt = self.rule(self, obs, agent, critic)
+        inputs = self.inputs(obs, agent, critic, step, actor_action)
+        ask = prompt = self.rule.ask(inputs)
         if config.advice_budget is not None:  # advice so far (ended episodes + this one) below the cap
             under_cap = self.advice_total_t + counters["advised"] < config.advice_budget
             prompt = ask & under_cap
@@ -113,17 +125,32 @@ class Advice:
         self.prompted = prompt
         if self.human is not None:
             self.human.add(obs, advised_action, use)
-        return torch.where(use.unsqueeze(1), advised_action, agent)
+        executed = torch.where(use.unsqueeze(1), advised_action, agent)
+        self.rule.after_step(inputs, executed, use)
+        return executed
+
+    def inputs(self, obs: torch.Tensor, agent: torch.Tensor, critic, step: int = 0,
+               actor_action: torch.Tensor | None = None) -> RuleInputs:
+        """The step as the rule sees it (`actor_action` None: the proposal itself)."""
+        return RuleInputs(obs, agent, agent if actor_action is None else actor_action, critic, step, self.r_episode_t,
+                          self.threshold)
 
     def learn(self) -> None:
-        """The advice path's own learning, beside each TD3 update: the novelty ensemble's step on B_h (if any)."""
-        if self.ensemble is not None:
-            self.ensemble.learn(self.human)
+        """The advice path's own learning, beside each TD3 update: the rule's (e.g. the novelty ensemble's step on
+        B_h)."""
+        if self.rule is not None:
+            self.rule.learn(self.human)
 
     def episode_counts(self) -> dict[str, np.ndarray]:
-        """This episode's counters on the host (one sync, at an episode's end); copies: on a CPU device
-        `.numpy()` would share memory with the counters that `end_episodes` zeroes."""
-        return {n: c.cpu().numpy().copy() for n, c in self.counters.items()}
+        """This episode's counters and the rule's log sums (as `log:<name>`) on the host (one sync, at an
+        episode's end); copies: on a CPU device `.numpy()` would share memory with the counters that
+        `end_episodes` zeroes."""
+        sums = {} if self.rule is None else {f"log:{n}": s for n, s in self.rule.sums.items()}
+        return {n: c.cpu().numpy().copy() for n, c in (self.counters | sums).items()}
+
+    def log_names(self) -> tuple[str, ...]:
+        """The rule's per-episode logs (empty for TD3)."""
+        return () if self.rule is None else tuple(self.rule.logs)
 
     def end_episodes(self, done: list[int], counts: dict[str, np.ndarray], returns: np.ndarray) -> None:
         """Fold the finished seeds' episode into the totals and R_episode, then zero their counters."""
@@ -139,6 +166,8 @@ class Advice:
         m = torch.as_tensor(mask, device=self.device)
         for counter in self.counters.values():
             counter.masked_fill_(m, 0.0)
+        if self.rule is not None:
+            self.rule.end_episodes(m)
         self.prompted = self.prompted & ~m  # a new episode's first prompt is a switch
         self.sync()
 
@@ -160,28 +189,30 @@ class Advice:
         return float(known.mean()) if known.size else float("nan")
 
     def state_dict(self) -> dict:
-        return {"queue": self.queue.clone(), "window": self.window.clone(), "asking": self.asking.clone(),
+        return {"rule": None if self.rule is None else self.rule.state_dict(),
                 "prompted": self.prompted.clone(),
                 "r_episode": self.r_episode.copy(),
                 "advice_total": self.advice_total.copy(), "queries_total": self.queries_total.copy(),
                 "counters": {n: c.clone() for n, c in self.counters.items()},
                 "human": None if self.human is None else self.human.state_dict(),
-                "ensemble": None if self.ensemble is None else self.ensemble.state_dict(),
                 "advisor": {} if self.advisor is None else self.advisor.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
-        self.queue = state["queue"]
-        if "window" in state:  # checkpoints before the rule zoo (2026-12-17) hold neither: qdp/bernoulli runs
-            self.window, self.asking = state["window"].clone(), state["asking"].clone()
         self.r_episode, self.advice_total = state["r_episode"].copy(), state["advice_total"].copy()
         self.queries_total = state["queries_total"].copy()
         zeros = torch.zeros(self.E, device=self.device)  # a counter added since the checkpoint starts at 0
         self.counters = {n: state["counters"].get(n, zeros).clone() for n in COUNTERS}
         self.prompted = state.get("prompted", self.prompted).clone()
+        if self.rule is not None:
+            if "rule" in state:
+                self.rule.load_state_dict(state["rule"])
+            else:  # checkpoints before rules kept their own state (2026-12-24): queue, window, asking, ensemble at
+                legacy = dict(state)  # the top, and the disagreement's episode sum among the counters
+                if "dis_sum" in state["counters"] and "disagreement" in self.rule.sums:
+                    legacy["log_sums"] = {"disagreement": state["counters"]["dis_sum"]}
+                self.rule.load_state_dict(legacy)
         if self.human is not None:
             self.human.load_state_dict(state["human"])
-        if self.ensemble is not None:  # (a checkpoint of another ensemble setting is refused by its config check)
-            self.ensemble.load_state_dict(state["ensemble"])
         if self.advisor is not None:  # checkpoints before the advisor protocol (2026-12-16) hold no advisor state
             self.advisor.load_state_dict(state.get("advisor", {}))
         self.sync()
