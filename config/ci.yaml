@@ -11,7 +11,8 @@ checkpoint_every: 500
 experts_dir: results/ci/experts
 pretrain_steps: {pendulum: 1000, lunarlander: 1000, bipedal_hardcore: 1000, walker2d: 1000}
 pretrain_seeds: [0]
-set: {td3.hidden: 64, td3.batch_size: 64, td3.learning_starts_episodes: 0.25}
+set: {td3.hidden: 64, td3.batch_size: 64, td3.learning_starts_episodes: 0.25,
+      advice.expert_check: false}   # CI's 1000-step experts are near-random by design: advise with them anyway
 smoothing_window: 3
 variants:
   novelty: {method: qdp-hrl, set: {advice.gate: novelty}}

@@ -96,8 +96,13 @@ class Part:
 
     @property
     def settings(self) -> dict[str, Setting]:
-        """The part's own settings (methods have none)."""
-        return {} if self.kind == "method" else dict(getattr(self.load(), "settings", {}) or {})
+        """The part's own settings (methods have none; the built-in parts read `advice.*` keys and declare none
+        here, so that resolving a config imports no torch)."""
+        if self.kind == "method":
+            return {}
+        if "settings" in self.meta:
+            return dict(self.meta["settings"])
+        return dict(getattr(self.load(), "settings", {}) or {})
 
 
 _PARTS: dict[str, dict[str, Part]] = {kind: {} for kind in KINDS}
@@ -200,17 +205,15 @@ def load_entry_points() -> None:
         for ep in entry_points(group=group):
             origin = f"entry point {ep.name} = {ep.value} ({ep.dist.name if ep.dist else 'unknown package'})"
             try:
-                target = ep.load()
-            except Exception as exc:  # a broken plugin names itself and does not take the built-in parts down
-                print(f"qdp: warning: {kind} plugin {origin} does not load ({type(exc).__name__}: {exc}); "
-                      "left out", file=sys.stderr)
-                continue
-            if kind == "method":
-                delta = dict(target)
-                label = delta.pop("label", None)
-                _register(kind, ep.name, delta, origin=origin, label=label or ep.name, replace=True)
-            else:
-                _register(kind, ep.name, target, origin=origin, replace=True)
+                if kind == "method":  # a method's delta is needed to resolve a config: read now
+                    delta = dict(ep.load())
+                    label = delta.pop("label", None)
+                    _register(kind, ep.name, delta, origin=origin, label=label or ep.name)
+                else:  # a rule's or advisor's class: imported on first use (Part.load names it if it fails)
+                    _register(kind, ep.name, ep.value, origin=origin)
+            except Exception as exc:  # a broken plugin, or a name taken (the first one stays): said, left out
+                print(f"qdp: warning: {kind} plugin {origin} left out ({type(exc).__name__}: {exc})",
+                      file=sys.stderr)
 
 
 def first_sentence(doc: str | None, limit: int = 100) -> str:
@@ -249,10 +252,10 @@ def settings_view(values: dict[str, object]):
 # The built-in parts, by the same calls a plugin makes (their classes are imported on first use).
 for _name, _cls in (("qdp", "QDPRule"), ("bernoulli", "BernoulliRule"), ("always", "AlwaysRule"),
                     ("novelty", "NoveltyRule"), ("risk", "RiskRule"), ("hysteresis", "HysteresisRule")):
-    _register("rule", _name, f"qdp.engine.advice.rules:{_cls}", origin="qdp")
+    _register("rule", _name, f"qdp.engine.advice.rules:{_cls}", origin="qdp", settings={})
 for _name, _cls in (("expert", "ExpertAdvisor"), ("subexpert", "ExpertAdvisor"), ("human", "PersonBackend"),
                     ("replay", "ReplayBackend"), ("clone", "CloneBackend")):
-    _register("advisor", _name, f"qdp.engine.advice.backends:{_cls}", origin="qdp",
+    _register("advisor", _name, f"qdp.engine.advice.backends:{_cls}", origin="qdp", settings={},
               expert_file=f"{_name}.pt" if _cls == "ExpertAdvisor" else None)
 register_method("td3", {"advice.gate": "never", "advice.advantage_loss": False}, label="TD3")
 register_method("phrl", {"advice.gate": "bernoulli", "advice.advisor": "expert", "advice.advantage_loss": False},

@@ -449,3 +449,30 @@ def test_the_seeds_a_verdict_rests_on_are_grouped_by_method_for_the_reader():
         "falls when any of these 2 is left out: novelty seeds 2, 4")
     for same in ("falls without novelty seed 2", "holds", "untestable at 3 seeds"):
         assert seeds_out_words(same) == same
+
+
+def test_a_study_of_a_task_the_paper_never_ran_gets_no_paper_boilerplate(tmp_path):
+    """A Hopper-style study (issue 60): the paper's claims file does not apply; its own claims, if any, are its own."""
+    page = tmp_path / "index.html"
+    summary = pd.DataFrame({"task": ["hopper"] * 2, "method": ["td3", "aim-hrl"], "seeds": [2, 2],
+                            "final_return_mean": [812.0, 905.0]})
+    per_seed = pd.DataFrame({"task": ["hopper"] * 4, "method": ["td3", "td3", "aim-hrl", "aim-hrl"],
+                             "seed": [0, 1, 0, 1], "steps": [50_000] * 4, "final_return": [800.0, 824, 900, 910]})
+    paper = claims().assign(verdict="not run in this profile")  # the default claims file: none is about Hopper
+    config = {"methods": ["td3", "aim-hrl"], "claims": "analysis/reference/paper_claims.yaml"}
+    build(page, "hopper", ["hopper"], {}, {}, {"claims": paper, "summary": summary, "per_seed": per_seed}, {},
+          {"git": "x", "config": config})
+    text = page.read_text()
+    assert "<h1>TD3 and AIM-HRL on hopper Study <code>hopper</code></h1>" in text
+    assert "This study judges no claims" in text and "claims:" in text
+    for boilerplate in ("Does QDP-HRL replicate", "Luo et al.", "did not run", "not run", "seeds per method",
+                        "shorter than the paper", "The paper's claims here"):
+        assert boilerplate not in text, boilerplate
+    own = claims()[lambda f: f["task"] == "pendulum"].head(2).assign(task="hopper", source="extension")
+    build(page, "hopper", ["hopper"], {}, {}, {"claims": own, "summary": summary, "per_seed": per_seed}, {},
+          {"git": "x", "config": {**config, "claims": "hopper_claims.yaml",
+                                  "extensions": "random asking with QDP-HRL's advice budget"}})
+    text = page.read_text()
+    assert "It checks none of the paper's claims: its 2 claims are its own; <i>holds</i> means" in text
+    assert "marked <i>extension</i>" not in text and "Luo et al." not in text and "shorter than the paper" not in text
+    assert "<h1>TD3 and AIM-HRL on hopper Study" in text and ">holds</span>" in text

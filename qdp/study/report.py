@@ -433,7 +433,8 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
     the false-discovery rule, what does not, what is undecided and what would decide it; what later studies found
     of its claims, `later`), then the counts under the rule beside the nominal ones. A study that checks none of
     the paper's claims (the query-rule zoo: only rows marked extension, which test `extensions`) is summed up by its
-    own claims: which hold, which do not; a confirmation (`preregistration`) first says what it fixed in advance."""
+    own claims: which hold, which do not (what its extension rows test, `extensions`, is said only where the study
+    gives its own words for it); a confirmation (`preregistration`) first says what it fixed in advance."""
     ran = claims[claims["verdict"] != "not run in this profile"]
     paper = ran[ran["source"] != "extension"]
     own = paper.empty and not ran.empty
@@ -442,8 +443,9 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
     lines = [answer.preregistered(preregistration) if preregistration else answer.study_kind(ran, tasks, own)]
     tested = html.escape(extensions, quote=False)
     if own:
+        marked = f" (marked <i>extension</i>: {tested})" if extensions != EXTENSIONS else ""
         lines.append(f"<p>It checks none of the paper's claims: its {len(ran)} claim{'s' * (len(ran) != 1)} are its "
-                     f"own (marked <i>extension</i>: {tested}); <i>holds</i> means it holds in this study.</p>")
+                     f"own{marked}; <i>holds</i> means it holds in this study.</p>")
     items = [answer.task_sentence(task, judged[judged["task"] == task], budget_words(task, per_seed)
                                   or "budget unknown", own, follow_up_words(claims, later or {}, task))
              for task in tasks if (judged["task"] == task).any()]
@@ -522,11 +524,12 @@ def caveats(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) -> str:
 
 
 def _short_tasks(claims: pd.DataFrame, per_seed: pd.DataFrame | None) -> list[str]:
-    """The tasks whose runs are shorter than the paper's (its card's `budgets.paper` env steps)."""
+    """The tasks this study ran whose runs are shorter than the paper's (its card's `budgets.paper` env steps; a task
+    without one is not the paper's and is never called short)."""
     if per_seed is None or "steps" not in per_seed:
         return []
     short = []
-    for task in dict.fromkeys(claims["task"]):
+    for task in [t for t in dict.fromkeys(claims["task"]) if t in set(per_seed["task"])]:
         steps = per_seed.loc[per_seed["task"] == task, "steps"]
         try:
             paper = get_card(task).budgets.get("paper")
@@ -770,6 +773,16 @@ def _methods(config: dict, per_seed: pd.DataFrame | None) -> list[str]:
     return list(dict.fromkeys(per_seed["method"])) if per_seed is not None and "method" in per_seed else []
 
 
+def _default_title(methods: list[str], tasks: list[str]) -> str:
+    """A study without a title of its own and without the paper's claims: what it ran ("TD3 and AIM-HRL on
+    Hopper")."""
+    def listed(words: list[str]) -> str:
+        return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+    names = [METHODS.get(m, m) for m in methods] or ["Runs"]
+    return f"{listed(names)} on {listed([TASKS.get(t, t) for t in tasks])}"
+
+
 def _plain(value) -> str:
     """A configuration value as a reader writes it: a list comma-separated, a mapping as 'key: value' pairs."""
     if isinstance(value, dict):
@@ -791,8 +804,14 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     studies' rows of this study's claims (`follow_up_rows`).
     """
     cells, later = cells or {}, later or {}
+    config = meta.get("config", {})
     claims = tables.get("claims")
-    title = meta.get("config", {}).get("title") or TITLE
+    if claims is not None and not (claims["verdict"] != "not run in this profile").any():
+        claims = None  # the claims file's tasks or methods are none of this study's: no claim applies to it
+    paper = claims is not None and ((claims["verdict"] != "not run in this profile")
+                                    & (claims["source"] != "extension")).any()  # the paper's claims judged here
+    title = config.get("title") or (TITLE if paper else _default_title(_methods(config, tables.get("per_seed")),
+                                                                       tasks))
     early = answer.early_tasks(claims) if claims is not None else []
     if title == TITLE and early:  # the paper's question, asked of runs that cannot answer all of it, says so
         title = (EARLY_TITLE if set(tasks) <= set(early) else
@@ -804,11 +823,17 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         f"<h1>{html.escape(title, quote=False)} Study <code>{html.escape(profile)}</code></h1>",
         modified_tree_warning(meta, cells),
     ]
+    if claims is None:
+        source = html.escape(str(config.get("claims") or StudyConfig.claims))
+        parts += ["<h2>Summary</h2>", f"<p class='summary'>This study judges no claims: none of those in "
+                  f"<code>{source}</code> is about its tasks and methods. To have the report judge claims of its "
+                  "own, give the study a claims file (<code>claims:</code> in its config; the format is "
+                  "analysis/reference/paper_claims.yaml's). Below: each task's runs and figures.</p>",
+                  answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks)]
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
         sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
-        extensions = meta.get("config", {}).get("extensions") or EXTENSIONS
-        config = meta.get("config", {})
+        extensions = config.get("extensions") or EXTENSIONS
         setup = answer.setup_items(cells, experts, claims[ran])
         parts += ["<h2>Summary</h2>", summary_words(claims, tables.get("per_seed"), later, extensions,
                                                     config.get("preregistration")),
@@ -816,8 +841,9 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                    if setup else ""),
                   answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks),
                   caveats(claims[ran], tables.get("per_seed")),
-                  "<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
-                  "TNNLS 2024, re-run with this harness. A seed that had not converged (or was still advised) when "
+                  ("<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
+                   "TNNLS 2024, re-run with this harness. " if paper else "<p>") +
+                  "A seed that had not converged (or was still advised) when "
                   "its budget ended is <i>censored</i>: its value is known only to lie beyond its episode count. "
                   "Scores are expert-normalised: (return − random policy) / (expert − random policy), both "
                   "measured.</p>",
@@ -832,7 +858,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     summary = tables.get("summary")
     for task in tasks:
         parts.append(f"<h2 id='task-{task}'>{html.escape(TASKS.get(task, task))}</h2>")
-        if claims is not None:
+        if claims is not None and paper:
             part = claims[(claims["task"] == task) & (claims["source"] != "extension")]
             if len(part):
                 yes, no, undecided = _counts(part)
