@@ -315,6 +315,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"qdp: error: {err}", file=sys.stderr)
         return 2
     except Interrupted as err:
+        if err.closed:  # the person ended the session: not an error
+            print(f"qdp: {err}; run the same command again to go on from there", file=sys.stderr)
+            return 0
         print(f"qdp: {err}; run the same command again to resume", file=sys.stderr)
         return 130
     except NonFinite as err:

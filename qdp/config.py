@@ -103,7 +103,8 @@ class AdviceConfig:
     """With `human`: the fewest env steps between two prompts shown, and from an episode's start to its first one
     (0: none); LunarLander at its render rate: 2 s of motion."""
     human_break: float = 1.0
-    """With `human`: seconds the window shows an episode's end before the next starts (display only)."""
+    """With `human`: seconds the window shows an episode's end before the next starts (display only); an episode
+    that lasted under 5 s on screen rolls into the next without one (no flicker; its return is in the status line)."""
     human_scale: int = 1
     """With `human`: the window's size, a whole multiple of the env's picture (2: twice as large)."""
     bernoulli_p: float = 0.2

@@ -163,3 +163,28 @@ def test_compiled_step_matches_the_eager_update():
     _updates([eager, compiled, chunked], "qdp-hrl", 5, seed=4)
     assert _max_state_diff(eager, compiled) < 1e-6
     assert _max_state_diff(eager, chunked) < 1e-6
+
+
+def test_warming_up_changes_no_number():
+    """`warm_up` (a person's run, before its window opens) runs the step on copies: the state is as it was, and
+    the updates after it are those of a learner that never warmed up."""
+    warmed, cold = _learner("qdp-hrl", compiled=False), _learner("qdp-hrl", compiled=False)
+    warmed.compiled._fn = lambda *args: calls.append(args[-1]) or CompiledUpdate._step(warmed.compiled, *args)
+    calls = []
+    warmed.compiled.warm_up(OBS, ACT, advised=True)
+    cold.compiled._build()  # (what warm_up builds first: Adam's zero moments in the optimisers' state)
+    assert calls == [False, True] and _max_state_diff(warmed, cold) == 0.0  # both graphs, nothing changed
+    _updates([warmed, cold], "qdp-hrl", 4, seed=3)
+    assert _max_state_diff(warmed, cold) == 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(missing_compiler() is not None, reason="no C++ compiler for torch.compile's CPU backend")
+def test_after_warming_up_the_first_updates_compile_nothing():
+    from torch._dynamo.utils import counters
+
+    learner = _learner("qdp-hrl", compiled=True)
+    learner.compiled.warm_up(OBS, ACT, advised=True)
+    graphs = counters["stats"]["unique_graphs"]
+    _updates([learner], "qdp-hrl", 2, seed=4)  # a critic-only update, then one with the actor step
+    assert counters["stats"]["unique_graphs"] == graphs

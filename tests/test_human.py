@@ -351,17 +351,42 @@ def test_closing_the_window_checkpoints_and_the_run_resumes(display, tmp_path):
         original()
     person.run = close_after_some
     person.start()
-    with pytest.raises(Interrupted, match="checkpoint in"):
+    with pytest.raises(Interrupted, match="the advice window was closed at step .*checkpoint in") as stopped:
         trainer.run()
+    assert stopped.value.closed  # (the CLI says so and exits 0: the person ended the session)
     person.done.set()
     trainer.close()
     assert (tmp_path / "run" / ".partial-s3" / "state.pt").exists()
     resumed = run_with_person(tmp_path / "run", config)  # the same command again
     episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
     log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
-    assert list(episodes["episode"]) == [1, 2] and len(log["step"]) == episodes["queries"].sum()
-    assert (np.diff(log["step"]) > 0).all()  # rows after the checkpoint were rolled back, none repeated
+    how = log["how"].astype(str)
+    ended = how == "window_closed"
+    assert ended.sum() + (how == "closed").sum() == 1  # the session's end, written once: by the open prompt, or its own
+    assert list(episodes["episode"]) == [1, 2] and (~ended).sum() == episodes["queries"].sum()
+    assert (np.diff(log["step"][~ended]) > 0).all()  # rows after the checkpoint were rolled back, none repeated
+    assert (np.diff(log["step"]) >= 0).all()  # the end's row at the last step acted (a prompt there shares it)
     assert resumed.step == 400
+
+
+def test_a_stopped_run_ends_its_advice_log_with_the_step_it_stopped_at(display, tmp_path):
+    from qdp.engine.advice.log import ReplayAdvisor
+    from qdp.engine.train import Interrupted
+
+    config = human_config(**{"total_steps": 400})
+    trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", checkpoint_every=10_000)
+    trainer.on_episode = lambda t, k, row: t._request_stop(None, None)  # Ctrl-C as the first episode ends
+    person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY)
+    person.start()
+    with pytest.raises(Interrupted, match="interrupted at step 200") as stopped:
+        trainer.run()
+    person.done.set()
+    trainer.close()
+    assert not stopped.value.closed
+    log = read_advice_log(tmp_path / "run" / ".partial-s3" / "seed3" / LOG_NAME, 3, 1)
+    assert log["how"][-1] == "run_stopped" and log["step"][-1] == 200 and not log["answered"][-1]
+    replay = ReplayAdvisor(tmp_path / "run" / ".partial-s3" / "seed3" / LOG_NAME, 3, 1, torch.device("cpu"))
+    assert "run_stopped" not in replay.record["how"].tolist()  # a session's end is no prompt to replay
 
 
 def _replays_bit_for_bit(out: Path, config, tmp_path: Path) -> None:
@@ -445,3 +470,35 @@ def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(displa
     assert cost["paced"] == (log["how"] == "paced").sum() > 0
     assert cost["takeover_steps"] == took.sum() and 0 < cost["takeovers"] <= cost["takeover_steps"]
     _replays_bit_for_bit(out, config, tmp_path)
+
+
+def test_a_scale_that_does_not_fit_the_screen_opens_the_window_smaller_and_says_so(display, tmp_path, capsys):
+    """advice.human_scale=2 on a 1600x1000 screen (issue 62): the window opens at the largest scale that fits."""
+    advisor, env = _advisor(tmp_path, **{"advice.human_scale": 3})  # Pendulum's 500x500 picture: 1500 wide at 3
+    advisor.window.room = (1600, 1000 - 80)  # what a real 1600x1000 screen gives (the dummy driver has none)
+    advisor._draw(np.array([0.3], dtype=np.float32), None, "watch", "watching the agent")
+    width, height = advisor.window.screen.get_size()
+    assert advisor.window.scale == 1 and advisor.window.capped and width <= 1600 and height <= 920
+    assert "advice.human_scale=3 makes a window larger than this 1600x1000 screen: it opens at scale 1" in \
+        capsys.readouterr().err
+    roomy, _ = _advisor(tmp_path / "b", **{"advice.human_scale": 2})
+    roomy.window.room = (3000, 2000)
+    roomy._draw(np.array([0.3], dtype=np.float32), None, "watch", "watching the agent")
+    assert roomy.window.scale == 2 and not roomy.window.capped
+
+
+def test_short_episodes_roll_on_without_a_break_screen(display, tmp_path):
+    """Early episodes of ~3 s would flip the banner to "episode break" every few seconds (issue 62): an episode
+    shorter than STEADY_S on screen gets none; a longer one its `advice.human_break` seconds."""
+    from qdp.engine.advice.person import STEADY_S
+
+    advisor, _ = _advisor(tmp_path, **{"advice.human_break": 0.3})
+    modes = []
+    advisor._draw = lambda agent, mine, mode, banner: modes.append(mode)
+    advisor.episode_began = time.monotonic() - 0.5 * STEADY_S
+    advisor.end_episodes([0], np.array([-900.0]))
+    assert modes == [] and advisor.last_return == -900.0  # (the status line says the return)
+    advisor.episode_began = time.monotonic() - 2 * STEADY_S
+    start = time.monotonic()
+    advisor.end_episodes([0], np.array([-300.0]))
+    assert modes and set(modes) == {"break"} and time.monotonic() - start >= 0.3

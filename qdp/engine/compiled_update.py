@@ -164,6 +164,37 @@ class CompiledUpdate:
                                    smoothing_noise[seeds], part, with_actor))
         return losses[0] if len(losses) == 1 else torch.cat(losses)
 
+    def warm_up(self, obs_dim: int, act_dim: int, advised: bool) -> None:
+        """Compile the update's graphs now (with and without the actor step; `advised`: with a B_h batch), on copies
+        of the networks and of Adam's state and on a batch of zeros: no number of the run changes, and the first
+        real update finds them compiled. (A person's run calls it before the window opens.)"""
+        if self._fn is self._step:
+            return
+        if not self._built:
+            self._build()
+        batch_size = self.learner.config.td3.batch_size
+        sizes = {}
+        for seeds, nets, actor_adam, critic_adam in self._chunks:
+            sizes.setdefault(seeds.stop - seeds.start, (nets, actor_adam, critic_adam))
+        for e, (nets, actor_adam, critic_adam) in sizes.items():
+            def copy(tensors):
+                return [t.detach().clone() for t in tensors]
+
+            fake = nets._replace(**{f: copy(getattr(nets, f)) for f in nets._fields if f.endswith("_params")})
+            ref = nets.actor_params[0]
+            zeros = (torch.zeros(e, batch_size, obs_dim, device=ref.device),
+                     torch.zeros(e, batch_size, act_dim, device=ref.device),
+                     torch.zeros(e, batch_size, device=ref.device),
+                     torch.zeros(e, batch_size, obs_dim, device=ref.device),
+                     torch.zeros(e, batch_size, device=ref.device))
+            noise = torch.zeros(e, batch_size, act_dim, device=ref.device)
+            human = (torch.zeros_like(zeros[0]), torch.zeros_like(zeros[1]),  # (no input aliases another: dynamo
+                     torch.zeros(e, dtype=torch.bool, device=ref.device)) if advised else None  # guards on it)
+            corrections = torch.ones(2, 2, device=ref.device)
+            for with_actor in (False, True):
+                self._fn(fake, [copy(m) for m in actor_adam], [copy(m) for m in critic_adam], corrections, zeros,
+                         noise, human, with_actor)
+
     def _step(self, nets, actor_adam, critic_adam, corrections, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
         """One chunk of seeds through `objectives.step`; corrections (2, 2) float32: 1 - beta1^t, 1 - beta2^t (rows:

@@ -9,6 +9,7 @@ qdp.engine.objectives `step` (critic, actor, targets; the losses). Start, resume
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -31,7 +32,12 @@ from qdp.validation import check_run
 
 
 class Interrupted(Exception):
-    """SIGTERM/SIGINT arrived; a checkpoint was written and the run can be resumed."""
+    """SIGTERM/SIGINT arrived, or a person closed the advice window (`closed`); a checkpoint was written and the
+    run can be resumed."""
+
+    def __init__(self, message: str, closed: bool = False):
+        super().__init__(message)
+        self.closed = closed
 
 
 class Trainer(RunLifecycle):
@@ -121,6 +127,8 @@ class Trainer(RunLifecycle):
     # ---- the loop ----------------------------------------------------------------------------
     def run(self) -> None:
         self.prepare()
+        if self.config.advice.advisor == "human":
+            self._prepare_learner()
         config = self.config
         progress = Progress(config.total_steps, self.step,
                             f"{self.card.id}/{config.method} seeds {','.join(map(str, config.seeds))}")
@@ -128,7 +136,11 @@ class Trainer(RunLifecycle):
         with stop_requests(self._request_stop), progress:
             while self.step < config.total_steps and not self.finish_early:
                 if self._stop:
+                    reason = self.advice.end_session()  # (a person's advice log: the session's last row)
                     self.save_checkpoint()
+                    if reason == "closed":
+                        raise Interrupted(f"the advice window was closed at step {self.step}: the session is saved "
+                                          f"(checkpoint in {self.partial})", closed=True)
                     raise Interrupted(f"interrupted at step {self.step}; checkpoint in {self.partial}")
                 self.step_once()
                 if config.eval_every and self.step % config.eval_every == 0 and self.step < config.total_steps:
@@ -140,6 +152,19 @@ class Trainer(RunLifecycle):
             health.check_parameters(self.learner, config.seeds, self.step, self.partial)
             self._evaluate()
             self.publish()
+
+    def _prepare_learner(self) -> None:
+        """A person's run compiles the update before the window opens, saying so: else the window would freeze
+        for a minute, silently, when learning starts (the first update compiles)."""
+        compiled = self.learner.compiled
+        if compiled is None:
+            return
+        print("qdp: preparing the learner: compiling its update before the window opens (about a minute the first "
+              "time on a CPU, a few seconds from the compile cache)...", file=sys.stderr, flush=True)
+        start = time.monotonic()
+        compiled.warm_up(self.obs_dim, self.act_dim, advised=self.advice.human is not None)
+        print(f"qdp: the learner is ready ({time.monotonic() - start:.0f} s); the window opens", file=sys.stderr,
+              flush=True)
 
     def _wall(self) -> float:
         return time.monotonic() - self._t0

@@ -46,6 +46,14 @@ class Advisor:
     def interrupt(self) -> None:
         """SIGINT/SIGTERM arrived: an advisor that waits for a person stops waiting."""
 
+    def stop_reason(self) -> str | None:
+        """Why the run stops, where the advisor knows it ("closed": a person closed the window), else None."""
+        return None
+
+    def end_session(self, reason: str) -> None:
+        """The run stops here, checkpointed (`reason`: "closed" or "stopped"): an advisor that keeps a log writes
+        the session's last row."""
+
     def close(self) -> None:
         pass
 
@@ -84,6 +92,12 @@ class Wrapper(Advisor):
 
     def interrupt(self) -> None:
         self.inner.interrupt()
+
+    def stop_reason(self) -> str | None:
+        return self.inner.stop_reason()
+
+    def end_session(self, reason: str) -> None:
+        self.inner.end_session(reason)
 
     def close(self) -> None:
         self.inner.close()

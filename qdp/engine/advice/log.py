@@ -24,11 +24,15 @@ from qdp.engine.runlog import CsvLog
 from qdp.errors import ConfigError
 
 LOG_NAME = "advice_log.csv"
-HOW = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "paced", "banner", "takeover")
+SESSION_END = {"closed": "window_closed", "stopped": "run_stopped"}
+"""The row a session ends with when no prompt is open (the reason -> its `how`): not a prompt (replay skips it)."""
+HOW = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "paced", "banner", "takeover",
+       *SESSION_END.values())
 """A row's `how`. Pause: answered (the action held), accepted (the agent's proposal: not advice), declined, no
 answer in time, the window closed, the run stopped (Ctrl-C / SIGTERM). Either pace: paced (the gate asked, the
 pacing policy did not show it: qdp.engine.advice.pacing). Takeover: banner (the gate asked and the person was not
-taking over at that step), takeover (the person's action executed: `is_intervention` 1, asked or not)."""
+taking over at that step), takeover (the person's action executed: `is_intervention` 1, asked or not). The session's
+end with no prompt open: window_closed, run_stopped (the step it stopped at; resuming goes on after it)."""
 
 
 def log_columns(obs_dim: int, act_dim: int, intervention: bool = True) -> list[str]:
@@ -117,7 +121,9 @@ class ReplayAdvisor(Advisor):
 
     def __init__(self, path: Path, obs_dim: int, act_dim: int, device: torch.device, folder: Path | None = None):
         self.path, self.device = Path(path), device
-        self.record = read_advice_log(path, obs_dim, act_dim)
+        record = read_advice_log(path, obs_dim, act_dim)
+        prompts = ~np.isin(record["how"].astype(str), list(SESSION_END.values()))  # a session's end is no prompt
+        self.record = {k: v[prompts] for k, v in record.items()}
         self.copy = None if folder is None else AdviceLog(Path(folder) / LOG_NAME, obs_dim, act_dim)
         if self.copy is not None and self.copy.path.resolve() == self.path.resolve():
             raise ConfigError(f"replay of {self.path}: this run would write its own advice log over the one it "

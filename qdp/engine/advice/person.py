@@ -30,7 +30,7 @@ import numpy as np
 import torch
 
 from qdp.engine.advice.advisors import Advisor
-from qdp.engine.advice.log import LOG_NAME, AdviceLog
+from qdp.engine.advice.log import LOG_NAME, SESSION_END, AdviceLog
 from qdp.engine.advice.pacing import Pacing
 from qdp.engine.advice.window import Window
 from qdp.errors import ConfigError
@@ -113,6 +113,10 @@ class Controls:
         return ", ".join(parts)
 
 
+STEADY_S = 5.0
+"""Seconds an episode must have lasted on screen to end with a break screen (`advice.human_break`)."""
+
+
 class HumanAdvisor(Advisor):
     """A person at a pygame window, advising seed 0 (the only seed). `frame()` gives the env's RGB frame."""
 
@@ -141,6 +145,12 @@ class HumanAdvisor(Advisor):
         self.step, self.episode, self.last_return, self.banner_until = 0, 1, float("nan"), 0.0
         self.seen = np.zeros(obs_dim, dtype=np.float32)
         """The observation of the step on screen."""
+        self.proposed = np.zeros(act_dim, dtype=np.float32)
+        """The agent's proposal at that step."""
+        self.episode_began = time.monotonic()
+        """When the episode on screen began (wall clock): an episode shorter than STEADY_S gets no break screen."""
+        self.stopped_in_prompt = None
+        """The step whose open prompt ended with the session (its row says closed/stopped already)."""
         self.asking = None
         """While a prompt waits for the person (pause): the observation asked about (what a scripted person reads)."""
         self.record: Path | None = None
@@ -162,7 +172,7 @@ class HumanAdvisor(Advisor):
         self._hold_while_paused()
         asked = bool(ask[0])  # a person is slow anyway: one host sync per step is nothing here
         agent_np, obs_np = agent[0].cpu().numpy(), obs[0].cpu().numpy()
-        self.seen = obs_np
+        self.seen, self.proposed = obs_np, agent_np
         if self.pace == "takeover":
             return self._takeover(obs_np, agent_np, agent, asked, bool(may[0]) if may is not None else False)
         if asked and self.pacing.why_not(step, obs_np):
@@ -185,6 +195,10 @@ class HumanAdvisor(Advisor):
         self.episode += 1
         self.last_return = float(returns[0]) if returns is not None else float("nan")
         self.pacing.episode_started(self.step)
+        now, lasted = time.monotonic(), time.monotonic() - self.episode_began
+        self.episode_began = now
+        if lasted < STEADY_S:  # short episodes roll on under the watching banner (the status line has the return):
+            return             # a break every few seconds would make the banner flicker
         if self.break_s > 0 and not self.stop:  # a short break between episodes (display only: no number changes)
             until = time.monotonic() + self.break_s
             while time.monotonic() < until and not self.stop:
@@ -210,6 +224,16 @@ class HumanAdvisor(Advisor):
     def interrupt(self) -> None:
         self.stop = self.stop or "stopped"
 
+    def stop_reason(self) -> str | None:
+        return self.stop or None
+
+    def end_session(self, reason: str) -> None:
+        """The advice log's last row of the session: the prompt open at the stop says it already; else a
+        window_closed / run_stopped row at the step the run stopped at."""
+        if self.stopped_in_prompt != self.step:
+            self._write(self.step, self.seen, self.proposed, self.proposed, False, SESSION_END[reason], time.time(),
+                        0.0)
+
     def close(self) -> None:
         self.pygame.display.quit()
 
@@ -224,6 +248,7 @@ class HumanAdvisor(Advisor):
                 paused_for += self._hold_while_paused()
             left = self.timeout - (time.monotonic() - start - paused_for)
             if self.stop:
+                self.stopped_in_prompt = self.step
                 return agent, False, "closed" if self.stop == "closed" else "stopped"
             if left <= 0:
                 return agent, False, self._count("timeout")

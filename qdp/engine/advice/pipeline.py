@@ -179,6 +179,14 @@ class Advice:
         if self.advisor is not None:
             self.advisor.interrupt()
 
+    def end_session(self) -> str:
+        """The run stops here: why ("closed": a person closed the window; else "stopped"), after the advisor wrote
+        the session's last row (a person's advice log)."""
+        reason = (self.advisor.stop_reason() if self.advisor is not None else None) or "stopped"
+        if self.advisor is not None:
+            self.advisor.end_session(reason)
+        return reason
+
     def close(self) -> None:
         if self.advisor is not None:
             self.advisor.close()
