@@ -49,6 +49,8 @@ def check_file(path: Path, role: str, expert_target: float) -> list[str]:
     from qdp.files import file_sha256
 
     record_path = Path(path).with_name("expert.json")
+    if not Path(path).is_file():  # (a file still to be made: the DAG plans it, `qdp train` says it is missing)
+        return []
     try:
         record = json.loads(record_path.read_text())
     except (OSError, ValueError):

@@ -54,7 +54,7 @@ def _published(out) -> dict:
     for path in sorted(p for p in out.rglob("*") if p.is_file()):
         key = str(path.relative_to(out))
         if path.suffix == ".csv":
-            content[key] = pd.read_csv(path).drop(columns="wall_time").to_csv(index=False)
+            content[key] = pd.read_csv(path).drop(columns="wall_time", errors="ignore").to_csv(index=False)
         elif path.suffix == ".json":  # the record, less the revision (a commit between two runs changes it)
             content[key] = {k: v for k, v in json.loads(path.read_text()).items() if k != "git"}
         else:
@@ -82,7 +82,8 @@ def trained(tmp_path_factory):
 @pytest.mark.parametrize("fault", [Fault(), OSError(errno.ENOSPC, "No space left on device")], ids=["kill", "full"])
 def test_a_fault_at_any_point_of_publish_is_finished_by_the_same_command(trained, tmp_path, monkeypatch, fault):
     whole, stopped, operations = trained
-    assert operations == 2 * 3 + 1 + 2  # per seed: final.pt, evals.csv, config.json; out/config.json; 2 episodes.csv
+    assert operations == 2 * 4 + 1 + 2  # per seed: final.pt, evals.csv, eval_returns.csv, config.json; out/config.json;
+    # 2 episodes.csv
     for at in range(operations):
         out = shutil.copytree(stopped, tmp_path / f"at{at}")
         with monkeypatch.context() as mp:
