@@ -218,3 +218,13 @@ def test_the_rule_on_the_plugins_page_runs_as_written(tmp_path, policy_file):
     trainer.close()
     table = pd.read_csv(tmp_path / "run" / "seed0" / "episodes.csv")
     assert "value_mean" in table and table["queries"].sum() == 400  # every value is below 1e9: it always asks
+
+
+def test_the_report_says_what_a_plugin_method_is():
+    from qdp.study.answer import glossary
+
+    words = glossary(["td3", "aim-hrl", "aim-delta20"], {"aim-delta20": {"method": "aim-hrl",
+                                                                          "set": {"plugin.aim.delta": 0.2}}}, [])
+    assert "<dt>AIM-HRL</dt><dd>TD3 that asks the expert by the rule &#x27;aim&#x27;: AIM (ICML 2025): ask where a " \
+           "learned proxy" in words and "(registered by qdp-aim)" in words
+    assert "AIM-HRL&#x27;s advice path; with plugin.aim.delta=0.2." in words

@@ -205,6 +205,8 @@ METHOD_WORDS = {
     "phrl-matched": "PHRL whose advice is capped at what QDP-HRL spent on the same task and seed: the two compared "
                     "at equal advice (an addition of this harness).",
 }
+ADVISOR_NAMES = {"expert": "expert", "subexpert": "sub-optimal expert", "human": "person", "replay": "recorded person",
+                 "clone": "clone of a person"}
 RULE_WORDS = {
     "never": "never asks (TD3)", "bernoulli": "asks at random, each step with a fixed probability",
     "qdp": "asks where the twin critics disagree more than anywhere in the recent window (the paper's rule)",
@@ -254,7 +256,34 @@ def variant_words(name: str, variant: dict, tasks: list[str]) -> str:
     if variant.get("match_advice"):
         matched = METHOD_LABELS.get(variant["match_advice"], variant["match_advice"])
         said.append(f"its probability set per task and seed so that it spends what {matched} spent (equal advice)")
+    own = [f"{key}={value}" for key, value in settings.items() if key.startswith("plugin.")]
+    if own:
+        said.append("with " + ", ".join(own))
     return "; ".join(said) + "."
+
+
+def method_words(method: str) -> str:
+    """A method in words: the paper's in METHOD_WORDS; another registered one (a plugin's) from its delta: its rule
+    (the rule's own first sentence), its advisor and whether it has the advantage loss."""
+    if method in METHOD_WORDS:
+        return METHOD_WORDS[method]
+    from qdp import plugins
+
+    delta = plugins.methods().get(method)
+    if delta is None:
+        return "a method of this study."
+    gate, advisor = delta.get("advice.gate", "never"), delta.get("advice.advisor", "expert")
+    if gate == "never":
+        return "TD3 without advice, under another name."
+    try:
+        rule = RULE_WORDS.get(gate) or plugins.first_sentence(plugins.get("rule", gate).load().__doc__, limit=240)
+    except ValueError:
+        rule = f"rule {gate}"
+    loss = "with" if delta.get("advice.advantage_loss") else "without"
+    origin = plugins.get("method", method).origin
+    source = "" if origin == "qdp" else f" (registered by {origin.split('(')[-1].rstrip(')')})"
+    return (f"TD3 that asks the {ADVISOR_NAMES.get(advisor, advisor)} by the rule '{gate}': {rule}; "
+            f"{loss} the advantage loss{source}.")
 
 
 def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str]) -> str:
@@ -262,8 +291,7 @@ def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str]) ->
     definition list."""
     rows = []
     for method in methods:
-        words = (variant_words(method, variants[method], tasks) if method in variants
-                 else METHOD_WORDS.get(method, "a method of this study."))
+        words = variant_words(method, variants[method], tasks) if method in variants else method_words(method)
         rows.append((METHOD_LABELS.get(method, method), words))
     for term, words in TERMS.items():
         if term in ("return gate", "success threshold"):

@@ -813,9 +813,11 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
     title = config.get("title") or (TITLE if paper else _default_title(_methods(config, tables.get("per_seed")),
                                                                        tasks))
     early = answer.early_tasks(claims) if claims is not None else []
+    judged = [] if claims is None else list(dict.fromkeys(claims.loc[claims["verdict"] != "not run in this profile",
+                                                                      "task"]))  # (the summary's tasks too)
     if title == TITLE and early:  # the paper's question, asked of runs that cannot answer all of it, says so
-        title = (EARLY_TITLE if set(tasks) <= set(early) else
-                 f"{TITLE} (an early phase on {len(early)} of {len(tasks)} tasks)")
+        title = (EARLY_TITLE if set(judged) <= set(early) else
+                 f"{TITLE} (an early phase on {len(early)} of {len(judged)} tasks)")
     anchors = {figure_anchor(t, k) for t in tasks for k in FIGURE_KINDS if f"{t}_{k}" in figures}
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
