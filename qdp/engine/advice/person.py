@@ -158,7 +158,8 @@ class HumanAdvisor(Advisor):
         (frame000123.png: the motion), the first picture of each prompt (prompt0001.png, ...) and the 5th step of
         each take-over (takeover00012.png)."""
         self.record_every, self.drawn = 0, 0
-        print(f"qdp: the advice window is open ({self.pace}): {self.keys_text()}", file=sys.stderr, flush=True)
+        print(f"qdp: you advise in a window ({self.pace}; it opens when the run starts): {self.keys_text()}",
+              file=sys.stderr, flush=True)
 
     @property
     def prompts(self) -> int:
