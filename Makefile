@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml constraints.txt examples/qdp-aim/pyproject.toml
 	$(VENV)/bin/pip install -q -c constraints.txt torch==2.13.0
 	$(VENV)/bin/pip install -q -c constraints.txt -e ".[test]"
 	# the example plugin (docs/plugins.md): tests/test_plugins.py runs it through entry points
-	$(VENV)/bin/pip install -q --no-deps --no-build-isolation -e examples/qdp-aim
+	$(VENV)/bin/pip install -q --no-deps -e examples/qdp-aim
 	touch $@
 
 test: $(STAMP) lint
