@@ -15,7 +15,21 @@ SKIP = ("episode", "step", "wall_time")
 """Columns that are the x-axis or bookkeeping, not scalars to plot."""
 
 
-class TensorBoardWriter:
+class Writers:
+    """Something holding `writers` that flush and close."""
+
+    writers: list
+
+    def flush(self) -> None:
+        for writer in self.writers:
+            writer.flush()
+
+    def close(self) -> None:
+        for writer in self.writers:
+            writer.close()
+
+
+class TensorBoardWriter(Writers):
     """One SummaryWriter per seed; a resumed run purges the events after its checkpoint's step (the steps it runs
     again), as TensorBoard's own `purge_step` does."""
 
@@ -33,16 +47,9 @@ class TensorBoardWriter:
             if name not in SKIP and isinstance(value, (int, float)) and math.isfinite(value):
                 self.writers[k].add_scalar(f"{prefix}/{name}", value, step)
 
-    def flush(self) -> None:
-        for writer in self.writers:
-            writer.flush()
-
-    def close(self) -> None:
-        for writer in self.writers:
-            writer.close()
 
 
-class RunLoggers:
+class RunLoggers(Writers):
     """The run's optional writers (none by default): `episode(k, row)`, `evaluation(k, row)`, `flush()` (at each
     checkpoint) and `close()`."""
 
@@ -62,11 +69,6 @@ class RunLoggers:
         for writer in self.writers:
             writer.write(k, "eval", row, row["step"])
 
-    def flush(self) -> None:
-        for writer in self.writers:
-            writer.flush()
-
     def close(self) -> None:
-        for writer in self.writers:
-            writer.close()
+        super().close()
         self.writers = []
