@@ -1,4 +1,4 @@
-# Ablation of the advantage loss (SPEC §4: lambda, the per-sample clamp and q1|both get their defaults
+# Ablation of the advantage loss (docs/method.md §4: lambda, the per-sample clamp and q1|both get their defaults
 # from this study). Every variant is qdp-hrl with a few keys changed; td3 and no-loss QDP bracket them.
 name: ablation_advantage
 tasks: [pendulum]

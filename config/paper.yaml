@@ -1,4 +1,4 @@
-# The paper's scale (SPEC §6): 10 seeds; Pendulum 200, LunarLander ~800, Walker2d 3500 episodes.
+# The paper's scale: 10 seeds; Pendulum 200, LunarLander ~800, Walker2d 3500 episodes.
 name: paper
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl]

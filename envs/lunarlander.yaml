@@ -1,4 +1,4 @@
-# Task card (SPEC §2). In this project envs/ holds task cards, not conda environments.
+# Task card (docs/method.md §2). In this project envs/ holds task cards, not conda environments.
 id: lunarlander
 make: LunarLander-v3
 kwargs: {continuous: true}

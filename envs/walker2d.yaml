@@ -1,4 +1,4 @@
-# Task card (SPEC §2). In this project envs/ holds task cards, not conda environments.
+# Task card (docs/method.md §2). In this project envs/ holds task cards, not conda environments.
 # Walker2d terminates when unhealthy (the paper says it has no terminal state; it has).
 id: walker2d
 make: Walker2d-v5

@@ -26,7 +26,7 @@ under other values of them (qdp.engine.checkpoint `config_differences`)."""
 
 @dataclass(frozen=True)
 class TD3Config:
-    """TD3 hyper-parameters (paper Table I, SPEC §3)."""
+    """TD3 hyper-parameters (paper Table I, docs/method.md §3)."""
 
     hidden: int = 256
     """Width of both hidden layers of the actor and of each critic."""
@@ -70,7 +70,7 @@ class TD3Config:
 
 @dataclass(frozen=True)
 class AdviceConfig:
-    """When to ask for advice, who answers, and how advice enters the critic (SPEC §4)."""
+    """When to ask for advice, who answers, and how advice enters the critic (docs/method.md §4)."""
 
     gate: str = "never"
     """Query rule (registered in qdp.plugins; the built-in ones in qdp/engine/advice/rules.py): `never` (TD3),

@@ -36,7 +36,7 @@ def cards_dir() -> Path:
 
 @dataclass(frozen=True)
 class TaskCard:
-    """One task (SPEC §2)."""
+    """One task (docs/method.md §2)."""
 
     id: str
     """Task id, the card's file name."""

@@ -1,4 +1,4 @@
-"""The query rules on hand-written sequences (paper eq. 6-8, SPEC §4)."""
+"""The query rules on hand-written sequences (paper eq. 6-8, docs/method.md §4)."""
 
 import math
 

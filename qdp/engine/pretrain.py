@@ -1,4 +1,4 @@
-"""Expert pretraining (SPEC §4 "Experts"): TD3 until the moving-average return reaches the card's targets.
+"""Expert pretraining (docs/method.md §4 "Experts"): TD3 until the moving-average return reaches the card's targets.
 
 The expert is the actor of the first seed whose R_episode (EMA of training returns) first reaches
 `expert_target`; the sub-optimal expert likewise at `subexpert_target`. A target never reached is

@@ -1,4 +1,4 @@
-"""The TD3 update step (SPEC §3) with the optional advantage loss (paper eq. 9), batched over seeds.
+"""The TD3 update step (docs/method.md §3) with the optional advantage loss (paper eq. 9), batched over seeds.
 
 Losses are summed over seeds (each seed's loss is a mean over its batch), so seed k's gradients
 come from seed k's data only and equal what a run of seed k alone computes.

@@ -1,4 +1,4 @@
-"""Curves, success rates and summaries from per-seed logs (SPEC §5). Arrays in, arrays out.
+"""Curves, success rates and summaries from per-seed logs (docs/method.md §5). Arrays in, arrays out.
 
 Shapes: a run table is the concatenation of episodes.csv files with `method` and `seed` columns.
 Curves are aligned on the training-episode index (1-based); a seed that has fewer episodes than
