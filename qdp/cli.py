@@ -156,16 +156,46 @@ def cmd_tasks(args) -> int:
     return 0
 
 
-def cmd_keys(args) -> int:
+def _defaults() -> dict[str, tuple[object, str]]:
+    """Every built-in key -> (its default, its docstring)."""
     from qdp.config import RunConfig, field_docs
 
     documentation = field_docs(RunConfig)
     defaults = make_config()
+    out = {}
     for key in flat_keys():
         value = defaults
         for part in key.split("."):
             value = getattr(value, part)
-        print(f"{key:30s} {value!s:12s} {documentation.get(key, '')}")
+        out[key] = (value, documentation.get(key, ""))
+    return out
+
+
+def keys_markdown() -> str:
+    """The built-in keys and parts as Markdown tables (docs/configuration.md's reference; installed plugins left out,
+    so the page does not depend on what is installed)."""
+    from qdp import plugins
+
+    def cell(text) -> str:
+        return " ".join(str(text).split()).replace("|", "\\|")
+
+    lines = ["| key | default | meaning |", "|---|---|---|"]
+    lines += [f"| `{key}` | `{value!s}` | {cell(doc)} |" for key, (value, doc) in _defaults().items()]
+    lines += [f"| `{alias}` | | another name for `{key}` |" for alias, key in ALIASES.items()]
+    for kind, title in (("method", "Methods"), ("rule", "Query rules (`advice.gate`)"),
+                        ("advisor", "Advisors (`advice.advisor`)")):
+        lines += ["", f"{title}:", "", "| name | what |", "|---|---|"]
+        lines += [f"| `{name}` | {cell(_part_line(part))} |" for name, part in plugins.parts(kind).items()
+                  if part.origin == "qdp"]
+    return "\n".join(lines) + "\n"
+
+
+def cmd_keys(args) -> int:
+    if args.markdown:
+        print(keys_markdown(), end="")
+        return 0
+    for key, (value, doc) in _defaults().items():
+        print(f"{key:30s} {value!s:12s} {doc}")
     for alias, key in ALIASES.items():
         print(f"{alias:30s} {'':12s} another name for {key}")
     from qdp import plugins
@@ -273,6 +303,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="the file to write (.npz)")
     p.set_defaults(func=cmd_export)
     p = sub.add_parser("keys", help="list every config key with its default and meaning")
+    p.add_argument("--markdown", action="store_true",
+                   help="the built-in keys and parts as Markdown tables (docs/configuration.md's reference)")
     p.set_defaults(func=cmd_keys)
 
     p = sub.add_parser("status", help="how far a study is: each training job's step, steps/s and the time left")

@@ -271,7 +271,7 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
     typed = {key: coerce(key, value, known[key]) for key, value in merged.items()}
     if typed.get("advice.human_pace") == "realtime":
         raise ConfigError("advice.human_pace=realtime was redone as `takeover` (2026-12-17): the env runs live and "
-                          "you hold SHIFT (or a stick) to take over; see README 'With a real person'")
+                          "you hold SHIFT (or a stick) to take over; see docs/person.md")
     for key, choices in _CHOICES.items():
         if key in typed and typed[key] not in choices:
             raise ConfigError(f"config key '{key}' must be one of {', '.join(choices)}, got {typed[key]!r}")

@@ -14,8 +14,8 @@ EPISODE_COLUMNS = [
     "queries", "queries_cumulative", "rejected_gap", "abstained", "switches", "sigma", "disagreement_mean",
     "r_episode", "wall_time",
 ]
-"""Columns of episodes.csv (docs/method.md §5): `return` is the training (shaped) return, `return_raw` the env's; `switches`
-the context switches of the episode (steps prompted right after a step that was not)."""
+"""Columns of episodes.csv (docs/method.md §5): `return` is the training (shaped) return, `return_raw` the env's;
+`switches` the context switches of the episode (steps prompted right after a step that was not)."""
 ADDED_COLUMNS = ("switches",)
 """Columns added after runs were recorded (2026-12-17): a log written without them goes on without them when its
 run resumes, and the study reads them as NaN there."""

@@ -2,9 +2,10 @@
 
 Only env I/O loops over seeds (qdp.engine.envs); acting, the query rule, advice, buffers and the update are
 batched. The run's state has owners that save and load themselves (docs/architecture.md); this module
-composes them and keeps the step and the loop. One TD3 step reads top to bottom in three files: here (act,
-store, when to learn) -> qdp.engine.update `TD3Learner.learn` (sample, target noise, one update) ->
-qdp.engine.objectives `step` (critic, actor, targets; the losses). Start, resume and publish: qdp.engine.lifecycle.
+composes them and keeps the step and the loop. One step runs through about ten modules; docs/architecture.md,
+"One step of training", lists each part in order as file and function (acting here -> qdp.engine.advice.pipeline ->
+the env group and the buffers -> qdp.engine.update `TD3Learner.learn` -> qdp.engine.objectives `step`). Start,
+resume and publish: qdp.engine.lifecycle.
 """
 
 from __future__ import annotations
