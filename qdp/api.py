@@ -17,10 +17,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from qdp import runfiles as files
 from qdp.config import make_config
 from qdp.errors import ConfigError
 
-RUN_FILES = {"episodes": "episodes.csv", "evals": "evals.csv", "eval_returns": "eval_returns.csv"}
+RUN_FILES = {"episodes": files.EPISODES, "evals": files.EVALS, "eval_returns": files.EVAL_RETURNS}
 """The per-seed logs `load_runs` reads (qdp.engine.runlog holds their columns)."""
 
 
@@ -52,7 +53,7 @@ class Runs:
 
 def train(task: str, method: str = "td3", *, out: str | Path, seeds=(0,), total_steps: int = 10_000,
           settings: dict[str, object] | None = None, expert: str | Path | None = None, force: bool = False,
-          checkpoint_every: int = 10_000, device: str | None = None, quiet: bool = False) -> Runs:
+          checkpoint_every: int = files.CHECKPOINT_EVERY, device: str | None = None, quiet: bool = False) -> Runs:
     """Train `method` on `task` for `total_steps` env steps per seed, the seeds batched in one process, into `out`
     (its `seed<k>/` folders), and return the run as `Runs`.
 
@@ -94,7 +95,7 @@ def train(task: str, method: str = "td3", *, out: str | Path, seeds=(0,), total_
     return load_runs(out)
 
 
-def evaluate(policy: str | Path, task: str, episodes: int = 10, seed: int = 100_000) -> dict:
+def evaluate(policy: str | Path, task: str, episodes: int = 10, seed: int = files.RECORD_EVAL_SEED) -> dict:
     """Evaluate a policy file (an expert.pt or a run's final.pt) deterministically on `task` for `episodes`
     episodes from reset seeds seed, seed + 1, ...: {task, policy, episodes, first_reset_seed, mean, std, stderr,
     shaped_mean, returns (the raw return of each episode)}."""
@@ -188,7 +189,7 @@ def load_study(config: str | Path, root: str | Path = ".") -> Runs:
 
 
 def _record(seed_dir: Path) -> dict:
-    path = seed_dir / "config.json"
+    path = seed_dir / files.RECORD
     try:
         record = json.loads(path.read_text())
         record["config"]["task"], record["config"]["method"]

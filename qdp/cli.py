@@ -13,6 +13,7 @@ from pathlib import Path
 from qdp.config import ALIASES, flat_keys, make_config
 from qdp.errors import ConfigError
 from qdp.overrides import parse_sets
+from qdp.runfiles import CHECKPOINT_EVERY, RECORD_EVAL_SEED
 
 EPILOG = "Config keys for --set: run `qdp keys`. Task cards: `qdp tasks`."
 
@@ -271,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--device", default=None, help="torch device (default cpu)")
         p.add_argument("--set", nargs="*", action="extend", metavar="KEY=VALUE",
                        help="config overrides, e.g. advice.queue_prefill=10 (see `qdp keys`)")
-        p.add_argument("--checkpoint-every", type=int, default=10_000, help="env steps between checkpoints")
+        p.add_argument("--checkpoint-every", type=int, default=CHECKPOINT_EVERY, help="env steps between checkpoints")
 
     p = sub.add_parser("train", help="train one method on one task over seeds", epilog=EPILOG)
     run_args(p, method=True)
@@ -291,7 +292,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--task", required=True)
     p.add_argument("--policy", required=True, help="policy file (.pt)")
     p.add_argument("--episodes", type=int, default=20)
-    p.add_argument("--seed", type=int, default=100_000, help="reset seed of the first episode (the record's default)")
+    p.add_argument("--seed", type=int, default=RECORD_EVAL_SEED,
+                   help="reset seed of the first episode (the record's default)")
     p.add_argument("--json", default=None, help="also write the result as JSON here")
     p.set_defaults(func=cmd_evaluate)
 

@@ -113,7 +113,7 @@ rule measure_random_policy:
 rule compute_statistics:
     input:
         episodes=[log for t in STUDY.tasks for log in get_run_logs(t)],
-        evals=[log for t in STUDY.tasks for log in get_run_logs(t, name="evals.csv")],
+        evals=[log for t in STUDY.tasks for log in get_run_logs(t, name=files.EVALS)],
         experts=expand(rules.pretrain_expert.output.record, task=STUDY.tasks),
         randoms=expand(rules.measure_random_policy.output[0], task=STUDY.tasks),
         claims=STUDY.claims,

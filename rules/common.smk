@@ -3,6 +3,7 @@ import re
 from pathlib import Path
 
 from qdp import expert_check, plugins
+from qdp import runfiles as files
 from qdp.config import make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
@@ -80,7 +81,7 @@ def get_advisor_input(wildcards):
     return [] if name is None else f"{EXPERTS}/{wildcards.task}/{name}"
 
 
-def get_run_logs(task, methods=None, name="episodes.csv"):
+def get_run_logs(task, methods=None, name=files.EPISODES):
     """Every per-seed log of a task, method-major."""
     methods = methods or STUDY.methods
     return [f"{RESULTS}/{task}/{m}/seed{s}/{name}" for m in methods for s in STUDY.seeds_of(task)]

@@ -16,7 +16,7 @@ rule build_report:
         config=config,
         follow_ups=STUDY.follow_ups,
         captions="rules/captions",
-        cells={t: {m: get_run_logs(t, [m], name="config.json") for m in STUDY.methods} for t in STUDY.tasks},
+        cells={t: {m: get_run_logs(t, [m], name=files.RECORD) for m in STUDY.methods} for t in STUDY.tasks},
     log:
         f"logs/{STUDY_NAME}/build_report.log",
     conda:

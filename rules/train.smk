@@ -13,8 +13,8 @@ def _train_rule(group, tasks):
             advisor=ancient(get_advisor_input),
             matched=ancient(get_matched_input),
         output:
-            episodes=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/episodes.csv" for s in group],
-            evals=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/evals.csv" for s in group],
+            episodes=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/{files.EPISODES}" for s in group],
+            evals=[f"{RESULTS}/{{task}}/{{method}}/seed{s}/{files.EVALS}" for s in group],
         params:
             seeds=" ".join(map(str, group)),
             method=lambda w: get_base_method(w.method),

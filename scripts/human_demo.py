@@ -59,7 +59,8 @@ def session(args, card) -> None:
     import numpy as np
     import pandas as pd
 
-    from qdp.engine.advice.log import LOG_NAME, read_advice_log
+    from qdp.engine.advice.log import read_advice_log
+    from qdp.runfiles import ADVICE_LOG, EPISODES
     from qdp.tasks import env_dims
 
     folder = Path(args.folder or tempfile.mkdtemp(prefix="qdp-session-"))
@@ -71,12 +72,12 @@ def session(args, card) -> None:
     trainer, person = _run(config, card, folder / "run", shots, every=fps * 5, minutes=args.minutes,
                            delay=args.delay, accept_every=3 if args.pace == "pause" else 0)
     wall = time.time() - start
-    log = read_advice_log(folder / "run" / "seed0" / LOG_NAME, *env_dims(card))
+    log = read_advice_log(folder / "run" / "seed0" / ADVICE_LOG, *env_dims(card))
     how = log["how"]
     shown = np.isin(how, ["answer", "accepted", "declined", "timeout", "banner"])
     times = log["prompt_time"][shown]
     busiest = max((((times >= t) & (times < t + 60)).sum() for t in times), default=0)
-    episodes = pd.read_csv(folder / "run" / "seed0" / "episodes.csv")
+    episodes = pd.read_csv(folder / "run" / "seed0" / EPISODES)
     out = {"task": args.task, "pace": args.pace, "minutes": round(wall / 60, 2), "env_steps": trainer.step,
            "episodes": len(episodes), "gate_asked": int(episodes["queries"].sum()),
            "prompts_shown": int(shown.sum()), "prompts_per_minute": round(shown.sum() / (wall / 60), 2),
@@ -93,19 +94,19 @@ def replay_matches(folder: Path, card, pace: str, steps: int) -> str:
     """Replay the session's advice log to the step it stopped at; its logs must equal the session's."""
     import pandas as pd
 
-    from qdp.engine.advice.log import LOG_NAME
     from qdp.engine.train import Trainer
+    from qdp.runfiles import ADVICE_LOG, EPISODES, EVALS
 
-    log = folder / "run" / "seed0" / LOG_NAME
+    log = folder / "run" / "seed0" / ADVICE_LOG
     config = _config(card.id, steps, pace, **{"advice.advisor": "replay", "advice.advice_log": str(log)})
     replay = Trainer(config, card, folder / "replay")
     replay.run()
     replay.close()
-    for name in ("episodes.csv", "evals.csv"):
+    for name in (EPISODES, EVALS):
         ours = pd.read_csv(folder / "replay" / "seed0" / name).drop(columns="wall_time")
         theirs = pd.read_csv(folder / "run" / "seed0" / name).drop(columns="wall_time")
         pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
-    if (folder / "replay" / "seed0" / LOG_NAME).read_bytes() != log.read_bytes():
+    if (folder / "replay" / "seed0" / ADVICE_LOG).read_bytes() != log.read_bytes():
         raise SystemExit("replay: its advice log differs from the session's")
     return f"identical ({steps} steps: episodes.csv, evals.csv, advice_log.csv)"
 

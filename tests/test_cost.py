@@ -6,9 +6,9 @@ import json
 import pandas as pd
 import pytest
 
-from qdp.engine.advice.log import LOG_NAME
 from qdp.engine.runlog import EPISODE_COLUMNS
 from qdp.errors import ConfigError
+from qdp.runfiles import ADVICE_LOG
 from qdp.study.cost import run_cost
 
 
@@ -26,7 +26,7 @@ def _episodes(folder, rows):
 
 def _log(folder, steps, answered):
     pd.DataFrame({"step": steps, "answered": answered, "how": ["answer" if a else "timeout" for a in answered],
-                  "latency_s": [1.0] * len(steps)}).to_csv(folder / LOG_NAME, index=False)
+                  "latency_s": [1.0] * len(steps)}).to_csv(folder / ADVICE_LOG, index=False)
 
 
 def test_every_seed_group_finished_or_in_progress_is_listed(tmp_path):

@@ -561,7 +561,8 @@ def test_the_random_policys_return_is_the_envs_own_or_the_shaped_one():
     """The normalisation's random-policy return (expert records, scores): on the hardcore walker with reset seeds 13
     and 14 (actions drawn from seed 13) both random episodes fall within ~100 steps: -100 in the env's reward, -1 in
     the training reward, the rest alike."""
-    from qdp.engine.evaluate import RECORD_EVAL_SEED, eval_reset_seeds, random_policy_return
+    from qdp.engine.evaluate import eval_reset_seeds, random_policy_return
+    from qdp.runfiles import RECORD_EVAL_SEED
 
     card = get_card("bipedal_hardcore")
     raw_mean, raw_std = random_policy_return(card, episodes=2, seed=13)

@@ -12,10 +12,11 @@ import torch
 
 from conftest import TINY
 from qdp.config import make_config
-from qdp.engine.advice.log import LOG_NAME, ReplayDiverged, fit_clone, read_advice_log
+from qdp.engine.advice.log import ReplayDiverged, fit_clone, read_advice_log
 from qdp.engine.policy_io import load_policy
 from qdp.engine.train import Trainer
 from qdp.errors import ConfigError
+from qdp.runfiles import ADVICE_LOG
 from qdp.tasks import get_card
 from scripted_person import ScriptedPerson
 
@@ -60,7 +61,7 @@ def human_run(tmp_path_factory):
 def test_a_scripted_person_advises_and_every_prompt_is_logged(human_run):
     out, trainer = human_run
     episodes = pd.read_csv(out / "seed3" / "episodes.csv")
-    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(out / "seed3" / ADVICE_LOG, 3, 1)
     assert len(log["step"]) == episodes["queries"].sum() > 0  # one row per prompt
     assert log["answered"].all() and set(log["how"]) == {"answer"}
     assert (log["latency_s"] >= DELAY - 1e-3).all() and (log["latency_s"] < 5.0).all()
@@ -85,7 +86,7 @@ def test_only_a_persons_run_and_its_replay_render_the_env(human_run, tmp_path):
     """Rendering costs time at every step and adds particles to LunarLander's world: a run renders its envs exactly
     where a person sees them (the human advisor) or where its replay must step the same world (replay)."""
     out, trainer = human_run
-    replay = Trainer(human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME)}),
+    replay = Trainer(human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / ADVICE_LOG)}),
                      get_card("pendulum"), tmp_path / "replay")
     expert = Trainer(human_config(**{"advice.advisor": "expert"}), get_card("pendulum"), tmp_path / "expert",
                      expert=EXPERT)
@@ -97,7 +98,7 @@ def test_only_a_persons_run_and_its_replay_render_the_env(human_run, tmp_path):
 
 def test_a_replay_with_another_seed_says_it_is_another_run(human_run, tmp_path):
     out, _ = human_run
-    config = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / LOG_NAME),
+    config = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(out / "seed3" / ADVICE_LOG),
                              "seeds": (4,)})
     replay = Trainer(config, get_card("pendulum"), tmp_path / "replay")
     with pytest.raises(ReplayDiverged, match="observation differs|was not|did not"):
@@ -107,7 +108,7 @@ def test_a_replay_with_another_seed_says_it_is_another_run(human_run, tmp_path):
 
 def test_the_clone_learns_the_persons_actions_and_advises_another_seed(human_run, tmp_path):
     out, _ = human_run
-    path = out / "seed3" / LOG_NAME
+    path = out / "seed3" / ADVICE_LOG
     log = read_advice_log(path, 3, 1)
     n = len(log["step"])
     held_out = np.arange(n) % 5 == 0
@@ -132,7 +133,7 @@ def test_no_answer_in_time_abstains(display, tmp_path):
     trainer = run_with_person(tmp_path / "run", human_config(**{"advice.human_timeout": 0.02, "total_steps": 400}),
                               answer=False)
     episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
-    log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(tmp_path / "run" / "seed3" / ADVICE_LOG, 3, 1)
     assert len(log["step"]) == episodes["queries"].sum() == episodes["abstained"].sum() > 0
     assert set(log["how"]) == {"timeout"} and not log["answered"].any()
     assert episodes["advice"].sum() == 0 and int(trainer.human.size[0]) == 0
@@ -218,7 +219,7 @@ def test_a_person_needs_one_seed_a_display_and_a_mapping(monkeypatch, tmp_path):
     missing = human_config(**{"advice.advisor": "replay", "advice.advice_log": str(tmp_path / "nope.csv")})
     with pytest.raises(ConfigError, match="nope.csv does not exist"):
         Trainer(missing, get_card("pendulum"), tmp_path / "c")
-    own = tmp_path / "d" / ".partial-s3" / "seed3" / LOG_NAME  # the log this replay would write
+    own = tmp_path / "d" / ".partial-s3" / "seed3" / ADVICE_LOG  # the log this replay would write
     own.parent.mkdir(parents=True)
     from qdp.engine.advice.log import log_columns
     own.write_text(",".join(log_columns(3, 1)) + "\n")
@@ -232,7 +233,7 @@ def test_the_cost_of_a_persons_run(human_run, tmp_path):
 
     out, _ = human_run
     cost = run_cost(out).iloc[0]
-    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(out / "seed3" / ADVICE_LOG, 3, 1)
     assert cost["prompts"] == cost["answered"] == cost["advised"] == len(log["step"]) and cost["timeouts"] == 0
     assert DELAY <= cost["latency_median_s"] < 5.0
     assert 200 <= cost["watch_steps"] <= STEPS  # the gate is open in the first episode at least
@@ -289,12 +290,12 @@ def test_keyboard_answers_accepts_declines(display, tmp_path):
     assert not given.item()
     advice, given = advisor(obs, agent, torch.zeros(1, dtype=torch.bool), 4)  # not asked: no prompt, no row
     assert not given.item()
-    log = read_advice_log(tmp_path / LOG_NAME, 3, 1)
+    log = read_advice_log(tmp_path / ADVICE_LOG, 3, 1)
     assert list(log["how"]) == ["answer", "accepted", "declined"] and list(log["step"]) == [1, 2, 3]
     assert list(log["answered"]) == [True, False, False] and not log["is_intervention"].any()
     assert advisor.prompts == 3 and "accepted 1" in advisor.status_text()
     advisor.start()  # a fresh run in the same folder (a killed attempt without checkpoint): its prompts go
-    assert len(read_advice_log(tmp_path / LOG_NAME, 3, 1)["step"]) == 0
+    assert len(read_advice_log(tmp_path / ADVICE_LOG, 3, 1)["step"]) == 0
     advisor.close()
     env.close()
 
@@ -318,7 +319,7 @@ def test_take_over_is_advice_only_while_the_gate_lets_anyone(display, tmp_path):
     assert not advisor(obs, agent, no, 5, may=no)[1].item()  # the return gate closed: no take-over
     _key(pygame.KEYUP, "left shift")
     assert not advisor(obs, agent, no, 6, may=yes)[1].item()
-    log = read_advice_log(tmp_path / LOG_NAME, 3, 1)
+    log = read_advice_log(tmp_path / ADVICE_LOG, 3, 1)
     assert list(log["how"]) == ["banner", "takeover"] and list(log["step"]) == [2, 4]
     assert list(log["is_intervention"]) == [False, True] and list(log["answered"]) == [False, True]
     advisor.close()
@@ -359,7 +360,7 @@ def test_closing_the_window_checkpoints_and_the_run_resumes(display, tmp_path):
     assert (tmp_path / "run" / ".partial-s3" / "state.pt").exists()
     resumed = run_with_person(tmp_path / "run", config)  # the same command again
     episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
-    log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(tmp_path / "run" / "seed3" / ADVICE_LOG, 3, 1)
     how = log["how"].astype(str)
     ended = how == "window_closed"
     assert ended.sum() + (how == "closed").sum() == 1  # the session's end, written once: by the open prompt, or its own
@@ -383,9 +384,9 @@ def test_a_stopped_run_ends_its_advice_log_with_the_step_it_stopped_at(display, 
     person.done.set()
     trainer.close()
     assert not stopped.value.closed
-    log = read_advice_log(tmp_path / "run" / ".partial-s3" / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(tmp_path / "run" / ".partial-s3" / "seed3" / ADVICE_LOG, 3, 1)
     assert log["how"][-1] == "run_stopped" and log["step"][-1] == 200 and not log["answered"][-1]
-    replay = ReplayAdvisor(tmp_path / "run" / ".partial-s3" / "seed3" / LOG_NAME, 3, 1, torch.device("cpu"))
+    replay = ReplayAdvisor(tmp_path / "run" / ".partial-s3" / "seed3" / ADVICE_LOG, 3, 1, torch.device("cpu"))
     assert "run_stopped" not in replay.record["how"].tolist()  # a session's end is no prompt to replay
 
 
@@ -393,14 +394,14 @@ def _replays_bit_for_bit(out: Path, config, tmp_path: Path) -> None:
     """The replay of `out`'s advice log under `config` re-creates its logs, and its own advice log is the same."""
     replay_config = human_config(**{**{k: getattr(config.advice, k.split(".")[1]) for k in PACE_KEYS},
                                     "total_steps": config.total_steps, "advice.advisor": "replay",
-                                    "advice.advice_log": str(out / "seed3" / LOG_NAME)})
+                                    "advice.advice_log": str(out / "seed3" / ADVICE_LOG)})
     replay = Trainer(replay_config, get_card("pendulum"), tmp_path / "replay")
     replay.run()
     replay.close()
     for name in ("episodes.csv", "evals.csv"):  # every column but wall_time (the replay's own clock), as written
         ours, theirs = _text_without(tmp_path / "replay" / "seed3" / name), _text_without(out / "seed3" / name)
         assert ours == theirs and len(ours) > 1, name
-    assert (tmp_path / "replay" / "seed3" / LOG_NAME).read_bytes() == (out / "seed3" / LOG_NAME).read_bytes()
+    assert (tmp_path / "replay" / "seed3" / ADVICE_LOG).read_bytes() == (out / "seed3" / ADVICE_LOG).read_bytes()
 
 
 def _text_without(path: Path, column: str = "wall_time") -> list[str]:
@@ -420,7 +421,7 @@ def test_pacing_caps_hold_in_a_run_and_what_it_suppressed_is_counted_and_replaye
     run_with_person(tmp_path / "run", config)
     out = tmp_path / "run"
     episodes = pd.read_csv(out / "seed3" / "episodes.csv")
-    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(out / "seed3" / ADVICE_LOG, 3, 1)
     shown, paced = log["how"] == "answer", log["how"] == "paced"
     assert (shown | paced).all() and paced.sum() > shown.sum() > 0
     assert len(log["step"]) == episodes["queries"].sum()  # every prompt of the gate is a row, shown or not
@@ -439,7 +440,7 @@ def test_accepting_the_agents_proposal_is_logged_and_is_not_advice(display, tmp_
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
     person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, accept_every=3)
     person.train()
-    log = read_advice_log(tmp_path / "run" / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(tmp_path / "run" / "seed3" / ADVICE_LOG, 3, 1)
     accepted = log["how"] == "accepted"
     assert accepted.sum() == person.accepted > 0 and (log["how"][~accepted] == "answer").all()
     np.testing.assert_array_equal(log["advice"][accepted], log["agent"][accepted])
@@ -457,7 +458,7 @@ def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(displa
     person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, hold=8)
     person.train()
     out = tmp_path / "run"
-    log = read_advice_log(out / "seed3" / LOG_NAME, 3, 1)
+    log = read_advice_log(out / "seed3" / ADVICE_LOG, 3, 1)
     took = log["how"] == "takeover"
     assert took.sum() > person.takeovers > 0 and set(log["how"][~took]) == {"banner", "paced"}
     assert (log["is_intervention"] == took).all() and (log["answered"] == took).all()

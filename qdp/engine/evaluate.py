@@ -8,6 +8,7 @@ import torch
 
 from qdp.engine.networks import Actor
 from qdp.engine.rng import derive_seed
+from qdp.runfiles import RECORD_EVAL_SEED
 from qdp.tasks import TaskCard, make_env
 
 
@@ -85,8 +86,6 @@ def eval_reset_seeds(base: int, episodes: int, rows: int = 1) -> np.ndarray:
     return np.tile(np.arange(base, base + episodes, dtype=np.int64), (rows, 1))
 
 
-RECORD_EVAL_SEED = 100_000
-"""First reset seed of the record's evaluation episodes (episode i uses RECORD_EVAL_SEED + i)."""
 
 
 def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED,

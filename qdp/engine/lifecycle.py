@@ -13,6 +13,7 @@ from qdp.engine import checkpoint
 from qdp.engine.loggers import RunLoggers
 from qdp.engine.policy_io import save_actors
 from qdp.provenance import run_record
+from qdp.runfiles import POLICY, seed_dir
 
 
 class RunLifecycle:
@@ -54,7 +55,7 @@ class RunLifecycle:
     def publish(self) -> None:
         """Final actors next to the logs, then everything to its declared place (qdp.engine.rundir)."""
         seeds = self.config.seeds
-        save_actors(self.learner.actor, [self.partial / f"seed{s}" / "final.pt" for s in seeds], self.card.id,
+        save_actors(self.learner.actor, [seed_dir(self.partial, s) / POLICY for s in seeds], self.card.id,
                     self.obs_dim, self.act_dim, self.config.td3.hidden,
                     [{"seed": s, "steps": self.step, "method": self.config.method} for s in seeds])
         self.dir.publish()

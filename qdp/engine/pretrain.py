@@ -20,12 +20,13 @@ import pandas as pd
 from qdp import expert_check
 from qdp.config import RunConfig, config_hash, to_dict
 from qdp.engine import checkpoint
-from qdp.engine.evaluate import RECORD_EVAL_SEED, Evaluator, eval_reset_seeds, random_policy_return
+from qdp.engine.evaluate import Evaluator, eval_reset_seeds, random_policy_return
 from qdp.engine.policy_io import actor_state, load_policy, save_policy
 from qdp.engine.rundir import AlreadyComplete, RunDir
 from qdp.engine.train import Trainer
 from qdp.errors import ConfigError
 from qdp.files import file_sha256, write_json
+from qdp.runfiles import CHECKPOINT_EVERY, EPISODES, RECORD_EVAL_SEED, seed_dir
 from qdp.tasks import TaskCard
 
 LADDER_RUNGS = 50
@@ -84,7 +85,7 @@ class TargetWatcher:
 
 
 def pretrain(config: RunConfig, card: TaskCard, out: Path, eval_episodes: int = 20,
-             checkpoint_every: int = 10_000, finalize: bool = False) -> dict:
+             checkpoint_every: int = CHECKPOINT_EVERY, finalize: bool = False) -> dict:
     """Train, then write out/expert.pt, out/subexpert.pt and out/expert.json; returns the record.
 
     The training logs go to out/run/; candidates live in out/.candidates/ until the record is written,
@@ -126,8 +127,8 @@ def _snapshot_unfinished(trainer: Trainer, out: Path) -> int:
         raise ConfigError(f"--finalize needs an unfinished run's checkpoint, and {state_path} does not exist")
     step = int(checkpoint.read(state_path, trainer.config, trainer.device)["step"])  # refuses another config
     for seed in trainer.config.seeds:
-        source = trainer.partial / f"seed{seed}" / "episodes.csv"
-        dest = out / "run" / f"seed{seed}" / "episodes.partial.csv"
+        source = seed_dir(trainer.partial, seed) / EPISODES
+        dest = seed_dir(out / "run", seed) / "episodes.partial.csv"
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(source, dest)
     return step

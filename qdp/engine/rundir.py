@@ -9,10 +9,12 @@ import os
 import shutil
 from pathlib import Path
 
+from qdp import runfiles
 from qdp.engine.checkpoint import config_differences
 from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, EVAL_RETURN_COLUMNS, CsvLog
 from qdp.errors import ConfigError
 from qdp.files import write_bytes, write_json
+from qdp.runfiles import seed_dir
 
 
 class AlreadyComplete(Exception):
@@ -39,23 +41,23 @@ class RunDir:
     def __init__(self, out: Path, seeds: tuple[int, ...], extra_columns: list[str] | tuple = ()):
         """extra_columns: episodes.csv's columns after the standard ones (a plugin rule's per-episode logs)."""
         self.out, self.seeds = Path(out), seeds
-        self.partial = self.out / f".partial-s{'-'.join(map(str, seeds))}"
+        self.partial = runfiles.work_dir(self.out, seeds)
         columns = EPISODE_COLUMNS + list(extra_columns)
-        self.episode_logs = [CsvLog(self.partial / f"seed{s}" / "episodes.csv", columns) for s in seeds]
-        self.eval_logs = [CsvLog(self.partial / f"seed{s}" / "evals.csv", EVAL_COLUMNS) for s in seeds]
-        self.eval_return_logs = [CsvLog(self.partial / f"seed{s}" / "eval_returns.csv", EVAL_RETURN_COLUMNS)
+        self.episode_logs = [CsvLog(seed_dir(self.partial, s) / runfiles.EPISODES, columns) for s in seeds]
+        self.eval_logs = [CsvLog(seed_dir(self.partial, s) / runfiles.EVALS, EVAL_COLUMNS) for s in seeds]
+        self.eval_return_logs = [CsvLog(seed_dir(self.partial, s) / runfiles.EVAL_RETURNS, EVAL_RETURN_COLUMNS)
                                  for s in seeds]
         self._lock = None
 
     @property
     def checkpoint(self) -> Path:
-        return self.partial / "state.pt"
+        return self.partial / runfiles.CHECKPOINT
 
     @staticmethod
     def completion_marker(out: Path, seeds) -> Path:
         """The file whose presence says `out` holds the published run of `seeds`: the last seed's episodes.csv
         (published last). The one spelling of it: the CLI, pretraining and `qdp status` ask here."""
-        return Path(out) / f"seed{seeds[-1]}" / "episodes.csv"
+        return seed_dir(out, seeds[-1]) / runfiles.EPISODES
 
     def completed(self) -> bool:
         """`out` holds this group's published run."""
@@ -66,7 +68,7 @@ class RunDir:
         finished (AlreadyComplete: nothing to train); with `skip_if_complete`, a run completed meanwhile (it
         published and removed the work folder and its lock file) raises AlreadyComplete."""
         self.partial.mkdir(parents=True, exist_ok=True)
-        self._lock = open(self.partial / "lock", "w")
+        self._lock = open(self.partial / runfiles.LOCK, "w")
         try:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -79,7 +81,7 @@ class RunDir:
 
     def start(self, meta: dict) -> None:
         """A fresh run: its record, and logs back to their headers (a killed attempt's rows must not stay)."""
-        write_json(self.partial / "config.json", meta)
+        write_json(self.partial / runfiles.RECORD, meta)
         for log in self.logs:
             log.reset()
 
@@ -129,7 +131,7 @@ class RunDir:
     def check_record(self, config: dict) -> None:
         """The work folder's config.json (what publish copies beside the logs) must record the checkpoint's run
         `config` (a `to_dict` config; execution keys may differ), else a ConfigError naming the file."""
-        path = self.partial / "config.json"
+        path = self.partial / runfiles.RECORD
         try:
             saved = json.loads(path.read_text())["config"]
             diff = config_differences(saved, json.loads(json.dumps(config)))  # tuples as JSON lists
@@ -146,7 +148,7 @@ class RunDir:
         from qdp.config import to_dict
         from qdp.files import file_sha256
 
-        record = self.out / f"seed{self.seeds[-1]}" / "config.json"  # out/config.json is the last seed group's
+        record = seed_dir(self.out, self.seeds[-1]) / runfiles.RECORD  # out/config.json is the last seed group's
         try:
             written = json.loads(record.read_text())
             saved = written["config"]
@@ -165,7 +167,7 @@ class RunDir:
     @property
     def journal(self) -> Path:
         """Written when the run is trained and publishing starts: the files to publish, per seed."""
-        return self.partial / "publish.json"
+        return self.partial / runfiles.JOURNAL
 
     def publish(self) -> None:
         """Publish the trained run, as one step that a rerun finishes: first the journal (the files of each seed:
@@ -174,8 +176,8 @@ class RunDir:
         is a rename or an atomic copy, so a fault (a kill, a full disk) at any point leaves a journal that the
         same command finishes (`lock` calls `finish_publish`) without training again."""
         if not self.journal.exists():
-            files = {str(s): sorted(p.name for p in (self.partial / f"seed{s}").iterdir() if p.is_file()
-                                    and p.name != "episodes.csv") for s in self.seeds}
+            files = {str(s): sorted(p.name for p in seed_dir(self.partial, s).iterdir() if p.is_file()
+                                    and p.name != runfiles.EPISODES) for s in self.seeds}
             write_json(self.journal, {"seeds": list(self.seeds), "files": files})
         self.finish_publish()
 
@@ -187,16 +189,16 @@ class RunDir:
             raise ConfigError(f"{self.journal} (the list of files an interrupted publish left to move) is damaged; "
                               f"move the files of {self.partial} to {self.out} by hand, or delete {self.partial} to "
                               "train again") from None
-        record = self.partial / "config.json"
+        record = self.partial / runfiles.RECORD
         for seed in self.seeds:
-            dest, work = self.out / f"seed{seed}", self.partial / f"seed{seed}"
+            dest, work = seed_dir(self.out, seed), seed_dir(self.partial, seed)
             dest.mkdir(parents=True, exist_ok=True)
             for name in files[str(seed)]:
                 _move(work / name, dest / name)
-            _copy(record, dest / "config.json")
-        _copy(record, self.out / "config.json")
+            _copy(record, dest / runfiles.RECORD)
+        _copy(record, self.out / runfiles.RECORD)
         for seed in self.seeds:
-            _move(self.partial / f"seed{seed}" / "episodes.csv", self.out / f"seed{seed}" / "episodes.csv")
+            _move(seed_dir(self.partial, seed) / runfiles.EPISODES, seed_dir(self.out, seed) / runfiles.EPISODES)
         shutil.rmtree(self.partial)
 
     def close(self) -> None:

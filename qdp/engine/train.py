@@ -28,6 +28,7 @@ from qdp.engine.loggers import RunLoggers
 from qdp.engine.progress import Progress, stop_requests
 from qdp.engine.rng import training_streams
 from qdp.engine.rundir import RunDir
+from qdp.runfiles import CHECKPOINT_EVERY
 from qdp.tasks import TaskCard
 from qdp.validation import check_run
 
@@ -49,7 +50,7 @@ class Trainer(RunLifecycle):
     """
 
     def __init__(self, config: RunConfig, card: TaskCard, out: Path, expert: Path | None = None,
-                 on_episode=None, checkpoint_every: int = 10_000, skip_if_complete: bool = False):
+                 on_episode=None, checkpoint_every: int = CHECKPOINT_EVERY, skip_if_complete: bool = False):
         self.config, self.card, self.on_episode, self.checkpoint_every = config, card, on_episode, checkpoint_every
         self.skip_if_complete, self.finish_early, self._stop = skip_if_complete, False, False
         self.dir = RunDir(out, config.seeds, log_columns(rule_logs(config)))

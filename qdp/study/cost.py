@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qdp.engine.advice.log import LOG_NAME
+from qdp import runfiles as files
 from qdp.errors import ConfigError
 from qdp.study.stats import monitoring_steps
 
@@ -86,11 +86,11 @@ def _record(path: Path) -> dict:
 def _seed_folders(out: Path) -> list[tuple[Path, dict, str]]:
     """(seed folder, its run's config, "finished" or "in progress") for every seed of every seed group in `out`:
     the published `seed<k>/` (each holds its own config.json) and those of runs still in their work folder."""
-    found = [(record.parent, _record(record), "finished") for record in sorted(out.glob("seed*/config.json"))]
-    for work in sorted(out.glob(".partial-s*")):
-        if (work / "config.json").is_file():
-            config = _record(work / "config.json")
-            found += [(work / f"seed{seed}", config, "in progress") for seed in config["seeds"]]
+    found = [(record.parent, _record(record), "finished") for record in sorted(out.glob(f"seed*/{files.RECORD}"))]
+    for work in sorted(out.glob(f"{files.WORK_PREFIX}*")):
+        if (work / files.RECORD).is_file():
+            config = _record(work / files.RECORD)
+            found += [(files.seed_dir(work, seed), config, "in progress") for seed in config["seeds"]]
     return found
 
 
@@ -102,7 +102,7 @@ def run_cost(out: Path) -> pd.DataFrame:
 
     out = Path(out)
     # the run's own record (its last seed group's): malformed is an error; a seed it names without a folder a warning
-    expected = _record(out / "config.json")["seeds"] if (out / "config.json").exists() else []
+    expected = _record(out / files.RECORD)["seeds"] if (out / files.RECORD).exists() else []
     folders = _seed_folders(out)
     if not folders:
         raise ConfigError(f"{out} holds no run, finished or in progress (no seed<k>/config.json, no .partial-s*/"
@@ -117,14 +117,14 @@ def run_cost(out: Path) -> pd.DataFrame:
     for folder, config, state in folders:
         card = get_card(config["task"])
         gate = card.return_gate if config["advice"]["return_gate"] is None else config["advice"]["return_gate"]
-        path = folder / "episodes.csv"
+        path = folder / files.EPISODES
         if path.is_file():
             episodes = pd.read_csv(path)
         elif state == "in progress":  # no episode logged yet
             episodes = pd.DataFrame(columns=EPISODE_COLUMNS)
         else:
             raise ConfigError(f"{path} is missing: {folder} is not a whole published run")
-        log = pd.read_csv(folder / LOG_NAME) if (folder / LOG_NAME).is_file() else None
+        log = pd.read_csv(folder / files.ADVICE_LOG) if (folder / files.ADVICE_LOG).is_file() else None
         rows.append({"seed": int(folder.name.removeprefix("seed")), "state": state,
                      "advisor": config["advice"]["advisor"], "gate": config["advice"]["gate"],
                      **seed_cost(episodes, log, gate, render_fps(card))})

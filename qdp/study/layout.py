@@ -1,5 +1,5 @@
 """The study's names that the Snakemake rules, `qdp status` and the report all use, each spelt here once: the
-figure kinds, the tables, the per-seed-group rule names and the run files.
+figure kinds, the tables and the per-seed-group rule names. The run files' names are qdp.runfiles'.
 """
 
 from __future__ import annotations

@@ -19,6 +19,7 @@ import yaml
 from qdp.engine.rundir import RunDir
 from qdp.errors import ConfigError
 from qdp.study.design import StudyConfig
+from qdp.study.layout import seed_tag
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \((\d+(?:\.\d+)?) steps/s\)")
 STALE_S = 180.0
@@ -108,7 +109,7 @@ def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None
         for method in study.methods:
             for group in study.seed_groups(task):
                 job = Job(task, method, group, total, after=study.variants.get(method, {}).get("match_advice"))
-                tag = "_".join(map(str, group))
+                tag = seed_tag(group)
                 log = root / "logs" / study.name / f"train_{task}_{method}_s{tag}.log"
                 done = _finished(root / "results" / study.name / task / method, group)
                 progress = _last_progress(log) if log.is_file() else None

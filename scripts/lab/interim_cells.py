@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from qdp import runfiles as files
 from qdp.files import ROOT
 from qdp.study.claims import training_tail
 from qdp.study.runs import moving_average, read_episodes
@@ -25,7 +26,7 @@ from qdp.study.stats import monitoring_steps
 
 def committed_logs(study: str, task: str) -> list[Path]:
     """The episodes.csv of every committed seed of the task (git ls-files: a running job's files are not)."""
-    pattern = f"results/{study}/{task}/*/seed*/episodes.csv"
+    pattern = f"results/{study}/{task}/*/seed*/{files.EPISODES}"
     listed = subprocess.run(["git", "ls-files", "--", pattern], cwd=ROOT, capture_output=True, text=True, check=True)
     return [ROOT / line for line in listed.stdout.split()]
 
@@ -37,7 +38,7 @@ def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
     for log in logs:
         method, seed = log.parts[-3], int(log.parts[-2].removeprefix("seed"))
         run = read_episodes(log, method, seed).sort_values("episode")
-        record = json.loads(log.with_name("config.json").read_text())
+        record = json.loads(log.with_name(files.RECORD).read_text())
         gate = record["config"]["advice"].get("return_gate")  # the run's I_R: its own, else its task card's
         gated = monitoring_steps(run, record["task_card"]["return_gate"] if gate is None else gate)
         tail = training_tail(run)

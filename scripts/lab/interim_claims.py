@@ -16,6 +16,7 @@ import sys
 import pandas as pd
 import yaml
 
+from qdp import runfiles as files
 from qdp.files import ROOT
 from qdp.study.claims import judge_all, load_claims, per_seed_metrics
 from qdp.study.design import StudyConfig
@@ -32,7 +33,7 @@ def committed_metrics(study_name: str, task: str) -> tuple[StudyConfig, pd.DataF
     for method in study.methods:
         for seed in study.seeds_of(task):
             folder = root / method / f"seed{seed}"
-            if (folder / "episodes.csv").is_file():
+            if (folder / files.EPISODES).is_file():
                 for kind in frames:
                     frames[kind].append(pd.read_csv(folder / f"{kind}.csv").assign(method=method, seed=seed))
     if not frames["episodes"]:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from qdp import runfiles as files
 from qdp.tasks import get_card
 
 METHODS = ("td3", "qdp-hrl")
@@ -24,8 +25,8 @@ METHODS = ("td3", "qdp-hrl")
 def summarise(run: Path, level: float) -> dict:
     finals, auc, last50, cross, advice, last, seeds = [], [], [], [], [], [], []
     for seed_dir in sorted(run.glob("seed*"), key=lambda p: int(p.name[4:])):
-        evals = pd.read_csv(seed_dir / "evals.csv")
-        episodes = pd.read_csv(seed_dir / "episodes.csv")
+        evals = pd.read_csv(seed_dir / files.EVALS)
+        episodes = pd.read_csv(seed_dir / files.EPISODES)
         seeds.append(int(seed_dir.name[4:]))
         finals.append(float(evals.return_mean.iloc[-1]))
         auc.append(float(evals.return_mean.mean()))
@@ -44,7 +45,7 @@ def main(root: Path, task: str | None) -> None:
     paths = [p for p in ("eager", "fast") if (root / p).is_dir()] or [None]
     folders = {p: root / p if p else root for p in paths}
     if task is None:
-        task = json.loads((folders[paths[0]] / METHODS[0] / "config.json").read_text())["config"]["task"]
+        task = json.loads((folders[paths[0]] / METHODS[0] / files.RECORD).read_text())["config"]["task"]
     level = get_card(task).return_gate
     table = {}
     for path, folder in folders.items():

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from qdp import runfiles as files
 from qdp.config import make_config
 from qdp.engine.advice import ensemble
 from qdp.engine.train import Trainer
@@ -30,7 +31,7 @@ def ask_rates(out: Path, expert: Path, steps: int, members: int) -> pd.Series:
     trainer = Trainer(make_config(sets), get_card("pendulum"), out, expert=expert)
     trainer.run()
     trainer.close()
-    episodes = pd.read_csv(out / "seed0" / "episodes.csv")
+    episodes = pd.read_csv(files.seed_dir(out, 0) / files.EPISODES)
     return episodes["queries"] / episodes["length"]
 
 

@@ -29,6 +29,8 @@ from pathlib import Path
 
 from compare_revisions import worktree
 
+from qdp import runfiles as files
+
 SETTINGS = {  # name -> (seeds per job, compiled?, threads per job, jobs side by side)
     "E=1 eager": (1, False, 1, 1),
     "E=1 comp": (1, True, 1, 1),
@@ -54,7 +56,7 @@ def start(task, method, seeds, compiled, threads, out, steps, tree=None):
 def rate(out, warm):
     """Env steps per second per seed after the warm-up, the median over the job's seeds, and the seeds."""
     rates = []
-    for log in sorted(out.glob(".partial-*/seed*/episodes.csv")):
+    for log in sorted(out.glob(f"{files.WORK_PREFIX}*/seed*/{files.EPISODES}")):
         rows = [(int(r["step"]), float(r["wall_time"])) for r in csv.DictReader(open(log))]
         after = [(s, w) for s, w in rows if w >= warm]
         if len(after) < 2:

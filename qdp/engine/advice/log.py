@@ -22,8 +22,8 @@ from qdp.engine.networks import Actor
 from qdp.engine.rng import generator
 from qdp.engine.runlog import CsvLog
 from qdp.errors import ConfigError
+from qdp.runfiles import ADVICE_LOG
 
-LOG_NAME = "advice_log.csv"
 SESSION_END = {"closed": "window_closed", "stopped": "run_stopped"}
 """The row a session ends with when no prompt is open (the reason -> its `how`): not a prompt (replay skips it)."""
 HOW = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "paced", "banner", "takeover",
@@ -78,7 +78,7 @@ def read_advice_log(path: Path, obs_dim: int, act_dim: int) -> dict[str, np.ndar
     (n,) bool, latency_s (n,), how (n,). A missing, foreign or damaged file is a ConfigError naming it."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"advice log {path} does not exist (a human run writes seed<k>/{LOG_NAME})")
+        raise ConfigError(f"advice log {path} does not exist (a human run writes seed<k>/{ADVICE_LOG})")
     try:
         with path.open(newline="", encoding="utf-8") as f:
             rows = list(csv.reader(f))
@@ -124,7 +124,7 @@ class ReplayAdvisor(Advisor):
         record = read_advice_log(path, obs_dim, act_dim)
         prompts = ~np.isin(record["how"].astype(str), list(SESSION_END.values()))  # a session's end is no prompt
         self.record = {k: v[prompts] for k, v in record.items()}
-        self.copy = None if folder is None else AdviceLog(Path(folder) / LOG_NAME, obs_dim, act_dim)
+        self.copy = None if folder is None else AdviceLog(Path(folder) / ADVICE_LOG, obs_dim, act_dim)
         if self.copy is not None and self.copy.path.resolve() == self.path.resolve():
             raise ConfigError(f"replay of {self.path}: this run would write its own advice log over the one it "
                               "replays; give the replay another --out")

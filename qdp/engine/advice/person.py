@@ -30,10 +30,11 @@ import numpy as np
 import torch
 
 from qdp.engine.advice.advisors import Advisor
-from qdp.engine.advice.log import LOG_NAME, SESSION_END, AdviceLog
+from qdp.engine.advice.log import SESSION_END, AdviceLog
 from qdp.engine.advice.pacing import Pacing
 from qdp.engine.advice.window import Window
 from qdp.errors import ConfigError
+from qdp.runfiles import ADVICE_LOG
 
 DEADZONE = 0.15
 """A stick counts as held beyond this |value|."""
@@ -138,7 +139,7 @@ class HumanAdvisor(Advisor):
         self.break_s, self.total_steps = advice_cfg.human_break, total_steps
         self.takes_over = self.pace == "takeover"
         self.pacing = Pacing(advice_cfg.human_per_minute, advice_cfg.human_min_gap, card.human_quiet)
-        self.log = AdviceLog(Path(folder) / LOG_NAME, obs_dim, act_dim)
+        self.log = AdviceLog(Path(folder) / ADVICE_LOG, obs_dim, act_dim)
         self.window = Window(pygame, self.controls, f"QDP-HRL: advise the agent on {card.id}", advice_cfg.human_scale)
         self.held, self.sticks, self.stop, self.paused, self.last_draw = set(), {}, False, False, 0.0
         self.tally = dict.fromkeys(("answer", "accepted", "declined", "timeout", "paced", "takeover"), 0)
