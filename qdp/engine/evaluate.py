@@ -86,8 +86,6 @@ def eval_reset_seeds(base: int, episodes: int, rows: int = 1) -> np.ndarray:
     return np.tile(np.arange(base, base + episodes, dtype=np.int64), (rows, 1))
 
 
-
-
 def random_policy_return(card: TaskCard, episodes: int = 20, seed: int = RECORD_EVAL_SEED,
                          reward: str = "raw") -> tuple[float, float]:
     """Mean and std of the return of uniformly random actions (for score normalisation).

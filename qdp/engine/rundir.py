@@ -14,7 +14,6 @@ from qdp.engine.checkpoint import config_differences
 from qdp.engine.runlog import EPISODE_COLUMNS, EVAL_COLUMNS, EVAL_RETURN_COLUMNS, CsvLog
 from qdp.errors import ConfigError
 from qdp.files import write_bytes, write_json
-from qdp.runfiles import seed_dir
 
 
 class AlreadyComplete(Exception):
@@ -43,9 +42,9 @@ class RunDir:
         self.out, self.seeds = Path(out), seeds
         self.partial = runfiles.work_dir(self.out, seeds)
         columns = EPISODE_COLUMNS + list(extra_columns)
-        self.episode_logs = [CsvLog(seed_dir(self.partial, s) / runfiles.EPISODES, columns) for s in seeds]
-        self.eval_logs = [CsvLog(seed_dir(self.partial, s) / runfiles.EVALS, EVAL_COLUMNS) for s in seeds]
-        self.eval_return_logs = [CsvLog(seed_dir(self.partial, s) / runfiles.EVAL_RETURNS, EVAL_RETURN_COLUMNS)
+        self.episode_logs = [CsvLog(runfiles.seed_dir(self.partial, s) / runfiles.EPISODES, columns) for s in seeds]
+        self.eval_logs = [CsvLog(runfiles.seed_dir(self.partial, s) / runfiles.EVALS, EVAL_COLUMNS) for s in seeds]
+        self.eval_return_logs = [CsvLog(runfiles.seed_dir(self.partial, s) / runfiles.EVAL_RETURNS, EVAL_RETURN_COLUMNS)
                                  for s in seeds]
         self._lock = None
 
@@ -57,7 +56,7 @@ class RunDir:
     def completion_marker(out: Path, seeds) -> Path:
         """The file whose presence says `out` holds the published run of `seeds`: the last seed's episodes.csv
         (published last). The one spelling of it: the CLI, pretraining and `qdp status` ask here."""
-        return seed_dir(out, seeds[-1]) / runfiles.EPISODES
+        return runfiles.seed_dir(out, seeds[-1]) / runfiles.EPISODES
 
     def completed(self) -> bool:
         """`out` holds this group's published run."""
@@ -148,7 +147,8 @@ class RunDir:
         from qdp.config import to_dict
         from qdp.files import file_sha256
 
-        record = seed_dir(self.out, self.seeds[-1]) / runfiles.RECORD  # out/config.json is the last seed group's
+        # this group's own record (out/config.json is the last seed group's)
+        record = runfiles.seed_dir(self.out, self.seeds[-1]) / runfiles.RECORD
         try:
             written = json.loads(record.read_text())
             saved = written["config"]
@@ -176,7 +176,7 @@ class RunDir:
         is a rename or an atomic copy, so a fault (a kill, a full disk) at any point leaves a journal that the
         same command finishes (`lock` calls `finish_publish`) without training again."""
         if not self.journal.exists():
-            files = {str(s): sorted(p.name for p in seed_dir(self.partial, s).iterdir() if p.is_file()
+            files = {str(s): sorted(p.name for p in runfiles.seed_dir(self.partial, s).iterdir() if p.is_file()
                                     and p.name != runfiles.EPISODES) for s in self.seeds}
             write_json(self.journal, {"seeds": list(self.seeds), "files": files})
         self.finish_publish()
@@ -191,14 +191,15 @@ class RunDir:
                               "train again") from None
         record = self.partial / runfiles.RECORD
         for seed in self.seeds:
-            dest, work = seed_dir(self.out, seed), seed_dir(self.partial, seed)
+            dest, work = runfiles.seed_dir(self.out, seed), runfiles.seed_dir(self.partial, seed)
             dest.mkdir(parents=True, exist_ok=True)
             for name in files[str(seed)]:
                 _move(work / name, dest / name)
             _copy(record, dest / runfiles.RECORD)
         _copy(record, self.out / runfiles.RECORD)
         for seed in self.seeds:
-            _move(seed_dir(self.partial, seed) / runfiles.EPISODES, seed_dir(self.out, seed) / runfiles.EPISODES)
+            name = runfiles.EPISODES
+            _move(runfiles.seed_dir(self.partial, seed) / name, runfiles.seed_dir(self.out, seed) / name)
         shutil.rmtree(self.partial)
 
     def close(self) -> None:
