@@ -265,7 +265,7 @@ def build_parser() -> argparse.ArgumentParser:
     def run_args(p, method: bool):
         p.add_argument("--task", required=True, help="task card id (see `qdp tasks`)")
         if method:
-            p.add_argument("--method", required=True, help="td3, phrl, qdp-hrl or qdp-subhrl")
+            p.add_argument("--method", required=True, help="a registered method (td3, phrl, qdp-hrl, ...: `qdp keys`)")
         p.add_argument("--seeds", type=int, nargs="+", default=[0], help="seeds trained together, batched")
         p.add_argument("--total-steps", type=int, required=True, help="env steps per seed")
         p.add_argument("--out", required=True, help="output folder")

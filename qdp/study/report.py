@@ -21,7 +21,7 @@ from qdp.study.answer import TASK_NAMES, cell_record, headlines
 from qdp.study.claims import EARLY, LACK, MIN_SEEDS, NOMINAL_ONLY, paired_values
 from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
-from qdp.study.runs import METHOD_LABELS as METHODS
+from qdp.study.runs import METHOD_LABELS
 from qdp.study.verdicts import t_interval
 from qdp.tasks import get_card
 
@@ -120,7 +120,7 @@ def table(frame: pd.DataFrame, columns: list[str] | None = None, headers: dict[s
             elif c in STILL_ADVISED and row.get(STILL_ADVISED[c]) == 0:
                 cells.append("<td class='n' title='this method asks for no advice'>—</td>")
             elif c in ("method", "versus") and isinstance(value, str):
-                cells.append(f"<td>{html.escape(METHODS.get(value, value))}</td>")
+                cells.append(f"<td>{html.escape(METHOD_LABELS.get(value, value))}</td>")
             elif c == "task" and isinstance(value, str):
                 cells.append(f"<td>{html.escape(TASKS.get(value, value))}</td>")
             elif isinstance(value, str):
@@ -173,7 +173,7 @@ def seeds_out_words(text: str) -> str:
     by_method: dict[str, list[int]] = {}
     for item in items:
         by_method.setdefault(item.group(1), []).append(int(item.group(2)))
-    groups = [f"{METHODS.get(method, method)} seed{'s' if len(seeds) > 1 else ''} {_seed_runs(sorted(seeds))}"
+    groups = [f"{METHOD_LABELS.get(method, method)} seed{'s' if len(seeds) > 1 else ''} {_seed_runs(sorted(seeds))}"
               for method, seeds in by_method.items()]
     return f"falls when any of these {len(items)} is left out: {'; '.join(groups)}"
 
@@ -589,7 +589,7 @@ def provenance(cells: dict[str, dict[str, list[dict]]], meta: dict) -> str:
             described = [cell_record(r) for r in records]
             cell = "".join(f"<td>{html.escape(', '.join(sorted({d[k] for d in described})))}</td>"
                            for k in ("commit", "cpu", "dtype", "compile", "steps"))
-            name = html.escape(METHODS.get(method, method))
+            name = html.escape(METHOD_LABELS.get(method, method))
             rows.append(f"<tr><td>{html.escape(TASKS.get(task, task))}</td><td>{name}</td>"
                         f"<td class='n'>{len(records)}</td>{cell}</tr>")
     head = ("<tr><th>Task</th><th>Method</th><th>Seeds</th><th>Trained at commit</th><th>CPU</th><th>Hidden dtype</th>"
@@ -779,7 +779,7 @@ def _default_title(methods: list[str], tasks: list[str]) -> str:
     def listed(words: list[str]) -> str:
         return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
-    names = [METHODS.get(m, m) for m in methods] or ["Runs"]
+    names = [METHOD_LABELS.get(m, m) for m in methods] or ["Runs"]
     return f"{listed(names)} on {listed([TASKS.get(t, t) for t in tasks])}"
 
 
