@@ -37,8 +37,10 @@ TRAIN_TAIL = 0.1
 """The training-curve reading of a final score: the mean raw return of the last 10% of training episodes."""
 LAST_EVALS = 3
 """The smoothed evaluation reading of a final score: the mean of the last 3 deterministic evaluations."""
+TAIL_WORDS, EVALS_WORDS = f"last {TRAIN_TAIL:.0%}", f"last {LAST_EVALS}"
+"""The two readings as the prose, the figures and the table headers say them ("last 10%", "last 3")."""
 READINGS = {
-    "final_score": (("last 10% of training episodes", "final_score_train", "mean"),
+    "final_score": ((f"{TAIL_WORDS} of training episodes", "final_score_train", "mean"),
                     ("last evaluation", "final_score", "mean"),
                     (f"mean of the last {LAST_EVALS} evaluations", "final_score_last3", "mean")),
     "convergence": (("first crossing", "convergence_first", "mean"),

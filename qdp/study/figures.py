@@ -15,6 +15,7 @@ from matplotlib import patheffects, ticker  # noqa: E402
 
 from qdp import files
 from qdp.study.answer import task_name  # noqa: E402
+from qdp.study.claims import EVALS_WORDS, TAIL_WORDS  # noqa: E402
 from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
 
 DPI = 160
@@ -326,8 +327,8 @@ def _advice_axis(ax, advice: pd.Series) -> float | None:
     return 10.0 ** low
 
 
-FRONTIER_PANELS = (("final_score_train", "final score (last 10% of training,\nexpert-normalised)"),
-                   ("final_score_last3", "the agent alone: final score\n(mean of the last 3 evaluations)"))
+FRONTIER_PANELS = (("final_score_train", f"final score ({TAIL_WORDS} of training,\nexpert-normalised)"),
+                   ("final_score_last3", f"the agent alone: final score\n(mean of the {EVALS_WORDS} evaluations)"))
 """The frontier's readings, a panel each (the first the claims' primary one; per-seed columns): the training
 episodes' return includes the steps the expert flew while the return gate was open, the deterministic evaluations
 (no advice, no exploration noise) are the agent's alone."""

@@ -18,10 +18,10 @@ import pandas as pd
 from qdp import files
 from qdp.study import answer
 from qdp.study.answer import TASK_NAMES, cell_record, headlines
-from qdp.study.claims import EARLY, LACK, MIN_SEEDS, NOMINAL_ONLY, paired_values
+from qdp.study.claims import EARLY, EVALS_WORDS, LACK, MIN_SEEDS, NOMINAL_ONLY, TAIL_WORDS, paired_values
 from qdp.study.design import StudyConfig
 from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
-from qdp.study.runs import METHOD_LABELS
+from qdp.study.runs import METHOD_LABELS, STILL_ADVISING
 from qdp.study.verdicts import t_interval
 from qdp.tasks import get_card
 
@@ -33,15 +33,16 @@ PAPER_FIGURES = {"pendulum": (4, 5, 6), "lunarlander": (8, 9, 10), "bipedal_hard
                  "walker2d": (16, 17, 18)}
 """The paper's reward, success-rate and suggestion figure of each task."""
 CAPTIONS = {"final_score": "Final expert-normalised score of every seed under each reading: the mean raw return of "
-                           "the last 10% of training episodes (primary, dots), the last evaluation (crosses) and the "
-                           "mean of the last 3 evaluations (triangles), in each method's colour; bars are means. The "
+                           f"the {TAIL_WORDS} of training episodes (primary, dots), the last evaluation (crosses) "
+                           f"and the mean of the {EVALS_WORDS} evaluations (triangles), in each method's colour; bars "
+                           "are means. The "
                            "final-score claims are read here.",
             "frontier": "Final score against advice spent: small points are seeds, large ones a method's means; "
                         "the methods of one query rule (and advisor) are joined in order of advice, each named by "
                         "its mean, so a rule is a curve across its budgets (the advice-efficiency frontier). Top: "
                         "the training-curve reading (the claims' primary one), which counts the steps the expert "
                         "flew while the return gate was open; below it, where runs were evaluated, the agent alone "
-                        "(the mean of its last 3 deterministic evaluations, no advice).",
+                        f"(the mean of its {EVALS_WORDS} deterministic evaluations, no advice).",
             "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
@@ -62,9 +63,9 @@ COLUMNS = {
     "ci_high": "95% high", "versus": "Versus", "probability": "P(QDP-HRL better)", "step": "Budget fraction",
     "convergence_first": "First crossing (episode)", "convergence_first_steps": "First crossing (env step)",
     "convergence_eval": "First evaluation above (episode)", "evaluations": "Evaluations",
-    "final_score_last3": "Final score (last 3 evals)", "final_return_train": "Training return, last 10%",
+    "final_score_last3": f"Final score ({EVALS_WORDS} evals)", "final_return_train": f"Training return, {TAIL_WORDS}",
     "final_score_train": "Final score (training)", "switches_total": "Context switches",
-    "final_advice_share": "Advised share, last 10%",
+    "final_advice_share": f"Advised share, {TAIL_WORDS}",
 }
 """Readable names for the tables' columns."""
 PERCENT = {"success_rate", "success_rate_mean", "success_rate_std"}
@@ -148,7 +149,8 @@ def _still_advised_cell(row) -> str:
     words = "still advised"
     if still is not None and not pd.isna(still) and seeds is not None and not pd.isna(seeds):
         words = f"still advised on {int(still)} of {int(seeds)} seeds"
-    return f"<td class='n' title='advised in the last 10% of its episodes: not stopped'>{words}</td>"
+    tail = f"{1 - STILL_ADVISING:.0%}"
+    return f"<td class='n' title='advised in the last {tail} of its episodes: not stopped'>{words}</td>"
 
 
 def _seed_runs(seeds: list[int]) -> str:
@@ -510,11 +512,11 @@ def caveats(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None) -> str:
                      f"table); {int(nominal.sum())} pass{'es' * (int(nominal.sum()) == 1)} its own 5% test but not "
                      f"this rule and read{'s' * (int(nominal.sum()) == 1)} <i>nominal only</i>.")
     items.append("<b>Readings.</b> Each claim is judged under every reasonable reading (final score: training "
-                 "curve, last evaluation, mean of the last 3; convergence: first crossing, staying above, the first "
-                 "crossing in env steps, or the first evaluation above the threshold (the agent alone, without the "
-                 "expert's help); success: median, mean). The table's verdict is the primary reading's (hover "
-                 "for why); a verdict is robust only where all agree. Each decided verdict is judged again with any "
-                 "one seed of either method left out ('any one seed out': holds, or the seeds it rests on).")
+                 f"curve, last evaluation, mean of the {EVALS_WORDS}; convergence: first crossing, staying above, "
+                 "the first crossing in env steps, or the first evaluation above the threshold (the agent alone, "
+                 "without the expert's help); success: median, mean). The table's verdict is the primary reading's "
+                 "(hover for why); a verdict is robust only where all agree. Each decided verdict is judged again "
+                 "with any one seed of either method left out ('any one seed out': holds, or the seeds it rests on).")
     short = _short_tasks(claims, per_seed)
     if short:
         items.append(f"<b>Budgets.</b> The runs are shorter than the paper's on {html.escape(', '.join(short))} (see "
@@ -646,9 +648,9 @@ def _mean_interval(values, digits: int, signed: bool = False) -> str:
 
 FRONTIER_HEADERS = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
                     "switches": "Context switches per seed",
-                    "flown": "Advised, last 10% of training (seeds' range)",
+                    "flown": f"Advised, {TAIL_WORDS} of training (seeds' range)",
                     "score": "Final score [95%]", "paired": "Final score − TD3's, paired by seed [95%]",
-                    "alone": "The agent alone (last 3 evaluations) − TD3's, paired by seed [95%]"}
+                    "alone": f"The agent alone ({EVALS_WORDS} evaluations) − TD3's, paired by seed [95%]"}
 """The frontier-in-numbers table's columns (`frontier_frame`) and their headers."""
 
 
@@ -687,8 +689,8 @@ def frontier_numbers(per_seed: pd.DataFrame | None, task: str) -> str:
     if frame.empty:
         return ""
     return ("<details><summary>The frontier in numbers</summary><p>Means over seeds with 95% t intervals; the final "
-            "score is the frontier's (last 10% of training episodes, expert-normalised), which counts the steps the "
-            "expert flew where the return gate was still open (their share is given); the agent alone is its "
+            f"score is the frontier's ({TAIL_WORDS} of training episodes, expert-normalised), which counts the "
+            "steps the expert flew where the return gate was still open (their share is given); the agent alone is its "
             "deterministic evaluations, without advice. Differences from TD3's are taken seed by seed (same initial "
             "weights and reset seeds), which removes what the seed sets.</p>"
             + "<div class='intervals'>"
