@@ -6,7 +6,8 @@ import time
 
 import torch
 
-from qdp.engine.advice.person import BUTTONS, HumanAdvisor
+from qdp.engine.advice.controls import BUTTONS
+from qdp.engine.advice.person import HumanAdvisor
 
 
 def human_of(trainer) -> HumanAdvisor:

@@ -69,7 +69,7 @@ def test_a_scripted_person_advises_and_every_prompt_is_logged(human_run):
     with torch.no_grad():
         wanted = expert(torch.from_numpy(log["obs"]).unsqueeze(0)).squeeze(0).numpy()
     # the stick carried the expert's action; within the stick's dead zone it reads as the rest value (0)
-    from qdp.engine.advice.person import DEADZONE
+    from qdp.engine.advice.controls import DEADZONE
 
     wanted = np.where(np.abs(wanted) > DEADZONE, np.clip(wanted, -1, 1), 0.0)
     np.testing.assert_allclose(log["advice"], wanted, atol=1e-6)
@@ -193,7 +193,7 @@ def test_a_person_watches_the_env_at_its_own_frame_rate_and_sees_the_runs_length
 def test_lunarlanders_rest_action_reads_off(display):
     import pygame
 
-    from qdp.engine.advice.person import Controls
+    from qdp.engine.advice.controls import Controls
 
     pygame.display.init()
     controls = Controls("lunarlander", get_card("lunarlander").human_controls, 2)

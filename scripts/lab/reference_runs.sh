@@ -13,7 +13,7 @@ import hashlib, sys, pandas as pd
 from pathlib import Path
 root = Path(sys.argv[1])
 for run in ("A", "C", "B"):
-    for f in sorted((root / run).glob("seed*/*.csv")):
+    for f in sorted(f for name in ("episodes.csv", "evals.csv") for f in (root / run).glob(f"seed*/{name}")):
         t = pd.read_csv(f).drop(columns="wall_time")
         print(run, f.parent.name, f.name, hashlib.sha256(t.to_csv(index=False).encode()).hexdigest()[:16])
 PY
