@@ -7,7 +7,8 @@ from pathlib import Path
 import pandas as pd
 
 from qdp.provenance import git_revision, package_versions
-from qdp.study.report import build, follow_up_rows
+from qdp.study.claims_table import follow_up_rows
+from qdp.study.report import build
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821

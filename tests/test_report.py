@@ -4,7 +4,8 @@ import re
 
 import pandas as pd
 
-from qdp.study.report import build, number
+from qdp.study.html_tables import number
+from qdp.study.report import build
 
 
 def claims():
@@ -66,7 +67,7 @@ def test_report_order_links_and_numbers(tmp_path):
     assert "any one seed out: untestable at 3 seeds" in text
     assert "<b>reproduced</b>: pendulum_faster; <b>not reproduced</b>: fewer_pendulum" in text  # the answer in words
     assert "Holds for PHRL's p above" not in text and "&lt; 0.001" in text  # fewer_pendulum did not hold; a tiny p
-    from qdp.study.report import _break_even
+    from qdp.study.claims_table import _break_even
     assert "<br><small>Holds for PHRL's p above 0.071" in _break_even({"verdict": "reproduced", "break_even_p": 0.0712})
     assert _break_even({"verdict": "not enough budget/seeds to say", "break_even_p": 0.0712}) == ""
     assert "<i>reproduced</i>: stays above to the end" in text and "(every reading agrees)" in text
@@ -83,7 +84,7 @@ def test_report_order_links_and_numbers(tmp_path):
 
 
 def test_what_would_decide_a_claim_and_which_way_it_leans():
-    from qdp.study.report import _decided_by
+    from qdp.study.claims_table import _decided_by
 
     lack = "not enough budget/seeds to say"
     assert _decided_by({"verdict": "reproduced", "decided_by": "", "leans": "reproduced"}) == ""
@@ -93,7 +94,8 @@ def test_what_would_decide_a_claim_and_which_way_it_leans():
 
 
 def test_captions_cite_the_tasks_own_figure_and_the_human_cost_table_speaks_words():
-    from qdp.study.report import human_cost_table, task_caption
+    from qdp.study.report import human_cost_table
+    from qdp.study.words import task_caption
 
     caption = "Success rate per seed (paper Fig. 5, 9, 13, 17)."
     assert task_caption(caption, "lunarlander", "success") == "Success rate per seed (paper Fig. 9)."
@@ -151,7 +153,7 @@ def test_number_formats():
 
 
 def test_a_difference_keeps_the_sign_of_a_bound_near_zero():
-    from qdp.study.report import _measured
+    from qdp.study.claims_table import _measured
 
     def cell(kind, metric, ours, low, high):
         return _measured(pd.Series({"kind": kind, "metric": metric, "ours": ours, "ci_low": low, "ci_high": high,
@@ -164,7 +166,7 @@ def test_a_difference_keeps_the_sign_of_a_bound_near_zero():
 
 
 def test_a_small_score_difference_shows_two_digits_of_its_intervals_width():
-    from qdp.study.report import _measured
+    from qdp.study.claims_table import _measured
 
     def cell(ours, low, high):
         return _measured(pd.Series({"kind": "more", "metric": "final_score", "ours": ours, "ci_low": low,
@@ -203,7 +205,8 @@ def test_a_study_of_its_own_claims_only_is_summed_up_by_them_under_its_own_quest
 
 
 def test_the_aggregates_show_three_decimals_and_name_their_reading():
-    from qdp.study.report import aggregates_table, aggregates_words
+    from qdp.study.report import aggregates_table
+    from qdp.study.words import aggregates_words
 
     frame = pd.DataFrame({"method": ["td3", "qdp-hrl"], "metric": "IQM", "value": [1.0091, 1.0149],
                           "ci_low": [0.9958, 0.9986], "ci_high": [1.0280, 1.0295], "tasks": "pendulum"})
@@ -256,7 +259,7 @@ def test_the_seeds_caveat_says_how_many_seeds_this_study_judged_on(tmp_path):
 
 
 def test_the_aggregates_name_the_tasks_left_out():
-    from qdp.study.report import aggregates_words
+    from qdp.study.words import aggregates_words
 
     table = pd.DataFrame({"method": ["td3"], "metric": ["IQM"], "value": [0.5], "tasks": ["lunarlander walker2d"]})
     words = aggregates_words(table, ["pendulum", "lunarlander", "walker2d"])
@@ -267,7 +270,7 @@ def test_the_aggregates_name_the_tasks_left_out():
 
 def test_every_per_seed_column_has_a_readable_header():
     from qdp.study.claims import per_seed_metrics
-    from qdp.study.report import COLUMNS
+    from qdp.study.html_tables import COLUMNS
 
     episodes = pd.DataFrame({"method": "phrl", "seed": 0, "episode": [1, 2], "step": [10, 20], "length": 10,
                              "return_raw": [1.0, 2.0], "advice": [1, 0], "queries": 1, "r_episode": 0.0,
@@ -278,7 +281,8 @@ def test_every_per_seed_column_has_a_readable_header():
 
 
 def test_other_readings_are_grouped_by_verdict_and_a_seed_still_advised_is_said_so():
-    from qdp.study.report import _other_readings, table
+    from qdp.study.claims_table import _other_readings
+    from qdp.study.html_tables import table
 
     lack = "not enough budget/seeds to say"
     listed = (f"stays above to the end: {lack}; first crossing, in env steps: reproduced; "
@@ -297,7 +301,7 @@ def test_other_readings_are_grouped_by_verdict_and_a_seed_still_advised_is_said_
 
 def test_the_many_claims_caveat_counts_the_family_and_the_nominal_only_verdicts():
     from qdp.study.claims import EARLY, NOMINAL_ONLY
-    from qdp.study.report import caveats
+    from qdp.study.words import caveats
     table = pd.DataFrame({"id": ["a", "b", "c", "d", "e"], "task": "pendulum",
                           "source": ["Fig. 4", "Fig. 6", "extension", "extension", "Fig. 5"],
                           "verdict": ["reproduced", "reproduced", "reproduced", "not enough budget/seeds to say",
@@ -354,7 +358,7 @@ def _later_claims():
 
 
 def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys_own(tmp_path):
-    from qdp.study.report import follow_up_rows
+    from qdp.study.claims_table import follow_up_rows
 
     page, frame = tmp_path / "index.html", claims()
     frame.loc[0, "verdict"] = "not enough budget/seeds to say"
@@ -367,7 +371,7 @@ def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys
     assert f"<i>Re-tested since</i> by later studies on fresh seeds, each with its own report (the counts are this " \
            f"study's): pendulum_faster: undecided here; {said}.</li>" in text  # the summary's Pendulum item
     assert f"<small>re-tested in {said}</small>" in text  # and the claims table's row
-    from qdp.study.report import _follow_up
+    from qdp.study.claims_table import _follow_up
     shaky = _later_claims().iloc[0].copy()
     shaky["robust"] = False  # decided on its primary reading only: cited with that qualifier
     assert "paired by seed (its primary reading; not every reading agrees): Δ 9.6" in _follow_up("confirm2", shaky)
@@ -379,7 +383,7 @@ def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys
 def test_a_follow_up_that_points_at_nothing_is_named():
     import pytest
 
-    from qdp.study.report import follow_up_rows
+    from qdp.study.claims_table import follow_up_rows
 
     later = {"confirm2": _later_claims()}
     with pytest.raises(ValueError, match="this study has no claim 'pendulum_fastr'"):
@@ -439,7 +443,7 @@ def test_the_frontier_is_shown_the_page_s_width_and_the_other_figures_two_a_row(
 
 
 def test_the_seeds_a_verdict_rests_on_are_grouped_by_method_for_the_reader():
-    from qdp.study.report import seeds_out_words
+    from qdp.study.claims_table import seeds_out_words
 
     raw = ("falls without random@qdp-hrl seed 0, random@qdp-hrl seed 1, random@qdp-hrl seed 2, random@qdp-hrl seed 4, "
            "qdp-hrl seed 1, qdp-hrl seed 2, qdp-hrl seed 9")

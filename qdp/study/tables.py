@@ -11,8 +11,9 @@ import numpy as np
 import pandas as pd
 
 from qdp.study import stats
-from qdp.study.claims import human_cost, judge_all, per_seed_metrics
+from qdp.study.claims import EVALS_WORDS, TAIL_WORDS, human_cost, judge_all, paired_values, per_seed_metrics
 from qdp.study.cost import render_fps
+from qdp.study.verdicts import t_interval
 
 
 def score_matrices(metrics: pd.DataFrame, tasks: list[str], methods: list[str]) -> dict[str, np.ndarray]:
@@ -103,3 +104,56 @@ def compute(episodes: pd.DataFrame, evals: pd.DataFrame, cards: dict, experts: d
         "claims": judge_all(claims, per_seed, tasks, reps, seed, {t: cards[t].paper_episodes for t in tasks},
                             {t: cards[t].budgets.get("paper") for t in tasks}),
     }
+
+
+def _mean_interval(values, digits: int, signed: bool = False) -> str:
+    """'mean [low, high]' of a 95% t interval over seeds (with a sign where `signed`, none on a value that rounds to
+    zero: "0.000", not "-0.000"); the mean alone where the interval has no width at the digits shown (one value, no
+    spread)."""
+    values = pd.Series(values, dtype=float).dropna()
+    if values.empty:
+        return "—"
+    mean, low, high = t_interval(values.to_numpy(), level=0.95)
+
+    def shown(value: float) -> str:
+        text = f"{value:z,.{digits}f}"
+        return f"+{text}" if signed and not text.startswith("-") and float(text.replace(",", "")) != 0 else text
+
+    return shown(mean) if shown(low) == shown(high) else f"{shown(mean)} [{shown(low)}, {shown(high)}]"
+
+
+FRONTIER_HEADERS = {"method": "Method", "seeds": "Seeds", "advice": "Advice per seed [95%]",
+                    "switches": "Context switches per seed",
+                    "flown": f"Advised, {TAIL_WORDS} of training (seeds' range)",
+                    "score": "Final score [95%]", "paired": "Final score − TD3's, paired by seed [95%]",
+                    "alone": f"The agent alone ({EVALS_WORDS} evaluations) − TD3's, paired by seed [95%]"}
+"""The frontier-in-numbers table's columns (`frontier_frame`) and their headers."""
+
+
+def frontier_frame(per_seed: pd.DataFrame | None, task: str) -> pd.DataFrame:
+    """The frontier figure in numbers, one row per method (cells as text): advice spent, context switches, the
+    advised share of the steps the training reading averages (the expert's part of it), the final score (training-
+    curve reading) with 95% t intervals over seeds, and the difference from TD3's of that score and of the agent
+    alone's (its last 3 evaluations), paired by seed (every method runs seed s from TD3's initial weights and reset
+    seeds: the seed sets much of a score, so the paired interval is the one that can tell methods apart). Empty
+    without the columns or the task."""
+    if per_seed is None or not {"advice_total", "final_score_train"} <= set(per_seed):
+        return pd.DataFrame(columns=list(FRONTIER_HEADERS))
+    part = per_seed[per_seed["task"] == task]
+    rows = []
+    def gap(method: str, column: str) -> str:
+        if method == "td3" or column not in part:
+            return "—"
+        ours, td3 = paired_values(part, method, "td3", column)
+        return _mean_interval(ours - td3, 3, signed=True) if ours.size else "—"
+
+    for method, runs in part.groupby("method", sort=False):
+        switches = runs["switches_total"].mean() if "switches_total" in runs else float("nan")
+        flown = runs["final_advice_share"].dropna() if "final_advice_share" in runs else pd.Series(dtype=float)
+        shares = sorted({f"{v:.0%}" for v in (flown.min(), flown.max())}, key=lambda s: float(s[:-1]))
+        rows.append({"method": method, "seeds": len(runs), "advice": _mean_interval(runs["advice_total"], 0),
+                     "switches": "—" if pd.isna(switches) else f"{switches:,.0f}",
+                     "flown": "–".join(shares) if len(flown) else "—",
+                     "score": _mean_interval(runs["final_score_train"], 3), "paired": gap(method, "final_score_train"),
+                     "alone": gap(method, "final_score_last3")})
+    return pd.DataFrame(rows, columns=list(FRONTIER_HEADERS))

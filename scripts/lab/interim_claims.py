@@ -6,7 +6,7 @@ q_value is over the claims it judges (one task, or --ids), the report's over eve
 Usage: python scripts/lab/interim_claims.py [--study replication] [--task lunarlander] [--ids ID ...] [--csv PATH]
        [--frontier]
 (--csv: every column of the judged rows, as the report's claims.csv has them; --frontier: also the report's frontier
-in numbers, qdp.study.report.frontier_frame, of the cells shipped so far)
+in numbers, qdp.study.tables.frontier_frame, of the cells shipped so far)
 """
 
 import argparse
@@ -20,7 +20,7 @@ from qdp import runfiles as files
 from qdp.files import ROOT
 from qdp.study.claims import judge_all, load_claims, per_seed_metrics
 from qdp.study.design import StudyConfig
-from qdp.study.report import FRONTIER_HEADERS, frontier_frame
+from qdp.study.tables import FRONTIER_HEADERS, frontier_frame
 from qdp.tasks import get_card
 
 
