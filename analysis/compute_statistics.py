@@ -32,10 +32,10 @@ result = compute(
 for name in ("per_seed", "aggregates", "improvement", "human_cost", "claims", "efficiency"):
     result[name].to_csv(sm.output[name], index=False)
 taus, profile = result["profile"]
-plot_performance_profile(profile, taus, sm.output.profile)
-plot_sample_efficiency(result["efficiency"], sm.output.efficiency_plot)
+plot_performance_profile(profile, taus, sm.output.profile, plan=sm.params.plan)
+plot_sample_efficiency(result["efficiency"], sm.output.efficiency_plot, plan=sm.params.plan)
 readings = [(name, column) for name, column, _ in READINGS["final_score"]]
-for task, path in zip(tasks, sm.output.final_scores):
-    plot_final_scores(result["per_seed"][result["per_seed"]["task"] == task], task, path, readings)
-for task, path in zip(tasks, sm.output.frontiers):
-    plot_frontier(result["per_seed"][result["per_seed"]["task"] == task], task, path, dict(sm.params.gates))
+for task, scores, frontier in zip(tasks, sm.output.final_scores, sm.output.frontiers):
+    per_seed = result["per_seed"][result["per_seed"]["task"] == task]
+    plot_final_scores(per_seed, task, scores, readings, sm.params.plan)
+    plot_frontier(per_seed, task, frontier, dict(sm.params.gates), sm.params.plan)

@@ -8,4 +8,4 @@ from qdp.study.runs import read_runs
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821
 table = read_runs(sm.input.logs, sm.params.methods, sm.params.seeds)
-plot_return_vs_advice(table, sm.wildcards.task, sm.output[0], window=sm.params.window)
+plot_return_vs_advice(table, sm.wildcards.task, sm.output[0], window=sm.params.window, plan=sm.params.plan)

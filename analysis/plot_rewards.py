@@ -10,5 +10,5 @@ sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sm = snakemake  # noqa: F821
 table = read_runs(sm.input.logs, sm.params.methods, sm.params.seeds)
 experts = json.load(open(sm.input.experts))
-plot_reward(table, sm.wildcards.task, sm.output.episodes, experts, x="episode", window=sm.params.window)
-plot_reward(table, sm.wildcards.task, sm.output.steps, experts, x="step", window=sm.params.window)
+for x, out in (("episode", sm.output.episodes), ("step", sm.output.steps)):
+    plot_reward(table, sm.wildcards.task, out, experts, x=x, window=sm.params.window, plan=sm.params.plan)

@@ -14,6 +14,7 @@ rule plot_rewards:
         ),
     params:
         methods=STUDY.methods,
+        plan=PLAN,
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
         window=STUDY.smoothing_window,
     log:
@@ -49,6 +50,7 @@ rule plot_suggestions:
         ),
     params:
         methods=STUDY.methods,
+        plan=PLAN,
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
     log:
         f"logs/{STUDY_NAME}/plot_suggestions_{{task}}.log",
@@ -87,6 +89,7 @@ rule plot_return_vs_advice:
         ),
     params:
         methods=STUDY.methods,
+        plan=PLAN,
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
         window=STUDY.smoothing_window,
     log:
@@ -137,8 +140,8 @@ rule compute_statistics:
         final_scores=[f"{REPORTS}/figures/{t}_final_score.png" for t in STUDY.tasks],
         frontiers=[f"{REPORTS}/figures/{t}_frontier.png" for t in STUDY.tasks],
     params:
-        gates={m: query_family(get_method_config(m).advice.gate, get_method_config(m).advice.advisor)
-               for m in STUDY.methods},
+        gates=FAMILIES,
+        plan=PLAN,
         tasks=STUDY.tasks,
         methods=STUDY.methods,
         seeds={t: list(STUDY.seeds_of(t)) for t in STUDY.tasks},

@@ -8,7 +8,8 @@ from qdp.config import make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
 from qdp.study.design import StudyConfig
-from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS, STUDY_TABLES, query_family, seed_tag, train_rule
+from qdp.study.layout import (CROSS_TASK_FIGURES, FIGURE_KINDS, STUDY_TABLES, figure_plan, query_family,
+                              seed_tag, train_rule)
 
 STUDY = StudyConfig.from_dict(config)  # schema-validated, defaults filled; config/schema.yaml is the truth
 STUDY_NAME = STUDY.name  # the study's name: results/<name>/, reports/<name>/, logs/<name>/
@@ -175,6 +176,9 @@ for _method in MATCHED:
         raise ValueError(f"variant '{_method}': match_advice '{_target}' must be another (unmatched) method of the study")
     if get_method_config(_method).advice.gate != "bernoulli":
         raise ValueError(f"variant '{_method}': match_advice needs a method with the bernoulli gate (phrl)")
+FAMILIES = {m: query_family(get_method_config(m).advice.gate, get_method_config(m).advice.advisor)
+            for m in STUDY.methods}  # the frontier's curves, and the small multiples' groups
+PLAN = figure_plan(STUDY.methods, FAMILIES, {m: STUDY.variants[m]["match_advice"] for m in MATCHED})  # lines, panels
 
 
 wildcard_constraints:

@@ -1,5 +1,6 @@
 """Shared fixtures: tiny configs and a stand-in advisor policy per task."""
 
+import struct
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,13 @@ tests/test_compiled_update.py checks that the fast default computes the same."""
 TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 0.25, "eval_episodes": 1,
         "eval_every": 0, **EAGER}
 """Settings that keep an engine run to seconds (on the eager path: torch.compile costs ~40 s a process)."""
+
+
+def png_header(path: Path, width: int, height: int = 100) -> Path:
+    """A file that begins as a PNG of that many pixels (all the report reads of a figure: its width)."""
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR" + struct.pack(">II", width, height)
+                     + bytes(5))
+    return path
 
 
 def make_policy_file(path: Path, task: str, seed: int = 123, hidden: int = 32) -> Path:

@@ -97,41 +97,130 @@ def test_an_expert_far_above_the_curves_is_a_legend_entry_not_a_squeezed_axis(tm
     table = pd.concat([episodes("td3", s, [-1, 1, 1], [0, 0, 0]) for s in (0, 1)])
     figures.plot_reward(table, "t", tmp_path / "r.png", {"expert": {"eval_mean": 4048.0},
                                                          "subexpert": {"eval_mean": 0.5}}, window=2)
-    ax = drawn[0].axes[0]
-    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    ax, cell = drawn[0].axes
+    labels = [text.get_text() for text in cell.get_legend().get_texts()]  # the legend, in the cell under the axes
     assert "expert: 4,048 (above the axis)" in labels and "sub-optimal expert" in labels  # the one inside: a line
     assert ax.get_ylim()[1] < 10 and not ax.texts  # the axis fits the curves; no note under the legend
 
 
-def test_a_study_of_many_methods_keeps_its_legend_and_names_off_the_data(tmp_path, monkeypatch):
-    """The zoo's 15 methods: a legend on the axes covered the curves and centred slanted names overlapped; with the
-    replication's few they stay as they were (legend on the axes, names slanted 25 degrees)."""
+ZOO = ["td3", "qdp-hrl", "qdp-cap-low", "qdp-cap-high", "random-p02", "random-p07", "random-p20", "novelty", "risk",
+       "hysteresis", "always", "random@qdp-hrl", "random@novelty", "random@risk", "random@hysteresis"]
+ZOO_FAMILIES = {"td3": "no advice", "qdp-hrl": "qdp", "qdp-cap-low": "qdp", "qdp-cap-high": "qdp",
+                "novelty": "novelty", "risk": "risk", "hysteresis": "hysteresis", "always": "always"} | {
+                    m: "random" for m in ZOO[4:7] + ZOO[11:]}
+ZOO_MATCHED = {m: m.split("@")[1] for m in ZOO if "@" in m}
+
+
+def test_a_study_of_many_methods_is_drawn_as_small_multiples_of_whole_rule_families():
+    from qdp.study.layout import figure_panels
+
+    assert figure_panels(ZOO, ZOO_FAMILIES, ZOO_MATCHED) == [
+        ("qdp, random", ["td3", "qdp-hrl", "qdp-cap-low", "qdp-cap-high", "random-p02", "random-p07", "random-p20",
+                         "random@qdp-hrl"]),  # random@X is drawn beside X: its family is X's
+        ("novelty, risk, hysteresis", ["td3", "qdp-hrl", "novelty", "risk", "hysteresis", "random@novelty",
+                                       "random@risk", "random@hysteresis"]),
+        ("always", ["td3", "qdp-hrl", "always"])]
+    replication = ["td3", "qdp-hrl", "phrl", "qdp-subhrl", "phrl-matched"]
+    assert figure_panels(replication, {}, {"phrl-matched": "qdp-hrl"}) == [("", replication)]  # 8 at most: one
+    many = [f"r{i}" for i in range(9)]  # one family too large for a panel: cut in order, no reference to add
+    assert figure_panels(many, {m: "random" for m in many}, {}) == [("random", many[:8]), ("random", many[8:])]
+
+
+def test_a_method_keeps_its_line_and_a_budget_matched_variant_takes_its_target_s_shade():
+    from qdp.study.layout import COLOURS, LIGHT, method_lines
+
+    lines = method_lines(ZOO, ZOO_MATCHED)
+    assert lines["td3"] == (COLOURS[0], "-") and lines["qdp-hrl"] == (COLOURS[1], "-")  # the paper's, fixed
+    assert lines["random@novelty"] == (LIGHT[COLOURS.index(lines["novelty"][0])], "--")
+    assert lines["random@qdp-hrl"] == (LIGHT[1], "--")
+    assert len(set(lines.values())) == len(ZOO)  # no two methods of the study share a line
+    assert [lines[m][1] for m in ZOO[:10]] == ["-"] * 10  # the ten colours go to unmatched methods first
+    assert method_lines(["phrl", "x"])["phrl"] == method_lines(["td3", "qdp-hrl", "phrl"])["phrl"] == (COLOURS[2], "-")
+    assert method_lines(["td3", "x"])["x"] == (COLOURS[1], "-")  # a colour no method of the study has is free
+    assert len(set(method_lines([f"m{i}" for i in range(20)]).values())) == 20
+
+
+def _drawn(monkeypatch):
+    """Figures drawn from here on, kept open (and saved for real, so their drawn size can be read)."""
     from qdp.study import figures
 
-    drawn = []
-    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    drawn, save = [], figures._save
 
-    def study(n):
-        table = pd.concat([episodes(f"random-p{i:02d}", s, [-1, 1, 1], [1, 0, 0]) for i in range(n) for s in (0, 1)])
-        figures.plot_reward(table, "t", tmp_path / "r.png", {"expert": {"eval_mean": 2.0}}, window=2)
-        figures.plot_suggestions(table, "t", tmp_path / "g.png")
-        figures.plot_success(table, "t", tmp_path / "s.png")
-        reward, suggestions, success = (fig.axes[0] for fig in drawn[-3:])
-        outside = [ax.get_legend().get_bbox_to_anchor().transformed(ax.transAxes.inverted()).x0 > 1
-                   for ax in (reward, suggestions)]
-        names = success.get_xticklabels()
-        lines = suggestions.get_legend_handles_labels()[0]  # the paper's 5 methods keep C0-C4; others from C5, in
-        styles = [(line.get_color(), line.get_linestyle()) for line in lines]  # name order, past C9 dashed
-        assert styles == [(f"C{(5 + i) % 10}", "-" if 5 + i < 10 else "--") for i in range(n)]
-        return outside, {(t.get_rotation(), t.get_horizontalalignment()) for t in names}, len(names)
+    def keep(fig, path):
+        drawn.append((fig, path))
+        fig.savefig(path, dpi=figures.DPI, bbox_inches="tight")
 
-    assert study(15) == ([True, True], {(45.0, "right")}, 15)  # 16 and 15 legend entries: beside the axes
-    # a method keeps its colour whatever else the figure draws, and in whichever order
-    assert figures._line("phrl", ["phrl", "td3"]) == figures._line("phrl", ["qdp-hrl", "x", "phrl"]) == \
-        {"color": "C2", "ls": "-"}
-    assert figures._line("novelty", ["td3", "risk", "novelty"]) == figures._line("novelty", ["novelty", "risk"])
-    assert study(5) == ([False, True], {(25.0, "center")}, 5)  # 6 and 5: reward's on the axes; suggestions' always
-    # beside them (cumulative curves leave no corner empty on every task: Pendulum's PHRL curve was covered)
+    monkeypatch.setattr(figures, "_save", keep)
+    del save
+    return drawn
+
+
+def test_figures_keep_to_eight_lines_a_panel_legends_at_nine_points_and_the_page_s_width(tmp_path, monkeypatch):
+    """Drawn at the size the report shows them (a point a point): a 15-method study's figures are small multiples
+    of at most 8 method lines each, their legends 9 points and under the axes, a half-page figure at most half the
+    page less the grid's gap wide (two a row) and a whole-page one at most the page's width."""
+    import struct
+
+    from qdp.study import figures
+    from qdp.study.layout import figure_plan
+    from qdp.study.report import PAGE_PX
+
+    drawn = _drawn(monkeypatch)
+    for methods, families, matched in ((ZOO, ZOO_FAMILIES, ZOO_MATCHED),
+                                       (["td3", "qdp-hrl", "phrl", "qdp-subhrl", "phrl-matched"], {}, {})):
+        plan = figure_plan(methods, families, matched)
+        table = pd.concat([episodes(m, s, [-1, 1, 1, 2], [i % 3, 1, 0, 0]) for i, m in enumerate(methods)
+                           for s in (0, 1)])
+        experts = {"expert": {"eval_mean": 2.0}, "subexpert": {"eval_mean": 1.0}}
+        figures.plot_reward(table, "lunarlander", tmp_path / "r.png", experts, window=2, plan=plan)
+        figures.plot_suggestions(table, "lunarlander", tmp_path / "g.png", plan=plan)
+        figures.plot_return_vs_advice(table, "lunarlander", tmp_path / "a.png", window=2, plan=plan)
+        figures.plot_success(table, "lunarlander", tmp_path / "s.png")
+        profile = {m: [1.0, 0.5] for m in methods}
+        figures.plot_performance_profile(profile, [0.0, 1.0], tmp_path / "p.png", plan=plan)
+        curves = pd.DataFrame([{"method": m, "step": x, "value": 0.5, "ci_low": 0.4, "ci_high": 0.6}
+                               for m in methods for x in (0.5, 1.0)])
+        figures.plot_sample_efficiency(curves, tmp_path / "e.png", plan=plan)
+        per_seed = pd.DataFrame({"method": methods, "advice_total": range(len(methods)),
+                                 "final_score_train": 0.5, "final_score_last3": 0.4})
+        figures.plot_final_scores(per_seed, "lunarlander", tmp_path / "f.png",
+                                  [("last 10%", "final_score_train"), ("last 3", "final_score_last3")], plan)
+        figures.plot_frontier(per_seed, "lunarlander", tmp_path / "n.png", families, plan)
+    assert len(drawn) == 16
+    for fig, path in drawn:
+        for ax in fig.axes:
+            methods = [line for line in ax.get_lines()  # the expert levels are references, not methods
+                       if not line.get_label().startswith(("expert", "sub-optimal expert", "_"))]
+            assert len(methods) <= 8, (path.name, [line.get_label() for line in methods])
+            legend = ax.get_legend()
+            assert legend is None or min(t.get_fontsize() for t in legend.get_texts()) >= 9, path.name
+        for legend in fig.legends:
+            assert min(t.get_fontsize() for t in legend.get_texts()) >= 9, path.name
+        inches = struct.unpack(">I", path.read_bytes()[16:20])[0] / figures.DPI
+        assert inches <= PAGE_PX / 96, (path.name, inches)
+        half = fig.get_figwidth() == figures.HALF
+        assert not half or inches <= (PAGE_PX - 10) / 2 / 96, (path.name, inches)
+    reward = drawn[0][0]
+    assert [ax.get_title() for ax in reward.axes if ax.get_title()] == ["qdp, random", "novelty, risk, hysteresis",
+                                                                        "always"]
+    assert "LunarLander" in reward.texts[0].get_text() and "2 seeds each" in reward.texts[0].get_text()
+    colours = {line.get_label(): line.get_color() for ax in reward.axes for line in ax.get_lines()}
+    assert colours["TD3"] == "#1f77b4" and colours["random@novelty"] != colours["novelty"]
+
+
+def test_a_figure_with_nothing_to_draw_says_why(tmp_path, monkeypatch):
+    from qdp.study import figures
+
+    drawn = _drawn(monkeypatch)
+    table = pd.concat([episodes("td3", s, [-1, 1, 1], [0, 0, 0]) for s in (0, 1)])
+    figures.plot_return_vs_advice(table, "pendulum", tmp_path / "a.png", window=2)
+    figures.plot_performance_profile({}, [0.0, 1.0], tmp_path / "p.png")
+    figures.plot_sample_efficiency(pd.DataFrame(columns=["method", "step", "value", "ci_low", "ci_high"]),
+                                   tmp_path / "e.png")
+    said = [" ".join(t.get_text() for t in fig.axes[0].texts) for fig, _ in drawn]
+    assert said == ["no method gave advice: no return against advice to draw"] + [
+        "no task's expert beats the random policy:\nno expert-normalised scores"] * 2
+    assert not any(fig.axes[0].axison for fig, _ in drawn)
 
 
 def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_path, monkeypatch):

@@ -3,7 +3,9 @@
 import re
 
 import pandas as pd
+import pytest
 
+from conftest import png_header
 from qdp.study.html_tables import number
 from qdp.study.report import build
 
@@ -41,8 +43,7 @@ def claims():
 
 
 def test_report_order_links_and_numbers(tmp_path):
-    png = tmp_path / "f.png"
-    png.write_bytes(b"\x89PNG fake")
+    png = png_header(tmp_path / "f.png", 864)
     figures = {f"pendulum_{k}": png for k in ("reward", "success", "suggestions")} | {"performance_profile": png}
     summary = pd.DataFrame({"task": ["pendulum"], "method": ["qdp-hrl"], "seeds": [3], "final_return_mean": [-176.23],
                             "success_rate_mean": [0.391], "advice_total_mean": [12345.0]})
@@ -119,8 +120,7 @@ def test_captions_cite_the_tasks_own_figure_and_the_human_cost_table_speaks_word
 
 
 def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit(tmp_path):
-    png = tmp_path / "f.png"
-    png.write_bytes(b"\x89PNG fake")
+    png = png_header(tmp_path / "f.png", 864)
     page = tmp_path / "index.html"
     record = {"git": "abcdef1234567890", "versions": {"cpu_capability": "AVX2"},
               "config": {"total_steps": 300000, "td3": {"hidden_dtype": "float32", "compile": True}}}
@@ -427,19 +427,25 @@ def test_the_frontier_in_numbers_gives_intervals_and_the_difference_from_td3_see
     assert "<summary>The frontier in numbers</summary>" in page.read_text()
 
 
-def test_the_frontier_is_shown_the_page_s_width_and_the_other_figures_two_a_row(tmp_path):
-    """Its legend sits beside its axes and its points are named: at half the page its text was too small to read."""
-    import re
+def test_a_figure_is_shown_at_the_size_it_was_drawn(tmp_path):
+    """Its points are the page's: a 6-inch figure shown in half the page put 9-point legends at ~5 points. Two
+    half-page figures fill a row (with the grid's gap), a wider one is shown at its width, none above the page's."""
+    from qdp.study.figures import HALF, WIDE
+    from qdp.study.layout import DPI
+    from qdp.study.report import PAGE_PX, shown_width
 
-    figs = {}
-    for kind in ("reward", "frontier"):
-        figs[f"pendulum_{kind}"] = tmp_path / f"pendulum_{kind}.png"
-        figs[f"pendulum_{kind}"].write_bytes(b"png")
+    figs = {f"pendulum_{kind}": png_header(tmp_path / f"{kind}.png", px)
+            for kind, px in (("reward", int(HALF * DPI)), ("frontier", int(9.7 * DPI)), ("success", 4000))}
     page = tmp_path / "index.html"
     build(page, "zoo", ["pendulum"], figs, {}, {"claims": claims()}, {}, {"git": "x"})
-    tags = dict(re.findall(r"<figure id='fig-pendulum-(\w+)'( class='wide')?>", page.read_text()))
-    assert tags == {"reward": "", "frontier": " class='wide'"}
-    assert "figure.wide{width:100%}" in page.read_text()
+    widths = dict(re.findall(r"<figure id='fig-pendulum-(\w+)' style='width:([\d.]+)%'>", page.read_text()))
+    assert widths == {"reward": "47.0", "frontier": "84.5", "success": "100.0"}
+    widest = png_header(tmp_path / "h.png", int((PAGE_PX - 10) / 2 / 96 * DPI))  # a half-page figure (test_analysis)
+    assert 2 * shown_width(widest.read_bytes()) * PAGE_PX / 100 + 10 <= PAGE_PX  # two and the 10 px gap: a row
+    assert WIDE * 96 <= PAGE_PX
+    (tmp_path / "bad.png").write_bytes(b"png")
+    with pytest.raises(ValueError, match="not a PNG"):
+        shown_width((tmp_path / "bad.png").read_bytes())
 
 
 def test_the_seeds_a_verdict_rests_on_are_grouped_by_method_for_the_reader():

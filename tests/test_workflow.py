@@ -103,12 +103,11 @@ def test_manifest_check_accepts_complete(tmp_path):
 def test_report_must_show_every_figure_and_the_claims(tmp_path):
     import pandas as pd
 
+    from conftest import png_header
     from qdp.study.report import build
 
-    figure = tmp_path / "pendulum_reward.png"
-    figure.write_bytes(b"\x89PNG fake")
-    other = tmp_path / "pendulum_success.png"
-    other.write_bytes(b"\x89PNG fake")
+    figure = png_header(tmp_path / "pendulum_reward.png", 864)
+    other = png_header(tmp_path / "pendulum_success.png", 864)
     page = tmp_path / "index.html"
     claims = pd.DataFrame({"id": ["x"], "task": ["pendulum"], "source": ["Fig. 4"], "kind": ["less"],
                            "metric": ["convergence"], "text": ["t"], "paper_value": [None], "seeds": [3],

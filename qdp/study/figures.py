@@ -16,14 +16,16 @@ from matplotlib import patheffects, ticker  # noqa: E402
 from qdp import files
 from qdp.study.answer import task_name  # noqa: E402
 from qdp.study.claims import EVALS_WORDS, TAIL_WORDS  # noqa: E402
+from qdp.study.layout import DPI, PANEL_LINES, FigurePlan, figure_plan  # noqa: E402
 from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
 
-DPI = 160
-"""Figures are written at this resolution (6 x 4 inches: 960 x 640 pixels)."""
+HALF, WIDE = 5.4, 11.2
+"""Figure widths (inches): half the report's page (two a row) and its whole width. A figure is drawn at the size
+the page shows it (qdp.study.report shows each at its drawn width), so a point in a figure is a point on the page."""
 LEGEND = 9
-"""Legend font size (points)."""
-CROWDED = 8
-"""A legend of more entries goes beside the axes, not on them (the zoo's 15 methods covered the curves)."""
+"""Legend font size (points, on the page)."""
+LEGEND_ROW = 0.21
+"""The height of a legend row at LEGEND points (inches)."""
 
 
 def _save(fig, path: Path) -> None:
@@ -34,17 +36,8 @@ def _save(fig, path: Path) -> None:
         plt.close(fig)
 
 
-PAPER_ORDER = ("td3", "qdp-hrl", "phrl", "qdp-subhrl", "phrl-matched")
-"""The paper's methods keep one colour each in every figure of every study (C0, C1, ...)."""
-
-
-def _line(method: str, methods) -> dict:
-    """A method's line, the same in every figure of a study: the paper's methods their own colours (PAPER_ORDER),
-    any other one the next colours in name order among the study's others (`methods`: every method the figure
-    draws); past ten colours the same ten dashed (a study of more than ten methods had two with one colour)."""
-    others = sorted(m for m in dict.fromkeys(methods) if m not in PAPER_ORDER)
-    i = PAPER_ORDER.index(method) if method in PAPER_ORDER else len(PAPER_ORDER) + others.index(method)
-    return {"color": f"C{i % 10}", "ls": "-" if i < 10 else "--"}
+def _label(method: str) -> str:
+    return METHOD_LABELS.get(method, method)
 
 
 def _name(task: str) -> str:
@@ -52,20 +45,60 @@ def _name(task: str) -> str:
     return task_name(task)
 
 
-def _legend(ax, beside: bool = False) -> None:
-    """The axes' legend: on the axes where it is short, beside them (right, top-aligned) where it has more than
-    CROWDED entries or where `beside` (curves that fill every corner)."""
-    if beside or len(ax.get_legend_handles_labels()[1]) > CROWDED:
-        ax.legend(fontsize=LEGEND - 1, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
-    else:
-        ax.legend(fontsize=LEGEND)
+def _width(methods) -> float:
+    """A figure with one place per method (boxes, points) is half the page wide for up to PANEL_LINES methods, the
+    whole width for more (15 slanted names in half a page overlapped)."""
+    return HALF if len(list(methods)) <= PANEL_LINES else WIDE
+
+
+def _panels_figure(panels: list[tuple[str, list[str]]], legend_entries: int, height: float = 2.7,
+                   sharex: bool = True):
+    """A figure of one axes per panel (layout.figure_panels: title, methods), three a row, each with a cell for its
+    legend under it (`legend_entries` at most, two columns), so a legend never covers a curve; one panel is half
+    the page wide, more its whole width; the panels share their y axis (a curve reads against every panel's) and,
+    `sharex`, their x axis.
+    Returns the figure and a list of (axes, legend cell, methods)."""
+    cols = min(len(panels), 3)
+    rows = math.ceil(len(panels) / cols)
+    key = LEGEND_ROW * math.ceil(legend_entries / 2) + 0.05
+    fig = plt.figure(figsize=(HALF if len(panels) == 1 else WIDE, rows * (height + key)), layout="constrained")
+    grid = fig.add_gridspec(2 * rows, cols, height_ratios=[height, key] * rows)
+    cells, first = [], None
+    for i, (title, methods) in enumerate(panels):
+        row, col = divmod(i, cols)
+        ax = fig.add_subplot(grid[2 * row, col], sharex=first if sharex else None, sharey=first)
+        first = first or ax
+        cell = fig.add_subplot(grid[2 * row + 1, col])
+        cell.set_axis_off()
+        if title:
+            ax.set_title(title, fontsize=10)
+        cells.append((ax, cell, methods))
+    return fig, cells
+
+
+def _key(ax, cell) -> None:
+    """The panel's legend, in the cell under it."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        cell.legend(handles, labels, loc="upper center", ncols=2, fontsize=LEGEND, frameon=False,
+                    borderaxespad=0, handlelength=1.6, columnspacing=1.2)
+
+
+def _plan(methods, plan: FigurePlan | None) -> FigurePlan:
+    """The figure's plan: the study's (layout.figure_plan) with its panels cut to the `methods` drawn, else a plan
+    of those methods alone."""
+    present = list(dict.fromkeys(methods))
+    if plan is None:
+        return figure_plan(present)
+    chosen = [(title, [m for m in members if m in present]) for title, members in plan.panels]
+    return FigurePlan([(title, members) for title, members in chosen if members] or [("", present)], plan.lines)
 
 
 def _method_ticks(ax, positions, methods: list[str]) -> None:
     """Method names under a categorical x axis at `positions`, slanted where there are more than 4, and ending at
-    their tick where there are more than CROWDED (centred, long names overlapped their neighbours')."""
-    ax.set_xticks(list(positions), [METHOD_LABELS.get(m, m) for m in methods])
-    if len(methods) > CROWDED:
+    their tick where there are more than PANEL_LINES (centred, long names overlapped their neighbours')."""
+    ax.set_xticks(list(positions), [_label(m) for m in methods])
+    if len(methods) > PANEL_LINES:
         plt.setp(ax.get_xticklabels(), rotation=45, ha="right", rotation_mode="anchor")
     elif len(methods) > 4:
         ax.tick_params(axis="x", labelrotation=25)
@@ -83,10 +116,10 @@ def _expert_lines(ax, experts: dict | None) -> None:
             label = "expert" if name == "expert" else "sub-optimal expert"
             level = float(experts[name]["eval_mean"])
             if low <= level <= high:
-                ax.axhline(level, color="grey", ls=style, lw=1, label=label)
+                ax.axhline(level, color="black", ls=style, lw=0.8, label=label)
             else:
                 where = "above" if level > high else "below"
-                ax.plot([], [], color="grey", ls=style, lw=1, label=f"{label}: {level:,.0f} ({where} the axis)")
+                ax.plot([], [], color="black", ls=style, lw=0.8, label=f"{label}: {level:,.0f} ({where} the axis)")
     ax.set_ylim(low, high)
 
 
@@ -97,31 +130,49 @@ def _with_half_the_seeds(matrix: pd.DataFrame) -> pd.DataFrame:
     return matrix[count >= (matrix.shape[1] + 1) // 2]
 
 
+def _smoothed(part: pd.DataFrame, window: int) -> pd.DataFrame:
+    """One method's episodes with each seed's `window`-episode moving average of the raw return ('smoothed')."""
+    part = part.sort_values("episode").copy()
+    part["smoothed"] = part.groupby("seed")["return_raw"].transform(lambda s: moving_average(s.to_numpy(), window))
+    return part
+
+
+def _band(ax, matrix: pd.DataFrame, method: str, plan: FigurePlan, label: str) -> None:
+    """A method's mean over seeds (the matrix's columns) with its 95% band."""
+    mean, lo, hi = mean_ci(matrix.to_numpy())
+    line, = ax.plot(matrix.index, mean, label=label, **plan.line(method))
+    ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
+
+
 def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None = None, x: str = "episode",
-                window: int = 10) -> None:
+                window: int = 10, plan: FigurePlan | None = None) -> None:
     """Moving-average raw training return vs episode (or env steps), mean and 95% band over seeds, drawn while at
-    least half of the seeds have data; the y-axis fits the curves, the expert levels are lines or edge notes."""
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in table.groupby("method", sort=False):
-        smoothed = part.sort_values("episode").copy()
-        smoothed["smoothed"] = smoothed.groupby("seed")["return_raw"].transform(
-            lambda s: moving_average(s.to_numpy(), window))
-        if x == "episode":
-            matrix = seed_matrix(smoothed, "smoothed")
-        else:  # align seeds on a common step grid
-            grid = pd.Index(sorted(smoothed["step"].unique()), name="step")
-            matrix = pd.concat({s: g.set_index("step")["smoothed"].reindex(grid).ffill()
-                                for s, g in smoothed.groupby("seed")}, axis=1)
-        matrix = _with_half_the_seeds(matrix)
-        mean, lo, hi = mean_ci(matrix.to_numpy())
-        line, = ax.plot(matrix.index, mean, label=f"{METHOD_LABELS.get(method, method)} ({matrix.shape[1]} seeds)",
-                        **_line(method, table["method"]))
-        ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
-    _expert_lines(ax, experts)
-    ax.set_xlabel("training episode" if x == "episode" else "env steps")
-    ax.set_ylabel(f"return ({window}-episode moving average)")
-    ax.set_title(f"{_name(task)}: reward (mean, 95% CI over seeds; drawn while at least half have data)", fontsize=10)
-    _legend(ax)
+    least half of the seeds have data; the y-axis fits the curves, the expert levels are lines or edge notes.
+    `plan` (layout.figure_plan): the study's lines, and small multiples where it has more methods than a panel
+    draws."""
+    plan = _plan(table["method"], plan)
+    seeds = table.groupby("method")["seed"].nunique()
+    same = seeds.nunique() == 1  # one seed count: said once in the title, not in every legend entry
+    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels) + 2 * bool(experts))
+    for ax, _, methods in cells:
+        for method in methods:
+            smoothed = _smoothed(table[table["method"] == method], window)
+            if x == "episode":
+                matrix = seed_matrix(smoothed, "smoothed")
+            else:  # align seeds on a common step grid
+                grid = pd.Index(sorted(smoothed["step"].unique()), name="step")
+                matrix = pd.concat({s: g.set_index("step")["smoothed"].reindex(grid).ffill()
+                                    for s, g in smoothed.groupby("seed")}, axis=1)
+            matrix = _with_half_the_seeds(matrix)
+            _band(ax, matrix, method, plan,
+                  _label(method) if same else f"{_label(method)} ({matrix.shape[1]} seeds)")
+    for ax, cell, _ in cells:
+        _expert_lines(ax, experts)
+        ax.set_xlabel("training episode" if x == "episode" else "env steps")
+        _key(ax, cell)
+    cells[0][0].set_ylabel(f"return ({window}-episode average)")
+    over = f"{seeds.iloc[0]} seeds each" if same else "seeds"
+    fig.suptitle(f"{_name(task)}: reward (mean and 95% CI over {over})", fontsize=10)
     _save(fig, path)
 
 
@@ -129,14 +180,14 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
     """Box plot of per-seed success rates (fraction of training episodes above the threshold)."""
     rates = success_rates(table)
     methods = list(dict.fromkeys(table["method"]))
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(_width(methods), 3.4))
     data = [rates.loc[rates["method"] == m, "success_rate"].to_numpy() for m in methods]
     if not any((values > 0).any() for values in data):  # no box to draw: say so instead of an empty plot
         ax.text(0.5, 0.5, f"no successful episode in {len(table):,} training episodes\n"
                 f"({len(methods)} methods, {rates['seed'].nunique()} seeds each)", ha="center", va="center",
                 transform=ax.transAxes, fontsize=11)
         ax.set_axis_off()
-        ax.set_title(f"{_name(task)}: success rate per seed")
+        ax.set_title(f"{_name(task)}: success rate per seed", fontsize=10)
         _save(fig, path)
         return
     ax.boxplot(data)
@@ -144,94 +195,123 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
     for i, values in enumerate(data, start=1):
         ax.scatter([i] * len(values), values, s=12, color="k", zorder=3)
     ax.set_ylabel("success rate over training episodes")
-    ax.set_title(f"{_name(task)}: success rate per seed")
+    ax.set_title(f"{_name(task)}: success rate per seed", fontsize=10)
     _save(fig, path)
 
 
-def plot_suggestions(table: pd.DataFrame, task: str, path: Path) -> None:
-    """Cumulative advice vs training episode, mean and 95% band over seeds."""
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in table.groupby("method", sort=False):
-        matrix = seed_matrix(part, "advice_cumulative").ffill()
-        mean, lo, hi = mean_ci(matrix.to_numpy())
-        line, = ax.plot(matrix.index, mean, label=METHOD_LABELS.get(method, method), **_line(method, table["method"]))
-        ax.fill_between(matrix.index, lo, hi, color=line.get_color(), alpha=0.2)
-    ax.set_xlabel("training episode")
-    ax.set_ylabel("cumulative advice (steps advised)")
-    ax.set_title(f"{_name(task)}: suggestions")
-    _legend(ax, beside=True)  # cumulative curves leave no corner empty on every task (Pendulum's PHRL was covered)
+def plot_suggestions(table: pd.DataFrame, task: str, path: Path, plan: FigurePlan | None = None) -> None:
+    """Cumulative advice vs training episode, mean and 95% band over seeds (small multiples: plot_reward)."""
+    plan = _plan(table["method"], plan)
+    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels))
+    for ax, cell, methods in cells:
+        for method in methods:
+            matrix = seed_matrix(table[table["method"] == method], "advice_cumulative").ffill()
+            _band(ax, matrix, method, plan, _label(method))
+        ax.set_xlabel("training episode")
+        _key(ax, cell)
+    cells[0][0].set_ylabel("cumulative advice (steps advised)")
+    fig.suptitle(f"{_name(task)}: suggestions (mean and 95% CI over seeds)", fontsize=10)
     _save(fig, path)
 
 
-def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: int = 10) -> None:
-    """Moving-average raw return against cumulative advice, one line per seed: what each piece of advice buys."""
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in table.groupby("method", sort=False):
-        if part["advice"].sum() == 0:
-            continue
-        for j, (_, run) in enumerate(part.groupby("seed")):
-            run = run.sort_values("episode")
-            ax.plot(run["advice_cumulative"], moving_average(run["return_raw"].to_numpy(), window),
-                    **_line(method, table["method"]),
-                    alpha=0.7, lw=1, label=METHOD_LABELS.get(method, method) if j == 0 else None)
-    ax.set_xlabel("cumulative advice (steps advised)")
-    ax.set_ylabel(f"return ({window}-episode moving average)")
-    ax.set_title(f"{_name(task)}: return vs advice given")
-    if ax.get_legend_handles_labels()[0]:
-        _legend(ax)
+def plot_return_vs_advice(table: pd.DataFrame, task: str, path: Path, window: int = 10,
+                          plan: FigurePlan | None = None) -> None:
+    """What advice buys: at each training episode, the mean over seeds of the moving-average raw return against
+    the mean advice spent so far, a line per method that gave advice (drawn while at least half of its seeds have
+    data; small multiples: plot_reward); where no method gave advice, a sentence says so."""
+    advising = [m for m, part in table.groupby("method", sort=False) if part["advice"].sum() > 0]
+    if not advising:
+        fig, ax = plt.subplots(figsize=(HALF, 2.0))
+        ax.text(0.5, 0.5, "no method gave advice: no return against advice to draw", ha="center", va="center",
+                transform=ax.transAxes, fontsize=11)
+        ax.set_axis_off()
+        ax.set_title(f"{_name(task)}: return against advice spent", fontsize=10)
+        _save(fig, path)
+        return
+    plan = _plan(advising, plan)
+    # unshared advice axes: 'always' spent ten times QDP's advice
+    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels), sharex=False)
+    for ax, cell, methods in cells:
+        for method in methods:
+            part = _smoothed(table[table["method"] == method], window)
+            returns = _with_half_the_seeds(seed_matrix(part, "smoothed"))
+            advice = seed_matrix(part, "advice_cumulative").ffill().reindex(returns.index)
+            ax.plot(advice.mean(axis=1), returns.mean(axis=1), label=_label(method), **plan.line(method))
+        ax.set_xlabel("advice spent so far (steps, mean)")
+        _key(ax, cell)
+    cells[0][0].set_ylabel(f"return ({window}-episode average)")
+    fig.suptitle(f"{_name(task)}: return against advice spent (means over seeds)", fontsize=10)
     _save(fig, path)
 
 
-def _legend_or_nothing(ax, drawn: bool) -> None:
-    """A legend, or where nothing could be drawn, why (no task has an expert-normalised score)."""
-    if drawn:
-        _legend(ax)
-    else:
-        ax.text(0.5, 0.5, "no task's expert beats the random policy:\nno expert-normalised scores",
-                ha="center", va="center", transform=ax.transAxes)
-
-
-def plot_performance_profile(profile: dict, taus, path: Path) -> None:
-    """Fraction of runs with expert-normalised score above tau, per method (rliable-style)."""
-    fig, ax = plt.subplots(figsize=(5, 4))
-    for method, fractions in profile.items():
-        ax.plot(taus, fractions, label=METHOD_LABELS.get(method, method), **_line(method, profile))
-    ax.set_xlabel("expert-normalised score tau")
-    ax.set_ylabel("fraction of runs with score > tau")
-    ax.set_title("performance profile (all tasks, all seeds)")
-    _legend_or_nothing(ax, bool(profile))
+def _nothing_to_draw(path: Path, title: str) -> None:
+    """Where no task has an expert-normalised score: a sentence saying why, not an empty plot."""
+    fig, ax = plt.subplots(figsize=(HALF, 2.0))
+    ax.text(0.5, 0.5, "no task's expert beats the random policy:\nno expert-normalised scores", ha="center",
+            va="center", transform=ax.transAxes, fontsize=11)
+    ax.set_axis_off()
+    ax.set_title(title, fontsize=10)
     _save(fig, path)
 
 
-def plot_sample_efficiency(curves: pd.DataFrame, path: Path) -> None:
-    """IQM of expert-normalised evaluation scores vs env steps with a bootstrap band.
+PROFILE_TITLE = "performance profile (all tasks, all seeds)"
+EFFICIENCY_TITLE = "sample efficiency (IQM over tasks and seeds, 95% CI)"
+
+
+def plot_performance_profile(profile: dict, taus, path: Path, plan: FigurePlan | None = None) -> None:
+    """Fraction of runs with expert-normalised score above tau, per method (rliable-style; small multiples:
+    plot_reward)."""
+    if not profile:
+        return _nothing_to_draw(path, PROFILE_TITLE)
+    plan = _plan(profile, plan)
+    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels))
+    for ax, cell, methods in cells:
+        for method in methods:
+            ax.plot(taus, profile[method], label=_label(method), **plan.line(method))
+        ax.set_xlabel("expert-normalised score tau")
+        _key(ax, cell)
+    cells[0][0].set_ylabel("fraction of runs with score > tau")
+    fig.suptitle(PROFILE_TITLE, fontsize=10)
+    _save(fig, path)
+
+
+def plot_sample_efficiency(curves: pd.DataFrame, path: Path, plan: FigurePlan | None = None) -> None:
+    """IQM of expert-normalised evaluation scores vs env steps with a bootstrap band (small multiples:
+    plot_reward).
 
     `curves` columns: method, step, value, ci_low, ci_high.
     """
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for method, part in curves.groupby("method", sort=False):
-        line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=METHOD_LABELS.get(method, method),
-                        **_line(method, curves["method"]))
-        ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
-    ax.set_xlabel("fraction of each task's step budget")
-    ax.set_ylabel("IQM expert-normalised score")
-    ax.set_title("sample efficiency (IQM over tasks and seeds, 95% CI)")
-    _legend_or_nothing(ax, not curves.empty)
+    if curves.empty:
+        return _nothing_to_draw(path, EFFICIENCY_TITLE)
+    plan = _plan(curves["method"], plan)
+    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels))
+    for ax, cell, methods in cells:
+        for method in methods:
+            part = curves[curves["method"] == method]
+            line, = ax.plot(part["step"], part["value"], marker="o", ms=3, label=_label(method),
+                            **plan.line(method))
+            ax.fill_between(part["step"], part["ci_low"], part["ci_high"], color=line.get_color(), alpha=0.2)
+        ax.set_xlabel("fraction of each task's step budget")
+        _key(ax, cell)
+    cells[0][0].set_ylabel("IQM expert-normalised score")
+    fig.suptitle(EFFICIENCY_TITLE, fontsize=10)
     _save(fig, path)
 
 
-def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -> None:
+def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings, plan: FigurePlan | None = None
+                      ) -> None:
     """Per-seed final scores of each method under every reading (`readings`: (name, column) pairs, the primary
     one first, drawn filled and labelled "primary"): the figure the final-score claims are read from."""
     methods = list(dict.fromkeys(per_seed["method"]))
-    fig, ax = plt.subplots(figsize=(6, 4))
+    plan = _plan(methods, plan)
+    fig, ax = plt.subplots(figsize=(_width(methods), 3.9), layout="constrained")
     width = 0.8 / len(readings)
     markers = ("o", "x", "^")  # the reading is the marker; the colour stays the method's, as in every figure
     for j, (name, column) in enumerate(readings):
         for i, method in enumerate(methods):
             values = per_seed.loc[per_seed["method"] == method, column].to_numpy(float)
             xs = [i + (j - (len(readings) - 1) / 2) * width] * len(values)
-            colour = _line(method, methods)["color"]
+            colour = plan.line(method)["color"]
             ax.scatter(xs, values, s=22, color=colour, marker=markers[j % len(markers)], zorder=3)
             if len(values):
                 ax.hlines(values.mean(), xs[0] - width / 2.5, xs[0] + width / 2.5, color=colour, lw=2)
@@ -243,9 +323,11 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings) -
         if low <= level <= high:
             ax.axhline(level, color="grey", lw=0.8, ls=style)
     ax.set_ylim(low, high)
-    ax.set_ylabel("expert-normalised score (0 random, 1 expert)")
+    ax.set_ylabel("normalised score (0 random, 1 expert)")
     ax.set_title(f"{_name(task)}: final score per seed, each reading (bar: mean)", fontsize=10)
-    ax.legend(fontsize=LEGEND)
+    # under the axes, off the points (on them it covered some)
+    fig.legend(loc="outside lower center", ncols=len(readings) if len(methods) > PANEL_LINES else 1,
+               fontsize=LEGEND, frameon=False)
     _save(fig, path)
 
 
@@ -272,7 +354,7 @@ def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
     return low <= high
 
 
-def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size: float = 6.5,
+def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size: float = 8,
                  marker: float = 3) -> None:
     """Name each (method, x, y, colour) point in small outlined text (`size` points), in the first of LABEL_SLOTS
     whose box (0.56 `size` points a character wide and 1.1 `size` high, at 72 per inch) overlaps the fewest names
@@ -334,15 +416,22 @@ episodes' return includes the steps the expert flew while the return gate was op
 (no advice, no exploration noise) are the agent's alone."""
 
 
-def _frontier_panel(ax, per_seed: pd.DataFrame, column: str, gates: dict[str, str], legend: bool) -> None:
+def _lead(members: list[str], plan: FigurePlan) -> str:
+    """A family's lead method, whose colour its curve takes: its first with a solid line (a budget-matched variant's
+    light shade is its target's), else its first."""
+    return next((m for m in members if plan.line(m)["ls"] == "-"), members[0])
+
+
+def _frontier_panel(ax, per_seed: pd.DataFrame, column: str, gates: dict[str, str], plan: FigurePlan,
+                    legend: bool) -> None:
     """One reading of the frontier on `ax`: a small point per seed, the methods' means joined per family, a curve's
     points named."""
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
     families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
     named, curves = [], []
-    for j, family in enumerate(families):
+    for family in families:
         members = [m for m in means.index if gates.get(m, m) == family]
-        colour = f"C{j}"
+        colour = plan.line(_lead(members, plan))["color"]  # the family's lead method's, as in every figure
         for method in members:
             part = per_seed[per_seed["method"] == method]
             ax.scatter(part["advice_total"], part[column], s=10, color=colour, alpha=0.35, linewidths=0)
@@ -357,22 +446,24 @@ def _frontier_panel(ax, per_seed: pd.DataFrame, column: str, gates: dict[str, st
     _name_points(ax, named, curves)
 
 
-def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str]) -> None:
+def plot_frontier(per_seed: pd.DataFrame, task: str, path: Path, gates: dict[str, str],
+                  plan: FigurePlan | None = None) -> None:
     """The advice-efficiency frontier: final score against advice spent, one small point per seed and a large one
     per method (its means), the methods of one family (`gates`: method -> `layout.query_family`) joined in order of
     advice spent, so each rule is a curve across its budgets; each point of a curve is named beside it, off the
     other names, means and curves, and the legend (wrapped) sits beside the axes, off the points. One panel per
     reading of FRONTIER_PANELS (the evaluations' only where some seed was evaluated), on one advice axis: the
-    training reading on top, the agent alone under it."""
+    training reading on top, the agent alone under it. `plan` (layout.figure_plan): the study's colours."""
+    plan = _plan(per_seed["method"], plan)
     primary, *others = FRONTIER_PANELS
     panels = [primary] + [(c, label) for c, label in others if c in per_seed and per_seed[c].notna().any()]
-    fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False, figsize=(7.5, 4.5 + 3.2 * (len(panels) - 1)))
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False, figsize=(7.6, 4.2 + 3.0 * (len(panels) - 1)))
     linear_below = _advice_axis(axes[-1, 0], per_seed["advice_total"])
     for i, (ax, (column, label)) in enumerate(zip(axes[:, 0], panels)):
-        _frontier_panel(ax, per_seed, column, gates, legend=i == 0)
+        _frontier_panel(ax, per_seed, column, gates, plan, legend=i == 0)
         ax.set_ylabel(label, fontsize=9)
     axes[-1, 0].set_xlabel("advice spent per seed (advised steps" + (f"; log scale above {linear_below:,.0f})"
                                                                      if linear_below else ")"))
     axes[0, 0].set_title(f"{_name(task)}: score against advice, by query rule", fontsize=10)
-    axes[0, 0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
+    axes[0, 0].legend(fontsize=LEGEND, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     _save(fig, path)

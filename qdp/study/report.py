@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import html
+import struct
 from pathlib import Path
 
 import pandas as pd
@@ -21,7 +22,7 @@ from qdp.study.claims import EVALS_WORDS, TAIL_WORDS
 from qdp.study.claims_table import Later, claims_table, figure_anchor
 from qdp.study.design import StudyConfig
 from qdp.study.html_tables import COLUMNS, number, table
-from qdp.study.layout import CROSS_TASK_FIGURES, FIGURE_KINDS
+from qdp.study.layout import CROSS_TASK_FIGURES, DPI, FIGURE_KINDS
 from qdp.study.runs import METHOD_LABELS
 from qdp.study.tables import FRONTIER_HEADERS, frontier_frame
 from qdp.study.words import (
@@ -53,15 +54,17 @@ CAPTIONS = {"final_score": "Final expert-normalised score of every seed under ea
             "reward_steps": "The reward curves against env steps instead of episodes (seeds that ran longer "
                             "episodes reach fewer of them in the same steps)."}
 """Captions of figures that have no caption file of their own."""
-WIDE_FIGURES = {"frontier"}
-"""Figure kinds shown the page's whole width: the frontier's legend sits beside its axes, and its points are named."""
+PAGE_PX = 1102
+"""The page's content width (CSS px: STYLE's max-width 1150 less 1.5em padding each side); a figure is shown at
+its drawn width (PNG pixels / figures.DPI inches, 96 CSS px an inch) as a share of it, at most the whole width, so
+the figures' point sizes are the page's (two half-page figures and the grid's gap fill a row)."""
 STYLE = (
     "dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px;font-size:14px}dt{font-weight:600}dd{margin:0}"
     "body{font-family:system-ui,sans-serif;max-width:1150px;margin:auto;padding:1em 1.5em;color:#222;line-height:1.4}"
     "h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
     "table{border-collapse:collapse;font-size:13px;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px}"
     "th{background:#f3f3f3;text-align:left}td.n{text-align:right;font-variant-numeric:tabular-nums}"
-    ".grid{display:flex;flex-wrap:wrap;gap:10px}figure{margin:0;width:48%}figure.wide{width:100%}figure img{width:100%}"
+    ".grid{display:flex;flex-wrap:wrap;gap:10px}figure{margin:0}figure img{width:100%}"
     "figcaption{font-size:12px;color:#444}details{margin:1em 0}summary{cursor:pointer;font-weight:600}"
     "pre{background:#f6f6f6;padding:8px;overflow:auto;font-size:12px}.summary{font-size:1.1em}"
     ".badge{padding:1px 6px;border-radius:3px;white-space:nowrap}"
@@ -141,10 +144,23 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
     return f"<p style='background:#f6d5d5;padding:6px'>Warning: {'; '.join(said)}.</p>" if said else ""
 
 
-def _figure(path: Path, caption: str, anchor: str = "", wide: bool = False) -> str:
-    """A figure inlined, half the page wide (two a row) or, `wide`, the whole width."""
-    data = base64.b64encode(Path(path).read_bytes()).decode()
-    ident = (f" id='{anchor}'" if anchor else "") + (" class='wide'" if wide else "")
+def shown_width(png: bytes) -> float:
+    """The share of the page's width (percent) a figure takes at its drawn size (PAGE_PX), at most 100."""
+    if png[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("not a PNG file")
+    pixels = struct.unpack(">I", png[16:20])[0]  # IHDR's width
+    return min(100.0, pixels / DPI * 96 / PAGE_PX * 100)
+
+
+def _figure(path: Path, caption: str, anchor: str = "") -> str:
+    """A figure inlined at its drawn width (shown_width)."""
+    png = Path(path).read_bytes()
+    try:
+        width = shown_width(png)
+    except ValueError as err:
+        raise ValueError(f"figure {path}: {err}") from None
+    data = base64.b64encode(png).decode()
+    ident = (f" id='{anchor}'" if anchor else "") + f" style='width:{width:.1f}%'"
     return (f'<figure{ident}><img alt="{html.escape(Path(path).name)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
@@ -320,7 +336,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
         shown = [(kind, figures[f"{task}_{kind}"]) for kind in FIGURE_KINDS if f"{task}_{kind}" in figures]
         parts.append("<div class='grid'>" + "".join(
             _figure(path, task_caption(captions.get(kind, CAPTIONS.get(kind, kind.replace("_", " "))), task, kind),
-                    figure_anchor(task, kind), wide=kind in WIDE_FIGURES)
+                    figure_anchor(task, kind))
             for kind, path in shown) + "</div>")
         parts.append(frontier_numbers(tables.get("per_seed"), task))
     parts.append("<h2>Across tasks</h2>" if len(tasks) > 1 else "<h2>Aggregates over seeds</h2>")
