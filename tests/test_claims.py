@@ -85,8 +85,8 @@ def test_claims_of_tasks_or_methods_not_run_say_so():
 
 
 ROW = {"id", "task", "source", "kind", "metric", "text", "paper_value", "seeds", "ours", "ci_low", "ci_high",
-       "level", "p_value", "p_against", "censored", "leans", "seeds_to_decide", "verdict", "paired", "reading", "why",
-       "other_readings", "robust", "one_seed_out", "decided_by", "break_even_p"}
+       "level", "p_value", "p_against", "censored", "leans", "seeds_to_decide", "verdict", "paired", "check", "reading",
+       "why", "other_readings", "robust", "one_seed_out", "decided_by", "break_even_p"}
 """The columns of every judged row of claims.csv (tests/test_claim_rules.py checks them)."""
 
 
@@ -111,7 +111,8 @@ def test_the_claims_file_is_checked_entry_by_entry(tmp_path):
              (good | {"kind": "more", "metric": "last_advice"}, "kind 'more' takes no censored metric \\(use 'less'")]
     cases.append(({k: v for k, v in good.items() if k != "id"}, r"claim \{.*'text': 'faster'.* missing \['id'\]"))
     paired = r"claim a in .*'paired' is true or false, and only for a 'less' or 'more' claim"
-    cases += [(good | {"paried": True}, r"claim a in .*unknown key\(s\) \['paried'\]; a claim's keys are \['factor'"),
+    typo = r"claim a in .*unknown key\(s\) \['paried'\]; a claim's keys are \['check', 'factor'"
+    cases += [(good | {"paried": True}, typo),
               (good | {"kind": "close", "tolerance": 0.1, "metric": "advice_total", "paired": True},
                paired + r" \(got True on a 'close' claim\)"),
               (good | {"paired": "yes"}, paired + r" \(got 'yes' on a 'less' claim\)")]

@@ -357,6 +357,38 @@ def _later_claims():
     return frame
 
 
+def test_a_design_check_is_said_apart_from_the_findings_and_stays_in_the_family(tmp_path):
+    """The zoo's headline counted its 'random@X spends X's advice' checks as findings ('3 hold')."""
+    page = tmp_path / "index.html"
+    frame = claims()
+    frame["source"] = "extension"
+    frame = frame[frame["task"] == "pendulum"].reset_index(drop=True)
+    frame.loc[len(frame)] = frame.loc[0].copy()
+    frame.loc[len(frame) - 1, ["id", "text", "kind", "metric"]] = ["spends", "random@x spends x's advice", "close",
+                                                                    "advice_total"]
+    frame["check"] = [False, False, False, True]
+    build(page, "zoo", ["pendulum"], {}, {}, {"claims": frame}, {}, {"git": "x", "config": {"title": "Which?"}})
+    text = page.read_text()
+    assert "its 3 claims and 1 design check are its own" in text
+    assert "<b>holds</b>: pendulum_faster; <b>does not hold</b>: fewer_pendulum;" in text  # the check is not listed
+    assert ("<b>1</b> hold and <b>1</b> do not hold under the false-discovery rule (Benjamini-Hochberg q ≤ 0.05 "
+            "over all 4 claims the study judged, its design checks too)") in text
+    assert "Design checks (what the comparisons rest on" in text and "<b>1 of 1</b> hold at their own 5% test" in text
+    assert "design check (not a finding)" in text and "<dt>design check</dt>" in text
+    build(page, "zoo", ["pendulum"], {}, {}, {"claims": frame.drop(columns="check")}, {}, {"git": "x"})
+    assert "Design checks" not in page.read_text() and "<dt>design check</dt>" not in page.read_text()
+
+
+def test_a_claims_check_key_is_true_or_false(tmp_path):
+    from qdp.study.claims import load_claims
+
+    path = tmp_path / "claims.yaml"
+    path.write_text("- {id: a, task: pendulum, source: extension, kind: close, metric: advice_total, method: x, "
+                    "versus: y, tolerance: 0.1, text: t, check: yes please}\n")
+    with pytest.raises(ValueError, match="'check' is true or false"):
+        load_claims(path)
+
+
 def test_a_claim_re_tested_by_a_later_study_shows_its_verdict_beside_this_studys_own(tmp_path):
     from qdp.study.claims_table import follow_up_rows
 

@@ -55,7 +55,8 @@
 # Early phase: a claim about the end of training (metric final_score or convergence, `close` claims on them too)
 #   whose seeds ran at most 25% of the paper's length (the task card's budgets.paper, env steps) reads "early phase"
 #   under every reading: its numbers are measured and shown, never judged, and it is outside the family;
-#   `decided_by` names the length that would judge it.
+#   `decided_by` names the length that would judge it. A study all of whose claims run are its own (source
+#   "extension": the query-rule zoo) asks them at its own budget, so has no early phase.
 # Smallest seed count at which a verdict is possible at all: 3 seeds per method (3 against 3 has 20
 #   relabellings: the most extreme one has p = 1/20 = 0.05; 2 against 2 cannot go below 1/6), and 4 for a
 #   median reading (at 3 the swap of a's lowest seed with b's highest keeps both medians: p >= 2/20). Fewer: no
@@ -79,6 +80,9 @@
 #   table; a "reproduced" with q > 0.05 would not survive a 5% false-discovery-rate control (the caveats count them).
 # Rows with source "extension" are not the paper's: phrl-matched is PHRL spending QDP-HRL's advice
 # (docs/deviations.md 19), first checked to spend the same (within 10%), then compared at equal advice.
+# `check: true` marks a design check (what a comparison rests on, such as that spend check), not a finding: the
+#   report says the checks apart from the counts (each at its own 5% test); they stay in the false-discovery family
+#   (a larger family is the more cautious one).
 - {id: pendulum_faster, task: pendulum, source: "Fig. 4", kind: less, metric: convergence, method: qdp-hrl, versus: td3,
    text: "QDP-HRL converges faster than TD3 (Pendulum)"}
 - {id: pendulum_faster_phrl, task: pendulum, source: "Fig. 4", kind: less, metric: convergence, method: qdp-hrl, versus: phrl,
@@ -170,23 +174,23 @@
    text: "QDP-subHRL's advice stops after about 800 episodes"}
 - {id: walker_advice_earlier, task: walker2d, source: "Fig. 18", kind: less, metric: last_advice, method: qdp-hrl, versus: phrl,
    text: "QDP-HRL's advice stops earlier than PHRL's: less monitoring (Walker2d)"}
-- {id: pendulum_matched_advice, task: pendulum, source: extension, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
+- {id: pendulum_matched_advice, task: pendulum, source: extension, check: true, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "phrl-matched spends QDP-HRL's advice, within 10% (Pendulum)"}
 - {id: pendulum_matched_score, task: pendulum, source: extension, kind: more, metric: final_score, method: qdp-hrl, versus: phrl-matched,
    text: "At equal advice, QDP-HRL ends with a higher score than random asking (Pendulum)"}
 - {id: pendulum_matched_faster, task: pendulum, source: extension, kind: less, metric: convergence, method: qdp-hrl, versus: phrl-matched,
    text: "At equal advice, QDP-HRL converges faster than random asking (Pendulum)"}
-- {id: lunar_matched_advice, task: lunarlander, source: extension, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
+- {id: lunar_matched_advice, task: lunarlander, source: extension, check: true, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "phrl-matched spends QDP-HRL's advice, within 10% (LunarLander)"}
 - {id: lunar_matched_score, task: lunarlander, source: extension, kind: more, metric: final_score, method: qdp-hrl, versus: phrl-matched,
    text: "At equal advice, QDP-HRL ends with a higher score than random asking (LunarLander)"}
 - {id: lunar_matched_faster, task: lunarlander, source: extension, kind: less, metric: convergence, method: qdp-hrl, versus: phrl-matched,
    text: "At equal advice, QDP-HRL converges faster than random asking (LunarLander)"}
-- {id: hardcore_matched_advice, task: bipedal_hardcore, source: extension, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
+- {id: hardcore_matched_advice, task: bipedal_hardcore, source: extension, check: true, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "phrl-matched spends QDP-HRL's advice, within 10% (BipedalWalker hardcore)"}
 - {id: hardcore_matched_score, task: bipedal_hardcore, source: extension, kind: more, metric: final_score, method: qdp-hrl, versus: phrl-matched,
    text: "At equal advice, QDP-HRL ends with a higher score than random asking (BipedalWalker hardcore)"}
-- {id: walker_matched_advice, task: walker2d, source: extension, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
+- {id: walker_matched_advice, task: walker2d, source: extension, check: true, kind: close, metric: advice_total, method: phrl-matched, versus: qdp-hrl, tolerance: 0.1, relative: true,
    text: "phrl-matched spends QDP-HRL's advice, within 10% (Walker2d)"}
 - {id: walker_matched_score, task: walker2d, source: extension, kind: more, metric: final_score, method: qdp-hrl, versus: phrl-matched,
    text: "At equal advice, QDP-HRL ends with a higher score than random asking (Walker2d)"}

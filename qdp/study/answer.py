@@ -123,15 +123,17 @@ def task_sentence(task: str, part: pd.DataFrame, budget: str, own: bool, extra: 
     return f"<li><b>{html.escape(task_name(task))}</b> ({html.escape(budget)}): {'; '.join(said)}.{extra}</li>"
 
 
-def counts_sentence(judged: pd.DataFrame, own: bool, family: int) -> str:
+def counts_sentence(judged: pd.DataFrame, own: bool, family: int, with_checks: bool = False) -> str:
     """The headline counts of `judged` (the paper's claims, or a study's own) under the false-discovery rule over
-    the study's `family` (every claim it judged, extension rows included), beside the per-test (nominal) ones."""
+    the study's `family` (every claim it judged, extension rows and design checks, `with_checks`, included),
+    beside the per-test (nominal) ones."""
     head, nominal = headlines(judged), judged["verdict"]
     counted = int((~nominal.isin([EARLY, NOT_RUN])).sum())
     yes, no = ("hold", "do not hold") if own else ("reproduced", "not reproduced")
     early = int((nominal == EARLY).sum())
     early_words = f"; {early} about the end of training sit in an early phase and are not judged" if early else ""
-    over = "these" if family == counted else f"all {family} claims the study judged, its extension rows too"
+    rows = "its design checks" if own else "its extension rows" + (" and design checks" if with_checks else "")
+    over = "these" if family == counted else f"all {family} claims the study judged, {rows} too"
     rule = (f"under the false-discovery rule (Benjamini-Hochberg q ≤ 0.05 over {over})" if family > 1 else
             "(one claim: no multiplicity to correct)")
     nominal_words = (f"; at each claim's own 5% test (<i>nominal</i>) {int((nominal == 'reproduced').sum())} and "
@@ -231,6 +233,8 @@ TERMS = {
                             "over all claims judged in the study is at most 0.05.",
     "early phase": f"runs of at most {EARLY_SHARE:.0%} of the paper's length: claims about the end of training are "
                    "measured there, not judged.",
+    "design check": "a claim the study's comparisons rest on, not a finding (a budget-matched variant spends its "
+                    "target's advice): said apart from the counts, judged at its own 5% test, kept in the family.",
     "robust": "every reading of a claim (other final-score, convergence or success measures) gives the same "
               "verdict.",
 }
@@ -286,14 +290,16 @@ def method_words(method: str) -> str:
             f"{loss} the advantage loss{source}.")
 
 
-def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str]) -> str:
-    """Every method of the study (its display name), every term the page uses, and each task's thresholds, as a
-    definition list."""
+def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str], checks: bool = False) -> str:
+    """Every method of the study (its display name), every term the page uses (`design check` only where it has
+    some, `checks`), and each task's thresholds, as a definition list."""
     rows = []
     for method in methods:
         words = variant_words(method, variants[method], tasks) if method in variants else method_words(method)
         rows.append((METHOD_LABELS.get(method, method), words))
     for term, words in TERMS.items():
+        if term == "design check" and not checks:
+            continue
         if term in ("return gate", "success threshold"):
             values = []
             for task in tasks:

@@ -152,7 +152,7 @@ def human_cost(metrics: pd.DataFrame, fps: dict[str, float] | None = None) -> pd
 
 
 CLAIM_KEYS = {"id", "task", "source", "kind", "metric", "method", "text", "versus", "paper_value", "tolerance",
-              "relative", "factor", "paired"}
+              "relative", "factor", "paired", "check"}
 """Every key a claim may have (paper_claims.yaml's header says what each means); any other is a typo."""
 
 
@@ -173,6 +173,9 @@ def load_claims(path) -> list[dict]:
         if claim["kind"] in ("more", "close") and claim["metric"] in CENSORED:  # a bound decides only "later"
             raise ValueError(f"claim {claim['id']} in {path}: kind '{claim['kind']}' takes no censored metric "
                              f"(use 'less', or 'value' against the paper's number)")
+        if "check" in claim and claim["check"] not in (True, False):
+            raise ValueError(f"claim {claim['id']} in {path}: 'check' is true or false (a check of the study's design, "
+                             f"reported apart from its findings; got {claim['check']!r})")
         if "paired" in claim and (claim["paired"] not in (True, False) or claim["kind"] not in ("less", "more")):
             raise ValueError(f"claim {claim['id']} in {path}: 'paired' is true or false, and only for a 'less' or "
                              f"'more' claim (got {claim['paired']!r} on a '{claim['kind']}' claim)")
@@ -429,6 +432,7 @@ def judge(claim: dict, metrics: pd.DataFrame, reps: int = 2000, seed: int = 0,
     primary = judged[0]
     out |= {k: v for k, v in primary.items() if k != "off_floor"}
     out["paired"] = bool(claim.get("paired"))
+    out["check"] = bool(claim.get("check"))
     out["reading"] = listed[0][0] + (PAIRED_READING if out["paired"] else "")
     out["why"] = PRIMARY_WHY.get(claim["metric"], "") if len(listed) > 1 else ""
     out["other_readings"] = "; ".join(f"{name}: {row['verdict']}" for (name, _, _), row in zip(listed[1:], judged[1:]))
@@ -460,25 +464,34 @@ def judge_all(claims: list[dict], metrics: pd.DataFrame, tasks: list[str], reps:
               paper_steps: dict[str, float | None] | None = None) -> pd.DataFrame:
     """Verdicts for the claims whose task and methods were run (`judge`); the others say they were not run.
     paper_episodes: task -> the episodes the paper's figures span (what "a longer budget" is measured against);
-    paper_steps: task -> the paper's length in env steps (what an early phase is measured against).
+    paper_steps: task -> the paper's length in env steps (what an early phase is measured against; not used
+    where every claim run is the study's own, source "extension": those ask about the study's budget, not the
+    end of the paper's training).
 
-    The claims judged here (not an early phase, not unrun) are one family: `q_value` is the Benjamini-Hochberg q of
+    The claims judged here (not an early phase, not unrun; design checks, `check`, too: a larger family is the
+    more cautious one) are one family: `q_value` is the Benjamini-Hochberg q of
     each claim's p for 'reproduced' over the family, `q_against` that of its p for 'not reproduced' (every claim
     is judged at 5% on its own: a verdict with q above 0.05 would not survive a false-discovery-rate control), and
     `headline` the verdict under that rule (`headline`)."""
     rows = []
     methods = set(metrics["method"])
+
+    def runs(claim):
+        return claim["task"] in tasks and claim["method"] in methods and claim.get("versus", claim["method"]) in methods
+
+    if all(c.get("source") == "extension" for c in claims if runs(c)):
+        paper_steps = None  # a study of its own claims only (the zoo) asks them at its own budget: no early phase
     for claim in claims:
-        ran = claim["task"] in tasks and claim["method"] in methods and claim.get("versus", claim["method"]) in methods
-        if ran:
+        if runs(claim):
             rows.append(judge(claim, metrics, reps, seed, (paper_episodes or {}).get(claim["task"]),
                               (paper_steps or {}).get(claim["task"])))
         else:
             rows.append({k: claim.get(k) for k in ("id", "task", "source", "kind", "metric", "text", "paper_value")}
                         | {"seeds": 0, "censored": 0, "verdict": "not run in this profile",
-                           "paired": bool(claim.get("paired"))})
+                           "paired": bool(claim.get("paired")), "check": bool(claim.get("check"))})
     table = pd.DataFrame(rows, columns=None if rows else ["id", "task", "source", "kind", "metric", "text",
-                                                          "paper_value", "seeds", "censored", "verdict", "paired"])
+                                                          "paper_value", "seeds", "censored", "verdict", "paired",
+                                                          "check"])
     for column in ("p_value", "p_against"):
         if column not in table:
             table[column] = np.nan

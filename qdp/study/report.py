@@ -33,6 +33,7 @@ from qdp.study.words import (
     aggregates_words,
     budget_words,
     caveats,
+    design_checks,
     summary_words,
     task_caption,
 )
@@ -304,7 +305,8 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                                                     config.get("preregistration")),
                   ("<p><b>Setup</b></p><ul id='setup'>" + "".join(f"<li>{i}</li>" for i in setup) + "</ul>"
                    if setup else ""),
-                  answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks),
+                  answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks,
+                                  bool(design_checks(claims[ran]).any())),
                   caveats(claims[ran], tables.get("per_seed")),
                   ("<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                    "TNNLS 2024, re-run with this harness. " if paper else "<p>") +

@@ -25,6 +25,27 @@ def _counts(part: pd.DataFrame) -> tuple[int, int, int]:
     return int(got.get("reproduced", 0)), int(got.get("not reproduced", 0)), int(got.get(LACK, 0))
 
 
+def design_checks(claims: pd.DataFrame) -> pd.Series:
+    """Which claims check the study's design rather than state a finding (claims.csv `check`; e.g. a budget-matched
+    variant spends its target's advice): counted apart (a table written before the column has none)."""
+    if "check" not in claims:
+        return pd.Series(False, index=claims.index)
+    return claims["check"].fillna(False).astype(bool)
+
+
+def checks_words(checks: pd.DataFrame) -> str:
+    """The design checks in a sentence: how many hold at their own 5% test, and which do not or are undecided."""
+    if checks.empty:
+        return ""
+    verdict = checks["verdict"]
+    said = [f"<b>{int((verdict == 'reproduced').sum())} of {len(checks)}</b> hold at their own 5% test"]
+    for side, words in (("not reproduced", "do not hold"), (LACK, "undecided"), (EARLY, "early phase")):
+        if (verdict == side).any():
+            said.append(f"{words}: {_listing(checks[verdict == side])}")
+    return (f"<p>Design checks (what the comparisons rest on, e.g. that a budget-matched variant spends its "
+            f"target's advice; not findings, so not counted above): {'; '.join(said)}.</p>")
+
+
 def _robust(part: pd.DataFrame) -> int:
     decided = part[part["verdict"].isin(["reproduced", "not reproduced"])]
     return int(decided["robust"].astype(str).eq("True").sum()) if "robust" in decided else 0
@@ -70,7 +91,9 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
     the paper's claims (the query-rule zoo: only rows marked extension, which test `extensions`) is summed up by its
     own claims: which hold, which do not (what its extension rows test, `extensions`, is said only where the study
     gives its own words for it); a confirmation (`preregistration`) first says what it fixed in advance."""
-    ran = claims[claims["verdict"] != "not run in this profile"]
+    everything = claims[claims["verdict"] != "not run in this profile"]
+    checks = everything[design_checks(everything)]
+    ran = everything[~design_checks(everything)]  # the findings: the design checks are said apart
     paper = ran[ran["source"] != "extension"]
     own = paper.empty and not ran.empty
     judged = ran if own else paper
@@ -79,13 +102,16 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
     tested = html.escape(extensions, quote=False)
     if own:
         marked = f" (marked <i>extension</i>: {tested})" if extensions != EXTENSIONS else ""
-        lines.append(f"<p>It checks none of the paper's claims: its {len(ran)} claim{'s' * (len(ran) != 1)} are its "
-                     f"own{marked}; <i>holds</i> means it holds in this study.</p>")
+        checked = f" and {len(checks)} design check{'s' * (len(checks) != 1)}" if len(checks) else ""
+        lines.append(f"<p>It checks none of the paper's claims: its {len(ran)} claim{'s' * (len(ran) != 1)}"
+                     f"{checked} are its own{marked}; <i>holds</i> means it holds in this study.</p>")
     items = [answer.task_sentence(task, judged[judged["task"] == task], budget_words(task, per_seed)
                                   or "budget unknown", own, follow_up_words(claims, later or {}, task))
              for task in tasks if (judged["task"] == task).any()]
     lines.append(f"<ul class='answer'>{''.join(items)}</ul>")
-    lines.append(answer.counts_sentence(judged, own, int((~ran["verdict"].isin([EARLY])).sum())))
+    lines.append(answer.counts_sentence(judged, own, int((~everything["verdict"].isin([EARLY])).sum()),
+                                        with_checks=not checks.empty))
+    lines.append(checks_words(checks))
     p_yes, p_no, _ = _counts(judged)
     decided = judged[headlines(judged).isin(["reproduced", "not reproduced"])]
     if len(decided):
@@ -98,7 +124,7 @@ def summary_words(claims: pd.DataFrame, per_seed: pd.DataFrame | None = None, la
         e_yes, e_no, e_open = _counts(ran[ran["source"] == "extension"])
         lines.append(f"<p>Beyond the paper ({len(ran) - len(paper)} rows marked <i>extension</i>: "
                      f"{tested}): {e_yes} hold, {e_no} do not, {e_open} undecided.</p>")
-    not_run = len(claims) - len(ran)
+    not_run = len(claims) - len(everything)
     tail = f"<p>{not_run} claims concern tasks or methods this study did not run.</p>" if not_run else ""
     return "".join(lines) + tail
 
