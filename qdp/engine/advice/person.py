@@ -14,14 +14,13 @@ prompt's countdown), and the gate's prompts pass the pacing policy first (qdp.en
 paced one and take-over step goes to the advice log (qdp.engine.advice.log). Closing the window stops the run as
 SIGINT does (checkpoint, resumable).
 
-The window reads input from pygame's event queue only (key and stick events), so a scripted person that posts
-events (tests, the demo) drives it exactly as a keyboard does.
+The window's input is qdp.engine.advice.person_input (pygame's event queue only, so a scripted person that posts
+events drives it exactly as a keyboard does), its words qdp.engine.advice.person_words.
 """
 
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import time
 from pathlib import Path
@@ -29,10 +28,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from qdp.engine.advice import person_words as words
 from qdp.engine.advice.advisors import Advisor
-from qdp.engine.advice.controls import ACCEPT, BUTTONS, DECLINE, PAUSE, SEND, TAKEOVER, Controls
+from qdp.engine.advice.controls import ACCEPT, BUTTONS, DECLINE, SEND, Controls
 from qdp.engine.advice.log import SESSION_END, AdviceLog
 from qdp.engine.advice.pacing import Pacing
+from qdp.engine.advice.person_input import PersonInput
 from qdp.engine.advice.window import Window
 from qdp.errors import ConfigError
 from qdp.runfiles import ADVICE_LOG
@@ -66,7 +67,7 @@ class HumanAdvisor(Advisor):
         self.pacing = Pacing(advice_cfg.human_per_minute, advice_cfg.human_min_gap, card.human_quiet)
         self.log = AdviceLog(Path(folder) / ADVICE_LOG, obs_dim, act_dim)
         self.window = Window(pygame, self.controls, f"QDP-HRL: advise the agent on {card.id}", advice_cfg.human_scale)
-        self.held, self.sticks, self.stop, self.paused, self.last_draw = set(), {}, False, False, 0.0
+        self.input, self.last_draw = PersonInput(pygame, self.controls), 0.0
         self.tally = dict.fromkeys(("answer", "accepted", "declined", "timeout", "paced", "takeover"), 0)
         self.step, self.episode, self.last_return, self.banner_until = 0, 1, float("nan"), 0.0
         self.seen = np.zeros(obs_dim, dtype=np.float32)
@@ -86,6 +87,16 @@ class HumanAdvisor(Advisor):
         self.record_every, self.drawn = 0, 0
         print(f"qdp: you advise in a window ({self.pace}; it opens when the run starts): {self.keys_text()}",
               file=sys.stderr, flush=True)
+
+    @property
+    def paused(self) -> bool:
+        """Whether the person paused the env (P)."""
+        return self.input.paused
+
+    @property
+    def stop(self) -> str | bool:
+        """Why the session stops ("closed", "stopped"), False while it runs."""
+        return self.input.stop
 
     @property
     def prompts(self) -> int:
@@ -149,7 +160,7 @@ class HumanAdvisor(Advisor):
         self.episode, self.last_return = state.get("episode", 1), state.get("last_return", float("nan"))
 
     def interrupt(self) -> None:
-        self.stop = self.stop or "stopped"
+        self.input.stop = self.input.stop or "stopped"
 
     def stop_reason(self) -> str | None:
         return self.stop or None
@@ -180,11 +191,11 @@ class HumanAdvisor(Advisor):
             if left <= 0:
                 return agent, False, self._count("timeout")
             for event in self._events():
-                if self._is(event, SEND, BUTTONS["send"]):
+                if self.input.pressed(event, SEND, BUTTONS["send"]):
                     return self._mine(), True, self._count("answer")
-                if self._is(event, ACCEPT, BUTTONS["accept"]):
+                if self.input.pressed(event, ACCEPT, BUTTONS["accept"]):
                     return agent, False, self._count("accepted")
-                if self._is(event, DECLINE, BUTTONS["decline"]):
+                if self.input.pressed(event, DECLINE, BUTTONS["decline"]):
                     return agent, False, self._count("declined")
             if not noticed and time.monotonic() - start > WAIT_NOTICE_S:
                 noticed = True
@@ -193,23 +204,18 @@ class HumanAdvisor(Advisor):
             self._draw(agent, self._mine(), "prompt", self._prompt_text(left))
             pg.time.wait(10)
 
-    def _prompt_text(self, left: float) -> str:
-        return (f"ADVICE? ({left:.0f} s) hold keys / move sticks, SPACE sends yours, A accepts the agent's, "
-                "N declines")
+    _prompt_text = staticmethod(words.prompt_text)
 
     # ---- takeover: the env runs on ------------------------------------------------------------
     def _takeover(self, obs_np, agent_np, agent, asked: bool, may: bool):
         """One step of take-over pace: one advice-log row at most (the replay reads one per step): `takeover` if the
         person steers where the gate asks or lets anyone, else for a gate prompt `paced` or `banner`."""
         now, wall = time.monotonic(), time.time()
-        mine, _ = self.controls.action(self.held, self.sticks)
-        taking = bool(self.held & {self.pygame.key.key_code(k) for k in TAKEOVER}) or self.controls.stick_moved(
-            self.sticks)
+        mine, taking = self.input.action(), self.input.taking_over()
         if taking and (may or asked):
             self.banner_until = 0.0
             self._write(self.step, obs_np, agent_np, mine, True, self._count("takeover"), wall, 0.0, intervention=True)
-            self._show(agent_np, mine, "takeover", "YOU ARE STEERING: your action is executed and is advice; "
-                                                   "release SHIFT (and the sticks) to hand back")
+            self._show(agent_np, mine, "takeover", words.TAKEOVER_BANNER)
             if self.record is not None and self._fifth_takeover_step(self.step):
                 self.save(Path(self.record) / f"takeover{self.tally['takeover']:05d}.png")
             return torch.from_numpy(mine).to(self.device).unsqueeze(0), torch.ones(1, dtype=torch.bool,
@@ -224,11 +230,9 @@ class HumanAdvisor(Advisor):
             self.banner_until = 0.0
             self._count("timeout")
         if self.banner_until:
-            text = f"THE AGENT IS UNSURE ({self.banner_until - now:.0f} s): hold SHIFT and steer to take over"
-            self._show(agent_np, mine, "prompt", text)
+            self._show(agent_np, mine, "prompt", words.unsure_text(self.banner_until - now))
         else:
-            self._show(agent_np, mine if taking else None, "watch",
-                       None if may else "the return gate is closed: the agent acts alone")
+            self._show(agent_np, mine if taking else None, "watch", None if may else words.CLOSED_GATE)
         return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
 
     def _fifth_takeover_step(self, step: int) -> bool:
@@ -239,31 +243,15 @@ class HumanAdvisor(Advisor):
 
     # ---- the window ---------------------------------------------------------------------------
     def keys_text(self) -> str:
-        task = self.controls.legend()
-        if self.pace == "takeover":
-            return f"hold SHIFT to take over and steer ({task}); P pauses"
-        return f"{task}; SPACE sends yours, A accepts the agent's, N declines, P pauses"
+        return words.keys_text(self.controls.legend(), self.pace)
 
     def status_text(self) -> str:
-        t = self.tally
-        total = f"/{self.total_steps}" if self.total_steps else ""
-        shown = self.prompts
-        left = ""
-        if self.total_steps and self.step and shown:
-            left = f", ~{shown * (self.total_steps - self.step) / self.step:.0f} left at this rate"
-        ret = "" if np.isnan(self.last_return) else f"  last return {self.last_return:.1f}"
-        if self.pace == "takeover":
-            return (f"episode {self.episode}  step {self.step}{total}{ret}  take-over steps {t['takeover']}, "
-                    f"banners timed out {t['timeout']}, paced {t['paced']}")
-        return (f"episode {self.episode}  step {self.step}{total}{ret}  prompts {shown}: answered {t['answer']}, "
-                f"accepted {t['accepted']}, declined {t['declined']}, timed out {t['timeout']}; paced {t['paced']}"
-                f"{left}")
+        return words.status_text(self.tally, self.prompts, self.pace, self.episode, self.step, self.total_steps,
+                                 self.last_return)
 
     def _show(self, agent: np.ndarray, mine, mode: str, banner: str | None = None) -> None:
         """Draw the step as it is and keep the env at `fps` steps a second."""
-        self._draw(agent, mine, mode, banner or ("PAUSED (P resumes)" if self.paused else
-                                                 "watching the agent" + ("" if self.pace == "pause" else
-                                                                         ": hold SHIFT to take over")))
+        self._draw(agent, mine, mode, banner or words.watching_text(self.paused, self.pace))
         wait = 1.0 / self.fps - (time.monotonic() - self.last_draw)
         if wait > 0:
             time.sleep(wait)
@@ -276,13 +264,13 @@ class HumanAdvisor(Advisor):
             self.save(Path(self.record) / f"frame{self.drawn:06d}.png")
 
     def _mine(self) -> np.ndarray:
-        return self.controls.action(self.held, self.sticks)[0]
+        return self.input.action()
 
     def _hold_while_paused(self) -> float:
         """While paused (P), keep the window alive and wait; returns the seconds waited."""
         start = time.monotonic()
         while self.paused and not self.stop:
-            self._draw(np.asarray(self.controls.rest), None, "pause", "PAUSED (P resumes)")
+            self._draw(np.asarray(self.controls.rest), None, "pause", words.PAUSED)
             self.pygame.time.wait(30)
             self._events()
         return time.monotonic() - start
@@ -296,28 +284,8 @@ class HumanAdvisor(Advisor):
             self.tally["paced"] += 1
         self.log.write(step, obs, agent, action, answered, how, wall, latency, intervention)
 
-    def _is(self, event, keys: tuple[str, ...], button: int) -> bool:
-        pg = self.pygame
-        return ((event.type == pg.KEYDOWN and event.key in {pg.key.key_code(k) for k in keys})
-                or (event.type == pg.JOYBUTTONDOWN and event.button == button))
-
     def _events(self) -> list:
-        """Drain the queue, tracking held keys and stick positions and the pause key; a closed window stops the
-        run."""
-        pg, events = self.pygame, self.pygame.event.get()
-        for event in events:
-            if event.type == pg.KEYDOWN:
-                self.held.add(event.key)
-                if event.key in {pg.key.key_code(k) for k in PAUSE}:
-                    self.paused = not self.paused
-            elif event.type == pg.KEYUP:
-                self.held.discard(event.key)
-            elif event.type == pg.JOYAXISMOTION:
-                self.sticks[event.axis] = float(event.value)
-            elif event.type == pg.QUIT and not self.stop:
-                self.stop = "closed"
-                signal.raise_signal(signal.SIGINT)  # the trainer checkpoints and stops, as on Ctrl-C
-        return events
+        return self.input.events()
 
     def screenshot(self, path: Path) -> None:
         """Save the window as it is now (PNG)."""
