@@ -18,10 +18,14 @@ TINY = {"td3.hidden": 32, "td3.batch_size": 32, "td3.learning_starts_episodes": 
 """Settings that keep an engine run to seconds (on the eager path: torch.compile costs ~40 s a process)."""
 
 
+def png_bytes(width: int, height: int = 100) -> bytes:
+    """The first bytes of a PNG of that many pixels (all the report reads of a figure: its width)."""
+    return b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR" + struct.pack(">II", width, height) + bytes(5)
+
+
 def png_header(path: Path, width: int, height: int = 100) -> Path:
-    """A file that begins as a PNG of that many pixels (all the report reads of a figure: its width)."""
-    path.write_bytes(b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR" + struct.pack(">II", width, height)
-                     + bytes(5))
+    """A file that begins as a PNG of that many pixels (png_bytes)."""
+    path.write_bytes(png_bytes(width, height))
     return path
 
 

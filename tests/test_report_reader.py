@@ -1,10 +1,13 @@
 """A reader's test of the shipped reports (reports/<study>/index.html, as committed): the first section answers per
 task in a sentence, every method the page shows is defined in its glossary, no claim about the end of training is
 given a verdict at an early-phase budget, and no raw dict or JSON reaches the page. `reader_problems` is the check;
-the tests run it on each shipped report and on a page built here at an early-phase budget."""
+the tests run it on each shipped report and on a page built here at an early-phase budget. `shrunk_figures`: no
+figure is shown smaller than it was drawn (its legends would be smaller than 9 points on the page)."""
 
+import base64
 import html
 import re
+import struct
 from pathlib import Path
 
 import pandas as pd
@@ -12,6 +15,8 @@ import pytest
 
 from qdp.study.answer import task_name
 from qdp.study.claims import EARLY
+from qdp.study.layout import DPI
+from qdp.study.report import PAGE_PX
 from qdp.study.runs import METHOD_LABELS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -58,6 +63,44 @@ def reader_problems(page: str, claims: pd.DataFrame, methods: list[str]) -> list
     if re.search(r"\{'[a-z_]+': |\{\"[a-z_]+\": ", _text(body)):
         problems.append("a raw dict or JSON object on the page")
     return problems
+
+
+def shrunk_figures(page: str) -> list[str]:
+    """The figures of `page` shown smaller than they were drawn (their text smaller on the page than in the figure:
+    a 6-inch figure at half the page put 9-point legends at ~5 points), one line each."""
+    problems = []
+    for ident, style, data in re.findall(r"<figure id='([^']*)'([^>]*)><img [^>]*src=\"data:image/png;base64,"
+                                         r"([A-Za-z0-9+/=]{32})", page):
+        drawn = struct.unpack(">I", base64.b64decode(data)[16:20])[0] / DPI * 96  # CSS px
+        width = re.search(r"width:([\d.]+)%", style)
+        if width is None:
+            problems.append(f"{ident}: no width of its own (shown at the page's default, not its drawn size)")
+        elif float(width.group(1)) / 100 * PAGE_PX < 0.98 * min(drawn, PAGE_PX):
+            problems.append(f"{ident}: shown at {float(width.group(1)) / 100 * PAGE_PX:.0f} px, drawn {drawn:.0f}")
+    return problems
+
+
+@pytest.mark.parametrize("study", [s if s != "replication" else pytest.param(s, marks=pytest.mark.xfail(
+    strict=True, reason="built before figures were drawn at their shown size; rebuilt once phase three's Walker2d "
+                        "cells are in (docs/replication.md)")) for s in SHIPPED])
+def test_a_shipped_report_shows_each_figure_at_the_size_it_was_drawn(study):
+    page = (ROOT / "reports" / study / "index.html").read_text(encoding="utf-8")
+    assert "<figure id=" in page
+    assert shrunk_figures(page) == []
+
+
+def test_the_figure_check_sees_a_figure_shown_smaller_than_drawn():
+    from conftest import png_bytes
+
+    def page(width: str, px: int) -> str:
+        data = base64.b64encode(png_bytes(px)).decode()
+        return f"<figure id='fig-a'{width}><img alt='a' src=\"data:image/png;base64,{data}\"><figcaption>"
+
+    assert shrunk_figures(page(" style='width:47.0%'", 864)) == []  # 5.4 in drawn, 518 px shown
+    assert shrunk_figures(page(" style='width:48.0%'", 1008)) == ["fig-a: shown at 529 px, drawn 605"]  # 6.3 in
+    assert shrunk_figures(page(" class='wide'", 1008)) == [
+        "fig-a: no width of its own (shown at the page's default, not its drawn size)"]
+    assert shrunk_figures(page(" style='width:100.0%'", 4000)) == []  # wider than the page: the page's width
 
 
 @pytest.mark.parametrize("study", SHIPPED)
