@@ -52,11 +52,11 @@ def _width(methods) -> float:
 
 
 def _panels_figure(panels: list[tuple[str, list[str]]], legend_entries: int, height: float = 2.7,
-                   sharex: bool = True):
+                   sharex: bool = True, sharey: bool = True):
     """A figure of one axes per panel (layout.figure_panels: title, methods), three a row, each with a cell for its
     legend under it (`legend_entries` at most, two columns), so a legend never covers a curve; one panel is half
-    the page wide, more its whole width; the panels share their y axis (a curve reads against every panel's) and,
-    `sharex`, their x axis.
+    the page wide, more its whole width; the panels share, `sharey`, their y axis (a curve reads against every
+    panel's) and, `sharex`, their x axis.
     Returns the figure and a list of (axes, legend cell, methods)."""
     cols = min(len(panels), 3)
     rows = math.ceil(len(panels) / cols)
@@ -66,7 +66,7 @@ def _panels_figure(panels: list[tuple[str, list[str]]], legend_entries: int, hei
     cells, first = [], None
     for i, (title, methods) in enumerate(panels):
         row, col = divmod(i, cols)
-        ax = fig.add_subplot(grid[2 * row, col], sharex=first if sharex else None, sharey=first)
+        ax = fig.add_subplot(grid[2 * row, col], sharex=first if sharex else None, sharey=first if sharey else None)
         first = first or ax
         cell = fig.add_subplot(grid[2 * row + 1, col])
         cell.set_axis_off()
@@ -202,7 +202,8 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
 def plot_suggestions(table: pd.DataFrame, task: str, path: Path, plan: FigurePlan | None = None) -> None:
     """Cumulative advice vs training episode, mean and 95% band over seeds (small multiples: plot_reward)."""
     plan = _plan(table["method"], plan)
-    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels))
+    # each panel its own advice scale: 'always' spent ten times what any other did
+    fig, cells = _panels_figure(plan.panels, max(len(m) for _, m in plan.panels), sharey=False)
     for ax, cell, methods in cells:
         for method in methods:
             matrix = seed_matrix(table[table["method"] == method], "advice_cumulative").ffill()
