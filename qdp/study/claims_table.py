@@ -235,7 +235,7 @@ def claims_table(claims: pd.DataFrame, anchors: set[str], later: Later | None = 
             q = claim.get("q_value") if verdict == "reproduced" else claim.get("q_against")
             mark = (f"<br><small>nominal: {html.escape(verdict)} at its own 5% test; q {q:.3f} over the family"
                     f"</small>{mark}")
-        if claim.get("check") is True or claim.get("check") == "True":
+        if str(claim.get("check")) == "True":  # a bool, numpy's, or read back from claims.csv
             mark += "<br><small>design check (not a finding)</small>"
         out = claim.get("one_seed_out")
         if decided and isinstance(out, str) and out:
