@@ -138,20 +138,23 @@ def test_a_method_keeps_its_line_and_a_budget_matched_variant_takes_its_target_s
     assert method_lines(["phrl", "x"])["phrl"] == method_lines(["td3", "qdp-hrl", "phrl"])["phrl"] == (COLOURS[2], "-")
     assert method_lines(["td3", "x"])["x"] == (COLOURS[1], "-")  # a colour no method of the study has is free
     assert len(set(method_lines([f"m{i}" for i in range(20)]).values())) == 20
+    # a variant matched to a method that itself took a shade (the 11th unmatched) gets a shade of its own
+    eleven = [f"m{i}" for i in range(11)]
+    lines = method_lines(eleven + ["m10@"], {"m10@": "m10"})
+    assert lines["m10"][0] in LIGHT and lines["m10@"][0] in LIGHT and lines["m10@"] != lines["m10"]
 
 
 def _drawn(monkeypatch):
     """Figures drawn from here on, kept open (and saved for real, so their drawn size can be read)."""
     from qdp.study import figures
 
-    drawn, save = [], figures._save
+    drawn = []
 
     def keep(fig, path):
         drawn.append((fig, path))
         fig.savefig(path, dpi=figures.DPI, bbox_inches="tight")
 
     monkeypatch.setattr(figures, "_save", keep)
-    del save
     return drawn
 
 

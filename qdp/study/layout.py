@@ -101,9 +101,9 @@ def method_lines(methods, matched: dict[str, str] | None = None) -> dict[str, tu
     for method in others[:len(free)]:
         lines[method] = (free.pop(0), "-")
     for method in methods:
-        target = lines.get(matched.get(method, ""))
-        if method not in lines and target:
-            lines[method] = (LIGHT[COLOURS.index(target[0])], "--")
+        target = lines.get(matched.get(method, ""), ("", ""))[0]
+        if method not in lines and target in COLOURS:  # a target drawn in a shade itself has none to lend
+            lines[method] = (LIGHT[COLOURS.index(target)], "--")
     shades = [c for c in LIGHT if c not in {colour for colour, _ in lines.values()}] or list(LIGHT)
     for i, method in enumerate(m for m in methods if m not in lines):
         lines[method] = (shades[i % len(shades)], "--")
