@@ -43,7 +43,7 @@ def _run(config, card, folder: Path, shots: Path | None, every: int, minutes: fl
 
     trainer = Trainer(config, card, folder)
     human = human_of(trainer)
-    human.record, human.record_every = shots, every
+    human.screen.record, human.screen.record_every = shots, every
     expert = load_policy(ROOT / "experts" / card.id / "expert.pt", card.id, *env_dims(card))
     scripted = ScriptedPerson(trainer, expert, **person)
     if minutes:

@@ -12,6 +12,7 @@ import torch
 
 from conftest import TINY
 from qdp.config import make_config
+from qdp.engine.advice import person_words
 from qdp.engine.advice.log import ReplayDiverged, fit_clone, read_advice_log
 from qdp.engine.policy_io import load_policy
 from qdp.engine.train import Trainer
@@ -152,13 +153,13 @@ def test_the_window_shows_banner_picture_bars_legend_and_status_without_a_dead_s
     advisor, env = _advisor(tmp_path, **{"advice.human_scale": scale})
     frame = env.render()
     advisor.step, advisor.tally["answer"] = 120, 4
-    advisor._draw(np.array([0.3], dtype=np.float32), np.array([-0.8], dtype=np.float32), "prompt",
-                  advisor._prompt_text(4.0))
+    advisor.screen.draw(np.array([0.3], dtype=np.float32), np.array([-0.8], dtype=np.float32), "prompt",
+                        person_words.prompt_text(4.0))
     shot = tmp_path / "prompt.png"
-    advisor.screenshot(shot)
+    advisor.screen.save(shot)
     image = pygame.surfarray.array3d(pygame.image.load(str(shot)))  # (width, height, 3)
     assert image.shape[0] == frame.shape[1] * scale  # as wide as the env's picture: no dead strip
-    top = advisor.window.frame_top
+    top = advisor.screen.window.frame_top
     banner = image[:, :top]
     assert (np.abs(banner.reshape(-1, 3).astype(int) - (200, 40, 40)).sum(axis=1) < 30).mean() > 0.5  # red banner
     assert _text_rows(image, 0, top) > 0  # with white text on it
@@ -169,7 +170,7 @@ def test_the_window_shows_banner_picture_bars_legend_and_status_without_a_dead_s
     panel = image[:, below:].reshape(-1, 3).astype(int)
     for colour in (AGENT, YOU):  # the agent's proposal and the person's action as bars
         assert (np.abs(panel - colour).sum(axis=1) < 10).sum() > 20 * scale
-    line = advisor.window.line
+    line = advisor.screen.window.line
     bars_end = below + 4 * scale + (2 * line + 6 * scale)
     assert _text_rows(image, bars_end, image.shape[1]) >= 2 * line * 0.5  # legend and status lines have text
     assert "SPACE sends" in advisor.keys_text() and "LEFT: torque clockwise" in advisor.keys_text()
@@ -187,7 +188,7 @@ def test_a_person_watches_the_env_at_its_own_frame_rate_and_sees_the_runs_length
     trainer = Trainer(config, get_card("lunarlander"), tmp_path / "run")
     person = trainer.advice.advisor
     trainer.close()
-    assert (person.fps, person.total_steps) == (50.0, 400)
+    assert (person.screen.fps, person.total_steps) == (50.0, 400)
 
 
 def test_lunarlanders_rest_action_reads_off(display):
@@ -476,16 +477,16 @@ def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(displa
 def test_a_scale_that_does_not_fit_the_screen_opens_the_window_smaller_and_says_so(display, tmp_path, capsys):
     """advice.human_scale=2 on a 1600x1000 screen (issue 62): the window opens at the largest scale that fits."""
     advisor, env = _advisor(tmp_path, **{"advice.human_scale": 3})  # Pendulum's 500x500 picture: 1500 wide at 3
-    advisor.window.room = (1600, 1000 - 80)  # what a real 1600x1000 screen gives (the dummy driver has none)
-    advisor._draw(np.array([0.3], dtype=np.float32), None, "watch", "watching the agent")
-    width, height = advisor.window.screen.get_size()
-    assert advisor.window.scale == 1 and advisor.window.capped and width <= 1600 and height <= 920
+    advisor.screen.window.room = (1600, 1000 - 80)  # what a real 1600x1000 screen gives (the dummy driver has none)
+    advisor.screen.draw(np.array([0.3], dtype=np.float32), None, "watch", "watching the agent")
+    width, height = advisor.screen.window.screen.get_size()
+    assert advisor.screen.window.scale == 1 and advisor.screen.window.capped and width <= 1600 and height <= 920
     assert "advice.human_scale=3 makes a window larger than this 1600x1000 screen: it opens at scale 1" in \
         capsys.readouterr().err
     roomy, _ = _advisor(tmp_path / "b", **{"advice.human_scale": 2})
-    roomy.window.room = (3000, 2000)
-    roomy._draw(np.array([0.3], dtype=np.float32), None, "watch", "watching the agent")
-    assert roomy.window.scale == 2 and not roomy.window.capped
+    roomy.screen.window.room = (3000, 2000)
+    roomy.screen.draw(np.array([0.3], dtype=np.float32), None, "watch", "watching the agent")
+    assert roomy.screen.window.scale == 2 and not roomy.screen.window.capped
 
 
 def test_short_episodes_roll_on_without_a_break_screen(display, tmp_path):
@@ -495,7 +496,7 @@ def test_short_episodes_roll_on_without_a_break_screen(display, tmp_path):
 
     advisor, _ = _advisor(tmp_path, **{"advice.human_break": 0.3})
     modes = []
-    advisor._draw = lambda agent, mine, mode, banner: modes.append(mode)
+    advisor.screen.draw = lambda agent, mine, mode, banner: modes.append(mode)
     advisor.episode_began = time.monotonic() - 0.5 * STEADY_S
     advisor.end_episodes([0], np.array([-900.0]))
     assert modes == [] and advisor.last_return == -900.0  # (the status line says the return)

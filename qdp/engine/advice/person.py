@@ -1,21 +1,19 @@
 """A real person as the advisor: a pygame window shows the env live; the person answers the gate's prompts by
 keyboard or gamepad (the task card's `human_controls` map keys and sticks to the action's dimensions), or takes
-over. One seed only: a person advises one agent.
+over. One seed only: a person advises one agent. The keys and both paces, as a person meets them: docs/person.md.
 
-Both paces show every env step at `advice.human_fps` (0: the env's render rate), so the person sees the motion.
-Pace `pause` (default): at a prompt the env waits. SPACE / ENTER / gamepad button 0 sends the action you hold
-(nothing held: the card's rest action, shown "off"); A / TAB / button 2 accepts the agent's proposal (logged
-`accepted`; not advice: it corrects nothing, so it neither enters B_h nor counts as a suggestion); N / BACKSPACE /
-button 1 declines; no answer in `advice.human_timeout` seconds abstains. Pace `takeover`: the env never waits;
-while you hold SHIFT (or move a stick past the dead zone) and the return gate is open (and the advice cap not
-reached), your action is executed and is advice (`is_intervention`, as gym-hil logs it); the gate's own prompts
-raise a banner that stays up until you take over or `human_timeout` passes. Either pace: P pauses the env (and a
-prompt's countdown), and the gate's prompts pass the pacing policy first (qdp.engine.advice.pacing). Every prompt,
-paced one and take-over step goes to the advice log (qdp.engine.advice.log). Closing the window stops the run as
-SIGINT does (checkpoint, resumable).
+Both paces show every env step at `advice.human_fps` (0: the env's render rate). Pace `pause`: at a prompt the env
+waits for the person's action (sent: advice), an acceptance of the agent's proposal (`accepted`: no advice, it
+corrects nothing), a decline or `advice.human_timeout` seconds (abstains). Pace `takeover`: the env never waits;
+while the person holds SHIFT (or a stick) and the return gate is open (the advice cap not reached), the person's
+action is executed and is advice (`is_intervention`, as gym-hil logs it); the gate's own prompts raise a banner for
+`human_timeout` seconds. P pauses either (and a prompt's countdown); the gate's prompts pass the pacing policy first
+(qdp.engine.advice.pacing). Every prompt, paced one and take-over step goes to the advice log
+(qdp.engine.advice.log). Closing the window stops the run as SIGINT does (checkpoint, resumable).
 
 The window's input is qdp.engine.advice.person_input (pygame's event queue only, so a scripted person that posts
-events drives it exactly as a keyboard does), its words qdp.engine.advice.person_words.
+events drives it exactly as a keyboard does), its pictures qdp.engine.advice.person_screen, its words
+qdp.engine.advice.person_words.
 """
 
 from __future__ import annotations
@@ -34,7 +32,7 @@ from qdp.engine.advice.controls import ACCEPT, BUTTONS, DECLINE, SEND, Controls
 from qdp.engine.advice.log import SESSION_END, AdviceLog
 from qdp.engine.advice.pacing import Pacing
 from qdp.engine.advice.person_input import PersonInput
-from qdp.engine.advice.window import Window
+from qdp.engine.advice.person_screen import PersonScreen
 from qdp.errors import ConfigError
 from qdp.runfiles import ADVICE_LOG
 
@@ -58,16 +56,17 @@ class HumanAdvisor(Advisor):
         for part in (pygame.display, pygame.font, pygame.joystick):  # not the mixer: no sound card needed
             part.init()
         self.pad = [pygame.joystick.Joystick(i) for i in range(pygame.joystick.get_count())]
-        self.pygame, self.frame, self.device, self.card = pygame, frame, device, card
+        self.pygame, self.device, self.card = pygame, device, card
         self.controls = Controls(card.id, card.human_controls, act_dim)
         self.timeout, self.pace = advice_cfg.human_timeout, advice_cfg.human_pace
-        self.fps = advice_cfg.human_fps or render_fps
         self.break_s, self.total_steps = advice_cfg.human_break, total_steps
         self.takes_over = self.pace == "takeover"
+        self.input = PersonInput(pygame, self.controls)
         self.pacing = Pacing(advice_cfg.human_per_minute, advice_cfg.human_min_gap, card.human_quiet)
         self.log = AdviceLog(Path(folder) / ADVICE_LOG, obs_dim, act_dim)
-        self.window = Window(pygame, self.controls, f"QDP-HRL: advise the agent on {card.id}", advice_cfg.human_scale)
-        self.input, self.last_draw = PersonInput(pygame, self.controls), 0.0
+        self.screen = PersonScreen(pygame, self.controls, frame, f"QDP-HRL: advise the agent on {card.id}",
+                                   advice_cfg.human_scale, advice_cfg.human_fps or render_fps, self.keys_text,
+                                   self.status_text, self.input.events)
         self.tally = dict.fromkeys(("answer", "accepted", "declined", "timeout", "paced", "takeover"), 0)
         self.step, self.episode, self.last_return, self.banner_until = 0, 1, float("nan"), 0.0
         self.seen = np.zeros(obs_dim, dtype=np.float32)
@@ -80,11 +79,6 @@ class HumanAdvisor(Advisor):
         """The step whose open prompt ended with the session (its row says closed/stopped already)."""
         self.asking = None
         """While a prompt waits for the person (pause): the observation asked about (what a scripted person reads)."""
-        self.record: Path | None = None
-        """When set: PNGs of the window go here (the demo recording): every `record_every`-th picture drawn
-        (frame000123.png: the motion), the first picture of each prompt (prompt0001.png, ...) and the 5th step of
-        each take-over (takeover00012.png)."""
-        self.record_every, self.drawn = 0, 0
         print(f"qdp: you advise in a window ({self.pace}; it opens when the run starts): {self.keys_text()}",
               file=sys.stderr, flush=True)
 
@@ -106,7 +100,7 @@ class HumanAdvisor(Advisor):
     # ---- the protocol -------------------------------------------------------------------------
     def __call__(self, obs, agent, ask, step, may=None):
         self.step = step
-        self._events()
+        self.input.events()
         self._hold_while_paused()
         asked = bool(ask[0])  # a person is slow anyway: one host sync per step is nothing here
         agent_np, obs_np = agent[0].cpu().numpy(), obs[0].cpu().numpy()
@@ -139,11 +133,8 @@ class HumanAdvisor(Advisor):
             return             # a break every few seconds would make the banner flicker
         if self.break_s > 0 and not self.stop:  # a short break between episodes (display only: no number changes)
             until = time.monotonic() + self.break_s
-            while time.monotonic() < until and not self.stop:
-                self._events()
-                self._draw(np.asarray(self.controls.rest), None, "break",
-                           f"episode {self.episode - 1} ended: return {self.last_return:.1f}; the next one starts")
-                self.pygame.time.wait(30)
+            self.screen.hold("break", f"episode {self.episode - 1} ended: return {self.last_return:.1f}; the next "
+                             "one starts", lambda: time.monotonic() < until and not self.stop)
 
     def start(self) -> None:
         self.log.log.reset()  # a fresh run: no prompts of a killed attempt
@@ -177,10 +168,10 @@ class HumanAdvisor(Advisor):
 
     # ---- pause: wait at a prompt --------------------------------------------------------------
     def _wait(self, agent: np.ndarray, start: float) -> tuple[np.ndarray, bool, str]:
-        pg, noticed, paused_for = self.pygame, False, 0.0
-        if self.record is not None:
-            self._draw(agent, self._mine(), "prompt", self._prompt_text(self.timeout))
-            self.save(Path(self.record) / f"prompt{self.prompts + 1:04d}.png")
+        noticed, paused_for = False, 0.0
+        if self.screen.record is not None:
+            self.screen.draw(agent, self.input.action(), "prompt", words.prompt_text(self.timeout))
+            self.screen.prompt_opened(self.prompts + 1)
         while True:
             if self.paused:
                 paused_for += self._hold_while_paused()
@@ -190,9 +181,9 @@ class HumanAdvisor(Advisor):
                 return agent, False, "closed" if self.stop == "closed" else "stopped"
             if left <= 0:
                 return agent, False, self._count("timeout")
-            for event in self._events():
+            for event in self.input.events():
                 if self.input.pressed(event, SEND, BUTTONS["send"]):
-                    return self._mine(), True, self._count("answer")
+                    return self.input.action(), True, self._count("answer")
                 if self.input.pressed(event, ACCEPT, BUTTONS["accept"]):
                     return agent, False, self._count("accepted")
                 if self.input.pressed(event, DECLINE, BUTTONS["decline"]):
@@ -201,10 +192,8 @@ class HumanAdvisor(Advisor):
                 noticed = True
                 print(f"qdp: waiting for you in the window (prompt {self.prompts + 1}, step {self.step})",
                       file=sys.stderr, flush=True)
-            self._draw(agent, self._mine(), "prompt", self._prompt_text(left))
-            pg.time.wait(10)
-
-    _prompt_text = staticmethod(words.prompt_text)
+            self.screen.draw(agent, self.input.action(), "prompt", words.prompt_text(left))
+            self.pygame.time.wait(10)
 
     # ---- takeover: the env runs on ------------------------------------------------------------
     def _takeover(self, obs_np, agent_np, agent, asked: bool, may: bool):
@@ -216,8 +205,7 @@ class HumanAdvisor(Advisor):
             self.banner_until = 0.0
             self._write(self.step, obs_np, agent_np, mine, True, self._count("takeover"), wall, 0.0, intervention=True)
             self._show(agent_np, mine, "takeover", words.TAKEOVER_BANNER)
-            if self.record is not None and self._fifth_takeover_step(self.step):
-                self.save(Path(self.record) / f"takeover{self.tally['takeover']:05d}.png")
+            self.screen.took_over(self.step, self.tally["takeover"])
             return torch.from_numpy(mine).to(self.device).unsqueeze(0), torch.ones(1, dtype=torch.bool,
                                                                                    device=self.device)
         if asked and self.pacing.why_not(self.step, obs_np):
@@ -235,12 +223,6 @@ class HumanAdvisor(Advisor):
             self._show(agent_np, mine if taking else None, "watch", None if may else words.CLOSED_GATE)
         return agent, torch.zeros(1, dtype=torch.bool, device=self.device)
 
-    def _fifth_takeover_step(self, step: int) -> bool:
-        """Whether `step` is the 5th step of a take-over (the demo's picture of it; cheap: a counter)."""
-        self._run = self._run + 1 if getattr(self, "_run_step", None) == step - 1 else 1
-        self._run_step = step
-        return self._run == 5
-
     # ---- the window ---------------------------------------------------------------------------
     def keys_text(self) -> str:
         return words.keys_text(self.controls.legend(), self.pace)
@@ -250,30 +232,11 @@ class HumanAdvisor(Advisor):
                                  self.last_return)
 
     def _show(self, agent: np.ndarray, mine, mode: str, banner: str | None = None) -> None:
-        """Draw the step as it is and keep the env at `fps` steps a second."""
-        self._draw(agent, mine, mode, banner or words.watching_text(self.paused, self.pace))
-        wait = 1.0 / self.fps - (time.monotonic() - self.last_draw)
-        if wait > 0:
-            time.sleep(wait)
-        self.last_draw = time.monotonic()
-
-    def _draw(self, agent: np.ndarray, mine, mode: str, banner: str) -> None:
-        self.window.draw(np.asarray(self.frame()), agent, mine, banner, mode, self.keys_text(), self.status_text())
-        self.drawn += 1
-        if self.record is not None and self.record_every and self.drawn % self.record_every == 0:
-            self.save(Path(self.record) / f"frame{self.drawn:06d}.png")
-
-    def _mine(self) -> np.ndarray:
-        return self.input.action()
+        self.screen.show(agent, mine, mode, banner or words.watching_text(self.paused, self.pace))
 
     def _hold_while_paused(self) -> float:
         """While paused (P), keep the window alive and wait; returns the seconds waited."""
-        start = time.monotonic()
-        while self.paused and not self.stop:
-            self._draw(np.asarray(self.controls.rest), None, "pause", words.PAUSED)
-            self.pygame.time.wait(30)
-            self._events()
-        return time.monotonic() - start
+        return self.screen.hold("pause", words.PAUSED, lambda: self.paused and not self.stop)
 
     def _count(self, how: str) -> str:
         self.tally[how] += 1
@@ -283,12 +246,3 @@ class HumanAdvisor(Advisor):
         if how == "paced":
             self.tally["paced"] += 1
         self.log.write(step, obs, agent, action, answered, how, wall, latency, intervention)
-
-    def _events(self) -> list:
-        return self.input.events()
-
-    def screenshot(self, path: Path) -> None:
-        """Save the window as it is now (PNG)."""
-        self.window.save(path)
-
-    save = screenshot
