@@ -84,7 +84,7 @@ def session(args, card) -> None:
            "most_in_any_60s": int(busiest), "paced": int((how == "paced").sum()),
            "answered": int((how == "answer").sum()), "accepted": int((how == "accepted").sum()),
            "takeover_steps": int((how == "takeover").sum()), "advised": int(episodes["advice"].sum()),
-           "b_h": int(trainer.human.size[0]), "pictures": len(list(shots.glob("*.png"))), "folder": str(folder)}
+           "b_h": int(trainer.b_h.size[0]), "pictures": len(list(shots.glob("*.png"))), "folder": str(folder)}
     if args.replay:
         out["replay"] = replay_matches(folder, card, args.pace, trainer.step)
     print(json.dumps(out, indent=1))

@@ -346,10 +346,10 @@ def test_a_runs_advice_path_is_built_on_its_device_and_a_person_logs_into_its_fo
     advice = Advice.for_run(config, get_card("pendulum"), 3, 1, 8, streams, None, meta)
     assert isinstance(advice.advisor, PolicyAdvisor)  # the shipped expert, moved to the run's device
     assert {p.device.type for p in advice.advisor.actor.parameters()} == {"meta"}
-    assert advice.human.obs.device.type == "meta" and advice.rule.queue.device.type == "meta"
+    assert advice.b_h.obs.device.type == "meta" and advice.rule.queue.device.type == "meta"
     assert advice.counters["asked"].device.type == "meta" and advice.r_episode_t.device.type == "meta"
     phrl = make_config({"task": "pendulum", "method": "phrl", "seeds": (0, 1), **TINY})
-    assert Advice.for_run(phrl, get_card("pendulum"), 3, 1, 8, streams, None, meta).human is None  # no B_h: no A loss
+    assert Advice.for_run(phrl, get_card("pendulum"), 3, 1, 8, streams, None, meta).b_h is None  # no B_h: no A loss
 
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a person's window without a screen
     person = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (3,), **TINY, "advice.advisor": "human"})
@@ -359,7 +359,7 @@ def test_a_runs_advice_path_is_built_on_its_device_and_a_person_logs_into_its_fo
 
     advice = Advice.for_run(person, get_card("pendulum"), 3, 1, 8, streams, None, CPU, tmp_path, frame)
     assert advice.advisor.log.path == tmp_path / "advice_log.csv"  # the run's folder, beside its episodes.csv
-    assert advice.advisor.frame is frame  # the env's picture, for the window
+    assert advice.advisor.screen.frame is frame  # the env's picture, for the window
 
 
 def test_end_episodes_folds_only_the_finished_seeds_by_hand():

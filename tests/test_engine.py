@@ -414,7 +414,7 @@ def test_advice_buffer_holds_exactly_the_advice_used(tmp_path, policy_file):
     for k, seed in enumerate((0, 1)):
         episodes = pd.read_csv(tmp_path / "run" / f"seed{seed}" / "episodes.csv")
         used = int(episodes["advice"].sum())
-        assert int(trainer.human.size[k]) == used > 0
+        assert int(trainer.b_h.size[k]) == used > 0
         assert episodes["queries"].sum() > used  # abstained and too-close answers were asked but not stored
         assert episodes["abstained"].sum() > 0 and episodes["rejected_gap"].sum() > 0
 

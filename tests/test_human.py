@@ -75,7 +75,7 @@ def test_a_scripted_person_advises_and_every_prompt_is_logged(human_run):
     wanted = np.where(np.abs(wanted) > DEADZONE, np.clip(wanted, -1, 1), 0.0)
     np.testing.assert_allclose(log["advice"], wanted, atol=1e-6)
     # advice reached B_h: every advised step (the gap rule is off) is an answered prompt
-    assert episodes["advice"].sum() == len(log["step"]) == int(trainer.human.size[0])
+    assert episodes["advice"].sum() == len(log["step"]) == int(trainer.b_h.size[0])
 
 
 def test_the_replay_of_a_persons_log_reproduces_the_run_bit_for_bit(human_run, tmp_path):
@@ -137,7 +137,7 @@ def test_no_answer_in_time_abstains(display, tmp_path):
     log = read_advice_log(tmp_path / "run" / "seed3" / ADVICE_LOG, 3, 1)
     assert len(log["step"]) == episodes["queries"].sum() == episodes["abstained"].sum() > 0
     assert set(log["how"]) == {"timeout"} and not log["answered"].any()
-    assert episodes["advice"].sum() == 0 and int(trainer.human.size[0]) == 0
+    assert episodes["advice"].sum() == 0 and int(trainer.b_h.size[0]) == 0
     assert (log["latency_s"] >= 0.02).all()
 
 
@@ -446,7 +446,7 @@ def test_accepting_the_agents_proposal_is_logged_and_is_not_advice(display, tmp_
     assert accepted.sum() == person.accepted > 0 and (log["how"][~accepted] == "answer").all()
     np.testing.assert_array_equal(log["advice"][accepted], log["agent"][accepted])
     episodes = pd.read_csv(tmp_path / "run" / "seed3" / "episodes.csv")
-    assert episodes["advice"].sum() == (~accepted).sum() == int(trainer.human.size[0])  # not in B_h
+    assert episodes["advice"].sum() == (~accepted).sum() == int(trainer.b_h.size[0])  # not in B_h
     _replays_bit_for_bit(tmp_path / "run", config, tmp_path)
 
 
@@ -466,7 +466,7 @@ def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(displa
     assert (np.diff(log["step"]) > 0).all()  # one row per step at most: the replay reads them so
     episodes = pd.read_csv(out / "seed3" / "episodes.csv")
     # take-over steps are advice (the min-gap rule is off); the gate's banners alone are not
-    assert episodes["advice"].sum() == took.sum() == int(trainer.human.size[0])
+    assert episodes["advice"].sum() == took.sum() == int(trainer.b_h.size[0])
     assert episodes["queries"].sum() >= (~took).sum()
     cost = run_cost(out).iloc[0]
     assert cost["paced"] == (log["how"] == "paced").sum() > 0

@@ -62,7 +62,7 @@ def test_advice_buffer_and_advice_round_trip():
     assert same(a.state_dict(), b.state_dict())
     assert b.queries_total.tolist() == [0, 2] and np.isnan(b.r_episode[0]) and b.r_episode[1] == -200.0
     assert b.counters["asked"].tolist() == [1.0, 0.0]  # seed 1's episode ended: its counter was zeroed
-    assert b.r_episode_t[1] == -200.0 and int(b.human.size[0]) == 1
+    assert b.r_episode_t[1] == -200.0 and int(b.b_h.size[0]) == 1
 
 
 def test_episode_book_streams_and_logs_round_trip(tmp_path):

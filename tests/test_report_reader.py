@@ -139,3 +139,17 @@ def test_the_reader_check_sees_a_missing_sentence_an_undefined_method_and_a_judg
     judged = claims.assign(headline=["reproduced", "reproduced"])
     assert reader_problems(text, judged, []) == [
         "an early-phase claim has a verdict: QDP-HRL converges faster than TD3 (LunarLander)"]
+
+
+def test_the_glossary_defines_the_terms_its_page_uses_and_the_thresholds_always():
+    from qdp.study.answer import glossary
+
+    def terms(page):
+        return re.findall(r"<dt>(.*?)</dt>", glossary(["td3"], {}, ["pendulum"], page))
+
+    plain = terms("<p>Final scores of TD3, 5 seeds.</p>")
+    assert plain == ["TD3", "return gate", "success threshold"]  # no early phase, no censoring, no design check
+    used = terms("<p>3 seeds were <i>censored</i>; these claims lie in the <b>early phase</b>; scores are "
+                 "expert-normalised</p>")
+    assert {"censored", "early phase", "expert-normalised score"} <= set(used) and "design check" not in used
+    assert "early phase" in terms(None) and "design check" in terms(None)  # no page: every term

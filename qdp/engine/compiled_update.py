@@ -4,7 +4,7 @@ Eager PyTorch spends about as long dispatching the update's ~150 small operators
 elementwise passes as it spends in the matrix products (docs/performance.md). Here one function does
 the whole step with `torch.func.grad` instead of `backward()`, so `torch.compile` sees one graph and
 fuses the elementwise work around the products. It computes what `TD3Learner.update` computes: the
-same `qdp.engine.objectives.step` (critic, actor, targets; the same objectives) with torch.optim.Adam's
+same `qdp.engine.objectives.update` (critic, actor, targets; the same objectives) with torch.optim.Adam's
 arithmetic on the optimisers' own state tensors, so checkpoints are the same and a run can switch paths on resume.
 Two graphs are compiled per process (critic-only steps and critic + actor + target steps). Adam's
 bias corrections are computed once per update outside them (inside, inductor recomputed the float64
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import torch
 
-from qdp.engine.objectives import step
+from qdp.engine import objectives
 
 
 def adam_(params, grads, exp_avg, exp_avg_sq, bias1, bias2, lr: float, beta1: float, beta2: float,
@@ -188,16 +188,16 @@ class CompiledUpdate:
                      torch.zeros(e, batch_size, obs_dim, device=ref.device),
                      torch.zeros(e, batch_size, device=ref.device))
             noise = torch.zeros(e, batch_size, act_dim, device=ref.device)
-            human = (torch.zeros_like(zeros[0]), torch.zeros_like(zeros[1]),  # (no input aliases another: dynamo
+            b_h = (torch.zeros_like(zeros[0]), torch.zeros_like(zeros[1]),  # (no input aliases another: dynamo
                      torch.zeros(e, dtype=torch.bool, device=ref.device)) if advised else None  # guards on it)
             corrections = torch.ones(2, 2, device=ref.device)
             for with_actor in (False, True):
                 self._fn(fake, [copy(m) for m in actor_adam], [copy(m) for m in critic_adam], corrections, zeros,
-                         noise, human, with_actor)
+                         noise, b_h, with_actor)
 
     def _step(self, nets, actor_adam, critic_adam, corrections, batch, smoothing_noise, advised,
               with_actor: bool) -> torch.Tensor:
-        """One chunk of seeds through `objectives.step`; corrections (2, 2) float32: 1 - beta1^t, 1 - beta2^t (rows:
+        """One chunk of seeds through `objectives.update`; corrections (2, 2) float32: 1 - beta1^t, 1 - beta2^t (rows:
         critic, actor)."""
         adam = {"critic": (critic_adam, corrections[0], self._critic_hyper),
                 "actor": (actor_adam, corrections[1], self._actor_hyper)}
@@ -209,4 +209,4 @@ class CompiledUpdate:
                 adam_(params, grads, *moments, bias[0], bias[1], *hyper)
             return aux
 
-        return step(nets, batch, smoothing_noise, advised, with_actor, self.learner.config, descend)
+        return objectives.update(nets, batch, smoothing_noise, advised, with_actor, self.learner.config, descend)

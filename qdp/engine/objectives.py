@@ -1,6 +1,6 @@
-"""One TD3 update with the advantage loss (paper eq. 9): `step` fixes its order (critic, then every
+"""One TD3 update with the advantage loss (paper eq. 9): `update` fixes its order (critic, then every
 policy_delay updates the actor and both targets), the losses are pure functions of the networks' parameters.
-The eager update (qdp.engine.update) and the compiled one (qdp.engine.compiled_update) both call `step`, each
+The eager update (qdp.engine.update) and the compiled one (qdp.engine.compiled_update) both call `update`, each
 with its own way to take a gradient step, so the two paths compute the same update.
 """
 
@@ -99,7 +99,7 @@ def actor_objective(actor_params: list[torch.Tensor], nets: Nets,
     return loss, loss.detach()
 
 
-def step(nets: Nets, batch, smoothing_noise, advised, with_actor: bool, config: RunConfig, descend) -> torch.Tensor:
+def update(nets: Nets, batch, smoothing_noise, advised, with_actor: bool, config: RunConfig, descend) -> torch.Tensor:
     """One TD3 update of E seeds; returns the per-seed TD loss (E,).
 
     1. critic: one gradient step on `critic_objective` (TD loss of both critics + eq. 9 on the B_h batch);

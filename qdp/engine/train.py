@@ -77,7 +77,7 @@ class Trainer(RunLifecycle):
         self.loggers = RunLoggers()  # (its writers open in `prepare`, which knows the step a resume starts at)
 
     partial = property(lambda self: self.dir.partial, doc="The run's work folder (logs, checkpoint).")
-    human = property(lambda self: self.advice.human, doc="B_h (None without the advantage loss).")
+    b_h = property(lambda self: self.advice.b_h, doc="B_h (None without the advantage loss).")
     envs = property(lambda self: self.env_group.envs, doc="The per-seed env copies (a list).")
     obs = property(lambda self: self.env_group.obs, doc="Current observations (E, obs_dim), host float32.")
 
@@ -108,7 +108,7 @@ class Trainer(RunLifecycle):
         if done:
             self.end_episodes(done, sigma, self._wall())
         if self.step >= self.learning_starts:  # one TD3 update per seed (qdp.engine.update)
-            self.learner.learn(self.buffer, self.advice.human, self.streams)
+            self.learner.learn(self.buffer, self.advice.b_h, self.streams)
             self.advice.learn()
 
     def end_episodes(self, done: list[int], sigma: float, wall: float) -> None:
@@ -164,7 +164,7 @@ class Trainer(RunLifecycle):
         print("qdp: preparing the learner: compiling its update before the window opens (about a minute the first "
               "time on a CPU, a few seconds from the compile cache)...", file=sys.stderr, flush=True)
         start = time.monotonic()
-        compiled.warm_up(self.obs_dim, self.act_dim, advised=self.advice.human is not None)
+        compiled.warm_up(self.obs_dim, self.act_dim, advised=self.advice.b_h is not None)
         print(f"qdp: the learner is ready ({time.monotonic() - start:.0f} s); the window opens", file=sys.stderr,
               flush=True)
 

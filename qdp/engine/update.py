@@ -12,9 +12,10 @@ import sys
 import torch
 
 from qdp.config import RunConfig
+from qdp.engine import objectives
 from qdp.engine.allocator import keep_freed_memory
 from qdp.engine.networks import Actor, TwinCritic
-from qdp.engine.objectives import Nets, step
+from qdp.engine.objectives import Nets
 from qdp.engine.rng import generator
 
 NO_BF16 = ("td3.hidden_dtype: this CPU ({capability}) has no native bfloat16 matmul (it would be emulated, ~30x "
@@ -81,23 +82,23 @@ class TD3Learner:
             lists = [[p.detach() for p in ps] for ps in lists]
         return Nets(self.actor, self.critic, *lists)
 
-    def learn(self, buffer, human, streams) -> None:
+    def learn(self, buffer, b_h, streams) -> None:
         """One update from the run's buffers: sample B (and B_h), draw the target-smoothing noise, `update`.
 
-        buffer: B (qdp.engine.buffers.ReplayBuffer); human: B_h or None (no advantage loss); streams: the run's
+        buffer: B (qdp.engine.buffers.ReplayBuffer); b_h: B_h or None (no advantage loss); streams: the run's
         random streams (`batch`, `smoothing`, `human_batch`).
         """
         td3 = self.config.td3
         batch = buffer.sample(streams["batch"].next())
         noise = streams["smoothing"].next() * td3.target_noise  # N(0, 1) draws scaled to sigma_target
         advised = None
-        if human is not None:
-            obs_h, act_h = human.sample(streams["human_batch"].next())
-            advised = (obs_h, act_h, human.size >= td3.batch_size)  # eq. 9 only once |B_h| >= batch
+        if b_h is not None:
+            obs_h, act_h = b_h.sample(streams["human_batch"].next())
+            advised = (obs_h, act_h, b_h.size >= td3.batch_size)  # eq. 9 only once |B_h| >= batch
         self.update(batch, noise, advised)
 
     def update(self, batch, smoothing_noise, advised=None) -> None:
-        """One TD3 update (qdp.engine.objectives.step): a critic step and, every policy_delay updates, an actor
+        """One TD3 update (qdp.engine.objectives.update): a critic step and, every policy_delay updates, an actor
         step and the target updates.
 
         batch: (obs, act, rew, next_obs, term) from B, each (E, B, ...); smoothing_noise (E, B, act_dim);
@@ -108,7 +109,8 @@ class TD3Learner:
         if self.compiled is not None:  # the default path: the same `step` as one compiled call
             self.td_loss = self.compiled(batch, smoothing_noise, advised, with_actor)
             return  # (td_loss is read by the trainer's non-finite guard at episode ends)
-        self.td_loss = step(self.nets(), batch, smoothing_noise, advised, with_actor, self.config, self._descend)
+        self.td_loss = objectives.update(self.nets(), batch, smoothing_noise, advised, with_actor, self.config,
+                                         self._descend)
 
     def _descend(self, name: str, objective, nets: Nets, *args):
         """One torch.optim.Adam step on the `name` network ("critic" or "actor") down `objective`'s gradient."""

@@ -290,15 +290,23 @@ def method_words(method: str) -> str:
             f"{loss} the advantage loss{source}.")
 
 
-def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str], checks: bool = False) -> str:
-    """Every method of the study (its display name), every term the page uses (`design check` only where it has
-    some, `checks`), and each task's thresholds, as a definition list."""
+TERM_STEMS = {"expert-normalised score": "expert-normalised", "false-discovery rule": "false-discovery",
+              "design check": "design check", "nominal": "nominal", "robust": "robust"}
+"""What a page must say for a term to be defined on it (the term itself where not listed)."""
+ALWAYS = ("return gate", "success threshold")
+"""Terms every page defines: they say what its numbers are measured against, task by task."""
+
+
+def glossary(methods: list[str], variants: dict[str, dict], tasks: list[str], page: str | None = None) -> str:
+    """Every method of the study (its display name), the task's thresholds (`ALWAYS`) and every other term the
+    page uses (`page`: its HTML without the glossary; None: every term), as a definition list."""
+    said = None if page is None else html.unescape(re.sub(r"<[^>]+>", " ", page)).lower()
     rows = []
     for method in methods:
         words = variant_words(method, variants[method], tasks) if method in variants else method_words(method)
         rows.append((METHOD_LABELS.get(method, method), words))
     for term, words in TERMS.items():
-        if term == "design check" and not checks:
+        if said is not None and term not in ALWAYS and TERM_STEMS.get(term, term) not in said:
             continue
         if term in ("return gate", "success threshold"):
             values = []

@@ -33,7 +33,6 @@ from qdp.study.words import (
     aggregates_words,
     budget_words,
     caveats,
-    design_checks,
     summary_words,
     task_caption,
 )
@@ -230,6 +229,10 @@ def config_table(config: dict) -> str:
     return f"<table><thead><tr><th>Key</th><th>Value</th></tr></thead><tbody>{rows}</tbody></table>"
 
 
+GLOSSARY = "<!-- glossary -->"
+"""Where the summary's glossary goes once the page it defines is written."""
+
+
 def _methods(config: dict, per_seed: pd.DataFrame | None) -> list[str]:
     """The study's methods: its config's list, else those its per-seed table holds."""
     if config.get("methods"):
@@ -295,7 +298,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                   f"<code>{source}</code> is about its tasks and methods. To have the report judge claims of its "
                   "own, give the study a claims file (<code>claims:</code> in its config; the format is "
                   "analysis/reference/paper_claims.yaml's). Below: each task's runs and figures.</p>",
-                  answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks)]
+                  GLOSSARY]
     if claims is not None:
         ran = claims["verdict"] != "not run in this profile"
         sign_flip = " (for a claim paired by seed, the sign-flip test's)" if _paired(claims[ran]).any() else ""
@@ -305,8 +308,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                                                     config.get("preregistration")),
                   ("<p><b>Setup</b></p><ul id='setup'>" + "".join(f"<li>{i}</li>" for i in setup) + "</ul>"
                    if setup else ""),
-                  answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks,
-                                  bool(design_checks(claims[ran]).any())),
+                  GLOSSARY,
                   caveats(claims[ran], tables.get("per_seed")),
                   ("<p>Luo et al., <i>Human-in-the-Loop Reinforcement Learning in Continuous-Action Space</i>, IEEE "
                    "TNNLS 2024, re-run with this harness. " if paper else "<p>") +
@@ -370,4 +372,7 @@ def build(out: Path, profile: str, tasks: list[str], figures: dict[str, Path], c
                         for k, v in sorted(meta.get("versions", {}).items()))
               + f"</dl><p>Revision <code>{html.escape(str(meta.get('git', 'unknown')))}</code>.</p></details>",
               "</body></html>"]
-    files.write_text(Path(out), "\n".join(parts))
+    page = "\n".join(parts)  # the glossary defines the terms the rest of the page uses
+    words = answer.glossary(_methods(config, tables.get("per_seed")), config.get("variants") or {}, tasks,
+                            page.replace(GLOSSARY, ""))
+    files.write_text(Path(out), page.replace(GLOSSARY, words))

@@ -28,7 +28,7 @@ RESCORE_EVERY = 100
 
 
 class ActorEnsemble:
-    """K members per seed for E seeds: `disagreement(obs)` scores states, `learn(human)` fits B_h one step.
+    """K members per seed for E seeds: `disagreement(obs)` scores states, `learn(b_h)` fits B_h one step.
 
     stream: uniform draws (E, K, batch) picking each member's minibatch from its seed's B_h (`batch_stream`).
     """
@@ -79,16 +79,16 @@ class ActorEnsemble:
         score = self.net(states).view(self.E, self.K, W, self.act_dim).var(dim=1, unbiased=False).mean(dim=2)
         return torch.where(window > float("-inf"), score, window)
 
-    def learn(self, human: AdviceBuffer) -> None:
+    def learn(self, b_h: AdviceBuffer) -> None:
         """One Adam step of every member on the mean squared error to the advised actions of its own minibatch of
         its seed's B_h; a seed whose B_h is still empty takes no step (its loss is masked: zero gradient, and Adam
         from zero moments moves nothing)."""
         draws = self.stream.next()  # (E, K, batch)
         batch = draws.shape[2]
-        obs, act = human.sample(draws.reshape(self.E, self.K * batch))  # (E, K batch, ...)
+        obs, act = b_h.sample(draws.reshape(self.E, self.K * batch))  # (E, K batch, ...)
         pred = self.net(obs.reshape(self.E * self.K, batch, self.obs_dim))
         error = (pred - act.reshape(self.E * self.K, batch, self.act_dim)).square().mean(dim=(1, 2))
-        known = (human.size > 0).to(error.dtype).repeat_interleave(self.K)
+        known = (b_h.size > 0).to(error.dtype).repeat_interleave(self.K)
         loss = (error * known).sum()  # members' losses summed: each member's gradient is its own
         self.opt.zero_grad(set_to_none=True)
         loss.backward()

@@ -47,13 +47,13 @@ class Advice:
     """Query rule, R_episode, advisor, min-gap rule, advice cap, B_h writes and the advice counts.
 
     config: an AdviceConfig; threshold: I_R; seeds: E; rule: the run's QueryRule and advisor its advisor chain
-    (None both for TD3); human: B_h (None without the advantage loss).
+    (None both for TD3); b_h: B_h (None without the advantage loss).
     """
 
     def __init__(self, config, threshold: float, seeds: int, rule: QueryRule | None, advisor,
-                 human: AdviceBuffer | None, device: torch.device):
+                 b_h: AdviceBuffer | None, device: torch.device):
         self.config, self.threshold, self.E, self.device = config, threshold, seeds, device
-        self.rule, self.advisor, self.human = rule, advisor, human
+        self.rule, self.advisor, self.b_h = rule, advisor, b_h
         self.expert_path = None
         """The policy file the advisor came from (set by `for_run`)."""
         self.prompted = torch.zeros(seeds, dtype=torch.bool, device=device)  # last step prompted (context switches)
@@ -78,11 +78,11 @@ class Advice:
                                                           frame, render_fps)
             streams.update(advisor_streams)
         E = len(seeds)
-        human = AdviceBuffer(E, capacity, obs_dim, act_dim, device) if advice.advantage_loss else None
+        b_h = AdviceBuffer(E, capacity, obs_dim, act_dim, device) if advice.advantage_loss else None
         threshold = card.return_gate if advice.return_gate is None else advice.return_gate
         rule = build_rule(advice, seeds, obs_dim, act_dim, threshold, streams, device, config.td3, config.rng_chunk,
                           config.plugin)
-        out = cls(advice, threshold, E, rule, advisor, human, device)
+        out = cls(advice, threshold, E, rule, advisor, b_h, device)
         out.expert_path = path
         return out
 
@@ -123,8 +123,8 @@ class Advice:
         counters["advised"] += use
         counters["switches"] += prompt & ~self.prompted  # a person called in from something else
         self.prompted = prompt
-        if self.human is not None:
-            self.human.add(obs, advised_action, use)
+        if self.b_h is not None:
+            self.b_h.add(obs, advised_action, use)
         executed = torch.where(use.unsqueeze(1), advised_action, agent)
         self.rule.after_step(inputs, executed, use)
         return executed
@@ -139,7 +139,7 @@ class Advice:
         """The advice path's own learning, beside each TD3 update: the rule's (e.g. the novelty ensemble's step on
         B_h)."""
         if self.rule is not None:
-            self.rule.learn(self.human)
+            self.rule.learn(self.b_h)
 
     def episode_counts(self) -> dict[str, np.ndarray]:
         """This episode's counters and the rule's log sums (as `log:<name>`) on the host (one sync, at an
@@ -202,7 +202,7 @@ class Advice:
                 "r_episode": self.r_episode.copy(),
                 "advice_total": self.advice_total.copy(), "queries_total": self.queries_total.copy(),
                 "counters": {n: c.clone() for n, c in self.counters.items()},
-                "human": None if self.human is None else self.human.state_dict(),
+                "human": None if self.b_h is None else self.b_h.state_dict(),  # B_h (the checkpoint's key)
                 "advisor": {} if self.advisor is None else self.advisor.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
@@ -219,8 +219,8 @@ class Advice:
                 if "dis_sum" in state["counters"] and "disagreement" in self.rule.sums:
                     legacy["log_sums"] = {"disagreement": state["counters"]["dis_sum"]}
                 self.rule.load_state_dict(legacy)
-        if self.human is not None:
-            self.human.load_state_dict(state["human"])
+        if self.b_h is not None:
+            self.b_h.load_state_dict(state["human"])
         if self.advisor is not None:  # checkpoints before the advisor protocol (2026-12-16) hold no advisor state
             self.advisor.load_state_dict(state.get("advisor", {}))
         self.sync()
