@@ -228,12 +228,21 @@ for task in "${tasks[@]}"; do
             echo "${step:-0} ${group[*]}"
         done < <(cells "$task" "$method")
     done | sort -rn | cut -d' ' -f2-)
-    for ((i = 0; i < ${#resumed[@]}; i += ${JOBS:-2})); do
-        batch=$(printf '%s\n' "${resumed[@]:i:${JOBS:-2}}" | paste -sd' ')
+    # (whole batches of JOBS alone; fewer than JOBS left join the last call as its prioritised cells, so no core
+    # waits for them to finish)
+    jobs=${JOBS:-2} whole=$(( ${#resumed[@]} / ${JOBS:-2} * ${JOBS:-2} ))
+    for ((i = 0; i < whole; i += jobs)); do
+        batch=$(printf '%s\n' "${resumed[@]:i:jobs}" | paste -sd' ')
         echo "run_replication: $task: from their checkpoints first: $batch ($(date -u +%H:%M))"
         # shellcheck disable=SC2086  # (cell paths hold no spaces)
         run_cells "$task" $batch
     done
+    if [ "$whole" -lt ${#resumed[@]} ]; then
+        # shellcheck disable=SC2206  # (cell paths hold no spaces)
+        left=(${resumed[@]:whole})
+        echo "run_replication: $task: from their checkpoints first, beside the others: ${left[*]} ($(date -u +%H:%M))"
+        first=(--prioritize "${left[@]}")
+    fi
     run_cells "$task" "${first[@]}" -- "${targets[@]}"
 done
 echo "run_replication: done ($(date -u +%H:%M))"
