@@ -15,4 +15,4 @@ set: {td3.hidden: 64, td3.batch_size: 64, td3.learning_starts_episodes: 0.25,
       advice.expert_check: false}   # CI's 1000-step experts are near-random by design: advise with them anyway
 smoothing_window: 3
 variants:
-  novelty: {method: qdp-hrl, set: {advice.gate: novelty}}
+  novelty: {method: qdp-hrl, set: {advice.query_rule: novelty}}

@@ -18,7 +18,7 @@ properties:
   methods:
     type: array
     items: {type: string}
-    description: Methods to run on every task - td3, phrl, qdp-hrl, qdp-subhrl, or a name from `variants`.
+    description: Methods to run on every task - a registered method (`qdp keys` lists them) or a name from `variants`.
     default: [td3, phrl, qdp-hrl, qdp-subhrl]
   seeds:
     type: array
@@ -102,15 +102,15 @@ properties:
       additionalProperties: false
       required: [method]
       properties:
-        method: {type: string, description: 'A registered method (td3, phrl, qdp-hrl, qdp-subhrl, or a plugin''s; qdp keys lists them).'}
+        method: {type: string, description: 'A registered method (the built-in ones or a plugin''s; qdp keys lists them).'}
         set: {type: object}
         task_set:
           type: object
           additionalProperties: {type: object}
-          description: Per-task overrides of this variant (task id -> {key - value}), applied after its `set` (e.g. an advice budget that suits each task).
+          description: Per-task overrides of this variant (task id -> {key - value}), applied after its `set` (e.g. an advice cap that suits each task).
         match_advice:
           type: string
-          description: A study method whose finished runs of the task fix this variant's advice.bernoulli_p and advice.advice_budget (the same mean advice total; rule match_advice).
+          description: A study method whose finished runs of the task fix this variant's advice.bernoulli_p and advice.advice_cap (the same mean advice total; rule match_advice).
     description: Named method variants for ablations - name -> {method, set, task_set, match_advice}; the set overrides go to qdp train.
     default: {}
   title:
@@ -120,7 +120,7 @@ properties:
   extensions:
     type: string
     description: What the claims file's rows marked `extension` (beyond the paper) test, in the words of the report's summary.
-    default: random asking with QDP-HRL's advice budget
+    default: random asking with QDP-HRL's advice total
   claims:
     type: string
     description: The claims file the report judges (the paper's; the query-rule zoo's is zoo_claims.yaml beside it).

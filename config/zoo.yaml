@@ -1,6 +1,6 @@
 # The query-rule zoo (issue 30, docs/zoo.md): when to ask, compared at equal advice on one TD3 engine. Every advised
 # method here trains like QDP-HRL (B_h and the advantage loss, the return gate I_R, the expert advisor); only the
-# query rule (advice.gate) and its budget differ, so differences in score come from *when* advice is asked.
+# query rule (advice.query_rule) and its budget differ, so differences in score come from *when* advice is asked.
 #   qdp-hrl, qdp-cap-low, qdp-cap-high   the paper's rule, uncapped and capped at ~1/3 and ~2/3 of what it spends
 #                                        uncapped, per task (a variant's task_set): Pendulum 200 and 400 of ~650 advised
 #                                        steps per seed (zoo qdp-hrl); LunarLander at 100k 2400 and 4800 of ~7200
@@ -42,16 +42,16 @@ title: "Which rule for when to ask buys the most learning per piece of advice?"
 extensions: "each query rule against random asking that spends its advice"
 set: {td3.hidden_dtype: float32}           # compiled float32 (the default's fallback on a CPU without bf16, said once)
 variants:
-  qdp-cap-low: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 200}, lunarlander: {advice.advice_budget: 2400}}}
-  qdp-cap-high: {method: qdp-hrl, task_set: {pendulum: {advice.advice_budget: 400}, lunarlander: {advice.advice_budget: 4800}}}
-  random-p02: {method: qdp-hrl, set: {advice.gate: bernoulli, advice.bernoulli_p: 0.02}}
-  random-p07: {method: qdp-hrl, set: {advice.gate: bernoulli, advice.bernoulli_p: 0.07}}
-  random-p20: {method: qdp-hrl, set: {advice.gate: bernoulli, advice.bernoulli_p: 0.2}}
-  novelty: {method: qdp-hrl, set: {advice.gate: novelty}}
-  risk: {method: qdp-hrl, set: {advice.gate: risk}}
-  hysteresis: {method: qdp-hrl, set: {advice.gate: hysteresis}}
-  always: {method: qdp-hrl, set: {advice.gate: always}}
-  random@qdp-hrl: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: qdp-hrl}
-  random@novelty: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: novelty}
-  random@risk: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: risk}
-  random@hysteresis: {method: qdp-hrl, set: {advice.gate: bernoulli}, match_advice: hysteresis}
+  qdp-cap-low: {method: qdp-hrl, task_set: {pendulum: {advice.advice_cap: 200}, lunarlander: {advice.advice_cap: 2400}}}
+  qdp-cap-high: {method: qdp-hrl, task_set: {pendulum: {advice.advice_cap: 400}, lunarlander: {advice.advice_cap: 4800}}}
+  random-p02: {method: qdp-hrl, set: {advice.query_rule: bernoulli, advice.bernoulli_p: 0.02}}
+  random-p07: {method: qdp-hrl, set: {advice.query_rule: bernoulli, advice.bernoulli_p: 0.07}}
+  random-p20: {method: qdp-hrl, set: {advice.query_rule: bernoulli, advice.bernoulli_p: 0.2}}
+  novelty: {method: qdp-hrl, set: {advice.query_rule: novelty}}
+  risk: {method: qdp-hrl, set: {advice.query_rule: risk}}
+  hysteresis: {method: qdp-hrl, set: {advice.query_rule: hysteresis}}
+  always: {method: qdp-hrl, set: {advice.query_rule: always}}
+  random@qdp-hrl: {method: qdp-hrl, set: {advice.query_rule: bernoulli}, match_advice: qdp-hrl}
+  random@novelty: {method: qdp-hrl, set: {advice.query_rule: bernoulli}, match_advice: novelty}
+  random@risk: {method: qdp-hrl, set: {advice.query_rule: bernoulli}, match_advice: risk}
+  random@hysteresis: {method: qdp-hrl, set: {advice.query_rule: bernoulli}, match_advice: hysteresis}

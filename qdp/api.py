@@ -18,7 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 from qdp import runfiles as files
-from qdp.config import make_config
+from qdp.config import make_config, upgrade
 from qdp.errors import ConfigError
 
 RUN_FILES = {"episodes": files.EPISODES, "evals": files.EVALS, "eval_returns": files.EVAL_RETURNS}
@@ -143,7 +143,7 @@ def load_runs(folder: str | Path) -> Runs:
     configs = {}
     for seed_dir in seeds:
         record = _record(seed_dir)
-        config = record["config"]
+        config = upgrade(record["config"])
         seed = int(seed_dir.name[len("seed"):])
         configs[str(seed_dir)] = config
         # a study's results/<study>/<task>/<method>/seed<k>: the folder names the method (a variant's own name)

@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from qdp.config import ALIASES, flat_keys, make_config
+from qdp.config import ALIASES, RENAMED, flat_keys, make_config
 from qdp.errors import ConfigError
 from qdp.overrides import parse_sets
 from qdp.runfiles import CHECKPOINT_EVERY, RECORD_EVAL_SEED
@@ -53,7 +53,7 @@ def cmd_train(args) -> int:
 
     card = get_card(args.task)
     config = make_config(_overrides(args, method=args.method))
-    if args.expert and config.advice.gate == "never":
+    if args.expert and config.advice.query_rule == "never":
         print(f"qdp: note: --expert is not used: method '{config.method}' asks no advice", file=sys.stderr)
     out = Path(args.out)
     if RunDir.completion_marker(out, config.seeds).exists() and not args.force:
@@ -182,13 +182,19 @@ def keys_markdown() -> str:
 
     lines = ["| key | default | meaning |", "|---|---|---|"]
     lines += [f"| `{key}` | `{value!s}` | {cell(doc)} |" for key, (value, doc) in _defaults().items()]
-    lines += [f"| `{alias}` | | another name for `{key}` |" for alias, key in ALIASES.items()]
-    for kind, title in (("method", "Methods"), ("rule", "Query rules (`advice.gate`)"),
+    lines += [f"| `{alias}` | | {_alias_words(alias, key)} |" for alias, key in ALIASES.items()]
+    for kind, title in (("method", "Methods"), ("rule", "Query rules (`advice.query_rule`)"),
                         ("advisor", "Advisors (`advice.advisor`)")):
         lines += ["", f"{title}:", "", "| name | what |", "|---|---|"]
         lines += [f"| `{name}` | {cell(_part_line(part))} |" for name, part in plugins.parts(kind).items()
                   if part.origin == "qdp"]
     return "\n".join(lines) + "\n"
+
+
+def _alias_words(alias: str, key: str) -> str:
+    if alias in RENAMED:
+        return f"the old name of `{key}`: accepted, and a record or checkpoint that uses it reads as `{key}`"
+    return f"another name for `{key}`"
 
 
 def cmd_keys(args) -> int:
@@ -198,12 +204,12 @@ def cmd_keys(args) -> int:
     for key, (value, doc) in _defaults().items():
         print(f"{key:30s} {value!s:12s} {doc}")
     for alias, key in ALIASES.items():
-        print(f"{alias:30s} {'':12s} another name for {key}")
+        print(f"{alias:30s} {'':12s} {_alias_words(alias, key)}")
     from qdp import plugins
 
     for key, setting in plugins.setting_keys().items():
         print(f"{key:30s} {setting.default!s:12s} {setting.doc}")
-    for kind, title in (("method", "methods"), ("rule", "query rules (advice.gate)"),
+    for kind, title in (("method", "methods"), ("rule", "query rules (advice.query_rule)"),
                         ("advisor", "advisors (advice.advisor)")):
         print(f"\n{title}:")
         for name, part in plugins.parts(kind).items():

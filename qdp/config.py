@@ -72,7 +72,7 @@ class TD3Config:
 class AdviceConfig:
     """When to ask for advice, who answers, and how advice enters the critic (docs/method.md §4)."""
 
-    gate: str = "never"
+    query_rule: str = "never"
     """Query rule (registered in qdp.plugins; the built-in ones in qdp/engine/advice/rules.py): `never` (TD3),
     `bernoulli` (PHRL), `qdp` (paper eq. 6-8); `always` (every step the return gate is open), `novelty` (|Q1 - Q2|
     in the top `target_rate` of the last `rule_window` steps), `risk` (min(Q1, Q2) of the agent's action in the
@@ -97,7 +97,7 @@ class AdviceConfig:
     human_fps: float = 0.0
     """With `human`: env steps per second while the person watches (0: the env's render rate)."""
     human_per_minute: float = 10.0
-    """With `human`: the most prompts shown in any 60 s of wall clock (0: no cap); the gate's other prompts are
+    """With `human`: the most prompts shown in any 60 s of wall clock (0: no cap); the rule's other prompts are
     `paced` (abstained, logged). qdp.engine.advice.pacing."""
     human_min_gap: int = 100
     """With `human`: the fewest env steps between two prompts shown, and from an episode's start to its first one
@@ -108,8 +108,8 @@ class AdviceConfig:
     human_scale: int = 1
     """With `human`: the window's size, a whole multiple of the env's picture (2: twice as large)."""
     bernoulli_p: float = 0.2
-    """Probability of asking each step under the `bernoulli` gate."""
-    advice_budget: int | None = None
+    """Probability of asking each step under the `bernoulli` rule."""
+    advice_cap: int | None = None
     """Most advice one seed takes over the run (None: no limit); phrl-matched's cap (docs/deviations.md)."""
     target_rate: float = 0.07
     """`novelty`, `risk`, `hysteresis`: the share of steps whose score passes the online threshold (0.07: about
@@ -175,7 +175,7 @@ class RunConfig:
     task: str = "pendulum"
     """Task card id (see `qdp tasks`)."""
     method: str = "td3"
-    """Method id: td3, phrl, qdp-hrl, qdp-subhrl, or a method a plugin registers (`qdp keys` lists them)."""
+    """Method id: a registered method, built in (the paper's four) or a plugin's (`qdp keys` lists them)."""
     seeds: tuple[int, ...] = (0,)
     """Seeds trained together in one process, batched."""
     total_steps: int = 10_000
@@ -241,8 +241,36 @@ def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
     return out
 
 
-# Other names of a key (the issue that added the query-rule zoo called advice.gate `advice.rule`); records name the key
-ALIASES = {"advice.rule": "advice.gate"}
+RENAMED = {"advice.gate": "advice.query_rule", "advice.advice_budget": "advice.advice_cap"}
+"""Keys renamed since runs were first recorded (old name -> today's): a record or a checkpoint that names the old
+key reads as today's (`upgrade`), an override that names it is taken as today's (`ALIASES`)."""
+ALIASES = {"advice.rule": "advice.query_rule", **RENAMED}
+"""Other names of a key: its old names (`RENAMED`) and `advice.rule`, the query rule's name in the zoo's first
+configs."""
+
+
+def upgrade(config: dict) -> dict:
+    """A recorded `to_dict` config (a run's config.json, a checkpoint's) with today's key names (`RENAMED`), as a
+    new dict; a config already in today's names comes back equal."""
+    out = {key: dict(value) if isinstance(value, dict) else value for key, value in config.items()}
+    for old, new in RENAMED.items():
+        section, name = old.split(".")
+        part = out.get(section)
+        if isinstance(part, dict) and name in part:
+            part[new.split(".")[1]] = part.pop(name)
+    return out
+
+
+def _todays_names(keys: dict[str, object]) -> dict[str, object]:
+    """`keys` (dotted key -> value) with each alias (`ALIASES`) under its key; an alias and its key both given is a
+    ConfigError."""
+    for alias, key in ALIASES.items():
+        if alias in keys:
+            if key in keys:
+                raise ConfigError(f"'{alias}' is another name for '{key}', and both are given "
+                                  f"({keys[alias]} and {keys[key]}); give one")
+            keys[key] = keys.pop(alias)
+    return keys
 
 
 def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
@@ -252,16 +280,10 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
     or strings; an alias (`ALIASES`) stands for its key. Unknown keys, wrong types and invalid choices raise
     ConfigError naming the key; so does a plugin setting of a part the run does not use.
     """
-    overrides = dict(overrides or {})
-    for alias, key in ALIASES.items():
-        if alias in overrides:
-            if key in overrides:
-                raise ConfigError(f"'{alias}' is another name for '{key}', and both are given "
-                                  f"({overrides[alias]} and {overrides[key]}); give one")
-            overrides[key] = overrides.pop(alias)
+    overrides = _todays_names(dict(overrides or {}))
     known = flat_keys()
     method = str(overrides.get("method", RunConfig.method))
-    merged = {**plugins.get("method", method).target, **overrides}
+    merged = {**_todays_names(dict(plugins.get("method", method).target)), **overrides}  # (a plugin's old names)
     own = {key: merged.pop(key) for key in list(merged) if key.startswith("plugin.")}
     for key in merged:
         if key not in known:
@@ -282,23 +304,23 @@ def make_config(overrides: dict[str, object] | None = None) -> RunConfig:
 
 
 def _plugin_settings(advice: AdviceConfig, given: dict[str, object]) -> dict[str, dict[str, object]]:
-    """The run's parts checked against the registry (advice.gate, advice.advisor) and the settings of those that
+    """The run's parts checked against the registry (advice.query_rule, advice.advisor) and the settings of those that
     declare any: each setting the user's value (`given`, keys `plugin.<part>.<setting>`) or its default."""
     rules, advisors = plugins.parts("rule"), plugins.parts("advisor")
-    for key, value, known in (("advice.gate", advice.gate, ["never", *rules]),
+    for key, value, known in (("advice.query_rule", advice.query_rule, ["never", *rules]),
                               ("advice.advisor", advice.advisor, list(advisors))):
         if value not in known:
             raise ConfigError(f"config key '{key}' must be one of {', '.join(known)}, got {value!r} (a plugin's part "
                               "is found through its package's entry point, or registered with qdp.plugins)")
-    used = {} if advice.gate == "never" else {advice.gate: rules[advice.gate]}
+    used = {} if advice.query_rule == "never" else {advice.query_rule: rules[advice.query_rule]}
     used.setdefault(advice.advisor, advisors[advice.advisor])
     for key in given:
         _, part, setting = (key.split(".", 2) + ["", ""])[:3]
         if part not in used:
             other = "; " + ", ".join(n for n, p in used.items() if p.settings) if any(p.settings for p in
                                                                                       used.values()) else ""
-            raise ConfigError(f"config key '{key}': this run uses no part '{part}' (advice.gate={advice.gate}, "
-                              f"advice.advisor={advice.advisor}){other}; see `qdp keys`")
+            raise ConfigError(f"config key '{key}': this run uses no part '{part}' (advice.query_rule="
+                              f"{advice.query_rule}, advice.advisor={advice.advisor}){other}; see `qdp keys`")
         if setting not in used[part].settings:
             raise ConfigError(f"unknown config key '{key}'; {part}'s settings: "
                               f"{', '.join(used[part].settings) or 'none'} (see `qdp keys`)")

@@ -1,5 +1,5 @@
-"""The registry of the parts a run is made of: query rules (`advice.gate`), advisors (`advice.advisor`) and methods
-(`method`, a named config delta over the other two). The built-in parts are registered here by the same calls a
+"""The registry of the parts a run is made of: query rules (`advice.query_rule`), advisors (`advice.advisor`) and
+methods (`method`, a named config delta over the other two). The built-in parts are registered here by the same calls a
 plugin uses; a package adds its own either by calling `register_rule` / `register_advisor` / `register_method` at
 import, or, so that `qdp train`, `qdp keys` and the Snakemake DAG find it with no import by hand, through an entry
 point in one of the groups `qdp.rules`, `qdp.advisors`, `qdp.methods` (the entry point's name is the part's name,
@@ -132,7 +132,7 @@ def _register(kind: str, name: str, target, doc: str = "", origin: str | None = 
 
 def register_rule(name: str, rule=None, *, doc: str = "", replace: bool = False):
     """Register a query rule (a `qdp.engine.advice.rules.QueryRule` subclass, or "module:Class") as
-    `advice.gate=<name>`. Without `rule`, a class decorator."""
+    `advice.query_rule=<name>`. Without `rule`, a class decorator."""
     if rule is None:
         return lambda cls: (_register("rule", name, cls, doc, replace=replace), cls)[1]
     _register("rule", name, rule, doc, replace=replace)
@@ -153,7 +153,7 @@ def register_advisor(name: str, advisor=None, *, doc: str = "", replace: bool = 
 
 def register_method(name: str, delta: dict[str, object], *, label: str | None = None, doc: str = "",
                     replace: bool = False) -> None:
-    """Register a method: `delta` maps config keys to values over the defaults (e.g. {"advice.gate": "aim",
+    """Register a method: `delta` maps config keys to values over the defaults (e.g. {"advice.query_rule": "aim",
     "advice.advisor": "expert", "advice.advantage_loss": True}); `label` is its name in figures and reports."""
     if not isinstance(delta, dict) or not all(isinstance(k, str) for k in delta):
         raise ConfigError(f"method '{name}': its delta must be a dict of config keys to values, got {delta!r}")
@@ -257,10 +257,11 @@ for _name, _cls in (("expert", "ExpertAdvisor"), ("subexpert", "ExpertAdvisor"),
                     ("replay", "ReplayBackend"), ("clone", "CloneBackend")):
     _register("advisor", _name, f"qdp.engine.advice.backends:{_cls}", origin="qdp", settings={},
               expert_file=f"{_name}.pt" if _cls == "ExpertAdvisor" else None)
-register_method("td3", {"advice.gate": "never", "advice.advantage_loss": False}, label="TD3")
-register_method("phrl", {"advice.gate": "bernoulli", "advice.advisor": "expert", "advice.advantage_loss": False},
+register_method("td3", {"advice.query_rule": "never", "advice.advantage_loss": False}, label="TD3")
+register_method("phrl", {"advice.query_rule": "bernoulli", "advice.advisor": "expert", "advice.advantage_loss": False},
                 label="PHRL")
-register_method("qdp-hrl", {"advice.gate": "qdp", "advice.advisor": "expert", "advice.advantage_loss": True},
+register_method("qdp-hrl", {"advice.query_rule": "qdp", "advice.advisor": "expert", "advice.advantage_loss": True},
                 label="QDP-HRL")
-register_method("qdp-subhrl", {"advice.gate": "qdp", "advice.advisor": "subexpert", "advice.advantage_loss": True},
+register_method("qdp-subhrl", {"advice.query_rule": "qdp", "advice.advisor": "subexpert",
+                                "advice.advantage_loss": True},
                 label="QDP-subHRL")

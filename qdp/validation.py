@@ -56,8 +56,8 @@ def validate(config: RunConfig) -> None:
         ("advice.novelty_ensemble", config.advice.novelty_ensemble == 0 or 2 <= config.advice.novelty_ensemble <= 64,
          "must be 0 (the twin critics) or 2 to 64 members (one member has nothing to disagree with)"),
         ("advice.novelty_ensemble", config.advice.novelty_ensemble == 0
-         or config.advice.gate in ("novelty", "hysteresis"),
-         f"scores states for the novelty and hysteresis rules only; advice.gate is {config.advice.gate}"),
+         or config.advice.query_rule in ("novelty", "hysteresis"),
+         f"scores states for the novelty and hysteresis rules only; advice.query_rule is {config.advice.query_rule}"),
         ("advice.novelty_ensemble", config.advice.novelty_ensemble == 0 or config.advice.advantage_loss,
          "fits its members to B_h, which only a run with advice.advantage_loss=true keeps"),
         ("advice.ensemble_hidden", config.advice.ensemble_hidden > 0, "must be > 0"),
@@ -66,8 +66,8 @@ def validate(config: RunConfig) -> None:
         ("advice.return_ema", 0.0 <= config.advice.return_ema < 1.0, "must be in [0, 1)"),
     ]
     clamp = config.advice.advantage_clamp
-    budget = config.advice.advice_budget
-    checks.append(("advice.advice_budget", budget is None or budget >= 0, "must be >= 0 or none"))
+    budget = config.advice.advice_cap
+    checks.append(("advice.advice_cap", budget is None or budget >= 0, "must be >= 0 or none"))
     checks.append(("advice.advantage_clamp", clamp is None or clamp > 0, "must be > 0 or none"))
     advice = config.advice
     checks += [

@@ -4,7 +4,7 @@ from pathlib import Path
 
 from qdp import expert_check, plugins
 from qdp import runfiles as files
-from qdp.config import make_config
+from qdp.config import ALIASES, make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
 from qdp.study.design import StudyConfig
@@ -73,7 +73,7 @@ def get_advisor_file(method):
     """Which file under experts/<task>/ a method's advisor reads (None when it takes no advice or reads none, like
     a plugin advisor with its own file), from the method's delta and the advisor's registration (qdp.plugins)."""
     advice = get_method_config(method).advice
-    return None if advice.gate == "never" else plugins.get("advisor", advice.advisor).expert_file
+    return None if advice.query_rule == "never" else plugins.get("advisor", advice.advisor).expert_file
 
 
 def get_advisor_input(wildcards):
@@ -140,7 +140,7 @@ _REFUSED = [(f"`{w}`", s, "which changes what every method is (the methods diffe
 _REFUSED += [(f"`{w}`", s, f"which would make '{n}' another method on {t}; give it in the variant's `set`, or make "
               "another variant") for w, n, t, s in _VARIANT_TASK_SETS]  # a variant is the same method on every task
 for _where, _sets, _why in _REFUSED:
-    for _key in sorted(set(_sets) & set(_DEFINING)):
+    for _key in sorted({ALIASES.get(k, k) for k in _sets} & set(_DEFINING)):  # (a key by its old name too)
         raise ValueError(f"config: {_where} gives {_key}, {_why}")
 # what every train job passes to `qdp train` as its own flag (a --set of it would fail every job at its start)
 _FLAGS = {"task": "the study's `tasks`", "seeds": "the study's `seeds` / `task_seeds`",
@@ -174,9 +174,9 @@ for _method in MATCHED:
     _target = STUDY.variants[_method]["match_advice"]
     if _target not in STUDY.methods or _target in MATCHED:
         raise ValueError(f"variant '{_method}': match_advice '{_target}' must be another (unmatched) method of the study")
-    if get_method_config(_method).advice.gate != "bernoulli":
-        raise ValueError(f"variant '{_method}': match_advice needs a method with the bernoulli gate (phrl)")
-FAMILIES = {m: query_family(get_method_config(m).advice.gate, get_method_config(m).advice.advisor)
+    if get_method_config(_method).advice.query_rule != "bernoulli":
+        raise ValueError(f"variant '{_method}': match_advice needs a method with the bernoulli rule (phrl)")
+FAMILIES = {m: query_family(get_method_config(m).advice.query_rule, get_method_config(m).advice.advisor)
             for m in STUDY.methods}  # the frontier's curves, and the small multiples' groups
 PLAN = figure_plan(STUDY.methods, FAMILIES, {m: STUDY.variants[m]["match_advice"] for m in MATCHED})  # lines, panels
 

@@ -315,7 +315,7 @@ def test_the_qdp_rule_reads_the_critics_at_the_agents_action_of_several_dimensio
     critic = TwinCritic(3, 2, 8, [torch.Generator().manual_seed(s) for s in (0, 1)])
     obs = torch.tensor([[0.1, -0.2, 0.3], [1.0, 0.5, -0.5]])
     agent = torch.tensor([[0.9, -0.9], [-0.3, 0.6]])
-    config = dataclasses.replace(AdviceConfig(), gate="qdp", queue_len=2)
+    config = dataclasses.replace(AdviceConfig(), query_rule="qdp", queue_len=2)
     advice = Advice(config, 0.0, 2, build_rule(config, (0, 1), 3, 2, 0.0, {}, CPU), Fixed([[0.0]]), None, CPU)
     with torch.no_grad():
         ask = advice.rule.ask(advice.inputs(obs, agent, critic))

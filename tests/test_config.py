@@ -12,9 +12,9 @@ def test_methods_are_deltas_over_one_default():
     qdp = make_config({"method": "qdp-hrl"})
     sub = make_config({"method": "qdp-subhrl"})
     phrl = make_config({"method": "phrl"})
-    assert td3.advice.gate == "never" and not td3.advice.advantage_loss
-    assert phrl.advice.gate == "bernoulli" and not phrl.advice.advantage_loss
-    assert qdp.advice.gate == "qdp" and qdp.advice.advantage_loss and qdp.advice.advisor == "expert"
+    assert td3.advice.query_rule == "never" and not td3.advice.advantage_loss
+    assert phrl.advice.query_rule == "bernoulli" and not phrl.advice.advantage_loss
+    assert qdp.advice.query_rule == "qdp" and qdp.advice.advantage_loss and qdp.advice.advisor == "expert"
     assert sub.advice.advisor == "subexpert" and sub.td3 == qdp.td3
     assert sub.advice.__class__(**{**qdp.advice.__dict__, "advisor": "subexpert"}) == sub.advice
 
@@ -31,7 +31,7 @@ def test_set_values_are_typed():
     ({"queue_prefill": "3"}, "did you mean 'advice.queue_prefill'"),
     ({"td3.batch_size": "big"}, "'td3.batch_size' expects int"),
     ({"td3.batch_size": "2.5"}, "'td3.batch_size' expects int"),
-    ({"advice.gate": "sometimes"}, "'advice.gate' must be one of"),
+    ({"advice.query_rule": "sometimes"}, "'advice.query_rule' must be one of"),
     ({"method": "qdp"}, "unknown method 'qdp'"),
     ({"advice.queue_prefill": "20"}, "'advice.queue_prefill' must be in"),
     ({"td3.actor_lr": "-1e-4"}, "'td3.actor_lr' must be > 0"),

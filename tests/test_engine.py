@@ -99,7 +99,7 @@ def test_advice_budget_caps_each_seeds_total_exactly(tmp_path, policy_file):
     expert = policy_file("pendulum")
     sets = {"advice.bernoulli_p": 1.0, "advice.return_gate": 1e9}
     capped = train(tmp_path, "capped", method="phrl", seeds=(0, 1), steps=600, expert=expert,
-                   **sets, **{"advice.advice_budget": 70})
+                   **sets, **{"advice.advice_cap": 70})
     free = train(tmp_path, "free", method="phrl", seeds=(0,), steps=600, expert=expert, **sets)
     for seed in (0, 1):
         episodes = pd.read_csv(capped / f"seed{seed}" / "episodes.csv")

@@ -71,7 +71,7 @@ def test_steps_read_back_only_the_action(tmp_path, policy_file, count_reads, met
 def test_the_novelty_ensemble_adds_no_read_back(tmp_path, policy_file, count_reads):
     """The ensemble's score, its rescoring of the window (at step 101) and its update stay on the device."""
     config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 400, **TINY,
-                          "td3.compile": False, "advice.gate": "novelty", "advice.novelty_ensemble": 3})
+                          "td3.compile": False, "advice.query_rule": "novelty", "advice.novelty_ensemble": 3})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
     trainer.prepare()
     for _ in range(80):  # past learning start (50 steps): the members' Adam states exist

@@ -23,7 +23,7 @@ from scripted_person import ScriptedPerson
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPERT = ROOT / "experts" / "pendulum" / "expert.pt"
-STEPS = 800  # 4 Pendulum episodes: the gate asks from the first steps (R_episode < I_R)
+STEPS = 800  # 4 Pendulum episodes: the rule asks from the first steps (R_episode < I_R)
 DELAY = 0.01
 
 
@@ -310,7 +310,7 @@ def test_take_over_is_advice_only_while_the_gate_lets_anyone(display, tmp_path):
     assert advisor.takes_over
     advice, given = advisor(obs, agent, no, 1, may=yes)  # nothing held: the agent acts
     assert not given.item()
-    advice, given = advisor(obs, agent, yes, 2, may=yes)  # the gate asks: a banner, the env runs on
+    advice, given = advisor(obs, agent, yes, 2, may=yes)  # the rule asks: a banner, the env runs on
     assert not given.item() and advisor.banner_until > 0
     _key(pygame.KEYDOWN, "left")  # steering without SHIFT: nothing
     assert not advisor(obs, agent, no, 3, may=yes)[1].item()
@@ -453,7 +453,7 @@ def test_accepting_the_agents_proposal_is_logged_and_is_not_advice(display, tmp_
 def test_take_over_steps_are_logged_as_interventions_reach_b_h_and_replay(display, tmp_path):
     from qdp.study.cost import run_cost
 
-    # paced too: the gate's prompts during a take-over and the suppressed ones must still be one row per step
+    # paced too: the rule's prompts during a take-over and the suppressed ones must still be one row per step
     config = human_config(**{"advice.human_pace": "takeover", "advice.human_fps": 1000.0, "advice.human_min_gap": 15})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run")
     person = ScriptedPerson(trainer, load_policy(EXPERT, "pendulum", 3, 1), DELAY, hold=8)

@@ -93,11 +93,11 @@ def test_a_seed_without_advice_takes_no_step_and_seeds_do_not_share_members():
 
 
 def test_the_ensemble_keys_are_checked():
-    ok = {"method": "qdp-hrl", "advice.gate": "novelty", "advice.novelty_ensemble": 3}
+    ok = {"method": "qdp-hrl", "advice.query_rule": "novelty", "advice.novelty_ensemble": 3}
     assert make_config(ok).advice.novelty_ensemble == 3
-    assert make_config({**ok, "advice.gate": "hysteresis"}).advice.gate == "hysteresis"
+    assert make_config({**ok, "advice.query_rule": "hysteresis"}).advice.query_rule == "hysteresis"
     for bad, match in (({"advice.novelty_ensemble": 1}, "one member has nothing to disagree with"),
-                       ({"advice.gate": "qdp"}, "novelty and hysteresis rules only; advice.gate is qdp"),
+                       ({"advice.query_rule": "qdp"}, "novelty and hysteresis rules only; advice.query_rule is qdp"),
                        ({"advice.advantage_loss": False}, "only a run with advice.advantage_loss=true keeps"),
                        ({"advice.ensemble_hidden": 0}, r"advice\.ensemble_hidden' must be > 0")):
         with pytest.raises(ConfigError, match=match):
@@ -107,7 +107,7 @@ def test_the_ensemble_keys_are_checked():
 def test_a_run_with_the_ensemble_asks_and_resumes_to_the_uninterrupted_logs(tmp_path, policy_file):
     expert = policy_file("pendulum")
     config = make_config({"task": "pendulum", "method": "qdp-hrl", "seeds": (0, 1), "total_steps": 900, **TINY,
-                          "advice.gate": "novelty", "advice.novelty_ensemble": 3, "advice.rule_window": 100,
+                          "advice.query_rule": "novelty", "advice.novelty_ensemble": 3, "advice.rule_window": 100,
                           "advice.target_rate": 0.1})
     full, cut = full_and_resumed(tmp_path, config, get_card("pendulum"), stop=400, expert=expert)
     for seed in (0, 1):

@@ -30,7 +30,7 @@ def test_the_example_package_registers_its_parts_through_entry_points_alone():
     rules, advisors, methods = plugins.parts("rule"), plugins.parts("advisor"), plugins.parts("method")
     assert "aim" in rules and "sb3" in advisors and "aim-hrl" in methods, INSTALLED
     assert rules["aim"].origin.startswith("entry point aim = qdp_aim.rule:AIMRule")
-    assert methods["aim-hrl"].label == "AIM-HRL" and methods["aim-hrl"].target["advice.gate"] == "aim"
+    assert methods["aim-hrl"].label == "AIM-HRL" and methods["aim-hrl"].target["advice.query_rule"] == "aim"
     sources = " ".join(p.read_text() for p in Path(qdp.__file__).parent.rglob("*.py"))
     assert "qdp_aim" not in sources and "examples" not in sources  # qdp imports none of it
 
@@ -54,7 +54,7 @@ def test_keys_lists_a_plugins_settings_and_parts(capsys):
 
 def test_plugin_settings_are_typed_defaulted_recorded_and_checked_like_built_in_keys():
     config = make_config({"method": "aim-hrl", "plugin.aim.delta": "0.2"})
-    assert config.advice.gate == "aim" and config.plugin["aim"]["delta"] == 0.2
+    assert config.advice.query_rule == "aim" and config.plugin["aim"]["delta"] == 0.2
     assert config.plugin["aim"]["window"] == 1000  # every setting recorded, the defaults too
     assert to_dict(config)["plugin"]["aim"]["return_gate"] is True
     assert "plugin" not in to_dict(make_config({"method": "qdp-hrl"}))  # records without plugins read as before
@@ -66,8 +66,8 @@ def test_plugin_settings_are_typed_defaulted_recorded_and_checked_like_built_in_
             make_config({"method": "aim-hrl", **sets})
     with pytest.raises(ConfigError, match="this run uses no part 'aim'"):
         make_config({"method": "qdp-hrl", "plugin.aim.delta": 0.1})
-    with pytest.raises(ConfigError, match="'advice.gate' must be one of never, qdp.*aim"):
-        make_config({"method": "qdp-hrl", "advice.gate": "aimm"})
+    with pytest.raises(ConfigError, match="'advice.query_rule' must be one of never, qdp.*aim"):
+        make_config({"method": "qdp-hrl", "advice.query_rule": "aimm"})
 
 
 class Recorder(QueryRule):
@@ -91,8 +91,8 @@ class Recorder(QueryRule):
 
 def test_a_rule_registered_in_process_runs_sees_the_actors_own_action_and_logs(tmp_path, policy_file):
     qdp.register_rule("every_k", Recorder, replace=True)
-    config = make_config({"task": "pendulum", "method": "qdp-hrl", "advice.gate": "every_k", "plugin.every_k.every": 2,
-                          "seeds": (0, 1), "total_steps": 400, **TINY})
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "advice.query_rule": "every_k",
+                          "plugin.every_k.every": 2, "seeds": (0, 1), "total_steps": 400, **TINY})
     Recorder.seen_inputs.clear()
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
     trainer.run()
@@ -211,7 +211,7 @@ def test_the_rule_on_the_plugins_page_runs_as_written(tmp_path, policy_file):
     namespace = {}
     exec(compile(block, "docs/plugins.md", "exec"), namespace)
     qdp.register_rule("low_value", namespace["LowValue"], replace=True)
-    config = make_config({"task": "pendulum", "method": "qdp-hrl", "advice.gate": "low_value",
+    config = make_config({"task": "pendulum", "method": "qdp-hrl", "advice.query_rule": "low_value",
                           "plugin.low_value.level": 1e9, "seeds": (0,), "total_steps": 400, **TINY})
     trainer = Trainer(config, get_card("pendulum"), tmp_path / "run", expert=policy_file("pendulum"))
     trainer.run()

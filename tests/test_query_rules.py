@@ -34,7 +34,7 @@ BUILT_IN = ("qdp", "bernoulli", "always", "novelty", "risk", "hysteresis")
 
 
 def advice_for(rule, seeds=2, **extra):
-    config = dataclasses.replace(AdviceConfig(), gate=rule, **{"queue_len": 2, **extra})
+    config = dataclasses.replace(AdviceConfig(), query_rule=rule, **{"queue_len": 2, **extra})
     streams = training_streams(tuple(range(seeds)), 1, 4, 16, CPU)
     query = build_rule(config, tuple(range(seeds)), 3, 1, 0.0, streams, CPU)
     return Advice(config, 0.0, seeds, query, Fixed([[0.5]] * seeds, (True,) * seeds), None, CPU)
@@ -118,7 +118,7 @@ def test_hysteresis_rule_switches_less_often_than_novelty():
 
 def test_every_rule_respects_the_advice_cap_and_the_gate():
     for rule in ("always", "novelty", "risk", "hysteresis", "qdp"):
-        advice, critic = advice_for(rule, seeds=1, advice_budget=2), Critic()
+        advice, critic = advice_for(rule, seeds=1, advice_cap=2), Critic()
         critic.values = torch.tensor([[3.0, 0.0]])
         executed = []
         for t in range(5):
@@ -153,30 +153,43 @@ def test_a_rules_window_and_switch_survive_a_checkpoint():
 def test_each_rule_is_a_set_away_and_its_keys_are_checked():
     assert set(BUILT_IN) <= set(QUERY_RULES)
     for rule in QUERY_RULES:
-        assert make_config({"method": "qdp-hrl", "advice.gate": rule}).advice.gate == rule
-    with pytest.raises(ConfigError, match="advice.gate"):
-        make_config({"method": "qdp-hrl", "advice.gate": "noveltyy"})
+        assert make_config({"method": "qdp-hrl", "advice.query_rule": rule}).advice.query_rule == rule
+    with pytest.raises(ConfigError, match="advice.query_rule"):
+        make_config({"method": "qdp-hrl", "advice.query_rule": "noveltyy"})
     for key, value in (("advice.target_rate", 0.0), ("advice.target_rate", 1.5), ("advice.rule_window", 0)):
         with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
-            make_config({"method": "qdp-hrl", "advice.gate": "novelty", key: value})
+            make_config({"method": "qdp-hrl", "advice.query_rule": "novelty", key: value})
     with pytest.raises(ConfigError, match="advice.stop_rate"):
-        make_config({"method": "qdp-hrl", "advice.gate": "hysteresis", "advice.target_rate": 0.5,
+        make_config({"method": "qdp-hrl", "advice.query_rule": "hysteresis", "advice.target_rate": 0.5,
                      "advice.stop_rate": 0.3})
 
 
-def test_advice_rule_is_another_name_for_the_gate():
-    """The issue's `--set advice.rule=<name>`: the same config as advice.gate, recorded under advice.gate."""
-    from qdp.config import to_dict
+def test_old_key_names_are_other_names_and_old_records_read_as_today():
+    """`advice.rule` (the zoo's first configs), `advice.gate` and `advice.advice_budget` (the names before
+    advice.query_rule and advice.advice_cap) give the same config, recorded under today's names; a record or
+    checkpoint config written under the old names compares equal to today's (resume, skip, cost)."""
+    from qdp.config import to_dict, upgrade
+    from qdp.engine.checkpoint import config_differences
     from qdp.overrides import parse_sets
 
     for rule in QUERY_RULES:
-        by_alias = make_config({"method": "qdp-hrl", **parse_sets([f"advice.rule={rule}"])})
-        assert by_alias == make_config({"method": "qdp-hrl", "advice.gate": rule})
-        assert "rule" not in to_dict(by_alias)["advice"]
-    with pytest.raises(ConfigError, match="'advice.rule' is another name for 'advice.gate'.*give one"):
-        make_config({"advice.rule": "risk", "advice.gate": "novelty"})
-    with pytest.raises(ConfigError, match="'advice.gate' must be one of"):
-        make_config({"advice.rule": "noveltyy"})
+        for old in ("advice.rule", "advice.gate"):
+            by_alias = make_config({"method": "qdp-hrl", **parse_sets([f"{old}={rule}"])})
+            assert by_alias == make_config({"method": "qdp-hrl", "advice.query_rule": rule})
+            assert {"rule", "gate"}.isdisjoint(to_dict(by_alias)["advice"])
+    capped = make_config({"method": "phrl", "advice.advice_budget": 40})
+    assert capped.advice.advice_cap == 40 and "advice_budget" not in to_dict(capped)["advice"]
+    with pytest.raises(ConfigError, match="'advice.rule' is another name for 'advice.query_rule'.*give one"):
+        make_config({"advice.rule": "risk", "advice.query_rule": "novelty"})
+    with pytest.raises(ConfigError, match="'advice.query_rule' must be one of"):
+        make_config({"advice.gate": "noveltyy"})
+
+    today = to_dict(capped)
+    recorded = {**today, "advice": {("gate" if k == "query_rule" else "advice_budget" if k == "advice_cap" else k): v
+                                    for k, v in today["advice"].items()}}
+    assert "gate" in recorded["advice"] and upgrade(recorded) == today and upgrade(today) == today
+    assert config_differences(recorded, today) == []
+    assert config_differences(recorded, to_dict(make_config({"method": "phrl"}))) == ["advice.advice_cap"]
 
 
 def test_context_switches_count_prompts_after_a_step_without_one():
@@ -265,7 +278,7 @@ def test_an_ended_episode_forgets_only_its_seeds_prompt_and_hands_the_returns_to
             self.got = (list(done), returns)
 
     advisor = Recording([[0.5]] * 2)
-    config = dataclasses.replace(AdviceConfig(), gate="qdp", queue_len=2)
+    config = dataclasses.replace(AdviceConfig(), query_rule="qdp", queue_len=2)
     advice = Advice(config, 0.0, 2, build_rule(config, (0, 1), 3, 1, 0.0, {}, CPU), advisor, None, CPU)
     advice.prompted = torch.tensor([True, True])
     returns = np.array([-120.0, -80.0])

@@ -200,7 +200,7 @@ def test_a_study_of_its_own_claims_only_is_summed_up_by_them_under_its_own_quest
     build(page, "replication", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "x", "config": {}})
     text = page.read_text()
     assert "<h1>Does QDP-HRL replicate? Study" in text
-    assert "rows marked <i>extension</i>: random asking with QDP-HRL's advice budget): 0 hold" in text
+    assert "rows marked <i>extension</i>: random asking with QDP-HRL's advice total): 0 hold" in text
     assert "Claims on tasks or methods this study did not run" in text and "this profile" not in text
 
 
@@ -513,7 +513,7 @@ def test_a_study_of_a_task_the_paper_never_ran_gets_no_paper_boilerplate(tmp_pat
     own = claims()[lambda f: f["task"] == "pendulum"].head(2).assign(task="hopper", source="extension")
     build(page, "hopper", ["hopper"], {}, {}, {"claims": own, "summary": summary, "per_seed": per_seed}, {},
           {"git": "x", "config": {**config, "claims": "hopper_claims.yaml",
-                                  "extensions": "random asking with QDP-HRL's advice budget"}})
+                                  "extensions": "random asking with QDP-HRL's advice total"}})
     text = page.read_text()
     assert "It checks none of the paper's claims: its 2 claims are its own; <i>holds</i> means" in text
     assert "marked <i>extension</i>" not in text and "Luo et al." not in text and "shorter than the paper" not in text

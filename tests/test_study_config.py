@@ -100,25 +100,25 @@ def test_the_old_name_key_is_accepted_with_a_notice(capsys):
 
 def test_method_sets_layer_study_task_variant_then_the_variants_task_entry():
     study = StudyConfig.from_dict({
-        "tasks": ["pendulum", "lunarlander"], "set": {"td3.hidden": 64, "advice.advice_budget": 1},
-        "task_set": {"lunarlander": {"td3.hidden": 32, "advice.advice_budget": 2}},
-        "variants": {"cap": {"method": "qdp-hrl", "set": {"advice.advice_budget": 3},
-                             "task_set": {"lunarlander": {"advice.advice_budget": 2400}}}}})
-    assert study.method_sets("cap", "pendulum") == {"td3.hidden": 64, "advice.advice_budget": 3}
-    assert study.method_sets("cap", "lunarlander") == {"td3.hidden": 32, "advice.advice_budget": 2400}
-    assert study.method_sets("qdp-hrl", "lunarlander") == {"td3.hidden": 32, "advice.advice_budget": 2}
-    assert study.method_sets("qdp-hrl") == {"td3.hidden": 64, "advice.advice_budget": 1}
+        "tasks": ["pendulum", "lunarlander"], "set": {"td3.hidden": 64, "advice.advice_cap": 1},
+        "task_set": {"lunarlander": {"td3.hidden": 32, "advice.advice_cap": 2}},
+        "variants": {"cap": {"method": "qdp-hrl", "set": {"advice.advice_cap": 3},
+                             "task_set": {"lunarlander": {"advice.advice_cap": 2400}}}}})
+    assert study.method_sets("cap", "pendulum") == {"td3.hidden": 64, "advice.advice_cap": 3}
+    assert study.method_sets("cap", "lunarlander") == {"td3.hidden": 32, "advice.advice_cap": 2400}
+    assert study.method_sets("qdp-hrl", "lunarlander") == {"td3.hidden": 32, "advice.advice_cap": 2}
+    assert study.method_sets("qdp-hrl") == {"td3.hidden": 64, "advice.advice_cap": 1}
 
 
 def test_run_config_resolves_a_variant_on_its_base_method_and_names_a_typo_with_method_and_task():
     study = StudyConfig.from_dict({
         "tasks": ["pendulum", "lunarlander"],
-        "variants": {"cap": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_budget": 2400}}},
+        "variants": {"cap": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_cap": 2400}}},
                      "typo": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_budgt": 1}}}}})
     assert study.base_method("cap") == "qdp-hrl" and study.base_method("td3") == "td3"
     config = study.run_config("cap", "lunarlander")
-    assert config.method == "qdp-hrl" and config.advice.advice_budget == 2400
-    assert study.run_config("cap", "pendulum").advice.advice_budget is None
+    assert config.method == "qdp-hrl" and config.advice.advice_cap == 2400
+    assert study.run_config("cap", "pendulum").advice.advice_cap is None
     assert study.run_config("typo", "pendulum").method == "qdp-hrl"  # the typo is on the other task only
     with pytest.raises(ConfigError, match=r"method 'typo' on task 'lunarlander'.*advice_budgt"):
         study.run_config("typo", "lunarlander")
@@ -127,7 +127,7 @@ def test_run_config_resolves_a_variant_on_its_base_method_and_names_a_typo_with_
 def test_a_variants_task_set_for_a_task_not_studied_is_named():
     with pytest.raises(ConfigError, match=r"variants\.cap\.task_set names task.*lunarlander"):
         StudyConfig.from_dict({"tasks": ["pendulum"], "variants": {
-            "cap": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_budget": 2400}}}}})
+            "cap": {"method": "qdp-hrl", "task_set": {"lunarlander": {"advice.advice_cap": 2400}}}}})
 
 
 def test_follow_ups_name_later_studies_tables_once_and_never_the_study_itself():

@@ -65,10 +65,11 @@ def test_unknown_task_in_config_is_named(tmp_path):
 
 @pytest.mark.parametrize("extra, names", [
     ("seeds: [0, 0, 1]\n", ["seeds", "non-unique"]),
-    ("seeds: [0]\nset: {advice.gate: bernoulli}\n", ["`set` gives advice.gate", "in a variant's own `set`"]),
+    ("seeds: [0]\nset: {advice.query_rule: bernoulli}\n",
+     ["`set` gives advice.query_rule", "in a variant's own `set`"]),
     ("seeds: [0]\ntask_set: {pendulum: {advice.advantage_loss: true}}\n", ["`task_set.pendulum` gives"]),
-    ("seeds: [0]\nvariants: {v: {method: qdp-hrl, task_set: {pendulum: {advice.gate: bernoulli}}}}\n",
-     ["`variants.v.task_set.pendulum` gives advice.gate", "another method on pendulum"]),
+    ("seeds: [0]\nvariants: {v: {method: qdp-hrl, task_set: {pendulum: {advice.query_rule: bernoulli}}}}\n",
+     ["`variants.v.task_set.pendulum` gives advice.query_rule", "another method on pendulum"]),
     ("seeds: [0]\nset: {td3.hidden: 0}\n", ["td3.hidden", "must be > 0"]),
     ("seeds: [0]\nset: {total_steps: 100}\n", ["`set` gives total_steps", "the study's `steps`"]),
     ("seeds: [0]\nvariants: {v: {method: td3, set: {seeds: [3]}}}\n", ["`variants.v.set` gives seeds"]),
@@ -135,11 +136,11 @@ def test_zoo_caps_take_their_task_budget():
                      "results/zoo/lunarlander/qdp-cap-low/seed0/episodes.csv",
                      "results/zoo/lunarlander/qdp-cap-high/seed4/episodes.csv")
     assert result.returncode == 0, result.text
-    assert "advice.advice_budget=200" in result.text and "advice.advice_budget=400" in result.text
+    assert "advice.advice_cap=200" in result.text and "advice.advice_cap=400" in result.text
     lunar = [line for line in result.text.splitlines() if "qdp train --task lunarlander" in line]
     assert len(lunar) == 2 and all("--total-steps 100000" in line for line in lunar)  # one seed per job there
-    assert any("--seeds 0 --" in line and "advice.advice_budget=2400" in line for line in lunar)
-    assert any("--seeds 4 --" in line and "advice.advice_budget=4800" in line for line in lunar)
+    assert any("--seeds 0 --" in line and "advice.advice_cap=2400" in line for line in lunar)
+    assert any("--seeds 4 --" in line and "advice.advice_cap=4800" in line for line in lunar)
 
 
 def test_ablation_variants_pass_their_overrides():

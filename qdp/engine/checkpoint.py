@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from qdp.config import RunConfig, to_dict
+from qdp.config import RunConfig, to_dict, upgrade
 from qdp.engine.advice.advisors import legacy_stream_names
 from qdp.engine.episodes import FIELDS as EPISODE_FIELDS
 from qdp.errors import ConfigError
@@ -109,7 +109,8 @@ def execution_keys(cls=RunConfig, prefix: str = "") -> frozenset[str]:
 
 
 def config_differences(saved: dict, ours: dict) -> list[str]:
-    """Dotted keys whose values differ between two `to_dict` configs, leaving out the execution keys.
+    """Dotted keys whose values differ between two `to_dict` configs, leaving out the execution keys; a key renamed
+    since `saved` was written is compared under today's name (qdp.config.upgrade).
 
     A key missing from `saved` (a field added since it was written) counts as different unless ours holds its
     default (the code before the field computed what the default computes) or it is an execution key.
@@ -120,7 +121,7 @@ def config_differences(saved: dict, ours: dict) -> list[str]:
             out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
         return out
 
-    a, b, skip = flat(saved), flat(ours), execution_keys()
+    a, b, skip = flat(upgrade(saved)), flat(upgrade(ours)), execution_keys()
     defaults = flat(to_dict(RunConfig()))
     missing = object()
     return sorted(k for k in a.keys() | b.keys()

@@ -77,7 +77,7 @@ class Streams(dict):
 
 def training_streams(seeds: tuple[int, ...], act_dim: int, batch_size: int, chunk: int, device) -> Streams:
     """The streams every training run draws from (an advisor adds its own): exploration noise, B's batch
-    indices, target-policy smoothing noise, B_h's batch indices and the bernoulli gate's coin."""
+    indices, target-policy smoothing noise, B_h's batch indices and the bernoulli rule's coin."""
     return Streams(
         explore=Stream(seeds, "explore", (act_dim,), "normal", chunk, device),
         batch=Stream(seeds, "batch", (batch_size,), "uniform", chunk, device, torch.float64),

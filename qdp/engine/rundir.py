@@ -159,7 +159,7 @@ class RunDir:
         if diff:
             raise ConfigError(f"{self.out} holds a completed run of another config (differs in: {', '.join(diff)}); "
                               "use --force to replace it or another --out")
-        if expert and config.advice.gate != "never" and Path(expert).is_file() and \
+        if expert and config.advice.query_rule != "never" and Path(expert).is_file() and \
                 written.get("expert_sha256") != file_sha256(expert):
             raise ConfigError(f"{self.out} holds a completed run advised by another expert file than {expert} "
                               "(SHA-256 differs); use --force to replace it or another --out")

@@ -246,15 +246,15 @@ def variant_words(name: str, variant: dict, tasks: list[str]) -> str:
     base = METHOD_LABELS.get(variant.get("method", ""), variant.get("method", ""))
     settings = dict(variant.get("set") or {})
     said = [f"{base}'s advice path"]
-    gate = settings.get("advice.gate")
-    if gate:
-        said.append(RULE_WORDS.get(gate, f"rule {gate}"))
+    rule = settings.get("advice.query_rule")
+    if rule:
+        said.append(RULE_WORDS.get(rule, f"rule {rule}"))
     if "advice.bernoulli_p" in settings:
         said.append(f"p = {settings['advice.bernoulli_p']}")
-    caps = [(task, s["advice.advice_budget"]) for task, s in (variant.get("task_set") or {}).items()
-            if "advice.advice_budget" in s]
-    if "advice.advice_budget" in settings:
-        caps = [(t, settings["advice.advice_budget"]) for t in tasks]
+    caps = [(task, s["advice.advice_cap"]) for task, s in (variant.get("task_set") or {}).items()
+            if "advice.advice_cap" in s]
+    if "advice.advice_cap" in settings:
+        caps = [(t, settings["advice.advice_cap"]) for t in tasks]
     if caps:
         said.append("advice capped at " + ", ".join(f"{c:,} steps a seed on {task_name(t)}" for t, c in caps))
     if variant.get("match_advice"):
@@ -276,17 +276,17 @@ def method_words(method: str) -> str:
     delta = plugins.methods().get(method)
     if delta is None:
         return "a method of this study."
-    gate, advisor = delta.get("advice.gate", "never"), delta.get("advice.advisor", "expert")
-    if gate == "never":
+    name, advisor = delta.get("advice.query_rule", "never"), delta.get("advice.advisor", "expert")
+    if name == "never":
         return "TD3 without advice, under another name."
     try:
-        rule = RULE_WORDS.get(gate) or plugins.first_sentence(plugins.get("rule", gate).load().__doc__, limit=240)
+        rule = RULE_WORDS.get(name) or plugins.first_sentence(plugins.get("rule", name).load().__doc__, limit=240)
     except ValueError:
-        rule = f"rule {gate}"
+        rule = f"rule {name}"
     loss = "with" if delta.get("advice.advantage_loss") else "without"
     origin = plugins.get("method", method).origin
     source = "" if origin == "qdp" else f" (registered by {origin.split('(')[-1].rstrip(')')})"
-    return (f"TD3 that asks the {ADVISOR_NAMES.get(advisor, advisor)} by the rule '{gate}': {rule}; "
+    return (f"TD3 that asks the {ADVISOR_NAMES.get(advisor, advisor)} by the rule '{name}': {rule}; "
             f"{loss} the advantage loss{source}.")
 
 

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from qdp import runfiles as files
+from qdp.config import upgrade
 from qdp.errors import ConfigError
 from qdp.study.stats import monitoring_steps
 
@@ -50,7 +51,7 @@ def seed_cost(episodes: pd.DataFrame, log: pd.DataFrame | None, gate: float, fps
     With a log, the person's side is the log's, the episode not finished yet included (so the table agrees with
     itself before the first episode ends; `prompts_unfinished` says how many prompts fall after the last finished
     episode): prompts shown, and of them answered / accepted (the agent's proposal: not advice) / declined /
-    timed out; `paced`: the gate's prompts the pacing policy did not show; take-over steps and take-overs (runs of
+    timed out; `paced`: the rule's prompts the pacing policy did not show; take-over steps and take-overs (runs of
     consecutive take-over steps); the median latency of the prompts a person ended. Episodes, advice and watch time
     are of finished episodes."""
     episodes = episodes.sort_values("episode")
@@ -77,7 +78,7 @@ def seed_cost(episodes: pd.DataFrame, log: pd.DataFrame | None, gate: float, fps
 
 def _record(path: Path) -> dict:
     try:
-        return json.loads(path.read_text())["config"]
+        return upgrade(json.loads(path.read_text())["config"])
     except (OSError, ValueError, KeyError, TypeError):
         raise ConfigError(f"{path} is not a run record (malformed or unreadable); it is written by `qdp train`") \
             from None
@@ -126,6 +127,6 @@ def run_cost(out: Path) -> pd.DataFrame:
             raise ConfigError(f"{path} is missing: {folder} is not a whole published run")
         log = pd.read_csv(folder / files.ADVICE_LOG) if (folder / files.ADVICE_LOG).is_file() else None
         rows.append({"seed": int(folder.name.removeprefix("seed")), "state": state,
-                     "advisor": config["advice"]["advisor"], "gate": config["advice"]["gate"],
+                     "advisor": config["advice"]["advisor"], "query_rule": config["advice"]["query_rule"],
                      **seed_cost(episodes, log, gate, render_fps(card))})
     return pd.DataFrame(rows).sort_values(["state", "seed"], kind="stable").reset_index(drop=True)

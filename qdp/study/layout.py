@@ -31,16 +31,16 @@ def train_rule(seeds) -> str:
 
 
 ADVISOR_WORDS = {"subexpert": "sub-optimal expert", "human": "a person"}
-GATE_WORDS = {"bernoulli": "random", "never": "no advice"}
-"""advice.gate names as the frontier's legend and docs/zoo.md say them (the others are their own word)."""
+RULE_WORDS = {"bernoulli": "random", "never": "no advice"}
+"""advice.query_rule names as the frontier's legend and docs/zoo.md say them (the others are their own word)."""
 
 
-def query_family(gate: str, advisor: str) -> str:
-    """The frontier curve a method is drawn on, in words: its query rule (GATE_WORDS), and its advisor where that is
+def query_family(rule: str, advisor: str) -> str:
+    """The frontier curve a method is drawn on, in words: its query rule (RULE_WORDS), and its advisor where that is
     not the expert (the sub-optimal expert's QDP-HRL is not another budget of the expert's: joined, the line would
     show the expert's effect as a budget's)."""
-    rule = GATE_WORDS.get(gate, gate)
-    return rule if advisor == "expert" else f"{rule}, {ADVISOR_WORDS.get(advisor, advisor)}"
+    word = RULE_WORDS.get(rule, rule)
+    return word if advisor == "expert" else f"{word}, {ADVISOR_WORDS.get(advisor, advisor)}"
 
 
 PANEL_LINES = 8

@@ -31,7 +31,7 @@ def match_advice(runs: list[pd.DataFrame], threshold: float) -> dict:
     mean_total, mean_gated = float(np.mean(totals)), float(np.mean(gated))
     p = min(1.0, mean_total / mean_gated) if mean_gated > 0 else 0.0
     return {
-        "set": {"advice.bernoulli_p": round(p, 6), "advice.advice_budget": int(math.floor(mean_total + 0.5))},
+        "set": {"advice.bernoulli_p": round(p, 6), "advice.advice_cap": int(math.floor(mean_total + 0.5))},
         "matched_totals": totals, "matched_gate_open_steps": gated,
         "mean_total": mean_total, "mean_gate_open_steps": mean_gated, "return_gate": threshold,
     }

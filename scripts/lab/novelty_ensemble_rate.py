@@ -27,7 +27,7 @@ from conftest import TINY, make_policy_file  # noqa: E402
 
 def ask_rates(out: Path, expert: Path, steps: int, members: int) -> pd.Series:
     sets = {"task": "pendulum", "method": "qdp-hrl", "seeds": (0,), "total_steps": steps, **TINY,
-            "advice.gate": "novelty", "advice.novelty_ensemble": members}
+            "advice.query_rule": "novelty", "advice.novelty_ensemble": members}
     trainer = Trainer(make_config(sets), get_card("pendulum"), out, expert=expert)
     trainer.run()
     trainer.close()
@@ -47,7 +47,7 @@ def main() -> None:
                                                            ensemble.RESCORE_EVERY)]
     if args.stale:
         runs.append((f"{args.members} actors, never rescored", args.members, 10**12))
-    target = make_config({"method": "qdp-hrl", "advice.gate": "novelty"}).advice.target_rate
+    target = make_config({"method": "qdp-hrl", "advice.query_rule": "novelty"}).advice.target_rate
     for i, (name, members, every) in enumerate(runs):
         ensemble.RESCORE_EVERY = every
         rates = ask_rates(tmp / f"run{i}", expert, args.steps, members)

@@ -75,8 +75,8 @@ def tables(study_name: str, task: str, window: int = 10) -> tuple[pd.DataFrame, 
     cells = per_seed(logs, window)
     study, metrics = committed_metrics(study_name, task)
     configs = {m: study.run_config(m, task) for m in study.methods}
-    rules = {m: query_family(c.advice.gate, c.advice.advisor) for m, c in configs.items()}
-    budgets = {m: c.advice.advice_budget for m, c in configs.items()}
+    rules = {m: query_family(c.advice.query_rule, c.advice.advisor) for m, c in configs.items()}
+    budgets = {m: c.advice.advice_cap for m, c in configs.items()}
     have = set(metrics["method"])
     gaps = pairing_table(metrics, [(m, "td3") for m in study.methods if m != "td3" and m in have and "td3" in have],
                          READINGS["final_score"][0][1])

@@ -2,7 +2,7 @@
 
 The protocol (`Advisor`): called every step for all seeds with ``(obs (E, obs_dim), agent (E, act_dim),
 ask (E,) bool, step)`` it returns ``(advice (E, act_dim), given (E,) bool)``; the engine uses advice only
-where the gate asked and `given` holds. A simulated advisor answers everywhere (it never reads `ask`,
+where the rule asked and `given` holds. A simulated advisor answers everywhere (it never reads `ask`,
 so the loop needs no host sync); an interactive one (qdp.engine.advice.person) answers where asked. Hooks:
 `start()`, `end_episodes(done)`, `state_dict`/`load_state_dict` (what a checkpoint must keep beyond the random
 streams), `interrupt()` (a stop was requested: stop waiting) and `close()`.

@@ -1,7 +1,7 @@
 """A person's answers, recorded: the advice log, its replay, and a policy cloned from it.
 
 The human backend (qdp.engine.advice.person) writes `advice_log.csv` beside the seed's episodes.csv: one row per
-prompt (a step where the gate asked), with the observation, the agent's proposed action, the person's
+prompt (a step where the rule asked), with the observation, the agent's proposed action, the person's
 action, whether they answered, how, when and how fast. Floats are written exactly (float32 values as
 shortest round-trip reprs), so `advice.advisor=replay` with the same config and seed re-creates the run bit
 for bit, and checks as it goes that it is the same run (each prompt's step and observation).
@@ -29,8 +29,8 @@ SESSION_END = {"closed": "window_closed", "stopped": "run_stopped"}
 HOW = ("answer", "accepted", "declined", "timeout", "closed", "stopped", "paced", "banner", "takeover",
        *SESSION_END.values())
 """A row's `how`. Pause: answered (the action held), accepted (the agent's proposal: not advice), declined, no
-answer in time, the window closed, the run stopped (Ctrl-C / SIGTERM). Either pace: paced (the gate asked, the
-pacing policy did not show it: qdp.engine.advice.pacing). Takeover: banner (the gate asked and the person was not
+answer in time, the window closed, the run stopped (Ctrl-C / SIGTERM). Either pace: paced (the rule asked, the
+pacing policy did not show it: qdp.engine.advice.pacing). Takeover: banner (the rule asked and the person was not
 taking over at that step), takeover (the person's action executed: `is_intervention` 1, asked or not). The session's
 end with no prompt open: window_closed, run_stopped (the step it stopped at; resuming goes on after it)."""
 
@@ -109,7 +109,7 @@ def read_advice_log(path: Path, obs_dim: int, act_dim: int) -> dict[str, np.ndar
 
 
 class ReplayDiverged(ConfigError):
-    """The replayed run is not the recorded one: the gate asked at another step, or saw another observation."""
+    """The replayed run is not the recorded one: the rule asked at another step, or saw another observation."""
 
 
 class ReplayAdvisor(Advisor):

@@ -1,4 +1,4 @@
-"""Which of the query gate's prompts a person is shown: the pacing policy of a human advisor (issue 32).
+"""Which of the query rule's prompts a person is shown: the pacing policy of a human advisor (issue 32).
 
 The gate (qdp.engine.advice.rules) asks on ~7% of LunarLander's steps, a median 7 steps apart: shown as they come,
 that is ~35 prompts a minute for a quick person, an hour of answering without a break. A person is shown a prompt

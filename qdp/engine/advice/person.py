@@ -1,4 +1,4 @@
-"""A real person as the advisor: a pygame window shows the env live; the person answers the gate's prompts by
+"""A real person as the advisor: a pygame window shows the env live; the person answers the rule's prompts by
 keyboard or gamepad (the task card's `human_controls` map keys and sticks to the action's dimensions), or takes
 over. One seed only: a person advises one agent. The keys and both paces, as a person meets them: docs/person.md.
 
@@ -6,8 +6,8 @@ Both paces show every env step at `advice.human_fps` (0: the env's render rate).
 waits for the person's action (sent: advice), an acceptance of the agent's proposal (`accepted`: no advice, it
 corrects nothing), a decline or `advice.human_timeout` seconds (abstains). Pace `takeover`: the env never waits;
 while the person holds SHIFT (or a stick) and the return gate is open (the advice cap not reached), the person's
-action is executed and is advice (`is_intervention`, as gym-hil logs it); the gate's own prompts raise a banner for
-`human_timeout` seconds. P pauses either (and a prompt's countdown); the gate's prompts pass the pacing policy first
+action is executed and is advice (`is_intervention`, as gym-hil logs it); the rule's own prompts raise a banner for
+`human_timeout` seconds. P pauses either (and a prompt's countdown); the rule's prompts pass the pacing policy first
 (qdp.engine.advice.pacing). Every prompt, paced one and take-over step goes to the advice log
 (qdp.engine.advice.log). Closing the window stops the run as SIGINT does (checkpoint, resumable).
 
@@ -198,7 +198,7 @@ class HumanAdvisor(Advisor):
     # ---- takeover: the env runs on ------------------------------------------------------------
     def _takeover(self, obs_np, agent_np, agent, asked: bool, may: bool):
         """One step of take-over pace: one advice-log row at most (the replay reads one per step): `takeover` if the
-        person steers where the gate asks or lets anyone, else for a gate prompt `paced` or `banner`."""
+        person steers where the rule asks or lets anyone, else for a rule's prompt `paced` or `banner`."""
         now, wall = time.monotonic(), time.time()
         mine, taking = self.input.action(), self.input.taking_over()
         if taking and (may or asked):

@@ -26,12 +26,12 @@ def build_rule(advice, seeds: tuple[int, ...], obs_dim: int, act_dim: int, thres
     """The query rule of AdviceConfig `advice` (None for `never`): its registered class built with the run's context
     (`td3`: the TD3Config, default the defaults) and, for a plugin rule, its settings (`plugin`: a RunConfig's
     `plugin` field, part -> {setting: value}; missing ones take their defaults)."""
-    if advice.gate == "never":
+    if advice.query_rule == "never":
         return None
     from qdp.config import TD3Config
 
-    part = plugins.get("rule", advice.gate)
-    values = plugins.plugin_settings(part, dict((plugin or {}).get(advice.gate, {})))
+    part = plugins.get("rule", advice.query_rule)
+    values = plugins.plugin_settings(part, dict((plugin or {}).get(advice.query_rule, {})))
     context = RuleContext(advice, plugins.settings_view(values), tuple(seeds), obs_dim, act_dim, device, threshold,
                           streams, td3 or TD3Config(), rng_chunk)
     return part.load()(context)
@@ -39,8 +39,8 @@ def build_rule(advice, seeds: tuple[int, ...], obs_dim: int, act_dim: int, thres
 
 def rule_logs(run_config) -> tuple[str, ...]:
     """The per-episode logs of the run's query rule (empty for `never`)."""
-    gate = run_config.advice.gate
-    return () if gate == "never" else tuple(plugins.get("rule", gate).load().logs)
+    rule = run_config.advice.query_rule
+    return () if rule == "never" else tuple(plugins.get("rule", rule).load().logs)
 
 
 class Advice:
@@ -73,7 +73,7 @@ class Advice:
         human advisor writes its log, how it gets the env's picture and at what rate (backends.load_advisor)."""
         advice, seeds = config.advice, config.seeds
         advisor, path = None, None
-        if advice.gate != "never":
+        if advice.query_rule != "never":
             advisor, advisor_streams, path = load_advisor(config, card, expert, obs_dim, act_dim, device, folder,
                                                           frame, render_fps)
             streams.update(advisor_streams)
@@ -104,12 +104,12 @@ class Advice:
         config, counters = self.config, self.counters
         inputs = self.inputs(obs, agent, critic, step, actor_action)
         ask = prompt = self.rule.ask(inputs)
-        if config.advice_budget is not None:  # advice so far (ended episodes + this one) below the cap
-            under_cap = self.advice_total_t + counters["advised"] < config.advice_budget
+        if config.advice_cap is not None:  # advice so far (ended episodes + this one) below the cap
+            under_cap = self.advice_total_t + counters["advised"] < config.advice_cap
             prompt = ask & under_cap
         if self.advisor.takes_over:  # a person may also act unasked, where the return gate is open, under the cap
             may = gates.return_gate(self.r_episode_t, self.threshold)
-            may = may & under_cap if config.advice_budget is not None else may
+            may = may & under_cap if config.advice_cap is not None else may
             advised_action, given = self.advisor(obs, agent, prompt, step, may)
             offered = prompt | may
         else:

@@ -1,4 +1,4 @@
-"""Query rules (`advice.gate`): when each seed asks for advice this step. A rule is a `QueryRule` subclass,
+"""Query rules (`advice.query_rule`): when each seed asks for advice this step. A rule is a `QueryRule` subclass,
 registered by name (qdp.plugins `register_rule`; the built-in ones below the same way), built once per run with a
 `RuleContext` and called each step with the step's `RuleInputs`. The pure tensor functions it may use are in
 qdp.engine.advice.gates. A rule decides only *when* to ask; the advice cap, the advisor chain, the min-gap rule and
