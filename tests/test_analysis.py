@@ -320,8 +320,36 @@ def test_a_point_s_name_moves_off_a_curve_that_runs_under_it(monkeypatch):
         plt.close(fig)
         return text.get_text(), text.xyann
 
-    assert name_with(curves=False) == ("QDP-HRL", (0, -9))  # under the point, the first slot
+    assert name_with(curves=False) == ("QDP-HRL", (0, -10))  # under the point, the first slot
     assert name_with(curves=True) == ("QDP-HRL", (0, 6))  # over it, clear of the line
+
+
+def test_crowded_names_do_not_cover_each_other_and_a_far_one_has_a_line_to_its_point():
+    """Seven long names on points a few points apart (the zoo's Pendulum frontier): each drawn box, measured as drawn,
+    clear of every other; a name placed past the second step away has a thin line back to its point."""
+    import matplotlib.pyplot as plt
+    from matplotlib.text import Text
+
+    from qdp.study import figures
+
+    fig, ax = plt.subplots(figsize=(5, 3))
+    ax.set_xlim(0, 100)
+    ax.set_ylim(0, 10)
+    names = ["random@hysteresis", "random@qdp-hrl", "qdp-hrl", "random@novelty", "random@risk", "random-p07",
+             "random-p20"]
+    figures._name_points(ax, [(n, 50 + 2 * i, 5.0, "C0") for i, n in enumerate(names)])
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [Text.get_window_extent(t, renderer).expanded(1, 1).padded(-1) for t in ax.texts]  # the text, not its line;
+    plt.close(fig)                                                                           # less a pixel of outline
+    assert len(boxes) == len(names)
+    overlaps = [(a.get_text(), b.get_text()) for i, (a, p) in enumerate(zip(ax.texts, boxes))
+                for b, q in list(zip(ax.texts, boxes))[i + 1:] if p.overlaps(q)]
+    assert overlaps == []
+    for text in ax.texts:
+        far = abs(text.xyann[1]) > 22 or (text.xyann[0] != 0 and abs(text.xyann[1]) > 6)
+        assert (text.arrow_patch is not None) == far, text.get_text()
+    assert any(text.arrow_patch is not None for text in ax.texts)  # seven names do crowd past the near slots
 
 
 def test_summary_final_return_is_the_trailing_average_of_the_raw_return():

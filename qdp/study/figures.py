@@ -332,11 +332,13 @@ def plot_final_scores(per_seed: pd.DataFrame, task: str, path: Path, readings, p
     _save(fig, path)
 
 
-LABEL_SLOTS = ((0, -9), (0, 6), (0, -17), (0, 14), (0, -25), (0, 22), ("right", -2), ("left", -2), (0, -33),
-               (0, 30), ("right", 6), ("left", 6), ("right", -10), ("left", -10))
-"""Where a point's name goes (its baseline's centre, in points from the point): under, over, a step and two further
-each way, beside it on the right and on the left, then (where many names crowd) a third step each way and a step
-above and below each side."""
+LABEL_SLOTS = ((0, -10), (0, 6), (0, -20), (0, 16), (0, -30), (0, 26), ("right", -2), ("left", -2), (0, -40),
+               (0, 36), ("right", 8), ("left", 8), ("right", -12), ("left", -12), (0, -50), (0, 46),
+               ("right", 18), ("left", 18), ("right", -22), ("left", -22), (0, -60), (0, 56))
+"""Where a point's name goes (its baseline's centre, in points from the point; rows 10 points apart, an 8-point
+name's height with its descent): under, over, a step and two further each way, beside it on the right and on the
+left, then (where many names crowd) a third step each way and a step above and below each side, then a fourth each
+way and two beside, then a fifth."""
 
 
 def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
@@ -358,11 +360,15 @@ def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
 def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size: float = 8,
                  marker: float = 3) -> None:
     """Name each (method, x, y, colour) point in small outlined text (`size` points), in the first of LABEL_SLOTS
-    whose box (0.56 `size` points a character wide and 1.1 `size` high, at 72 per inch) overlaps the fewest names
-    already placed, then covers the fewest segments of `curves` (each a sequence of (x, y) in data units) and of
-    their points but the one named (these grown by `marker` points)."""
+    whose box (the name as drawn, its descent included, in points) overlaps the fewest names already placed, then
+    covers the fewest segments of `curves` (each a sequence of (x, y) in data units) and of their points but the one
+    named (these grown by `marker` points). A name placed past the second row, or beside its point off its baseline,
+    gets a thin line back to the point."""
+    from matplotlib.font_manager import FontProperties
+
     ax.autoscale_view()
-    scale, char, height = ax.figure.dpi / 72, 0.56 * size, 1.1 * size
+    scale = ax.figure.dpi / 72
+    renderer, font = ax.figure.canvas.get_renderer(), FontProperties(size=size)
     segments, markers = [], []
     for curve in curves:
         points = [tuple(ax.transData.transform(point) / scale) for point in curve]
@@ -372,15 +378,20 @@ def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size
     for method, x, y, colour in named:
         name = METHOD_LABELS.get(method, method)
         px, py = ax.transData.transform((x, y)) / scale
-        half = char * len(name) / 2 + 1
+        width, height, descent = (v / scale for v in renderer.get_text_width_height_descent(name, font, ismath=False))
+        half = width / 2 + 1  # (+ the white outline)
         sides = {"right": half + 5, "left": -half - 5}
         offsets = [(sides.get(dx, dx), dy) for dx, dy in LABEL_SLOTS]
-        boxes = {(ox, oy): (px + ox - half, py + oy - 1, px + ox + half, py + oy + height) for ox, oy in offsets}
+        boxes = {(ox, oy): (px + ox - half, py + oy - descent, px + ox + half, py + oy + height - descent)
+                 for ox, oy in offsets}
         others = [point for point in markers if point != (px, py)]
         offset = min(boxes, key=lambda o: _covered(boxes[o], placed, segments, others, marker))  # first of equals
         placed.append(boxes[offset])
+        far = abs(offset[1]) > 22 or (abs(offset[0]) > 0 and abs(offset[1]) > 6)  # a thin line back to its point
         ax.annotate(name, (x, y), xytext=offset, textcoords="offset points", ha="center", fontsize=size,
-                    color=colour, zorder=4, path_effects=[patheffects.withStroke(linewidth=2, foreground="white")])
+                    color=colour, zorder=4, path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
+                    arrowprops=dict(arrowstyle="-", color=colour, lw=0.6, shrinkA=1, shrinkB=marker + 1,
+                                    alpha=0.7) if far else None)
 
 
 def _covered(box, placed, segments, markers, marker: float) -> tuple[int, int]:
