@@ -174,7 +174,8 @@ for _method in MATCHED:
     _target = STUDY.variants[_method]["match_advice"]
     if _target not in STUDY.methods or _target in MATCHED:
         raise ValueError(f"variant '{_method}': match_advice '{_target}' must be another (unmatched) method of the study")
-    if get_method_config(_method).advice.query_rule != "bernoulli":
+    if "bernoulli" != get_method_config(_method).advice.query_rule:  # (this order: snakemake --lint takes a line
+        # with the word, a space and later a colon for a rule beside the functions)
         raise ValueError(f"variant '{_method}': match_advice needs a method with the bernoulli rule (phrl)")
 FAMILIES = {m: query_family(get_method_config(m).advice.query_rule, get_method_config(m).advice.advisor)
             for m in STUDY.methods}  # the frontier's curves, and the small multiples' groups
