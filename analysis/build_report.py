@@ -17,9 +17,10 @@ figures = {Path(p).stem: Path(p) for p in sm.input.figures}
 captions = {p.stem: " ".join(p.read_text().split()) for p in Path(sm.params.captions).glob("*.rst")}
 experts = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.experts)}
 randoms = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.randoms)}
-# the report's own outputs (and the DAG's logs) are rewritten by the very run that builds it: not a modified input
+# reports (this one's own outputs are rewritten by the very run that builds it, another study's are no input of it)
+# and the DAG's logs: not a modified input
 meta = {"config": dict(sm.params.config), "versions": package_versions(),
-        "git": git_revision(ignore=(f"reports/{sm.params.profile}", "logs"))}
+        "git": git_revision(ignore=("reports", "logs"))}
 # provenance from each cell's own config.json (written beside its logs; not a DAG input: a cell's logs are)
 cells = {t: {m: [json.load(open(p)) if Path(p).is_file() else {} for p in paths] for m, paths in methods.items()}
          for t, methods in dict(sm.params.cells).items()}
