@@ -159,7 +159,10 @@ def register_method(name: str, delta: dict[str, object], *, label: str | None = 
         raise ConfigError(f"method '{name}': its delta must be a dict of config keys to values, got {delta!r}")
     if "method" in delta:
         raise ConfigError(f"method '{name}': a delta can not set 'method' itself")
-    _register("method", name, dict(delta), doc, label=label or name, replace=replace)
+    from qdp.config import ALIASES  # (a key by an old name, e.g. advice.gate, is kept under today's)
+
+    _register("method", name, {ALIASES.get(k, k): v for k, v in delta.items()}, doc, label=label or name,
+              replace=replace)
 
 
 def parts(kind: str) -> dict[str, Part]:

@@ -228,3 +228,11 @@ def test_the_report_says_what_a_plugin_method_is():
     assert "<dt>AIM-HRL</dt><dd>TD3 that asks the expert by the rule &#x27;aim&#x27;: AIM (ICML 2025): ask where a " \
            "learned proxy" in words and "(registered by qdp-aim)" in words
     assert "AIM-HRL&#x27;s advice path; with plugin.aim.delta=0.2." in words
+
+
+def test_a_method_registered_under_an_old_key_name_keeps_it_under_today_s(monkeypatch):
+    monkeypatch.setitem(plugins._PARTS, "method", dict(plugins._PARTS["method"]))  # (registered for this test only)
+    qdp.register_method("old-style", {"advice.gate": "bernoulli", "advice.advice_budget": 5})
+    assert plugins.methods()["old-style"] == {"advice.query_rule": "bernoulli", "advice.advice_cap": 5}
+    config = make_config({"method": "old-style"})
+    assert config.advice.query_rule == "bernoulli" and config.advice.advice_cap == 5
