@@ -15,6 +15,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from qdp import plugins
+from qdp.aliases import ALIASES, RENAMED
 from qdp.errors import ConfigError
 from qdp.overrides import build, coerce, field_types, nest
 from qdp.validation import validate
@@ -239,14 +240,6 @@ def flat_keys(cls=RunConfig, prefix: str = "") -> dict[str, object]:
         else:
             out[f"{prefix}{name}"] = tp
     return out
-
-
-RENAMED = {"advice.gate": "advice.query_rule", "advice.advice_budget": "advice.advice_cap"}
-"""Keys renamed since runs were first recorded (old name -> today's): a record or a checkpoint that names the old
-key reads as today's (`upgrade`), an override that names it is taken as today's (`ALIASES`)."""
-ALIASES = {"advice.rule": "advice.query_rule", **RENAMED}
-"""Other names of a key: its old names (`RENAMED`) and `advice.rule`, the query rule's name in the zoo's first
-configs."""
 
 
 def upgrade(config: dict) -> dict:

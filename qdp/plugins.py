@@ -22,6 +22,7 @@ import sys
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 
+from qdp.aliases import ALIASES
 from qdp.errors import ConfigError
 
 KINDS = {"rule": "qdp.rules", "advisor": "qdp.advisors", "method": "qdp.methods"}
@@ -159,10 +160,8 @@ def register_method(name: str, delta: dict[str, object], *, label: str | None = 
         raise ConfigError(f"method '{name}': its delta must be a dict of config keys to values, got {delta!r}")
     if "method" in delta:
         raise ConfigError(f"method '{name}': a delta can not set 'method' itself")
-    from qdp.config import ALIASES  # (a key by an old name, e.g. advice.gate, is kept under today's)
-
     _register("method", name, {ALIASES.get(k, k): v for k, v in delta.items()}, doc, label=label or name,
-              replace=replace)
+              replace=replace)  # (a key by an old name, e.g. advice.gate, is kept under today's)
 
 
 def parts(kind: str) -> dict[str, Part]:
