@@ -20,6 +20,7 @@ import pandas as pd
 from qdp import runfiles as files
 from qdp.config import make_config, upgrade
 from qdp.errors import ConfigError
+from qdp.exports import FORMATS
 
 RUN_FILES = {"episodes": files.EPISODES, "evals": files.EVALS, "eval_returns": files.EVAL_RETURNS}
 """The per-seed logs `load_runs` reads (qdp.engine.runlog holds their columns)."""
@@ -199,37 +200,20 @@ def _record(seed_dir: Path) -> dict:
     return record
 
 
-def export(folder: str | Path, out: str | Path, format: str = "rliable") -> Path:
-    """Write the runs under `folder` for another library. `rliable`: an .npz whose array `<method>` is rliable's
-    score matrix (seeds, tasks) of each seed's last evaluation (mean raw return), with `tasks` and `methods` naming
-    the axes and `curve_<method>` (seeds, tasks, evaluations) the evaluations at the env steps in
-    `steps_<task>`; every method must have the same seeds on every task (rliable's matrices are full)."""
-    import numpy as np
+def export(folder: str | Path, out: str | Path, format: str = "rliable", entity: str = "qdp",
+           project: str | None = None) -> Path:
+    """Write the runs under `folder` for another library (qdp.exports holds the formats). `rliable`: an .npz of
+    rliable's score matrices (seeds, tasks) per method and the evaluation curves; every method must have the same
+    seeds on every task. `openrlbenchmark`: its offline dataset under out/<entity>/<project>/ (project: the
+    folder's name by default), which `python -m openrlbenchmark.rlops --offline --scan-history` reads when `out` is
+    openrlbenchmark's own `dataset` folder (docs/python_api.md). Returns what it wrote."""
+    from qdp import exports
 
-    if format != "rliable":
-        raise ConfigError(f"unknown export format '{format}'; known: rliable")
+    if format not in FORMATS:
+        raise ConfigError(f"unknown export format '{format}'; known: {', '.join(FORMATS)}")
     runs = load_runs(folder)
-    if runs.evals.empty:
-        raise ConfigError(f"{folder}: its runs hold no evaluations (evals.csv) to export")
-    evals = runs.evals
-    tasks, methods = sorted(evals["task"].unique()), sorted(evals["method"].unique())
-    arrays = {"tasks": np.array(tasks), "methods": np.array(methods)}
-    for method in methods:
-        mine = evals[evals["method"] == method]
-        seeds = {task: sorted(mine[mine["task"] == task]["seed"].unique()) for task in tasks}
-        if len({tuple(s) for s in seeds.values()}) != 1:
-            raise ConfigError(f"method {method} has other seeds on other tasks ({seeds}); rliable needs the same "
-                              "seeds on every task")
-        curves = mine.pivot_table(index=["seed", "step"], columns="task", values="return_raw_mean")
-        steps = {task: sorted(mine[mine["task"] == task]["step"].unique()) for task in tasks}
-        if len({len(s) for s in steps.values()}) == 1:  # the same number of evaluations on every task
-            arrays[f"curve_{method}"] = np.stack([
-                np.stack([curves.loc[seed][task].dropna().to_numpy() for task in tasks]) for seed in seeds[tasks[0]]])
-        last = mine.sort_values("step").groupby(["seed", "task"])["return_raw_mean"].last().unstack("task")
-        arrays[method] = last[tasks].to_numpy()
-        for task in tasks:
-            arrays[f"steps_{task}"] = np.array(steps[task])
-    out = Path(out) if str(out).endswith(".npz") else Path(f"{out}.npz")  # (what np.savez would name it)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(out, **arrays)
-    return out
+    if format == "rliable":
+        if runs.evals.empty:
+            raise ConfigError(f"{folder}: its runs hold no evaluations (evals.csv) to export")
+        return exports.rliable(runs, Path(out))
+    return exports.openrlbenchmark(runs, Path(out), entity, project or Path(folder).resolve().name)

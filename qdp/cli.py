@@ -12,6 +12,7 @@ from pathlib import Path
 
 from qdp.config import ALIASES, RENAMED, flat_keys, make_config
 from qdp.errors import ConfigError
+from qdp.exports import FORMATS
 from qdp.overrides import parse_sets
 from qdp.runfiles import CHECKPOINT_EVERY, RECORD_EVAL_SEED
 
@@ -143,7 +144,7 @@ def cmd_evaluate(args) -> int:
 def cmd_export(args) -> int:
     from qdp.api import export
 
-    print(f"wrote {export(args.folder, args.out, args.format)}")
+    print(f"wrote {export(args.folder, args.out, args.format, args.entity, args.project)}")
     return 0
 
 
@@ -305,10 +306,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("tasks", help="list the task cards")
     p.set_defaults(func=cmd_tasks)
-    p = sub.add_parser("export", help="write runs for another library (rliable's score matrices)")
+    p = sub.add_parser("export", help="write runs for another library (rliable's score matrices, openrlbenchmark's "
+                                      "offline dataset)")
     p.add_argument("folder", help="a run's --out, a method's folder or a study's results tree")
-    p.add_argument("--format", default="rliable", choices=["rliable"])
-    p.add_argument("--out", required=True, help="the file to write (.npz)")
+    p.add_argument("--format", default="rliable", choices=FORMATS)
+    p.add_argument("--out", required=True, help="rliable: the file to write (.npz); openrlbenchmark: the dataset "
+                                                "folder (openrlbenchmark's own, for its rlops command)")
+    p.add_argument("--entity", default="qdp", help="openrlbenchmark: the W&B entity the runs are filed under")
+    p.add_argument("--project", default=None, help="openrlbenchmark: the project (default: the folder's name)")
     p.set_defaults(func=cmd_export)
     p = sub.add_parser("keys", help="list every config key with its default and meaning")
     p.add_argument("--markdown", action="store_true",

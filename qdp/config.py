@@ -167,6 +167,11 @@ class LogConfig:
     tensorboard: str | None = field(default=None, metadata=EXECUTION)
     """A folder for TensorBoard event files (DIR/<task>/<method>/seed<k>/: episodes.csv's and evals.csv's columns
     as scalars at the env step); None: none. Needs the tensorboard package."""
+    wandb: str | None = field(default=None, metadata=EXECUTION)
+    """A folder for offline W&B runs (DIR/wandb/offline-run-*/, one per seed: the same columns against
+    `global_step`; `wandb sync` uploads them); None: none. Needs the wandb package."""
+    wandb_project: str = field(default="qdp", metadata=EXECUTION)
+    """The W&B project the offline runs belong to (where `wandb sync` puts them)."""
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ class RunLifecycle:
             self.advice.start()
             for k in range(self.E):
                 self.env_group.reset(k, 0)
-        self.loggers = RunLoggers(self.config, resume_step=self.step + 1 if self.step else None)
+        self.loggers = RunLoggers(self.config, resume_step=self.step + 1 if self.step else None, out=self.dir.out)
 
     def save_checkpoint(self) -> None:
         self.wall_offset = self._wall()
@@ -58,6 +58,7 @@ class RunLifecycle:
         save_actors(self.learner.actor, [seed_dir(self.partial, s) / POLICY for s in seeds], self.card.id,
                     self.obs_dim, self.act_dim, self.config.td3.hidden,
                     [{"seed": s, "steps": self.step, "method": self.config.method} for s in seeds])
+        self.loggers.flush()  # (the rows after the last checkpoint are final now)
         self.dir.publish()
 
     def close(self) -> None:
