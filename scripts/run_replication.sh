@@ -216,8 +216,8 @@ for task in "${tasks[@]}"; do
         commit_finished "$task"
         continue
     fi
-    # seed groups whose checkpoint waits here (same machine) run first, JOBS at a time, the furthest on first:
-    # so they finish (and are committed) first
+    # seed groups whose checkpoint waits here (same machine) are the call's prioritised cells (instead of FIRST's),
+    # the furthest on first: they start first and finish (and are committed) first, and no core waits for them
     mapfile -t resumed < <(for method in $wanted; do
         while read -r -a group; do
             committed "${group[@]}" && continue
@@ -228,19 +228,10 @@ for task in "${tasks[@]}"; do
             echo "${step:-0} ${group[*]}"
         done < <(cells "$task" "$method")
     done | sort -rn | cut -d' ' -f2-)
-    # (whole batches of JOBS alone; fewer than JOBS left join the last call as its prioritised cells, so no core
-    # waits for them to finish)
-    jobs=${JOBS:-2} whole=$(( ${#resumed[@]} / ${JOBS:-2} * ${JOBS:-2} ))
-    for ((i = 0; i < whole; i += jobs)); do
-        batch=$(printf '%s\n' "${resumed[@]:i:jobs}" | paste -sd' ')
-        echo "run_replication: $task: from their checkpoints first: $batch ($(date -u +%H:%M))"
-        # shellcheck disable=SC2086  # (cell paths hold no spaces)
-        run_cells "$task" $batch
-    done
-    if [ "$whole" -lt ${#resumed[@]} ]; then
+    if [ ${#resumed[@]} -gt 0 ]; then
         # shellcheck disable=SC2206  # (cell paths hold no spaces)
-        left=(${resumed[@]:whole})
-        echo "run_replication: $task: from their checkpoints first, beside the others: ${left[*]} ($(date -u +%H:%M))"
+        left=(${resumed[@]})
+        echo "run_replication: $task: from their checkpoints first: ${left[*]} ($(date -u +%H:%M))"
         first=(--prioritize "${left[@]}")
     fi
     run_cells "$task" "${first[@]}" -- "${targets[@]}"
