@@ -103,6 +103,19 @@ def test_an_expert_far_above_the_curves_is_a_legend_entry_not_a_squeezed_axis(tm
     assert ax.get_ylim()[1] < 10 and not ax.texts  # the axis fits the curves; no note under the legend
 
 
+def test_the_reward_figures_against_episodes_and_env_steps_have_titles_that_tell_them_apart(tmp_path, monkeypatch):
+    from qdp.study import figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    table = pd.concat([episodes("td3", s, [-1, 1, 1], [0, 0, 0]) for s in (0, 1)])
+    for x in ("episode", "step"):
+        figures.plot_reward(table, "pendulum", tmp_path / "r.png", window=2, x=x)
+    titles = [fig._suptitle.get_text() for fig in drawn]
+    assert titles == ["Pendulum: reward (mean and 95% CI over 2 seeds each)",
+                      "Pendulum: reward against env steps (mean and 95% CI over 2 seeds each)"]
+
+
 ZOO = ["td3", "qdp-hrl", "qdp-cap-low", "qdp-cap-high", "random-p02", "random-p07", "random-p20", "novelty", "risk",
        "hysteresis", "always", "random@qdp-hrl", "random@novelty", "random@risk", "random@hysteresis"]
 ZOO_FAMILIES = {"td3": "no advice", "qdp-hrl": "qdp", "qdp-cap-low": "qdp", "qdp-cap-high": "qdp",

@@ -172,7 +172,8 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
         _key(ax, cell)
     cells[0][0].set_ylabel(f"return ({window}-episode average)")
     over = f"{seeds.iloc[0]} seeds each" if same else "seeds"
-    fig.suptitle(f"{_name(task)}: reward (mean and 95% CI over {over})", fontsize=10)
+    against = "" if x == "episode" else " against env steps"  # (the page shows both: titles that tell them apart)
+    fig.suptitle(f"{_name(task)}: reward{against} (mean and 95% CI over {over})", fontsize=10)
     _save(fig, path)
 
 
