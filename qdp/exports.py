@@ -7,8 +7,9 @@ import hashlib
 import json
 from pathlib import Path
 
-from qdp import runfiles as files
+from qdp import runfiles
 from qdp.errors import ConfigError
+from qdp.files import atomic_write, write_json
 
 FORMATS = ("rliable", "openrlbenchmark")
 """What `qdp export --format` writes."""
@@ -72,17 +73,18 @@ def openrlbenchmark(runs, out: Path, entity: str, project: str) -> Path:
         db.create_tables([OfflineRun, Tag, OfflineRunTag])
         for (run_folder, task, method, seed), episodes in runs.episodes.groupby(["run", "task", "method", "seed"]):
             evals = runs.evals[runs.evals["run"] == run_folder] if not runs.evals.empty else runs.evals
-            record = json.loads((Path(run_folder) / files.RECORD).read_text())
+            record = json.loads((Path(run_folder) / runfiles.RECORD).read_text())
             where = hashlib.sha1(str(Path(run_folder).resolve()).encode()).hexdigest()[:6]  # (two studies' seed 0)
             run_id = f"{task}-{method}-seed{seed}-{where}"
-            config = {"env_id": task, "gym_id": record.get("task_card", {}).get("make", task), "exp_name": method,
-                      "seed": int(seed), **flat(runs.configs[run_folder])}
+            config = {**flat(runs.configs[run_folder]), "env_id": task, "exp_name": method, "seed": int(seed),
+                      "gym_id": record.get("task_card", {}).get("make", task)}
             attrs = {"id": run_id, "name": f"{task}/{method}/seed{seed}", "state": "finished", "url": "",
                      "path": [entity, project, run_id], "project": project, "entity": entity, "config": config}
             (folder / run_id).mkdir(exist_ok=True)
-            (folder / run_id / "run.json").write_text(json.dumps(
-                {**attrs, "tags": [], "user": {"username": entity, "name": entity}}))
-            run_table(episodes, evals).to_csv(folder / run_id / "run_df.csv")
+            user = {"username": entity, "name": entity}
+            write_json(folder / run_id / "run.json", {**attrs, "tags": [], "user": user})
+            table = run_table(episodes, evals)
+            atomic_write(folder / run_id / "run_df.csv", table.to_csv)
             OfflineRun.delete().where(OfflineRun.id == run_id).execute()
             OfflineRun.create(username=entity, **attrs)
     db.close()
