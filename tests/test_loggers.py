@@ -177,8 +177,10 @@ def test_the_openrlbenchmark_export_is_read_by_its_rlops_command(two_methods, tm
 
     from qdp.cli import main
 
-    assert main(["export", str(two_methods), "--format", "openrlbenchmark", "--out", str(tmp_path / "dataset")]) == 0
-    assert main(["export", str(two_methods), "--format", "openrlbenchmark", "--out", str(tmp_path / "dataset")]) == 0
+    export = ["export", str(two_methods), "--format", "openrlbenchmark", "--out", str(tmp_path / "dataset")]
+    assert main(export) == 0 and main(export) == 0
+    with sqlite3.connect(tmp_path / "dataset" / "qdp" / "mystudy" / "offline.sqlite") as db:  # (before rlops: it
+        assert db.execute("select count(*) from offlinerun").fetchone() == (4,)  # rewrites the rows it reads)
     point_at_dataset = ("import runpy, sys, openrlbenchmark; openrlbenchmark.__path__.insert(0, sys.argv.pop(1)); "
                         "sys.argv[0] = 'rlops'; runpy.run_module('openrlbenchmark.rlops', run_name='__main__')")
     subprocess.run([sys.executable, "-c", point_at_dataset, str(tmp_path), "--offline", "--scan-history",
@@ -193,5 +195,3 @@ def test_the_openrlbenchmark_export_is_read_by_its_rlops_command(two_methods, tm
             lambda r: r.tail(100).mean())
         expected = f"{per_seed.mean():.2f} ± {per_seed.std(ddof=0):.2f}"
         assert table.loc["pendulum", f"qdp/mystudy/{method} ({{}})"] == expected
-    with sqlite3.connect(tmp_path / "dataset" / "qdp" / "mystudy" / "offline.sqlite") as db:
-        assert db.execute("select count(*) from offlinerun").fetchone() == (4,)  # exported again: replaced
