@@ -200,20 +200,22 @@ def _record(seed_dir: Path) -> dict:
     return record
 
 
-def export(folder: str | Path, out: str | Path, format: str = "rliable", entity: str = "qdp",
+def export(folder: str | Path, out: str | Path | None = None, format: str = "rliable", entity: str = "qdp",
            project: str | None = None) -> Path:
-    """Write the runs under `folder` for another library (qdp.exports holds the formats). `rliable`: an .npz of
-    rliable's score matrices (seeds, tasks) per method and the evaluation curves; every method must have the same
+    """Write the runs under `folder` for another library (qdp.exports holds the formats). `rliable`: an .npz (`out`)
+    of rliable's score matrices (seeds, tasks) per method and the evaluation curves; every method must have the same
     seeds on every task. `openrlbenchmark`: its offline dataset under out/<entity>/<project>/ (project: the
-    folder's name by default), which `python -m openrlbenchmark.rlops --offline --scan-history` reads when `out` is
-    openrlbenchmark's own `dataset` folder (docs/python_api.md). Returns what it wrote."""
+    folder's name by default; out: openrlbenchmark's own `dataset` folder by default, where `python -m
+    openrlbenchmark.rlops --offline --scan-history` reads it; docs/python_api.md). Returns what it wrote."""
     from qdp import exports
 
     if format not in FORMATS:
         raise ConfigError(f"unknown export format '{format}'; known: {', '.join(FORMATS)}")
+    if format == "rliable" and out is None:
+        raise ConfigError("the rliable export needs the file to write (--out FILE.npz)")
     runs = load_runs(folder)
     if format == "rliable":
         if runs.evals.empty:
             raise ConfigError(f"{folder}: its runs hold no evaluations (evals.csv) to export")
         return exports.rliable(runs, Path(out))
-    return exports.openrlbenchmark(runs, Path(out), entity, project or Path(folder).resolve().name)
+    return exports.openrlbenchmark(runs, out, entity, project or Path(folder).resolve().name)

@@ -310,8 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
                                       "offline dataset)")
     p.add_argument("folder", help="a run's --out, a method's folder or a study's results tree")
     p.add_argument("--format", default="rliable", choices=FORMATS)
-    p.add_argument("--out", required=True, help="rliable: the file to write (.npz); openrlbenchmark: the dataset "
-                                                "folder (openrlbenchmark's own, for its rlops command)")
+    p.add_argument("--out", default=None, help="rliable: the file to write (.npz); openrlbenchmark: the dataset "
+                                               "folder (default: openrlbenchmark's own, where its rlops reads)")
     p.add_argument("--entity", default="qdp", help="openrlbenchmark: the W&B entity the runs are filed under")
     p.add_argument("--project", default=None, help="openrlbenchmark: the project (default: the folder's name)")
     p.set_defaults(func=cmd_export)

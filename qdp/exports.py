@@ -54,18 +54,20 @@ def rliable(runs, out: Path) -> Path:
     return out
 
 
-def openrlbenchmark(runs, out: Path, entity: str, project: str) -> Path:
-    """openrlbenchmark's offline dataset under out/<entity>/<project>/: `offline.sqlite` (its run table, written
+def openrlbenchmark(runs, out: Path | None, entity: str, project: str) -> Path:
+    """openrlbenchmark's offline dataset under out/<entity>/<project>/ (out None: openrlbenchmark's own `dataset`
+    folder, the one its `rlops --offline` command reads): `offline.sqlite` (its run table, written
     with openrlbenchmark's own models) and per seed a folder <run id>/ with `run.json` and `run_df.csv` (the
     episodes and evaluations against `global_step`). A run's config holds `env_id` (the task's name here),
     `gym_id`, `exp_name` (the method), `seed` and the recorded config; exporting again replaces the runs."""
     try:
+        import openrlbenchmark as orb
         import peewee
         from openrlbenchmark.offline_db import OfflineRun, OfflineRunTag, Tag, database_proxy
     except ImportError:
         raise ConfigError("the openrlbenchmark export needs openrlbenchmark: pip install openrlbenchmark==0.3.1 "
                           "(or the project's [log] extra)") from None
-    folder = Path(out) / entity / project
+    folder = (Path(orb.__path__[0]) / "dataset" if out is None else Path(out)) / entity / project
     folder.mkdir(parents=True, exist_ok=True)
     db = peewee.SqliteDatabase(str(folder / "offline.sqlite"))
     database_proxy.initialize(db)

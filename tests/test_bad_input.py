@@ -154,6 +154,7 @@ CASES = {
     "evaluate --json folder": (lambda t: ["evaluate", "--task", "pendulum", "--policy", _policy(t), "--json", t],
                                ["is a folder"]),
     "status of a missing study": (lambda t: ["status", t / "nope.yaml"], ["no study config at"]),
+    "rliable export without --out": (lambda t: ["export", t], ["the rliable export needs the file to write"]),
     # issue 33: tracebacks and silent acceptances of round three, each one line now
     "huge buffer": (lambda t: ["train", "--task", "pendulum", "--method", "td3", "--total-steps", 10**15, "--out",
                                t / "o", *SMALL, "td3.buffer_size=1000000000000000"],

@@ -168,16 +168,19 @@ def test_the_rliable_export_is_read_by_rliable(two_methods, tmp_path):
 
 @pytest.mark.skipif(importlib.util.find_spec("openrlbenchmark") is None,
                     reason="openrlbenchmark not installed (the [test] extra installs it)")
-def test_the_openrlbenchmark_export_is_read_by_its_rlops_command(two_methods, tmp_path):
+def test_the_openrlbenchmark_export_is_read_by_its_rlops_command(two_methods, tmp_path, monkeypatch):
     """openrlbenchmark's own command, offline, reads the export from its dataset folder (here pointed at a
     temporary one) and prints each method's return as we compute it: the mean over seeds of each seed's last 100
     episodes, ± their population std."""
     import subprocess
     import sys
 
+    import openrlbenchmark
+
     from qdp.cli import main
 
-    export = ["export", str(two_methods), "--format", "openrlbenchmark", "--out", str(tmp_path / "dataset")]
+    monkeypatch.setattr(openrlbenchmark, "__path__", [str(tmp_path), *openrlbenchmark.__path__])  # dataset: tmp/
+    export = ["export", str(two_methods), "--format", "openrlbenchmark"]  # (no --out: openrlbenchmark's folder)
     assert main(export) == 0 and main(export) == 0
     with sqlite3.connect(tmp_path / "dataset" / "qdp" / "mystudy" / "offline.sqlite") as db:  # (before rlops: it
         assert db.execute("select count(*) from offlinerun").fetchone() == (4,)  # rewrites the rows it reads)
