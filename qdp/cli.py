@@ -10,7 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from qdp.config import ALIASES, RENAMED, flat_keys, make_config
+from qdp.aliases import ALIASES, RENAMED
+from qdp.config import flat_keys, make_config
 from qdp.errors import ConfigError
 from qdp.exports import FORMATS
 from qdp.overrides import parse_sets

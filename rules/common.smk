@@ -4,7 +4,8 @@ from pathlib import Path
 
 from qdp import expert_check, plugins
 from qdp import runfiles as files
-from qdp.config import ALIASES, make_config
+from qdp.aliases import ALIASES
+from qdp.config import make_config
 from qdp.errors import ConfigError
 from qdp.tasks import get_card as load_task_card
 from qdp.study.design import StudyConfig
