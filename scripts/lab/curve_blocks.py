@@ -17,7 +17,7 @@ import pandas as pd
 from qdp import runfiles
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-parser.add_argument("seed_folder", type=Path, help="a seed<k>/ folder with episodes.csv and evals.csv")
+parser.add_argument("seed_folder", type=Path, help=f"a seed<k>/ folder with {runfiles.EPISODES} and {runfiles.EVALS}")
 parser.add_argument("--block", type=int, default=50_000, help="env steps per block")
 args = parser.parse_args()
 
