@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from qdp.provenance import git_revision, package_versions
+from qdp.provenance import git_changes, git_revision, package_versions
 from qdp.study.claims_table import follow_up_rows
 from qdp.study.report import build
 
@@ -19,8 +19,9 @@ experts = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.exper
 randoms = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.randoms)}
 # reports (this one's own outputs are rewritten by the very run that builds it, another study's are no input of it)
 # and the DAG's logs: not a modified input
+changes = git_changes(ignore=("reports", "logs")) or []
 meta = {"config": dict(sm.params.config), "versions": package_versions(),
-        "git": git_revision(ignore=("reports", "logs"))}
+        "git": git_revision(ignore=("reports", "logs"), changes=changes), "git_changes": changes}
 # provenance from each cell's own config.json (written beside its logs; not a DAG input: a cell's logs are)
 cells = {t: {m: [json.load(open(p)) if Path(p).is_file() else {} for p in paths] for m, paths in methods.items()}
          for t, methods in dict(sm.params.cells).items()}

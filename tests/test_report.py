@@ -7,7 +7,7 @@ import pytest
 
 from conftest import png_header
 from qdp.study.html_tables import number
-from qdp.study.report import build
+from qdp.study.report import build, changed_folders
 
 
 def claims():
@@ -143,6 +143,14 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
     build(named, "p", ["pendulum"], {}, {}, {"claims": claims()}, {}, {"git": "ffff"},
           cells={"pendulum": {"td3": [record | {"git": "1234567890ab-dirty", "git_changes": ["qdp/engine/td3.py"]}]}})
     assert "the paths changed are named): pendulum/td3 (qdp/engine/td3.py)" in named.read_text()
+    own = tmp_path / "own.html"
+    changes = [f"results/replication/walker2d/{m}/seed{k}/episodes.csv" for m in ("td3", "phrl") for k in range(3)]
+    build(own, "p", ["pendulum"], {}, {}, {"claims": claims()}, {},
+          {"git": "ffff-dirty", "git_changes": [*changes, "results/replication/pendulum/td3/config.json", "qdp/x.py"]},
+          cells={"pendulum": {"td3": [record]}})
+    assert ("built from a modified tree</b> (uncommitted changes in qdp/x.py, results/replication/pendulum, "
+            "results/replication/walker2d: its tables match no commit as it stands)") in own.read_text()
+    assert changed_folders([f"f{k}.py" for k in range(8)]) == "f0.py, f1.py, f2.py, f3.py, f4.py, f5.py and 2 more"
 
 
 def test_number_formats():

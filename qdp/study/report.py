@@ -123,6 +123,14 @@ def provenance(cells: dict[str, dict[str, list[dict]]], meta: dict) -> str:
             f"<table><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>")
 
 
+def changed_folders(paths: list[str], shown: int = 6) -> str:
+    """Modified paths as a reader takes them in: a run's files as its study/task folder (results/<study>/<task>),
+    other paths as they are; at most `shown`, then how many more."""
+    folders = sorted({"/".join(p.split("/")[:3]) if p.startswith("results/") else p for p in paths})
+    more = f" and {len(folders) - shown} more" if len(folders) > shown else ""
+    return ", ".join(folders[:shown]) + more
+
+
 def modified_tree_warning(meta: dict, cells: dict) -> str:
     """A first-lines warning where the report or any cell was built from a modified tree ('-dirty'), with the
     modified paths where the cells' records name them (`git_changes`; older records do not)."""
@@ -136,8 +144,9 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
                 dirty.append(f"{task}/{method} ({said_paths})")
     said = []
     if str(meta.get("git", "")).endswith("-dirty"):
-        said.append("this report was <b>built from a modified tree</b> (uncommitted changes: its tables may not "
-                    "match any commit)")
+        where = changed_folders(meta.get("git_changes") or [])
+        said.append("this report was <b>built from a modified tree</b> (uncommitted changes"
+                    + (f" in {html.escape(where)}" if where else "") + ": its tables match no commit as it stands)")
     if dirty:
         said.append(f"cells trained from a modified tree (code that differed from its recorded commit, so the commit "
                     f"alone may not reproduce them; the paths changed are named): {html.escape(', '.join(dirty))}")
