@@ -146,7 +146,8 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
     if str(meta.get("git", "")).endswith("-dirty"):
         where = changed_folders(meta.get("git_changes") or [])
         said.append("this report was <b>built from a modified tree</b> (uncommitted changes"
-                    + (f" in {html.escape(where)}" if where else "") + ": its tables match no commit as it stands)")
+                    + (f" in {html.escape(where)}" if where else "")
+                    + ": no commit holds what its tables were computed from)")
     if dirty:
         said.append(f"cells trained from a modified tree (code that differed from its recorded commit, so the commit "
                     f"alone may not reproduce them; the paths changed are named): {html.escape(', '.join(dirty))}")
