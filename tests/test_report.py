@@ -149,7 +149,8 @@ def test_a_report_from_a_modified_tree_says_so_first_and_cells_name_their_commit
           {"git": "ffff-dirty", "git_changes": [*changes, "results/replication/pendulum/td3/config.json", "qdp/x.py"]},
           cells={"pendulum": {"td3": [record]}})
     assert ("built from a modified tree</b> (uncommitted changes in qdp/x.py, results/replication/pendulum, "
-            "results/replication/walker2d: no commit holds what its tables were computed from)") in own.read_text()
+            "results/replication/walker2d: no single commit holds all its tables were computed from)"
+            ) in own.read_text()
     assert changed_folders([f"f{k}.py" for k in range(8)]) == "f0.py, f1.py, f2.py, f3.py, f4.py, f5.py and 2 more"
 
 

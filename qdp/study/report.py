@@ -147,7 +147,7 @@ def modified_tree_warning(meta: dict, cells: dict) -> str:
         where = changed_folders(meta.get("git_changes") or [])
         said.append("this report was <b>built from a modified tree</b> (uncommitted changes"
                     + (f" in {html.escape(where)}" if where else "")
-                    + ": no commit holds what its tables were computed from)")
+                    + ": no single commit holds all its tables were computed from)")
     if dirty:
         said.append(f"cells trained from a modified tree (code that differed from its recorded commit, so the commit "
                     f"alone may not reproduce them; the paths changed are named): {html.escape(', '.join(dirty))}")
