@@ -32,6 +32,7 @@ rule plot_success:
         report(f"{REPORTS}/figures/{{task}}_success.png", caption="captions/success.rst", category="Per task"),
     params:
         methods=STUDY.methods,
+        plan=PLAN,
         seeds=lambda w: list(STUDY.seeds_of(w.task)),
     log:
         f"logs/{STUDY_NAME}/plot_success_{{task}}.log",

@@ -1,5 +1,7 @@
 """Curves and summaries from logs, on hand-made tables; figures render from them."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -191,7 +193,7 @@ def test_figures_keep_to_eight_lines_a_panel_legends_at_nine_points_and_the_page
         figures.plot_reward(table, "lunarlander", tmp_path / "r.png", experts, window=2, plan=plan)
         figures.plot_suggestions(table, "lunarlander", tmp_path / "g.png", plan=plan)
         figures.plot_return_vs_advice(table, "lunarlander", tmp_path / "a.png", window=2, plan=plan)
-        figures.plot_success(table, "lunarlander", tmp_path / "s.png")
+        figures.plot_success(table, "lunarlander", tmp_path / "s.png", plan=plan)
         profile = {m: [1.0, 0.5] for m in methods}
         figures.plot_performance_profile(profile, [0.0, 1.0], tmp_path / "p.png", plan=plan)
         curves = pd.DataFrame([{"method": m, "step": x, "value": 0.5, "ci_low": 0.4, "ci_high": 0.6}
@@ -222,6 +224,11 @@ def test_figures_keep_to_eight_lines_a_panel_legends_at_nine_points_and_the_page
     assert "LunarLander" in reward.texts[0].get_text() and "2 seeds each" in reward.texts[0].get_text()
     colours = {line.get_label(): line.get_color() for ax in reward.axes for line in ax.get_lines()}
     assert colours["TD3"] == "#1f77b4" and colours["random@novelty"] != colours["novelty"]
+    success = next(fig for fig, path in drawn[16 // 2:] if path.name == "s.png")  # the paper's methods' study
+    medians = [line.get_color() for line in success.axes[0].get_lines() if line.get_linewidth() == 2]
+    paper = figure_plan(["td3", "qdp-hrl", "phrl", "qdp-subhrl", "phrl-matched"])
+    assert medians == [paper.line(m)["color"] for m in ["td3", "qdp-hrl", "phrl", "qdp-subhrl", "phrl-matched"]]
+    assert medians[0] != medians[1] == "#ff7f0e"  # each its method's colour; matplotlib's orange only QDP-HRL's
 
 
 def test_a_figure_with_nothing_to_draw_says_why(tmp_path, monkeypatch):
@@ -479,3 +486,13 @@ def test_logs_are_read_method_major_and_seed_minor(tmp_path):
     assert list(read_runs([str(evals)], ["td3"], [5], kind="evals")["seed"]) == [5]
     with pytest.raises(LogError, match="lacks columns"):  # an evals.csv is not an episodes log
         read_runs([str(evals)], ["td3"], [5])
+    laid_out = []  # in runs' own folders, <method>/seed<k>/: listed out of order is an error, not a relabelling
+    for method in ("td3", "phrl"):
+        for seed in (0, 3):
+            (tmp_path / method / f"seed{seed}").mkdir(parents=True)
+            laid_out.append(str(Path(paths[len(laid_out)]).rename(tmp_path / method / f"seed{seed}" / "episodes.csv")))
+    assert read_runs(laid_out, ["td3", "phrl"], [0, 3]).equals(table)
+    with pytest.raises(LogError, match=r"phrl/seed0/episodes.csv: listed as td3 seed 0 \(logs go method-major"):
+        read_runs(sorted(laid_out), ["td3", "phrl"], [0, 3])  # alphabetical: phrl first
+    with pytest.raises(LogError, match=r"td3/seed3/episodes.csv: listed as td3 seed 0"):
+        read_runs(laid_out[1::-1] + laid_out[2:], ["td3", "phrl"], [0, 3])

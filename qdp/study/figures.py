@@ -177,10 +177,12 @@ def plot_reward(table: pd.DataFrame, task: str, path: Path, experts: dict | None
     _save(fig, path)
 
 
-def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
-    """Box plot of per-seed success rates (fraction of training episodes above the threshold)."""
+def plot_success(table: pd.DataFrame, task: str, path: Path, plan: FigurePlan | None = None) -> None:
+    """Box plot of per-seed success rates (fraction of training episodes above the threshold), each box, its median
+    and its seeds in its method's colour (the plan's, as in every figure)."""
     rates = success_rates(table)
     methods = list(dict.fromkeys(table["method"]))
+    plan = _plan(methods, plan)
     fig, ax = plt.subplots(figsize=(_width(methods), 3.4))
     data = [rates.loc[rates["method"] == m, "success_rate"].to_numpy() for m in methods]
     if not any((values > 0).any() for values in data):  # no box to draw: say so instead of an empty plot
@@ -191,10 +193,14 @@ def plot_success(table: pd.DataFrame, task: str, path: Path) -> None:
         ax.set_title(f"{_name(task)}: success rate per seed", fontsize=10)
         _save(fig, path)
         return
-    ax.boxplot(data)
+    boxes = ax.boxplot(data)
     _method_ticks(ax, range(1, len(methods) + 1), methods)
-    for i, values in enumerate(data, start=1):
-        ax.scatter([i] * len(values), values, s=12, color="k", zorder=3)
+    for i, (method, values) in enumerate(zip(methods, data), start=1):
+        line = plan.line(method)
+        for part in ("boxes", "medians", "whiskers", "caps"):  # whiskers and caps: two per box
+            for artist in boxes[part][(i - 1) * len(boxes[part]) // len(data):i * len(boxes[part]) // len(data)]:
+                artist.set(color=line["color"], linestyle=line["ls"], linewidth=2 if part == "medians" else 1.2)
+        ax.scatter([i] * len(values), values, s=14, color=line["color"], edgecolors="k", linewidths=0.4, zorder=3)
     ax.set_ylabel("success rate over training episodes")
     ax.set_title(f"{_name(task)}: success rate per seed", fontsize=10)
     _save(fig, path)

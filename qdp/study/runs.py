@@ -14,6 +14,7 @@ import pandas as pd
 
 from qdp.engine.runlog import ADDED_COLUMNS, EPISODE_COLUMNS, EVAL_COLUMNS
 from qdp.plugins import method_labels
+from qdp.runfiles import seed_dir
 
 STILL_ADVISING = 0.9
 """Advice in the last 10% of a run's episodes means it had not stopped: its last episode is unknown (NaN)."""
@@ -139,5 +140,11 @@ def read_runs(paths: list[str], methods: list[str], seeds: list[int], kind: str 
     pairs = [(m, s) for m in methods for s in seeds]
     if len(paths) != len(pairs):
         raise LogError(f"expected {len(pairs)} logs for methods {methods} x seeds {seeds}, got {len(paths)}")
+    for path, (method, seed) in zip(paths, pairs):  # a log in its run's own folders names what it holds
+        folder = Path(path).parent
+        if (folder.name.startswith("seed") and folder.name != seed_dir("", seed).name) or (
+                folder.parent.name in methods and folder.parent.name != method):
+            raise LogError(f"{path}: listed as {method} seed {seed} (logs go method-major, seed-minor, in the order "
+                           f"of methods {methods} and seeds {seeds})")
     columns = EPISODE_COLUMNS if kind == "episodes" else EVAL_COLUMNS
     return pd.concat([read_episodes(p, m, s, columns) for p, (m, s) in zip(paths, pairs)], ignore_index=True)
