@@ -193,7 +193,7 @@ def plot_success(table: pd.DataFrame, task: str, path: Path, plan: FigurePlan | 
         ax.set_title(f"{_name(task)}: success rate per seed", fontsize=10)
         _save(fig, path)
         return
-    boxes = ax.boxplot(data)
+    boxes = ax.boxplot(data, showfliers=False)  # every seed is drawn below, outliers too
     _method_ticks(ax, range(1, len(methods) + 1), methods)
     for i, (method, values) in enumerate(zip(methods, data), start=1):
         line = plan.line(method)
