@@ -80,9 +80,7 @@ def shrunk_figures(page: str) -> list[str]:
     return problems
 
 
-@pytest.mark.parametrize("study", [s if s != "replication" else pytest.param(s, marks=pytest.mark.xfail(
-    strict=True, reason="built before figures were drawn at their shown size; rebuilt once phase three's Walker2d "
-                        "cells are in (docs/replication.md)")) for s in SHIPPED])
+@pytest.mark.parametrize("study", SHIPPED)
 def test_a_shipped_report_shows_each_figure_at_the_size_it_was_drawn(study):
     page = (ROOT / "reports" / study / "index.html").read_text(encoding="utf-8")
     assert "<figure id=" in page
