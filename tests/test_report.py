@@ -113,7 +113,11 @@ def test_captions_cite_the_tasks_own_figure_and_the_human_cost_table_speaks_word
     td3 = html_table[html_table.index("<td>TD3</td>"):html_table.index("</tr>", html_table.index("<td>TD3</td>"))]
     assert td3.count("—") == 7  # a method that asks nothing: no prompts, advice, watching, gain
     cost["switches"] = [float("nan"), float("nan")]  # runs trained before context switches were counted
-    html_table = human_cost_table(cost)
+    html_table = human_cost_table(cost)  # a column of nothing but 'not recorded': a sentence instead
+    assert "Context switches (" not in html_table
+    assert html_table.endswith("<p>Context switches: not recorded (these runs' logs predate the count).</p>")
+    cost = pd.concat([cost, cost.iloc[[1]].assign(task="lunarlander", switches=12.0)], ignore_index=True)
+    html_table = human_cost_table(cost)  # one run counted them: the column, 'not recorded' where unknown
     td3 = html_table[html_table.index("<td>TD3</td>"):html_table.index("</tr>", html_table.index("<td>TD3</td>"))]
     assert td3.count("—") == 8 and "not recorded" not in td3  # does not apply, whatever the logs hold
     assert html_table.count("not recorded") == 1  # the advised row: unknown, not 'does not apply'

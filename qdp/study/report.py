@@ -85,10 +85,15 @@ HUMAN_COST = {"task": "Task", "method": "Method", "seeds": "Seeds", "prompts": "
 
 def human_cost_table(frame: pd.DataFrame) -> str:
     """The human-cost table with words for headers and '—' where a column does not apply (a method that asks for
-    nothing watches nothing), 'not recorded' where an advised method's runs predate the context-switch count; gains
-    per advice with two significant digits (not '-0.00')."""
+    nothing watches nothing), 'not recorded' where an advised method's runs predate the context-switch count (a
+    sentence instead of the column where no run has it); gains per advice with two significant digits (not '-0.00').
+    """
     frame = frame.copy()
     silent = frame["advice_total"].fillna(0).eq(0) if "advice_total" in frame else pd.Series(False, frame.index)
+    note = ""
+    if "switches" in frame and frame["switches"].isna().all():  # a column of 'not recorded' only: a sentence
+        frame = frame.drop(columns="switches")
+        note = "<p>Context switches: not recorded (these runs' logs predate the count).</p>"
     if "switches" in frame:
         frame["switches"] = frame["switches"].astype(object).where(frame["switches"].notna() | silent, "not recorded")
     for column in ("prompts", "switches", "advice_total", "last_advice", "monitoring_steps",
@@ -101,7 +106,7 @@ def human_cost_table(frame: pd.DataFrame) -> str:
     if "return_gain_vs_td3" in frame:
         frame["return_gain_vs_td3"] = [("—" if m == "td3" else v) for m, v in zip(frame["method"],
                                                                                  frame["return_gain_vs_td3"])]
-    return table(frame, [c for c in HUMAN_COST if c in frame.columns], HUMAN_COST)
+    return table(frame, [c for c in HUMAN_COST if c in frame.columns], HUMAN_COST) + note
 
 
 def provenance(cells: dict[str, dict[str, list[dict]]], meta: dict) -> str:
