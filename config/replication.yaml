@@ -66,9 +66,19 @@
 # step_cost.py): per seed QDP-HRL ~2.1 h, QDP-subHRL ~2.1 h, TD3 ~1.4 h, PHRL ~1.4 h, phrl-matched ~1.4 h; per method
 # 5 seeds: QDP-HRL 10.3, TD3 7.1, PHRL 7.2, QDP-subHRL 10.3, phrl-matched 7.2 job-hours; the first three 24.6
 # job-hours = ~12.3 h of the machine, all five ~21 h. A job lost to a fresh machine costs at most ~2.1 h.
-# Measured hours (the cells' own wall_time, over the sessions a job spanned): QDP-HRL seed 1 2.43 h, seed 2 2.44 h
-# (112-128 env steps/s per job beside the other, 84-100 while report rebuilds or the test suite shared the cores);
-# the rest as they finish (qdp status).
+# Measured hours (the cells' own wall_time, over the sessions a job spanned; qdp status): QDP-HRL seeds 0-4 4.43,
+# 2.43, 2.44, 4.36, 4.35 h (112-128 env steps/s per job beside the other; seeds 0, 3, 4 ran beside report rebuilds,
+# test suites and a three-seed job); TD3 seeds 0, 1, 4 2.79, 2.56, 3.05 h; PHRL seed 0 2.99 h: TD3 and PHRL took ~2x
+# the plan (88-118 env steps/s per 200k-step block, not ~195; QDP-HRL's unhindered seeds 116-127: the plan's 1.45x was
+# measured alone; why TD3 gains nothing over QDP-HRL beside another job is not measured); the rest as they finish.
+# Phase three, hardcore (2026-12-25), planned before it started (docs/lab/journal.md, "Phase three's hardcore plan"):
+# BipedalWalker hardcore at 10^6 env steps per seed, the same path and shape as Walker2d's (compiled float32, one
+# seed per job), QDP-HRL, TD3 and PHRL first; the 100k cells of phase two leave the tree, kept at commit f3f9a63.
+# What 10^6 steps can decide, from the expert's own 300k-step curve: the success rows (TD3 alone passed 300 in 8% of
+# its training episodes by 300k, rising); the convergence rows only if QDP-HRL's seeds reach ten successes in a row.
+# Planned at Walker2d's measured rates (90-128 env steps/s per job beside another; hardcore's own env step is not
+# timed apart: the first job measures it): ~2.2-3.1 h per seed, ~40 job-hours for the first three methods (~20 h of
+# the machine); a job lost to a fresh machine costs at most ~3 h.
 name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]
@@ -77,8 +87,8 @@ task_seeds:
   pendulum: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
   walker2d: [0, 1, 2, 3, 4]
 seed_group: 5
-task_seed_group: {lunarlander: 1, walker2d: 1}   # phase three: one seed per job
-steps: {pendulum: 40000, lunarlander: 300000, bipedal_hardcore: 100000, walker2d: 1000000}
+task_seed_group: {lunarlander: 1, bipedal_hardcore: 1, walker2d: 1}   # phase three: one seed per job
+steps: {pendulum: 40000, lunarlander: 300000, bipedal_hardcore: 1000000, walker2d: 1000000}
 eval_every: 10000
 eval_episodes: 10
 checkpoint_every: 25000     # a resumed job repeats at most ~6 min of training; each checkpoint holds the buffers
@@ -89,6 +99,7 @@ set: {td3.hidden_dtype: float32, td3.compile: false}   # eager float32 (see 2026
 task_set:
   lunarlander: {td3.compile: true}                     # phase two: compiled float32 (see 2026-12-17 above)
   walker2d: {td3.compile: true}                        # phase three: compiled float32 (see 2026-12-24 above)
+  bipedal_hardcore: {td3.compile: true}                # phase three: compiled float32 (see 2026-12-25 above)
 variants:
   phrl-matched: {method: phrl, match_advice: qdp-hrl}
 # The pre-registered confirmations of Fig. 4 on fresh Pendulum seeds (config/confirm.yaml, confirm2.yaml): their own

@@ -168,6 +168,15 @@ def test_replication_profile_plans_per_task_seeds_and_matches_phrl_after_qdp_hrl
     assert "--set $(cat results/replication/walker2d/phrl-matched/matched_advice.sets)" in result.text
 
 
+def test_replication_plans_phase_three_hardcore_jobs_of_one_seed_at_a_million_steps_compiled():
+    result = dry_run("--configfile=config/replication.yaml", "-p", "--forceall", "--",
+                     "results/replication/bipedal_hardcore/qdp-hrl/seed3/episodes.csv")
+    assert result.returncode == 0, result.text
+    hardcore = [line for line in result.text.splitlines() if "qdp train --task bipedal_hardcore" in line]
+    assert len(hardcore) == 1 and "--seeds 3 --total-steps 1000000 " in hardcore[0], hardcore
+    assert "td3.hidden_dtype=float32 td3.compile=True" in hardcore[0]  # Walker2d's phase-three path
+
+
 def _shipped_cells(study: str):
     listed = subprocess.run(["git", "ls-files", f"results/{study}"], cwd=ROOT, capture_output=True, text=True)
     return sorted(p for p in listed.stdout.split() if p.endswith("/episodes.csv"))
