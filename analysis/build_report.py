@@ -19,7 +19,7 @@ experts = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.exper
 randoms = {t: json.load(open(p)) for t, p in zip(sm.params.tasks, sm.input.randoms)}
 # reports (this one's own outputs are rewritten by the very run that builds it, another study's are no input of it)
 # and the DAG's logs: not a modified input
-changes = git_changes(ignore=("reports", "logs")) or []
+changes = git_changes(ignore=("reports", "logs"), untracked=True) or []  # an uncommitted cell is an input too
 meta = {"config": dict(sm.params.config), "versions": package_versions(),
         "git": git_revision(ignore=("reports", "logs"), changes=changes), "git_changes": changes}
 # provenance from each cell's own config.json (written beside its logs; not a DAG input: a cell's logs are)

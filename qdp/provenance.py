@@ -28,10 +28,13 @@ def package_versions() -> dict[str, str]:
 RUN_OUTPUTS = ("results", "logs", "reports")
 
 
-def git_changes(ignore: tuple[str, ...] = ()) -> list[str] | None:
-    """Tracked paths modified outside the `ignore` folders (None where git cannot say)."""
+def git_changes(ignore: tuple[str, ...] = (), untracked: bool = False) -> list[str] | None:
+    """Tracked paths modified outside the `ignore` folders, and with `untracked` the files git neither tracks nor
+    ignores there (a report's inputs that no commit holds, e.g. cells copied into a shipped study's folder); None
+    where git cannot say."""
     try:
-        out = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no", "--", ".",
+        out = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",
+                              f"--untracked-files={'all' if untracked else 'no'}", "--", ".",
                               *(f":(exclude){path}" for path in ignore)],
                              capture_output=True, text=True, timeout=10, check=True).stdout
     except (OSError, subprocess.SubprocessError):

@@ -37,6 +37,23 @@ def test_a_rewritten_result_is_not_a_modified_tree_but_changed_code_is(tmp_path,
     assert record()["git"].endswith("-dirty") and record()["git_changes"] == ["qdp/rule.py"]
 
 
+def test_a_report_counts_an_untracked_cell_in_a_shipped_study_and_not_an_ignored_one(tmp_path, monkeypatch):
+    repo = _repo(tmp_path)
+    monkeypatch.setattr(provenance, "ROOT", repo)
+    (repo / ".gitignore").write_text("results/*\n!results/zoo/\nlogs/\n")
+    _git(repo, "add", ".gitignore")
+    _git(repo, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "ignore")
+    for folder in ("results/default/pendulum/td3/seed0", "results/zoo/pendulum/td3/seed0", "logs"):
+        (repo / folder).mkdir(parents=True, exist_ok=True)
+    (repo / "results/default/pendulum/td3/seed0/episodes.csv").write_text("a\n")  # a study of one's own: ignored
+    (repo / "logs" / "x.log").write_text("a\n")
+    assert provenance.git_changes(("reports", "logs"), untracked=True) == []
+    (repo / "results/zoo/pendulum/td3/seed0/episodes.csv").write_text("a\n")  # copied into a shipped study
+    copied = ["results/zoo/pendulum/td3/seed0/episodes.csv"]
+    assert provenance.git_changes(("reports", "logs"), untracked=True) == copied
+    assert provenance.git_changes(("reports", "logs")) == []  # a trainer's record: tracked changes only
+
+
 def test_outside_a_git_tree_the_revision_is_unknown(tmp_path, monkeypatch):
     monkeypatch.setattr(provenance, "ROOT", tmp_path)
     assert provenance.git_revision() == "unknown"
