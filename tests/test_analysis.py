@@ -496,3 +496,6 @@ def test_logs_are_read_method_major_and_seed_minor(tmp_path):
         read_runs(sorted(laid_out), ["td3", "phrl"], [0, 3])  # alphabetical: phrl first
     with pytest.raises(LogError, match=r"td3/seed3/episodes.csv: listed as td3 seed 0"):
         read_runs(laid_out[1::-1] + laid_out[2:], ["td3", "phrl"], [0, 3])
+    (tmp_path / "seeds").mkdir()  # a folder of one's own whose name merely starts like a seed's
+    mine = Path(laid_out[0]).rename(tmp_path / "seeds" / "a.csv")
+    assert len(read_runs([str(mine)], ["td3"], [0])) == 1

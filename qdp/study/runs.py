@@ -7,6 +7,7 @@ another contributes only where it has data.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -142,7 +143,7 @@ def read_runs(paths: list[str], methods: list[str], seeds: list[int], kind: str 
         raise LogError(f"expected {len(pairs)} logs for methods {methods} x seeds {seeds}, got {len(paths)}")
     for path, (method, seed) in zip(paths, pairs):  # a log in its run's own folders names what it holds
         folder = Path(path).parent
-        if (folder.name.startswith("seed") and folder.name != seed_dir("", seed).name) or (
+        if (re.fullmatch(r"seed\d+", folder.name) and folder.name != seed_dir("", seed).name) or (
                 folder.parent.name in methods and folder.parent.name != method):
             raise LogError(f"{path}: listed as {method} seed {seed} (logs go method-major, seed-minor, in the order "
                            f"of methods {methods} and seeds {seeds})")
