@@ -247,8 +247,10 @@ def test_a_figure_with_nothing_to_draw_says_why(tmp_path, monkeypatch):
 
 
 def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_path, monkeypatch):
+    import matplotlib.colors
+
     from qdp.study import figures
-    from qdp.study.layout import query_family
+    from qdp.study.layout import figure_plan, query_family
 
     assert query_family("qdp", "expert") == "qdp" and query_family("qdp", "subexpert") == "qdp, sub-optimal expert"
     assert query_family("bernoulli", "scripted") == "random, scripted"
@@ -267,6 +269,12 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
                       "risk"]  # a rule's one method of its own name: not 'risk (risk)'
     assert [len(line.get_xdata()) for line in ax.get_lines()] == [1, 1, 2, 1]  # only one rule's two budgets joined
     assert sorted(text.get_text() for text in ax.texts) == ["PHRL", "PHRL (matched)"]  # a curve's points named
+    plan = figure_plan(per_seed["method"])
+    named = {text.get_text(): text.get_color() for text in ax.texts}  # each method in its own colour, as everywhere
+    assert named == {"PHRL": plan.line("phrl")["color"], "PHRL (matched)": plan.line("phrl-matched")["color"]}
+    own = [c for coll in ax.collections if len(coll.get_offsets()) == 1 and coll.get_sizes()[0] == 36
+           for c in coll.get_facecolors()]
+    assert len(own) == 1 and matplotlib.colors.to_hex(own[0]) == plan.line("phrl-matched")["color"]
     # two budgets at one point: their names take different places, not one over the other
     figures.plot_frontier(per_seed.assign(advice_total=11.0, final_score_train=0.5), "t", tmp_path / "g.png", gates)
     assert len({text.xyann for text in drawn[1].axes[0].texts}) == 2

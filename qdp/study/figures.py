@@ -444,24 +444,31 @@ def _lead(members: list[str], plan: FigurePlan) -> str:
 def _frontier_panel(ax, per_seed: pd.DataFrame, column: str, gates: dict[str, str], plan: FigurePlan,
                     legend: bool) -> None:
     """One reading of the frontier on `ax`: a small point per seed, the methods' means joined per family, a curve's
-    points named."""
+    points named. A method's seeds, mean and name are in its own colour, as in every figure; a family's curve in
+    its lead method's."""
     means = per_seed.groupby("method", sort=False)[["advice_total", column]].mean()
     families = list(dict.fromkeys(gates.get(m, m) for m in means.index))
     named, curves = [], []
     for family in families:
         members = [m for m in means.index if gates.get(m, m) == family]
-        colour = plan.line(_lead(members, plan))["color"]  # the family's lead method's, as in every figure
+        colour = plan.line(_lead(members, plan))["color"]
         for method in members:
             part = per_seed[per_seed["method"] == method]
-            ax.scatter(part["advice_total"], part[column], s=10, color=colour, alpha=0.35, linewidths=0)
+            ax.scatter(part["advice_total"], part[column], s=10, color=plan.line(method)["color"], alpha=0.35,
+                       linewidths=0)
         curve = means.loc[members].sort_values("advice_total")
         names = ", ".join(METHOD_LABELS.get(m, m) for m in curve.index)
         label = family if names == family else f"{family} ({names})"  # 'risk', not 'risk (risk)'
         ax.plot(curve["advice_total"], curve[column], marker="o", ms=6, color=colour, zorder=3,
                 label=textwrap.fill(label, 38, subsequent_indent="  ") if legend else None)
+        others = [m for m in curve.index if plan.line(m)["color"] != colour]
+        if others:  # a member's mean in its own colour over the curve's marker
+            ax.scatter(curve.loc[others, "advice_total"], curve.loc[others, column], s=36, zorder=4,
+                       color=[plan.line(m)["color"] for m in others], edgecolors=colour, linewidths=1.0)
         curves.append(curve[["advice_total", column]].to_numpy())
         if len(curve) > 1:  # which budget is which point: a curve's members are named beside their means
-            named += [(method, x, y, colour) for method, (x, y) in curve[["advice_total", column]].iterrows()]
+            named += [(method, x, y, plan.line(method)["color"])
+                      for method, (x, y) in curve[["advice_total", column]].iterrows()]
     _name_points(ax, named, curves)
 
 
