@@ -275,6 +275,8 @@ def test_the_frontier_draws_a_rule_with_another_advisor_as_its_own_curve(tmp_pat
     own = [c for coll in ax.collections if len(coll.get_offsets()) == 1 and coll.get_sizes()[0] == 36
            for c in coll.get_facecolors()]
     assert len(own) == 1 and matplotlib.colors.to_hex(own[0]) == plan.line("phrl-matched")["color"]
+    light = figures._ink("#dbdb8d")  # a budget-matched variant's light shade: its name darker, in its hue
+    assert max(light) < 0.5 and light == tuple(0.55 * v for v in matplotlib.colors.to_rgb("#dbdb8d"))
     # two budgets at one point: their names take different places, not one over the other
     figures.plot_frontier(per_seed.assign(advice_total=11.0, final_score_train=0.5), "t", tmp_path / "g.png", gates)
     assert len({text.xyann for text in drawn[1].axes[0].texts}) == 2

@@ -16,7 +16,7 @@ from matplotlib import patheffects, ticker  # noqa: E402
 from qdp import files
 from qdp.study.answer import task_name  # noqa: E402
 from qdp.study.claims import EVALS_WORDS, TAIL_WORDS  # noqa: E402
-from qdp.study.layout import DPI, PANEL_LINES, FigurePlan, figure_plan  # noqa: E402
+from qdp.study.layout import DPI, LIGHT, PANEL_LINES, FigurePlan, figure_plan  # noqa: E402
 from qdp.study.runs import METHOD_LABELS, mean_ci, moving_average, seed_matrix, success_rates  # noqa: E402
 
 HALF, WIDE = 5.4, 11.2
@@ -364,6 +364,14 @@ def _crosses(box: tuple[float, float, float, float], start, end) -> bool:
     return low <= high
 
 
+def _ink(colour: str):
+    """A method's colour as text on white: a light shade (layout.LIGHT: a budget-matched variant's) darkened to
+    55%, so its name stays legible in its method's hue."""
+    if colour not in LIGHT:
+        return colour
+    return tuple(0.55 * v for v in matplotlib.colors.to_rgb(colour))
+
+
 def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size: float = 8,
                  marker: float = 3) -> None:
     """Name each (method, x, y, colour) point in small outlined text (`size` points), in the first of LABEL_SLOTS
@@ -396,8 +404,9 @@ def _name_points(ax, named: list[tuple[str, float, float, str]], curves=(), size
         placed.append(boxes[offset])
         far = abs(offset[1]) > 22 or (abs(offset[0]) > 0 and abs(offset[1]) > 6)  # a thin line back to its point
         ax.annotate(name, (x, y), xytext=offset, textcoords="offset points", ha="center", fontsize=size,
-                    color=colour, zorder=4, path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
-                    arrowprops=dict(arrowstyle="-", color=colour, lw=0.6, shrinkA=1, shrinkB=marker + 1,
+                    color=_ink(colour), zorder=4,
+                    path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
+                    arrowprops=dict(arrowstyle="-", color=_ink(colour), lw=0.6, shrinkA=1, shrinkB=marker + 1,
                                     alpha=0.7) if far else None)
 
 
