@@ -60,6 +60,7 @@ def test_report_order_links_and_numbers(tmp_path):
         < per_seed_html.index("</div></details>")  # a table wider than the page scrolls in its own box
     assert "Of the <b>3</b> claims judged here, <b>1</b> reproduced and <b>1</b> not reproduced under the " \
            "false-discovery rule" in text
+    assert re.search(r"not reproduced under the false-discovery rule \([^)]*\), 1 undecided; at each claim", text)
     assert "Of the 2 counted: <i>robust</i> (every reading of the claim gives the same verdict) <b>2</b>" in text
     assert "0.010<br><small>q 0.015</small>" in text and "&lt; 0.001<br><small>q 0.001</small>" in text
     assert "The 4 claims judged here are one family: a verdict counts in the summary only if its " \

@@ -138,9 +138,10 @@ def counts_sentence(judged: pd.DataFrame, own: bool, family: int, with_checks: b
             "(one claim: no multiplicity to correct)")
     nominal_words = (f"; at each claim's own 5% test (<i>nominal</i>) {int((nominal == 'reproduced').sum())} and "
                      f"{int((nominal == 'not reproduced').sum())}" if family > 1 else "")
+    decided = int((head == "reproduced").sum()), int((head == "not reproduced").sum())
+    rest = f", {counted - sum(decided)} undecided" if counted > sum(decided) else ""  # the counts add up to the total
     return (f"<p>Of the <b>{counted}</b> claim{'s' * (counted != 1)} judged here, "
-            f"<b>{int((head == 'reproduced').sum())}</b> {yes} and <b>{int((head == 'not reproduced').sum())}</b> "
-            f"{no} {rule}{nominal_words}{early_words}.</p>")
+            f"<b>{decided[0]}</b> {yes} and <b>{decided[1]}</b> {no} {rule}{rest}{nominal_words}{early_words}.</p>")
 
 
 # ---- the setup a reader must know ----------------------------------------------------------------------------------
