@@ -68,17 +68,23 @@
 # job-hours = ~12.3 h of the machine, all five ~21 h. A job lost to a fresh machine costs at most ~2.1 h.
 # Measured hours (the cells' own wall_time, over the sessions a job spanned; qdp status): QDP-HRL seeds 0-4 4.43,
 # 2.43, 2.44, 4.36, 4.35 h (112-128 env steps/s per job beside the other; seeds 0, 3, 4 ran beside report rebuilds,
-# test suites and a three-seed job); TD3 seeds 0, 1, 4 2.79, 2.56, 3.05 h; PHRL seed 0 2.99 h: TD3 and PHRL took ~2x
-# the plan (88-118 env steps/s per 200k-step block, not ~195; QDP-HRL's unhindered seeds 116-127: the plan's 1.45x was
-# measured alone; why TD3 gains nothing over QDP-HRL beside another job is not measured); the rest as they finish.
+# test suites and a three-seed job); TD3 seeds 0, 1, 4 2.79, 2.56, 3.05 h; PHRL seeds 0, 3, 4 2.99, 2.89, 3.12 h: TD3
+# and PHRL took ~2x the plan (88-118 env steps/s per 200k-step block, not ~195). Most likely not TD3's cost: the
+# machine's rate moved ~2x between hours. QDP-HRL's seeds 1-2 (side by side, 2026-12-24 13:31-16:08) ran 116-127
+# per block, seeds 3-4 (the same pair, 16:09-21:11) 54-70; where TD3 and QDP-HRL ran side by side (2026-12-25
+# 01:20-02:15) TD3 seed 0 made 106 env steps/s and QDP-HRL seed 0 67 (1.59x, the plan's 1.45x). Plan the rest at
+# the slow hours' rates: ~90-110 env steps/s for TD3 and PHRL, ~55-70 for QDP-HRL (scripts/lab/curve_blocks.py
+# SEED_FOLDER --block 200000 gives a cell's rate per block; docs/lab/journal.md, "Phase three").
 # Phase three, hardcore (2026-12-25), planned before it started (docs/lab/journal.md, "Phase three's hardcore plan"):
 # BipedalWalker hardcore at 10^6 env steps per seed, the same path and shape as Walker2d's (compiled float32, one
 # seed per job), QDP-HRL, TD3 and PHRL first; the 100k cells of phase two leave the tree, kept at commit f3f9a63.
 # What 10^6 steps can decide, from the expert's own 300k-step curve: the success rows (TD3 alone passed 300 in 8% of
 # its training episodes by 300k, rising); the convergence rows only if QDP-HRL's seeds reach ten successes in a row.
-# Planned at Walker2d's measured rates (90-128 env steps/s per job beside another; hardcore's own env step is not
-# timed apart: the first job measures it): ~2.2-3.1 h per seed, ~40 job-hours for the first three methods (~20 h of
-# the machine); a job lost to a fresh machine costs at most ~3 h.
+# Planned at Walker2d's measured rates per job beside another (hardcore's own env step is not timed apart: the first
+# job measures it): TD3 and PHRL ~2.5-3.1 h per seed (90-110 env steps/s), QDP-HRL ~2.2 h in fast hours and ~4-5 h
+# in slow ones (116-127 / 54-70); ~40-48 job-hours for the first three methods (~20-24 h of the machine); a job lost
+# to a fresh machine costs at most ~5 h (QDP-HRL in slow hours: more than the ~3 h aimed for; two seeds a job
+# would double it, and a job never spans fewer than one seed).
 name: replication
 tasks: [pendulum, lunarlander, bipedal_hardcore, walker2d]
 methods: [td3, phrl, qdp-hrl, qdp-subhrl, phrl-matched]

@@ -1,5 +1,7 @@
 """One run's learning curve in blocks of env steps: training episodes, the share above the task's success threshold,
-the mean raw training return, and the deterministic evaluations' mean return and share above the threshold; then
+the mean raw training return, the deterministic evaluations' mean return and share above the threshold, and the
+block's env steps per second of the run's own clock (`wall_time`: a resumed run's clock goes on from its checkpoint,
+a paused one's counts the pause); then
 the longest run of consecutive successful training episodes (what a 10-episode moving average above the threshold
 needs). For reading what a longer budget can decide from the one curve that went further (e.g. an expert's
 pretraining run).
@@ -28,13 +30,17 @@ evals = pd.read_csv(args.seed_folder / runfiles.EVALS)
 episodes["block"] = (episodes["step"] - 1) // args.block
 evals["block"] = (evals["step"] - 1) // args.block
 rows = []
+previous_step, previous_wall = 0, 0.0
 for block, part in episodes.groupby("block"):
     tested = evals[evals["block"] == block]
     rows.append({"steps": f"{block * args.block // 1000}-{(block + 1) * args.block // 1000}k",
                  "episodes": len(part), "above (training)": f"{(part['return_raw'] > threshold).mean():.1%}",
                  "mean training return": round(part["return_raw"].mean(), 1),
                  "evaluation mean": round(tested["return_raw_mean"].mean(), 1),
-                 "evaluation above": f"{tested['success_rate'].mean():.0%}"})
+                 "evaluation above": f"{tested['success_rate'].mean():.0%}",
+                 "env steps/s": round((part["step"].iloc[-1] - previous_step)
+                                      / (part["wall_time"].iloc[-1] - previous_wall), 1)})
+    previous_step, previous_wall = part["step"].iloc[-1], part["wall_time"].iloc[-1]
 print(f"success threshold {threshold}")
 print(pd.DataFrame(rows).to_string(index=False))
 streak = longest = 0
