@@ -5,9 +5,11 @@ advised share of the steps of the last 10% of training episodes (what the report
 score averages: how much of it the expert flew, where the return gate was open to the end). A look at the cells,
 not the report's final score (that reading, expert-normalised) and no comparison; docs/zoo.md quotes its output.
 With --bins STEPS, also each method's ask rate per STEPS env steps of training (advice over all steps of the
-episodes ending in the bin; median over seeds).
+episodes ending in the bin; median over seeds). With --seeds, instead one Markdown row per committed seed: episodes,
+advised steps, the last advised episode, the mean raw return of the last 10 training episodes, the last
+evaluation's mean (the agent alone) and the run's own clock in hours (over every session it ran in).
 
-Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10] [--bins 4000]
+Usage: python scripts/lab/interim_cells.py [--study zoo] [--task pendulum] [--window 10] [--bins 4000] [--seeds]
 """
 
 import argparse
@@ -19,6 +21,7 @@ import pandas as pd
 
 from qdp import runfiles as files
 from qdp.files import ROOT
+from qdp.plugins import method_labels
 from qdp.study.claims import training_tail
 from qdp.study.runs import moving_average, read_episodes
 from qdp.study.stats import monitoring_steps
@@ -50,16 +53,40 @@ def per_seed(logs: list[Path], window: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def seed_rows(logs: list[Path]) -> str:
+    """The lab journal's table of committed cells, one Markdown row per (method, seed): methods by their labels,
+    in the labels' order, seeds in order; a method without advice shows dashes."""
+    labels = method_labels()
+    lines = ["| method | seed | episodes | advised steps | last advised | train | eval | hours |",
+             "|---|---|---|---|---|---|---|---|"]
+    for log in sorted(logs, key=lambda log: (labels.get(log.parts[-3], log.parts[-3]),
+                                             int(log.parts[-2].removeprefix("seed")))):
+        method, seed = log.parts[-3], int(log.parts[-2].removeprefix("seed"))
+        run = read_episodes(log, method, seed).sort_values("episode")
+        evals = pd.read_csv(log.with_name(files.EVALS))
+        advised = run[run["advice"] > 0]
+        last = f"{int(advised['episode'].iloc[-1])}" if len(advised) else "—"
+        total = f"{int(run['advice'].sum()):,}" if len(advised) else "—"
+        lines.append(f"| {labels.get(method, method)} | {seed} | {len(run)} | {total} | {last} | "
+                     f"{run['return_raw'].tail(10).mean():.0f} | {evals['return_raw_mean'].iloc[-1]:.0f} | "
+                     f"{run['wall_time'].iloc[-1] / 3600:.2f} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", default="zoo")
     parser.add_argument("--task", default="pendulum")
     parser.add_argument("--window", type=int, default=10)
     parser.add_argument("--bins", type=int, default=0, help="also the ask rate per this many env steps")
+    parser.add_argument("--seeds", action="store_true", help="one Markdown row per committed seed instead")
     args = parser.parse_args()
     logs = committed_logs(args.study, args.task)
     if not logs:
         raise SystemExit(f"no committed cells under results/{args.study}/{args.task}/")
+    if args.seeds:
+        print(seed_rows(logs))
+        return
     cells = per_seed(logs, args.window).groupby("method")
 
     def span(column: str) -> pd.Series:
