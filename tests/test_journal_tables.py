@@ -3,6 +3,8 @@ each cell as its own committed logs give it (scripts/lab/interim_cells.py --seed
 there recomputes from results/replication/. A cell the runner committed and the journal does not list yet is not a
 failure: the runner commits while a session works, and the table is written from that command's output."""
 
+import re
+
 import pytest
 
 from qdp.files import ROOT
@@ -40,3 +42,23 @@ def test_the_journal_quotes_each_phase_three_cell_as_its_logs_give_it(task):
     assert wrong == set(), (f"rows in the journal's table that no committed cell gives (python scripts/lab/"
                             f"interim_cells.py --study replication --task {task} --seeds prints the cells' own): "
                             f"{sorted(wrong)}")
+
+
+def test_the_plateau_reading_recomputes_the_journals_walker2d_numbers():
+    """scripts/lab/plateau_reading.py, the referee's other reading the journal quotes for "QDP-HRL converges in
+    about 1000 episodes": its per-seed episodes come from the committed cells, and a claim of another kind is
+    refused by name."""
+    import subprocess
+    import sys
+
+    script = str(ROOT / "scripts" / "lab" / "plateau_reading.py")
+    if len(interim_cells.committed_logs("replication", "walker2d")) == 0:
+        pytest.skip("no replication walker2d cells are committed")
+    out = subprocess.run([sys.executable, script, "--claim", "walker_conv_qdp", "--fractions", "0.8"], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    assert "margin 750-1250 episodes" in out
+    quoted = re.search(r"80% of the seed's final level: episodes ([\d, ]+);", out)
+    assert quoted and quoted.group(1) in JOURNAL.read_text(), f"the journal does not quote {out!r}"
+    refused = subprocess.run([sys.executable, script, "--claim", "walker_score_td3"], cwd=ROOT, capture_output=True,
+                             text=True)
+    assert refused.returncode != 0 and "walker_score_td3 is a more claim" in refused.stderr
