@@ -1,12 +1,14 @@
-"""A referee's other reading of an "about N episodes" convergence claim: per committed seed, the first episode whose
+"""A referee's other reading of an "about N episodes" claim. Convergence: per committed seed, the first episode whose
 10-episode moving average of the raw training return reaches a fraction of that seed's own final level (the mean
 raw return of its last 10% of training episodes, the report's training-tail reading), instead of the task's success
-threshold; then the 90% t interval of the mean over seeds against the claim's margin (paper value +- tolerance), as
-the report judges a `value` claim. A seed that never reaches the fraction is left out and counted. For asking
-whether a verdict hangs on reading "converges" as "passes the success threshold" (docs/lab/journal.md, "Phase
+threshold. Advice stopping: the episode by which the seed has had that fraction of its advice, instead of its last
+advised episode (where a cumulative advice curve flattens). Then the 90% t interval of the mean over seeds against
+the claim's margin (paper value +- tolerance), as the report judges a `value` claim. A seed that never reaches the
+fraction is left out and counted. For asking whether a verdict hangs on its reading (docs/lab/journal.md, "Phase
 three").
 
 Usage: python scripts/lab/plateau_reading.py --claim walker_conv_qdp [--fractions 0.8 0.9] [--study replication]
+       python scripts/lab/plateau_reading.py --claim walker_advice_qdp --fractions 0.5 0.9 0.95
 """
 
 import argparse
@@ -20,8 +22,8 @@ from qdp.study.claims import training_tail
 from qdp.study.runs import moving_average, read_episodes
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-parser.add_argument("--claim", required=True, help="a `kind: value`, `metric: convergence` id of "
-                                                     "analysis/reference/paper_claims.yaml")
+parser.add_argument("--claim", required=True, help="a `kind: value` claim on convergence or last_advice, by its id "
+                                                     "in analysis/reference/paper_claims.yaml")
 parser.add_argument("--fractions", type=float, nargs="+", default=[0.8, 0.9])
 parser.add_argument("--study", default="replication")
 parser.add_argument("--window", type=int, default=10)
@@ -31,31 +33,35 @@ claims = {c["id"]: c for c in yaml.safe_load((ROOT / "analysis" / "reference" / 
 if args.claim not in claims:
     raise SystemExit(f"no claim {args.claim!r} in analysis/reference/paper_claims.yaml")
 claim = claims[args.claim]
-if (claim["kind"], claim["metric"]) != ("value", "convergence"):
+if claim["kind"] != "value" or claim["metric"] not in ("convergence", "last_advice"):
     raise SystemExit(f"{args.claim} is a {claim['kind']} claim on {claim['metric']}, not an 'about N episodes' one")
 low, high = claim["paper_value"] * (1 - claim["tolerance"]), claim["paper_value"] * (1 + claim["tolerance"])
 logs = sorted((ROOT / "results" / args.study / claim["task"] / claim["method"]).glob("seed*/episodes.csv"))
 if not logs:
     raise SystemExit(f"no cells under results/{args.study}/{claim['task']}/{claim['method']}/")
+of = "final level" if claim["metric"] == "convergence" else "advice"
 print(f"{claim['text']}: margin {low:.0f}-{high:.0f} episodes; {len(logs)} seeds")
 for fraction in args.fractions:
     reached, never = [], 0
     for log in logs:
         run = read_episodes(log, claim["method"], 0).sort_values("episode")
-        final = training_tail(run)["return_raw"].mean()
-        average = moving_average(run["return_raw"].to_numpy(), args.window)
-        above = np.flatnonzero(average >= fraction * final)
+        if claim["metric"] == "convergence":
+            final = training_tail(run)["return_raw"].mean()
+            above = np.flatnonzero(moving_average(run["return_raw"].to_numpy(), args.window) >= fraction * final)
+        else:
+            advice = run["advice"].cumsum().to_numpy()
+            above = np.flatnonzero((advice >= fraction * advice[-1]) & (advice > 0))
         if above.size:
             reached.append(int(run["episode"].iloc[above[0]]))
         else:
             never += 1
     values = np.array(reached, dtype=float)
     if values.size < 2:
-        print(f"{fraction:.0%} of the seed's final level: {reached}, {never} never")
+        print(f"{fraction:.0%} of the seed's {of}: {reached}, {never} never")
         continue
     half = stats.t.ppf(0.95, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
     lo, hi = values.mean() - half, values.mean() + half
     side = "inside" if low <= lo and hi <= high else "wholly outside" if hi < low or lo > high else "overlapping"
-    print(f"{fraction:.0%} of the seed's final level: episodes {', '.join(map(str, reached))}"
+    print(f"{fraction:.0%} of the seed's {of}: episodes {', '.join(map(str, reached))}"
           f"{f' ({never} never)' if never else ''}; mean {values.mean():.0f}, 90% [{lo:.0f}, {hi:.0f}]: {side} "
           f"the margin")
