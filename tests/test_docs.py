@@ -112,3 +112,22 @@ def test_the_step_list_matches_the_code():
     for _, file, name in steps:
         assert (ROOT / file).exists(), f"step list: {file} does not exist"
         assert name in _defined(ROOT / file), f"step list: {file} defines no {name}"
+
+
+def test_the_replication_guide_and_readme_count_the_claims_the_shipped_report_judges():
+    """docs/replication.md's count of judged and early-phase claims, and the README's number of the paper's claims,
+    are the shipped report's (reports/replication/tables/claims.csv): rebuilding the report from new cells fails
+    here until the guides say what it says."""
+    import pandas as pd
+
+    claims = pd.read_csv(ROOT / "reports" / "replication" / "tables" / "claims.csv")
+    paper = claims[claims["source"] != "extension"]
+    early = int((paper["verdict"] == "early phase").sum())
+    guide = (ROOT / "docs" / "replication.md").read_text()
+    said = re.search(r"Of the paper's (\d+) claims the report judges (\d+) \(the other (\d+)", guide)
+    assert said, "docs/replication.md no longer says how many of the paper's claims the report judges"
+    assert tuple(map(int, said.groups())) == (len(paper), len(paper) - early, early), (
+        f"docs/replication.md says {said.group(0)!r}; the shipped claims.csv has {len(paper)} paper claims, "
+        f"{len(paper) - early} judged, {early} early phase")
+    readme = (ROOT / "README.md").read_text()
+    assert re.search(rf"\b{len(paper)} claims\b", readme), f"README.md does not count the paper's {len(paper)} claims"
