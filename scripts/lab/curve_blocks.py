@@ -1,4 +1,5 @@
-"""One run's learning curve in blocks of env steps: training episodes, the share above the task's success threshold,
+"""One run's learning curve in blocks of env steps: training episodes, their mean length, the share of the block's
+steps the advisor took, the share of episodes above the task's success threshold,
 the mean raw training return, the deterministic evaluations' mean return and share above the threshold, and the
 block's env steps per second of the run's own clock (`wall_time`: a resumed run's clock goes on from its checkpoint,
 a paused one's counts the pause); then
@@ -34,7 +35,9 @@ previous_step, previous_wall = 0, 0.0
 for block, part in episodes.groupby("block"):
     tested = evals[evals["block"] == block]
     rows.append({"steps": f"{block * args.block // 1000}-{(block + 1) * args.block // 1000}k",
-                 "episodes": len(part), "above (training)": f"{(part['return_raw'] > threshold).mean():.1%}",
+                 "episodes": len(part), "mean length": round(part["length"].mean()),
+                 "advised steps": f"{part['advice'].sum() / part['length'].sum():.1%}",
+                 "above (training)": f"{(part['return_raw'] > threshold).mean():.1%}",
                  "mean training return": round(part["return_raw"].mean(), 1),
                  "evaluation mean": round(tested["return_raw_mean"].mean(), 1),
                  "evaluation above": f"{tested['success_rate'].mean():.0%}",
