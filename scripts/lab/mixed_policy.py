@@ -14,12 +14,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from qdp import runfiles
+from qdp.engine.advice.backends import default_expert_path
 from qdp.engine.policy_io import load_policy
-from qdp.files import ROOT
 from qdp.tasks import env_dims, get_card, make_env
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-parser.add_argument("actor", type=Path, help="a run's final.pt")
+parser.add_argument("actor", type=Path, help=f"a run's {runfiles.POLICY}")
 parser.add_argument("--task", default="walker2d")
 parser.add_argument("--expert", type=Path, help="default: experts/<task>/expert.pt")
 parser.add_argument("--p", type=float, default=0.2, help="probability that a step is the expert's")
@@ -32,7 +33,7 @@ torch.set_num_threads(1)
 card = get_card(args.task)
 dims = env_dims(card)
 actor = load_policy(args.actor, card.id, *dims)
-expert = load_policy(args.expert or ROOT / "experts" / card.id / "expert.pt", card.id, *dims)
+expert = load_policy(args.expert or default_expert_path(card.id, "expert"), card.id, *dims)
 
 
 def run(p_expert: float, sigma: float) -> str:

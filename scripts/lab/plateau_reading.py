@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 from scipy import stats
 
+from qdp import runfiles
 from qdp.files import ROOT
 from qdp.study.claims import training_tail
 from qdp.study.runs import moving_average, read_episodes
@@ -36,7 +37,7 @@ claim = claims[args.claim]
 if claim["kind"] != "value" or claim["metric"] not in ("convergence", "last_advice"):
     raise SystemExit(f"{args.claim} is a {claim['kind']} claim on {claim['metric']}, not an 'about N episodes' one")
 low, high = claim["paper_value"] * (1 - claim["tolerance"]), claim["paper_value"] * (1 + claim["tolerance"])
-logs = sorted((ROOT / "results" / args.study / claim["task"] / claim["method"]).glob("seed*/episodes.csv"))
+logs = sorted((ROOT / "results" / args.study / claim["task"] / claim["method"]).glob(f"seed*/{runfiles.EPISODES}"))
 if not logs:
     raise SystemExit(f"no cells under results/{args.study}/{claim['task']}/{claim['method']}/")
 of = "final level" if claim["metric"] == "convergence" else "advice"
