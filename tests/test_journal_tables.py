@@ -57,7 +57,7 @@ def test_the_plateau_reading_recomputes_the_journals_walker2d_numbers():
     out = subprocess.run([sys.executable, script, "--claim", "walker_conv_qdp", "--fractions", "0.8"], cwd=ROOT,
                          capture_output=True, text=True, check=True).stdout
     assert "margin 750-1250 episodes" in out
-    quoted = re.search(r"80% of the seed's final level: episodes ([\d, ]+);", out)
+    quoted = re.search(r"80% of the seed's way from its start to its final level: episodes ([\d, ]+);", out)
     assert quoted and quoted.group(1) in JOURNAL.read_text(), f"the journal does not quote {out!r}"
     refused = subprocess.run([sys.executable, script, "--claim", "walker_score_td3"], cwd=ROOT, capture_output=True,
                              text=True)

@@ -1,11 +1,12 @@
 """A referee's other reading of an "about N episodes" claim. Convergence: per committed seed, the first episode whose
-10-episode moving average of the raw training return reaches a fraction of that seed's own final level (the mean
-raw return of its last 10% of training episodes, the report's training-tail reading), instead of the task's success
-threshold. Advice stopping: the episode by which the seed has had that fraction of its advice, instead of its last
-advised episode (where a cumulative advice curve flattens). Then the 90% t interval of the mean over seeds against
-the claim's margin (paper value +- tolerance), as the report judges a `value` claim. A seed that never reaches the
-fraction is left out and counted. For asking whether a verdict hangs on its reading (docs/lab/journal.md, "Phase
-three").
+10-episode moving average of the raw training return has come a fraction of the way from the seed's start (the mean
+raw return of its first 10 episodes) to its own final level (the mean raw return of its last 10% of training
+episodes, the report's training-tail reading), instead of passing the task's success threshold (a way that also
+reads negative returns). Advice stopping: the episode by which the seed has had that fraction of its advice, instead
+of its last advised episode (where a cumulative advice curve flattens). Then the 90% t interval of the mean over
+seeds against the claim's margin (paper value +- tolerance), as the report judges a `value` claim. A seed that never
+reaches the fraction is left out and counted. For asking whether a verdict hangs on its reading
+(docs/lab/journal.md, "Phase three").
 
 Usage: python scripts/lab/plateau_reading.py --claim walker_conv_qdp [--fractions 0.8 0.9] [--study replication]
        python scripts/lab/plateau_reading.py --claim walker_advice_qdp --fractions 0.5 0.9 0.95
@@ -40,15 +41,16 @@ low, high = claim["paper_value"] * (1 - claim["tolerance"]), claim["paper_value"
 logs = sorted((ROOT / "results" / args.study / claim["task"] / claim["method"]).glob(f"seed*/{runfiles.EPISODES}"))
 if not logs:
     raise SystemExit(f"no cells under results/{args.study}/{claim['task']}/{claim['method']}/")
-of = "final level" if claim["metric"] == "convergence" else "advice"
+of = "way from its start to its final level" if claim["metric"] == "convergence" else "advice"
 print(f"{claim['text']}: margin {low:.0f}-{high:.0f} episodes; {len(logs)} seeds")
 for fraction in args.fractions:
     reached, never = [], 0
     for log in logs:
         run = read_episodes(log, claim["method"], 0).sort_values("episode")
         if claim["metric"] == "convergence":
-            final = training_tail(run)["return_raw"].mean()
-            above = np.flatnonzero(moving_average(run["return_raw"].to_numpy(), args.window) >= fraction * final)
+            start, final = run["return_raw"].head(args.window).mean(), training_tail(run)["return_raw"].mean()
+            level = start + fraction * (final - start)
+            above = np.flatnonzero(moving_average(run["return_raw"].to_numpy(), args.window) >= level)
         else:
             advice = run["advice"].cumsum().to_numpy()
             above = np.flatnonzero((advice >= fraction * advice[-1]) & (advice > 0))
