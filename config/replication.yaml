@@ -66,15 +66,15 @@
 # step_cost.py): per seed QDP-HRL ~2.1 h, QDP-subHRL ~2.1 h, TD3 ~1.4 h, PHRL ~1.4 h, phrl-matched ~1.4 h; per method
 # 5 seeds: QDP-HRL 10.3, TD3 7.1, PHRL 7.2, QDP-subHRL 10.3, phrl-matched 7.2 job-hours; the first three 24.6
 # job-hours = ~12.3 h of the machine, all five ~21 h. A job lost to a fresh machine costs at most ~2.1 h.
-# Measured hours (the cells' own wall_time, over the sessions a job spanned; qdp status): QDP-HRL seeds 0-4 4.43,
-# 2.43, 2.44, 4.36, 4.35 h (112-128 env steps/s per job beside the other; seeds 0, 3, 4 ran beside report rebuilds,
-# test suites and a three-seed job); TD3 seeds 0, 1, 3, 4 2.79, 2.56, 3.24, 3.05 h; PHRL seeds 0, 3, 4 2.99, 2.89,
-# 3.12 h: TD3 and PHRL took ~2x the plan (88-118 env steps/s per 200k-step block, not ~195). Most likely not TD3's
-# cost: the machine's rate moved ~2x between hours. QDP-HRL's seeds 1-2 (side by side, 2026-12-24 13:31-16:08) ran 116-127
-# per block, seeds 3-4 (the same pair, 16:09-21:11) 54-70; where TD3 and QDP-HRL ran side by side (2026-12-25
-# 01:20-02:15) TD3 seed 0 made 106 env steps/s and QDP-HRL seed 0 67 (1.59x, the plan's 1.45x). Plan the rest at
-# the slow hours' rates: ~90-110 env steps/s for TD3 and PHRL, ~55-70 for QDP-HRL (scripts/lab/curve_blocks.py
-# SEED_FOLDER --block 200000 gives a cell's rate per block; docs/lab/journal.md, "Phase three").
+# Measured hours (the cells' own wall_time, over the sessions a job spanned; qdp status): QDP-HRL seeds 0-4 4.43, 2.43,
+# 2.44, 4.36, 4.35 h (112-128 env steps/s per job beside the other; seeds 0, 3, 4 ran beside report rebuilds, test
+# suites and a three-seed job); TD3 seeds 0, 1, 3, 4 2.79, 2.56, 3.24, 3.05 h; PHRL seeds 0, 3, 4 2.99, 2.89, 3.12 h:
+# TD3 and PHRL took ~2x the plan (88-118 env steps/s per 200k-step block, not ~195). Most likely not TD3's cost: the
+# machine's rate moved ~2x between hours. QDP-HRL's seeds 1-2 (side by side, 2026-12-24 13:31-16:08) ran 116-127 per
+# block, seeds 3-4 (the same pair, 16:09-21:11) 54-70; where TD3 and QDP-HRL ran side by side (2026-12-25 01:20-02:15)
+# TD3 seed 0 made 106 env steps/s and QDP-HRL seed 0 67 (1.59x, the plan's 1.45x). Plan the rest at the slow hours'
+# rates: ~90-110 env steps/s for TD3 and PHRL, ~55-70 for QDP-HRL (scripts/lab/curve_blocks.py SEED_FOLDER --block
+# 200000 gives a cell's rate per block; docs/lab/journal.md, "Phase three").
 # Phase three, hardcore (2026-12-25), planned before it started (docs/lab/journal.md, "Phase three's hardcore plan"):
 # BipedalWalker hardcore at 10^6 env steps per seed, the same path and shape as Walker2d's (compiled float32, one
 # seed per job), QDP-HRL, TD3 and PHRL first; the 100k cells of phase two leave the tree, kept at commit f3f9a63.
