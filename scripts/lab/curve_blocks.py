@@ -20,11 +20,16 @@ import pandas as pd
 from qdp import runfiles
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-parser.add_argument("seed_folder", type=Path, help=f"a seed<k>/ folder with {runfiles.EPISODES} and {runfiles.EVALS}")
+parser.add_argument("seed_folder", type=Path, help=f"a seed<k>/ folder with {runfiles.EPISODES} and {runfiles.EVALS} "
+                                                    "(a running run's too, in its work folder)")
 parser.add_argument("--block", type=int, default=50_000, help="env steps per block")
 args = parser.parse_args()
 
-record = json.loads((args.seed_folder / runfiles.RECORD).read_text())
+# a finished seed folder holds its record; a running one's (in the work folder .partial-s<k>/) lies one level up
+records = [folder / runfiles.RECORD for folder in (args.seed_folder, args.seed_folder.parent)]
+if not any(path.is_file() for path in records):
+    raise SystemExit(f"{args.seed_folder} has no {runfiles.RECORD} beside it or one level up: not a run's seed folder")
+record = json.loads(next(path for path in records if path.is_file()).read_text())
 threshold = record["task_card"]["success_threshold"]
 episodes = pd.read_csv(args.seed_folder / runfiles.EPISODES)
 evals = pd.read_csv(args.seed_folder / runfiles.EVALS)
