@@ -1,5 +1,6 @@
 """Every shipped replication cell names the commit it was trained at (its config.json `git`, which the report's
-provenance table shows), that commit is in this repository's history, and no cell was trained from a modified tree."""
+provenance table shows), that commit is in this repository's history, no cell was trained from a modified tree,
+and no cell was advised with its return gate closed."""
 
 import json
 import re
@@ -23,3 +24,28 @@ def test_every_shipped_cell_records_a_commit_of_this_history_and_a_clean_tree():
         if known.returncode and Path(ROOT / ".git" / "shallow").exists():
             pytest.skip("a shallow clone holds no history to look the commits up in")
         assert known.returncode == 0, f"{path} records {commit[:12]}, which is not in this repository's history"
+
+
+def test_no_shipped_cell_was_advised_with_its_return_gate_closed():
+    """The paper's mechanics in every shipped cell's log: an episode has advice only if the gate was open when it
+    began (the previous episode's R_episode, the moving-average return the gate reads, below the run's I_R), and a
+    TD3 cell has none."""
+    import pandas as pd
+
+    from qdp import runfiles
+
+    listed = subprocess.run(["git", "ls-files", "results/replication"], cwd=ROOT, capture_output=True, text=True)
+    logs = sorted(p for p in listed.stdout.split() if re.search(rf"/seed\d+/{re.escape(runfiles.EPISODES)}$", p))
+    if not logs:
+        pytest.skip("no replication runs are committed")
+    for path in logs:
+        run = pd.read_csv(ROOT / path)
+        record = json.loads((ROOT / Path(path).with_name(runfiles.RECORD)).read_text())
+        if path.split("/")[-3] == "td3":
+            assert run["advice"].sum() == 0, f"{path}: TD3 was advised"
+            continue
+        gate = record["config"]["advice"].get("return_gate")
+        gate = record["task_card"]["return_gate"] if gate is None else gate
+        closed = run["advice"].gt(0) & run["r_episode"].shift(1).ge(gate)
+        assert not closed.any(), (f"{path}: episodes {run.loc[closed, 'episode'].tolist()[:5]} were advised after "
+                                  f"an episode whose R_episode reached I_R = {gate}")
