@@ -28,11 +28,12 @@ def test_every_shipped_cell_records_a_commit_of_this_history_and_a_clean_tree():
 
 def test_no_shipped_cell_was_advised_with_its_return_gate_closed():
     """The paper's mechanics in every shipped cell's log: an episode has advice only if the gate was open when it
-    began (the previous episode's R_episode, the moving-average return the gate reads, below the run's I_R), and a
-    TD3 cell has none."""
+    began (the previous episode's R_episode, the moving-average return the gate reads, below the run's I_R), a run
+    with an advice cap (phrl-matched) spends at most its cap, and a TD3 cell has none."""
     import pandas as pd
 
     from qdp import runfiles
+    from qdp.config import upgrade
 
     listed = subprocess.run(["git", "ls-files", "results/replication"], cwd=ROOT, capture_output=True, text=True)
     logs = sorted(p for p in listed.stdout.split() if re.search(rf"/seed\d+/{re.escape(runfiles.EPISODES)}$", p))
@@ -44,7 +45,10 @@ def test_no_shipped_cell_was_advised_with_its_return_gate_closed():
         if path.split("/")[-3] == "td3":
             assert run["advice"].sum() == 0, f"{path}: TD3 was advised"
             continue
-        gate = record["config"]["advice"].get("return_gate")
+        advice = upgrade(record["config"])["advice"]  # a record written under the old key names reads as today's
+        if advice.get("advice_cap") is not None:
+            assert run["advice"].sum() <= advice["advice_cap"], f"{path}: spent past its cap {advice['advice_cap']}"
+        gate = advice.get("return_gate")
         gate = record["task_card"]["return_gate"] if gate is None else gate
         closed = run["advice"].gt(0) & run["r_episode"].shift(1).ge(gate)
         assert not closed.any(), (f"{path}: episodes {run.loc[closed, 'episode'].tolist()[:5]} were advised after "
