@@ -15,13 +15,13 @@ Usage: python scripts/lab/plateau_reading.py --claim walker_conv_qdp [--fraction
 import argparse
 
 import numpy as np
-import yaml
-from scipy import stats
 
 from qdp import runfiles
 from qdp.files import ROOT
-from qdp.study.claims import training_tail
-from qdp.study.runs import moving_average, read_episodes
+from qdp.study.claims import load_claims, training_tail
+from qdp.study.runs import read_episodes
+from qdp.study.stats import first_crossing
+from qdp.study.verdicts import equivalence, t_interval
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
 parser.add_argument("--claim", required=True, help="a `kind: value` claim on convergence or last_advice, by its id "
@@ -31,7 +31,7 @@ parser.add_argument("--study", default="replication")
 parser.add_argument("--window", type=int, default=10)
 args = parser.parse_args()
 
-claims = {c["id"]: c for c in yaml.safe_load((ROOT / "analysis" / "reference" / "paper_claims.yaml").read_text())}
+claims = {c["id"]: c for c in load_claims(ROOT / "analysis" / "reference" / "paper_claims.yaml")}
 if args.claim not in claims:
     raise SystemExit(f"no claim {args.claim!r} in analysis/reference/paper_claims.yaml")
 claim = claims[args.claim]
@@ -49,22 +49,22 @@ for fraction in args.fractions:
         run = read_episodes(log, claim["method"], 0).sort_values("episode")
         if claim["metric"] == "convergence":
             start, final = run["return_raw"].head(args.window).mean(), training_tail(run)["return_raw"].mean()
-            level = start + fraction * (final - start)
-            above = np.flatnonzero(moving_average(run["return_raw"].to_numpy(), args.window) >= level)
+            # the report's first crossing (a full window above the level), of this seed's own level
+            episode = first_crossing(run["return_raw"].to_numpy(), start + fraction * (final - start), args.window)
         else:
             advice = run["advice"].cumsum().to_numpy()
             above = np.flatnonzero((advice >= fraction * advice[-1]) & (advice > 0))
-        if above.size:
-            reached.append(int(run["episode"].iloc[above[0]]))
-        else:
+            episode = float(run["episode"].iloc[above[0]]) if above.size else float("nan")
+        if np.isnan(episode):
             never += 1
+        else:
+            reached.append(int(episode))
     values = np.array(reached, dtype=float)
     if values.size < 2:
         print(f"{fraction:.0%} of the seed's {of}: {reached}, {never} never")
         continue
-    half = stats.t.ppf(0.95, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
-    lo, hi = values.mean() - half, values.mean() + half
-    side = "inside" if low <= lo and hi <= high else "wholly outside" if hi < low or lo > high else "overlapping"
+    mean, lo, hi = t_interval(values)
+    side = {"inside": "inside", "outside": "wholly outside", "open": "overlapping"}[equivalence(lo, hi, low, high)]
     print(f"{fraction:.0%} of the seed's {of}: episodes {', '.join(map(str, reached))}"
-          f"{f' ({never} never)' if never else ''}; mean {values.mean():.0f}, 90% [{lo:.0f}, {hi:.0f}]: {side} "
+          f"{f' ({never} never)' if never else ''}; mean {mean:.0f}, 90% [{lo:.0f}, {hi:.0f}]: {side} "
           f"the margin")
