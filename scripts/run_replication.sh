@@ -4,7 +4,9 @@
 #
 # Usage: scripts/run_replication.sh WORKTREE [TASK ...]        (from main's checkout; tasks default: all four)
 #   once:  git worktree add --detach ../replication <commit>     (the commit the study runs; never moved)
-#   JOBS=N (default 2): snakemake's -j;  METHODS="a b": only these methods' cells (default: every method);
+#   JOBS=N (default 2): training jobs at a time;  THREADS=N (default 1): torch threads of each training job (one job
+#   on two threads finishes a seed in ~0.65x the time of one thread, beside nothing else: for a seed that must finish
+#   before the machine goes; two one-thread jobs make more steps in all, docs/performance.md);  METHODS="a b": only these methods' cells (default: every method);
 #   FIRST="a b" (default qdp-hrl): these methods' cells are scheduled first (e.g. one whose checkpoints wait here);
 #   STUDY=NAME (default replication): the study of config/NAME.yaml, its cells under results/<its name>/.
 #   Two tasks side by side, one job each, in two worktrees of the same commit:
@@ -175,7 +177,11 @@ run_cells() {  # TASK [snakemake options --] CELLS...: snakemake on these cells,
     local task=$1 smk
     shift
     [[ " $* " == *" -- "* ]] || set -- -- "$@"
-    snakemake -j"${JOBS:-2}" --configfile "$config" --rerun-triggers mtime "$@" &
+    local threads=${THREADS:-1} rules
+    [[ $threads =~ ^[1-9][0-9]*$ ]] || { echo "run_replication: THREADS must be a whole number >= 1, got '$threads'" >&2; exit 1; }
+    mapfile -t rules < <(snakemake --list-rules --configfile "$config" 2>/dev/null | grep -E '^train_' | sed "s/\$/=$threads/")
+    snakemake --cores $(( ${JOBS:-2} * threads )) --configfile "$config" --rerun-triggers mtime \
+        ${rules:+--set-threads "${rules[@]}"} "$@" &
     smk=$!
     while kill -0 "$smk" 2>/dev/null; do  # commit each seed group as soon as its cells are done
         sleep 60
