@@ -237,6 +237,37 @@ def cmd_status(args) -> int:
     return status_main(args.configfile, args.jobs)
 
 
+def cmd_pack(args) -> int:
+    from qdp.engine.travel import SUFFIX, pack
+
+    work = Path(args.folder)
+    dest = Path(args.to) if args.to else work.with_name(work.name + SUFFIX)
+    info = pack(work, dest)
+    print(f"packed {work} (step {info['step']:,}, checkpoint {info['checkpoint_bytes'] / 1e6:.1f} MB) into {dest} "
+          f"({info['bytes'] / 1e6:.1f} MB); `qdp unpack {dest}` brings it back")
+    return 0
+
+
+def cmd_unpack(args) -> int:
+    from qdp.engine.travel import SUFFIX, unpack
+
+    src = Path(args.file)
+    if not args.to and not src.name.endswith(SUFFIX):
+        raise ConfigError(f"{src} does not end in {SUFFIX}: say where the work folder goes with --to")
+    work = Path(args.to) if args.to else src.with_name(src.name[:-len(SUFFIX)])
+    shown = {"next": 0.0}
+
+    def progress(k: int, step: int) -> None:  # a line every ~10% of a seed's steps
+        if step >= shown["next"]:
+            print(f"  replaying the episodes of seed index {k}: step {step:,}", file=sys.stderr, flush=True)
+            shown["next"] = step + 100_000
+
+    info = unpack(src, work, progress=progress)
+    print(f"unpacked {src} into {work}: seeds {', '.join(map(str, info['seeds']))} at step {info['step']:,}, every "
+          f"episode replayed and checked ({info['seconds']:.0f} s); the run's own `qdp train` command resumes it")
+    return 0
+
+
 def cmd_bench(args) -> int:
     from qdp.bench.command import main as bench_main
     from qdp.plugins import methods
@@ -331,6 +362,18 @@ def build_parser() -> argparse.ArgumentParser:
                                     "minutes asked to watch")
     p.add_argument("out", help="the run's --out folder")
     p.set_defaults(func=cmd_cost)
+
+    p = sub.add_parser("pack", help="a stopped run's work folder as one small file for another machine (B's "
+                                    "actions, not its observations)")
+    p.add_argument("folder", help="the work folder (<out>/.partial-s<seeds>) of a stopped run")
+    p.add_argument("--to", default=None, help="the file to write (default: the folder's name + .travel beside it)")
+    p.set_defaults(func=cmd_pack)
+    p = sub.add_parser("unpack", help="a packed work folder back, its episodes replayed and checked; `qdp train` "
+                                      "then resumes it")
+    p.add_argument("file", help="a file written by `qdp pack`")
+    p.add_argument("--to", default=None, help="the work folder to write (default: the file's name without .travel); "
+                                              "it must not exist or be empty")
+    p.set_defaults(func=cmd_unpack)
 
     p = sub.add_parser("bench", help="steps/s of this engine vs Stable-Baselines3 TD3")
     p.add_argument("--task", default="walker2d")

@@ -8,7 +8,9 @@
 #   on two threads finishes a seed in ~0.65x the time of one thread, beside nothing else: for a seed that must finish
 #   before the machine goes; two one-thread jobs make more steps in all, docs/performance.md);  METHODS="a b": only these methods' cells (default: every method);
 #   FIRST="a b" (default qdp-hrl): these methods' cells are scheduled first (e.g. one whose checkpoints wait here);
-#   STUDY=NAME (default replication): the study of config/NAME.yaml, its cells under results/<its name>/.
+#   STUDY=NAME (default replication): the study of config/NAME.yaml, its cells under results/<its name>/;
+#   PLAN_ONLY=1: restore the committed cells and packed partials into WORKTREE, say what would run, run nothing.
+#   Stop it with scripts/stop_replication.sh WORKTREE (checkpoints packed into main, for a fresh machine).
 #   Two tasks side by side, one job each, in two worktrees of the same commit:
 #     JOBS=1 scripts/run_replication.sh ../replication bipedal_hardcore &
 #     JOBS=1 METHODS=qdp-hrl scripts/run_replication.sh ../replication-2 walker2d &
@@ -20,8 +22,10 @@
 # config.json, the method's config.json and its matched-advice record are copied into this checkout's
 # results/<study>/ and committed (only those paths), so a later session on a fresh machine keeps them and a
 # lost job costs at most one job's hours. Stopped and started again, it copies the committed cells back into the
-# worktree (a fresh machine), skips them, and resumes running cells from their checkpoints (same machine; those run first) or
-# restarts them (fresh machine). A committed cell trained at another budget than the config's `steps` is not
+# worktree (a fresh machine), skips them, and resumes running cells from their checkpoints (those run first): the
+# worktree's own (same machine) or those that scripts/stop_replication.sh packed into main (`qdp pack`: B's actions,
+# ~20 MB for a Walker2d seed near its end) and it unpacks here; a cell without either starts from step 0. Each cell's
+# commit also removes its packed partial from main. A committed cell trained at another budget than the config's `steps` is not
 # "done": it is neither restored nor skipped, and its new run replaces it.
 set -euo pipefail
 
@@ -115,8 +119,8 @@ finished() {  # have all these cells been published in the worktree (episodes.cs
     for f in "$@"; do [ -e "$f" ] || return 1; done
 }
 
-commit_group() {  # copy a finished seed group's logs into main and commit only them
-    local files f label seeds
+commit_group() {  # copy a finished seed group's logs into main and commit only them (and drop its packed partial)
+    local files f label seeds travel
     mapfile -t files < <(group_files "$@")
     label=${1#results/$profile/}; label=${label%%/seed*}
     seeds=$(for f in "$@"; do basename "$(dirname "$f")"; done | paste -sd' ')
@@ -124,6 +128,10 @@ commit_group() {  # copy a finished seed group's logs into main and commit only 
         mkdir -p "$main/$(dirname "$f")"
         cp -p "$f" "$main/$f"
     done
+    travel=$(dirname "$(dirname "$1")")/.partial-s$(for f in "$@"; do f=$(basename "$(dirname "$f")"); echo "${f#seed}"; done | paste -sd-).travel
+    if (cd "$main" && git ls-files --error-unmatch "$travel" >/dev/null 2>&1); then  # the packed partial it resumed
+        git -C "$main" rm -q -- "$travel" && files+=("$travel")  # goes in the same commit
+    fi
     for attempt in 1 2 3 4 5 6; do  # main may be busy with another git command for a moment
         if git -C "$main" add -f -- "${files[@]}" &&
            git -C "$main" commit -q -m "$profile: $label $seeds runs (${#files[@]} files, trained at $commit)" \
@@ -152,6 +160,7 @@ restore_committed() {  # a fresh machine: the task's committed cells back into t
     local f old
     old=" $(stale $(cd "$main" && git ls-files "results/$profile/$1" | grep '/episodes.csv$') | paste -sd' ') "
     (cd "$main" && git ls-files "results/$profile/$1") | sort -t/ -k5 | while read -r f; do
+        [[ $f == *.travel ]] && continue  # a packed partial: restore_travel's
         [[ $old == *" $(dirname "$f")/episodes.csv "* ]] && continue  # another budget's cell: it is run again
         if [ ! -e "$f" ]; then  # new mtimes (no -p): newer than the worktree's experts, matched_advice last
             mkdir -p "$(dirname "$f")"
@@ -159,6 +168,18 @@ restore_committed() {  # a fresh machine: the task's committed cells back into t
         fi
     done
     find "results/$profile/$1" -name 'matched_advice.*' -exec touch {} + 2>/dev/null || true
+}
+
+restore_travel() {  # a fresh machine: each partial that scripts/stop_replication.sh packed into main, unpacked (its
+    local f work  # episodes replayed and checked) into the worktree, unless the worktree holds its own checkpoint
+    (cd "$main" && git ls-files "results/$profile/$1" | grep '/\.partial-s[0-9-]*\.travel$') | while read -r f; do
+        work=${f%.travel}
+        [ -e "$work/state.pt" ] && continue  # the same machine: its own checkpoint is as new or newer
+        rm -rf "$work"  # (a start that wrote no checkpoint: nothing to keep)
+        echo "run_replication: unpacking $f ($(date -u +%H:%M))"
+        "$main/.venv/bin/qdp" unpack "$main/$f" --to "$work" ||
+            echo "run_replication: $f did not unpack (above); that seed group starts from step 0" >&2
+    done
 }
 
 methods() {  # the config's methods, or those of METHODS (each must be one of the config's)
@@ -198,6 +219,7 @@ for task in "${tasks[@]}"; do
         continue
     fi
     restore_committed "$task"
+    restore_travel "$task"
     targets=()
     wanted=$(methods)
     for method in $wanted; do
@@ -239,6 +261,10 @@ for task in "${tasks[@]}"; do
         left=(${resumed[@]})
         echo "run_replication: $task: from their checkpoints first: ${left[*]} ($(date -u +%H:%M))"
         first=(--prioritize "${left[@]}")
+    fi
+    if [ -n "${PLAN_ONLY:-}" ]; then
+        echo "run_replication: PLAN_ONLY: would run ${targets[*]}${resumed:+ (${resumed[*]} from their checkpoints)}"
+        continue
     fi
     run_cells "$task" "${first[@]}" -- "${targets[@]}"
 done

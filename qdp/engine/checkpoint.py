@@ -41,6 +41,11 @@ def save(path: Path, config: RunConfig, step: int, wall_offset: float, obs: np.n
     with state_dict()."""
     state = {"format": FORMAT, "config": to_dict(config), "step": step, "wall_offset": wall_offset,
              "obs": obs.copy(), "parts": {name: part.state_dict() for name, part in parts.items()}}
+    write_state(path, state)
+
+
+def write_state(path: Path, state: dict) -> None:
+    """Write a checkpoint's state dict (today's format) atomically, its digest first."""
     buffer = io.BytesIO()
     torch.save(state, buffer)
     payload = buffer.getvalue()
@@ -59,6 +64,21 @@ def _payload(path: Path) -> io.BytesIO | Path:
         raise ConfigError(f"checkpoint {path} is damaged (its bytes no longer match the SHA-256 it was written with); "
                           f"delete {Path(path).parent} to start over")
     return io.BytesIO(payload)
+
+
+def read_raw(path: Path) -> dict:
+    """The checkpoint at `path` as written (today's format only, on the CPU), without comparing it to a config; an
+    unreadable or older file is a ConfigError naming it."""
+    try:
+        state = torch.load(_payload(path), map_location="cpu", weights_only=False)
+    except ConfigError:
+        raise
+    except Exception as err:
+        raise ConfigError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it to start over") from None
+    if state.get("format", 1) != FORMAT:
+        raise ConfigError(f"checkpoint {path} has format {state.get('format', 1)}; only format {FORMAT} (today's) is "
+                          "read here: resume it once with this code, which rewrites it at its next checkpoint")
+    return state
 
 
 def read(path: Path, config: RunConfig, device: torch.device) -> dict:

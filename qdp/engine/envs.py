@@ -12,6 +12,12 @@ from qdp.errors import ConfigError
 from qdp.tasks import TaskCard, make_env
 
 
+def training_render_mode(advisor: str) -> str | None:
+    """The render mode of a training run's envs: frames where a person advises (and in their replay: rendering adds
+    LunarLander's particles, so a replay must render as the session did), none otherwise."""
+    return "rgb_array" if advisor in ("human", "replay") else None
+
+
 class EnvGroup:
     """E envs of one card. `obs` (E, obs_dim) float32 is every env's current observation."""
 

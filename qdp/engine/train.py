@@ -20,7 +20,7 @@ from qdp.config import RunConfig
 from qdp.engine import health
 from qdp.engine.advice.pipeline import Advice, rule_logs
 from qdp.engine.buffers import ReplayBuffer
-from qdp.engine.envs import EnvGroup
+from qdp.engine.envs import EnvGroup, training_render_mode
 from qdp.engine.episodes import EpisodeBook, log_columns
 from qdp.engine.evaluate import Evaluator, eval_return_rows, eval_rows, periodic_eval_seeds
 from qdp.engine.lifecycle import RunLifecycle
@@ -58,8 +58,7 @@ class Trainer(RunLifecycle):
         if config.threads:
             torch.set_num_threads(config.threads)
         seeds, td3 = config.seeds, config.td3
-        rendered = config.advice.advisor in ("human", "replay")  # its replay too: rendering adds LunarLander particles
-        self.env_group = EnvGroup(card, seeds, render_mode="rgb_array" if rendered else None)
+        self.env_group = EnvGroup(card, seeds, render_mode=training_render_mode(config.advice.advisor))
         self.E, self.obs_dim, self.act_dim = len(seeds), self.env_group.obs_dim, self.env_group.act_dim
         check_run(config, self.obs_dim, self.act_dim, card.max_episode_steps)  # before any big allocation
         self.streams = training_streams(seeds, self.act_dim, td3.batch_size, config.rng_chunk, dev)
