@@ -172,7 +172,7 @@ restore_committed() {  # a fresh machine: the task's committed cells back into t
 
 restore_travel() {  # a fresh machine: each partial that scripts/stop_replication.sh packed into main, unpacked (its
     local f work  # episodes replayed and checked) into the worktree, unless the worktree holds its own checkpoint
-    (cd "$main" && git ls-files "results/$profile/$1" | grep '/\.partial-s[0-9-]*\.travel$') | while read -r f; do
+    (cd "$main" && git ls-files "results/$profile/$1" | grep '/\.partial-s[0-9-]*\.travel$' || true) | while read -r f; do
         work=${f%.travel}
         [ -e "$work/state.pt" ] && continue  # the same machine: its own checkpoint is as new or newer
         rm -rf "$work"  # (a start that wrote no checkpoint: nothing to keep)

@@ -30,11 +30,17 @@ trainers=$(in_worktree 'python.* train ')
 echo "stop_replication: runner ${runners:-none}, trainers ${trainers:-none} ($(date -u +%H:%M:%S))"
 [ -n "$trainers" ] && kill -TERM $trainers 2>/dev/null || true
 for _ in $(seq 300); do  # a trainer finishes its step and writes its checkpoint (seconds; a big one up to a minute)
-    alive=$(for pid in $trainers; do kill -0 "$pid" 2>/dev/null && echo "$pid"; done)
+    alive=$(for pid in $trainers; do kill -0 "$pid" 2>/dev/null && echo "$pid"; done || true)
     [ -z "$alive" ] && break
     sleep 1
 done
 [ -z "${alive:-}" ] || { echo "stop_replication: trainers $alive still run after 5 minutes; nothing packed" >&2; exit 1; }
+for _ in $(seq 60); do  # snakemake sees its jobs fail and exits (it starts no job after a failure)
+    [ -z "$(in_worktree 'snakemake')" ] && break
+    sleep 1
+done
+late=$(in_worktree 'python.* train ')
+[ -z "$late" ] || { echo "stop_replication: trainers $late started meanwhile; run this again" >&2; exit 1; }
 
 packed=()
 cd "$worktree"
