@@ -120,7 +120,7 @@ finished() {  # have all these cells been published in the worktree (episodes.cs
 }
 
 commit_group() {  # copy a finished seed group's logs into main and commit only them (and drop its packed partial)
-    local files f label seeds travel
+    local files paths f label seeds travel
     mapfile -t files < <(group_files "$@")
     label=${1#results/$profile/}; label=${label%%/seed*}
     seeds=$(for f in "$@"; do basename "$(dirname "$f")"; done | paste -sd' ')
@@ -129,13 +129,15 @@ commit_group() {  # copy a finished seed group's logs into main and commit only 
         cp -p "$f" "$main/$f"
     done
     travel=$(dirname "$(dirname "$1")")/.partial-s$(for f in "$@"; do f=$(basename "$(dirname "$f")"); echo "${f#seed}"; done | paste -sd-).travel
-    if (cd "$main" && git ls-files --error-unmatch "$travel" >/dev/null 2>&1); then  # the packed partial it resumed
-        git -C "$main" rm -q -- "$travel" && files+=("$travel")  # goes in the same commit
+    paths=("${files[@]}")
+    if (cd "$main" && git ls-files --error-unmatch "$travel" >/dev/null 2>&1); then  # the packed partial it resumed:
+        rm -f "$main/$travel"  # its removal goes in the same commit
+        paths+=("$travel")
     fi
     for attempt in 1 2 3 4 5 6; do  # main may be busy with another git command for a moment
         if git -C "$main" add -f -- "${files[@]}" &&
            git -C "$main" commit -q -m "$profile: $label $seeds runs (${#files[@]} files, trained at $commit)" \
-               -- "${files[@]}"; then
+               -- "${paths[@]}"; then
             echo "run_replication: committed $label $seeds (${#files[@]} files, $(date -u +%H:%M))"
             return 0
         fi

@@ -13,25 +13,26 @@ from conftest import TINY, make_policy_file
 from qdp.cli import main as cli
 from qdp.config import make_config
 from qdp.engine import checkpoint, travel
-from qdp.engine.train import Trainer
+from qdp.engine.train import Interrupted, Trainer
 from qdp.errors import ConfigError
 from qdp.runfiles import work_dir
 from qdp.tasks import get_card
 
 
 def _run(config, task, out, expert=None, stop_at=None):
-    """Train `config` into `out`; with stop_at, stop at the first episode end after the checkpoint at that step
-    (stop_at must not be an episode's end: the hook runs before that step's checkpoint)."""
-    trainer = Trainer(config, get_card(task), out, expert=expert, checkpoint_every=stop_at or 10**9)
+    """Train `config` into `out`; with stop_at, stop there as SIGTERM does (a checkpoint at that step, mid-episode)."""
+    trainer = Trainer(config, get_card(task), out, expert=expert)
+    step_once = trainer.step_once
 
-    def stop(trainer, k, row):
-        if stop_at and trainer.step >= stop_at:
-            raise KeyboardInterrupt  # (the checkpoint at stop_at is on disk; episodes past it are cut on resume)
+    def step_then_stop():
+        step_once()
+        if trainer.step == stop_at:
+            trainer._request_stop(None, None)
 
-    trainer.on_episode = stop
+    trainer.step_once = step_then_stop
     try:
         trainer.run()
-    except KeyboardInterrupt:
+    except Interrupted:
         pass
     finally:
         trainer.close()
@@ -48,9 +49,9 @@ def _same(a, b, where=""):
         for i, (x, y) in enumerate(zip(a, b)):
             _same(x, y, f"{where}[{i}]")
     elif torch.is_tensor(a):
-        assert torch.equal(a, b), where
+        assert torch.equal(a, b) or torch.allclose(a, b, rtol=0, atol=0, equal_nan=True), where
     elif isinstance(a, np.ndarray):
-        assert np.array_equal(a, b), where
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), where  # (R_episode is NaN before an episode)
     else:
         assert a == b, where
 
@@ -63,10 +64,12 @@ def _valid_pairs(human):
 
 
 @pytest.mark.parametrize("task, method, steps, stop_at", [("pendulum", "qdp-hrl", 1400, 900),
-                                                          ("lunarlander", "phrl", 1200, 700)])
+                                                          ("lunarlander", "phrl", 1200, 700),
+                                                          ("bipedal_hardcore", "td3", 900, 500)])
 def test_a_packed_run_unpacks_to_its_checkpoint_and_resumes_to_the_uninterrupted_logs(tmp_path, task, method, steps,
                                                                                        stop_at):
-    # pendulum's episodes end by truncation (B_h filled by the rule), lunarlander's by termination (Box2D)
+    # pendulum's episodes end by truncation (B_h filled by the rule), lunarlander's by termination (Box2D), the
+    # hardcore walker's by a fall (its -100 replaced by -1: the card's wrapper replays too)
     expert = make_policy_file(tmp_path / "expert.pt", task)
     config = make_config({"task": task, "method": method, "seeds": (0, 1), "total_steps": steps, **TINY,
                           "advice.return_gate": 1e9, "eval_every": 500})
