@@ -265,6 +265,9 @@ def cmd_unpack(args) -> int:
     info = unpack(src, work, progress=progress)
     print(f"unpacked {src} into {work}: seeds {', '.join(map(str, info['seeds']))} at step {info['step']:,}, every "
           f"episode replayed and checked ({info['seconds']:.0f} s); the run's own `qdp train` command resumes it")
+    if info["packed_on"] != info["unpacked_on"]:
+        print(f"qdp: note: packed on {info['packed_on']}, resumed here on {info['unpacked_on']}: its steps from "
+              f"{info['step']:,} on train with this CPU's kernels (config.json's `moves` records it)", file=sys.stderr)
     return 0
 
 

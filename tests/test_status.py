@@ -103,3 +103,18 @@ def test_a_job_not_started_takes_the_rate_of_the_most_alike_jobs(tmp_path):
 def test_no_cluster_estimate_while_a_jobs_time_is_unknown(tmp_path):
     study = _study(tmp_path)
     assert "core per job" not in report(study, collect(study, tmp_path), parallel=2)
+
+
+def test_a_packed_job_shows_its_packed_step(tmp_path):
+    # scripts/stop_replication.sh leaves a job as results/<study>/<task>/<method>/.partial-s<seeds>.travel
+    from qdp.engine.travel import MAGIC
+
+    study = _study(tmp_path)
+    method = tmp_path / "results" / "t" / "pendulum" / "qdp-hrl"
+    method.mkdir(parents=True)
+    (method / ".partial-s1.travel").write_bytes(MAGIC + b'{"task": "pendulum", "method": "qdp-hrl", "seeds": [1], '
+                                                        b'"step": 400, "total_steps": 1000}\n' + b"(lzma)")
+    _log(tmp_path, "train_pendulum_qdp-hrl_s0.log", "[pendulum/qdp-hrl seeds 0] step 500/1000 (10 steps/s) R_ep -1")
+    jobs = {(j.method, j.seeds[0]): j for j in collect(study, tmp_path)}
+    assert (jobs["qdp-hrl", 1].state, jobs["qdp-hrl", 1].step, jobs["qdp-hrl", 1].seconds) == ("packed", 400, 60.0)
+    assert "1 running, 1 packed, 2 waiting" in report(study, list(jobs.values()), parallel=2)

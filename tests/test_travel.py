@@ -1,6 +1,7 @@
 """`qdp pack` / `qdp unpack`: a stopped run's work folder travels as B's actions and comes back bit for bit."""
 
 import io
+import json
 import lzma
 import shutil
 
@@ -15,6 +16,7 @@ from qdp.config import make_config
 from qdp.engine import checkpoint, travel
 from qdp.engine.train import Interrupted, Trainer
 from qdp.errors import ConfigError
+from qdp.provenance import cpu_description
 from qdp.runfiles import work_dir
 from qdp.tasks import get_card
 
@@ -86,8 +88,13 @@ def test_a_packed_run_unpacks_to_its_checkpoint_and_resumes_to_the_uninterrupted
     if method == "qdp-hrl":
         assert int(human_before["size"].sum()) > 0  # the test covers B_h rows
         _same(_valid_pairs(human_before), _valid_pairs(human_after))
-    for name in ("config.json", "seed0/episodes.csv", "seed1/evals.csv"):
+    for name in ("seed0/episodes.csv", "seed1/evals.csv"):
         assert (moved / name).read_bytes() == (work / name).read_bytes()
+    record = json.loads((moved / "config.json").read_text())
+    (move,) = record.pop("moves")  # the record says where the run went on, and from which step
+    assert record == json.loads((work / "config.json").read_text())
+    assert move.pop("date") and move == {"step": stop_at, "packed_on": cpu_description(),
+                                         "unpacked_on": cpu_description()}
 
     _run(config, task, tmp_path / "moved", expert)  # resumes the unpacked folder
     for seed in (0, 1):
@@ -112,7 +119,9 @@ def _rewrite(path, change):
     change(payload)
     raw = io.BytesIO()
     torch.save(payload, raw)
-    path.write_bytes(travel.MAGIC + lzma.compress(raw.getvalue()))
+    data = path.read_bytes()
+    head = data[: data.index(b"\n", len(travel.MAGIC)) + 1]
+    path.write_bytes(head + lzma.compress(raw.getvalue()))
 
 
 def test_an_episode_that_replays_differently_is_named_and_nothing_is_written(packed, tmp_path):
@@ -171,6 +180,12 @@ def test_advised_rows_are_found_in_order_or_not_at_all():
     assert travel._advised_rows(b_obs, b_act, b_obs[rows], other) is None
     assert travel._advised_rows(b_obs, b_act, b_obs[rows[::-1]], b_act[rows[::-1]]) is None  # out of order
     assert travel._valid_slots(ptr=1, size=3, slots=5).tolist() == [3, 4, 0]
+
+
+def test_the_header_says_what_a_packed_file_holds(packed):
+    _, file = packed
+    assert travel.header(file) == {"task": "pendulum", "method": "td3", "seeds": [3], "step": 500,
+                                   "total_steps": 800, "cpu": cpu_description()}
 
 
 def test_pack_keeps_the_work_folder(packed, tmp_path):

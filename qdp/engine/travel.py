@@ -17,6 +17,7 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import io
+import json
 import lzma
 import time
 from pathlib import Path
@@ -27,11 +28,13 @@ import torch
 from qdp import runfiles
 from qdp.engine import checkpoint
 from qdp.errors import ConfigError
-from qdp.files import write_bytes
+from qdp.files import write_bytes, write_json
+from qdp.provenance import cpu_description
 
 FORMAT = 1
 MAGIC = b"qdp-travel 1\n"
-"""A packed file's first bytes; lzma's own check guards the rest."""
+"""A packed file's first bytes; then one JSON line (`header`: what it holds), then the lzma stream (its own check
+guards it)."""
 
 DROPPED = ("obs", "next_obs", "rew", "term")
 """B's fields that `unpack` brings back by replaying the episodes (B keeps `act`)."""
@@ -160,17 +163,32 @@ def pack(work: Path, dest: Path) -> dict:
     payload = {"format": FORMAT, "state": compact, "segments": segments, "digests": digests, "files": files}
     raw = io.BytesIO()
     torch.save(payload, raw)
-    write_bytes(Path(dest), MAGIC + lzma.compress(raw.getvalue(), preset=6))
+    head = {"task": config["task"], "method": config["method"], "seeds": list(seeds), "step": step,
+            "total_steps": config["total_steps"], "cpu": cpu_description()}
+    write_bytes(Path(dest), MAGIC + json.dumps(head).encode() + b"\n" + lzma.compress(raw.getvalue(), preset=6))
     return {"step": step, "seeds": seeds, "bytes": Path(dest).stat().st_size, "checkpoint_bytes": path.stat().st_size}
+
+
+def header(src: Path) -> dict:
+    """What a packed file holds without unpacking it: task, method, seeds, step, total_steps (a ConfigError names a
+    file that is not one)."""
+    with open(src, "rb") as f:
+        magic, line = f.read(len(MAGIC)), f.readline(4096)
+    try:
+        if magic != MAGIC:
+            raise ValueError
+        return json.loads(line)
+    except ValueError:
+        raise ConfigError(f"{src} is not a packed work folder (written by `qdp pack`)") from None
 
 
 def read(src: Path) -> dict:
     """A packed file's payload; a file that is not one, or damaged, is a ConfigError naming it."""
+    header(src)
     data = Path(src).read_bytes()
-    if not data.startswith(MAGIC):
-        raise ConfigError(f"{src} is not a packed work folder (written by `qdp pack`)")
+    start = data.index(b"\n", len(MAGIC)) + 1
     try:
-        payload = torch.load(io.BytesIO(lzma.decompress(data[len(MAGIC):])), weights_only=False)
+        payload = torch.load(io.BytesIO(lzma.decompress(data[start:])), weights_only=False)
     except (lzma.LZMAError, EOFError, RuntimeError) as err:
         raise ConfigError(f"{src} is damaged ({type(err).__name__}: {err}); pack the work folder again") from None
     if payload.get("format") != FORMAT:
@@ -248,5 +266,17 @@ def unpack(src: Path, work: Path, card=None, progress=None) -> dict:
                                                                "size": human["size"]})
     for name, data in payload["files"].items():
         write_bytes(work / name, data)
+    moved = {"step": int(state["step"]), "packed_on": header(src).get("cpu", "not recorded"),
+             "unpacked_on": cpu_description(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    _record_move(work / runfiles.RECORD, moved)
     checkpoint.write_state(work / runfiles.CHECKPOINT, full)
-    return {"step": int(state["step"]), "seeds": tuple(config["seeds"]), "seconds": time.monotonic() - start}
+    return {"step": int(state["step"]), "seeds": tuple(config["seeds"]), "seconds": time.monotonic() - start,
+            **{k: moved[k] for k in ("packed_on", "unpacked_on")}}
+
+
+def _record_move(record: Path, moved: dict) -> None:
+    """Add a move to the run's record (config.json's `moves`, which publishing copies beside the logs): from which
+    step on, and on which CPU, the run trained after it travelled."""
+    data = json.loads(record.read_text())
+    data["moves"] = data.get("moves", []) + [moved]
+    write_json(record, data)

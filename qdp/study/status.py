@@ -17,7 +17,9 @@ from pathlib import Path
 import yaml
 
 from qdp.engine.rundir import RunDir
+from qdp.engine.travel import SUFFIX, header
 from qdp.errors import ConfigError
+from qdp.runfiles import work_dir
 from qdp.study.design import StudyConfig
 from qdp.study.layout import seed_tag
 
@@ -38,7 +40,8 @@ class Job:
     rate: float | None = None
     """Env steps per second (per seed: the seeds step in lockstep), measured; None if not known yet."""
     state: str = "waiting"
-    """done, running, stopped (a log, but no progress for STALE_S: killed, or the study is not running) or waiting."""
+    """done, running, stopped (a log, but no progress for STALE_S: killed, or the study is not running), packed (its
+    work folder packed for another machine: scripts/stop_replication.sh, `qdp pack`) or waiting."""
     seconds: float | None = None
     """done: the run's wall time; otherwise the estimated time left (None while no rate is known)."""
     after: str | None = None
@@ -121,6 +124,10 @@ def collect(study: StudyConfig, root: Path = Path("."), now: float | None = None
                     job.state = "running" if now - log.stat().st_mtime < STALE_S else "stopped"
                 elif log.is_file():
                     job.state = "running" if now - log.stat().st_mtime < STALE_S else "stopped"  # compiling
+                packed = work_dir(root / "results" / study.name / task / method, group)
+                packed = packed.with_name(packed.name + SUFFIX)
+                if done is None and job.state != "running" and packed.is_file():
+                    job.state, job.step = "packed", max(job.step, int(header(packed)["step"]))
                 jobs.append(job)
     measured: dict[tuple, list[float]] = {}
     for job in jobs:
@@ -184,7 +191,8 @@ def task_hours(jobs: list[Job]) -> str:
 
 def report(study: StudyConfig, jobs: list[Job], parallel: int) -> str:
     """The table `qdp status` prints, with the study's estimated time left at `parallel` jobs at a time."""
-    counts = {state: sum(j.state == state for j in jobs) for state in ("done", "running", "stopped", "waiting")}
+    counts = {state: sum(j.state == state for j in jobs) for state in ("done", "running", "stopped", "packed",
+                                                                         "waiting")}
     lines = [f"study '{study.name}': {len(jobs)} training jobs: "
              + ", ".join(f"{n} {state}" for state, n in counts.items() if n)]
     width = max(len(j.name) for j in jobs) if jobs else 10
