@@ -176,7 +176,15 @@ restore_travel() {  # a fresh machine: each partial that scripts/stop_replicatio
     local f work  # episodes replayed and checked) into the worktree, unless the worktree holds its own checkpoint
     (cd "$main" && git ls-files "results/$profile/$1" | grep '/\.partial-s[0-9-]*\.travel$' || true) | while read -r f; do
         work=${f%.travel}
-        [ -e "$work/state.pt" ] && continue  # the same machine: its own checkpoint is as new or newer
+        if [ -e "$work/state.pt" ]; then  # the same machine: its own checkpoint, unless the packed one is further on
+            "$main/.venv/bin/python" - "$main/$f" "$work/state.pt" <<'EOF' || continue
+import sys
+from qdp.engine import checkpoint, travel
+sys.exit(0 if travel.header(sys.argv[1])["step"] > checkpoint.read_raw(sys.argv[2])["step"] else 1)
+EOF
+            echo "run_replication: $f is further on than $work's own checkpoint; that one moves to $work.older"
+            rm -rf "$work.older" && mv "$work" "$work.older"
+        fi
         rm -rf "$work"  # (a start that wrote no checkpoint: nothing to keep)
         echo "run_replication: unpacking $f ($(date -u +%H:%M))"
         "$main/.venv/bin/qdp" unpack "$main/$f" --to "$work" ||

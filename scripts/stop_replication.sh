@@ -47,6 +47,7 @@ cd "$worktree"
 for state in results/"$profile"/*/*/.partial-s*/state.pt; do
     [ -e "$state" ] || continue
     work=$(dirname "$state")
+    [[ $(basename "$work") =~ ^\.partial-s[0-9]+(-[0-9]+)*$ ]] || continue  # (not a moved-aside .older copy)
     step=$(tail -qn1 "$work"/seed*/episodes.csv 2>/dev/null | cut -d, -f2 | grep -E '^[0-9]+$' | sort -n | head -1)
     if [ "${step:-0}" -lt "$min_steps" ]; then
         echo "stop_replication: $work is at step ${step:-0} (< MIN_STEPS $min_steps): not packed"
