@@ -147,14 +147,20 @@ commit_group() {  # copy a finished seed group's logs into main and commit only 
     return 1
 }
 
+declare -A settled=()    # seed groups known to be committed: checked once, not every minute (each check starts Python)
+declare -A group_lines=()  # "task method" -> its seed groups (`cells`), read once
 commit_finished() {  # commit every seed group of a task that has finished and is not committed yet
     local method group
-    for method in $(methods); do
+    [ -n "${method_list:-}" ] || method_list=$(methods)
+    for method in $method_list; do
+        [ -n "${group_lines["$1 $method"]:-}" ] || group_lines["$1 $method"]=$(cells "$1" "$method")
         while read -r -a group; do
-            if finished "${group[@]}" && ! committed "${group[@]}"; then
-                commit_group "${group[@]}" || true
+            [ ${#group[@]} -gt 0 ] && [ -z "${settled["${group[*]}"]:-}" ] || continue
+            finished "${group[@]}" || continue
+            if committed "${group[@]}" || commit_group "${group[@]}"; then
+                settled["${group[*]}"]=1
             fi
-        done < <(cells "$1" "$method")
+        done <<< "${group_lines["$1 $method"]}"
     done
 }
 
@@ -173,15 +179,37 @@ restore_committed() {  # a fresh machine: the task's committed cells back into t
 }
 
 restore_travel() {  # a fresh machine: each partial that scripts/stop_replication.sh packed into main, unpacked (its
-    local f work  # episodes replayed and checked) into the worktree, unless the worktree holds its own checkpoint
+    local f work verdict  # episodes replayed and checked) into the worktree, unless the worktree's own is as far on
     (cd "$main" && git ls-files "results/$profile/$1" | grep '/\.partial-s[0-9-]*\.travel$' || true) | while read -r f; do
         work=${f%.travel}
-        if [ -e "$work/state.pt" ]; then  # the same machine: its own checkpoint, unless the packed one is further on
-            "$main/.venv/bin/python" - "$main/$f" "$work/state.pt" <<'EOF' || continue
+        # (-I: main's qdp, which has qdp.engine.travel, not the worktree's in the current folder)
+        verdict=$("$main/.venv/bin/python" -I - "$main/$f" "$work/state.pt" "$config" "$1" <<'EOF'
 import sys
+from pathlib import Path
+
+import yaml
+
 from qdp.engine import checkpoint, travel
-sys.exit(0 if travel.header(sys.argv[1])["step"] > checkpoint.read_raw(sys.argv[2])["step"] else 1)
+from qdp.study.design import StudyConfig
+
+packed, own, config, task = sys.argv[1:5]
+head = travel.header(packed)
+steps = StudyConfig.from_dict(yaml.safe_load(open(config))).steps_of(task)
+if head["total_steps"] != steps:  # packed under another budget: its run is not this study's cell any more
+    print(f"other-budget {head['total_steps']}")
+elif Path(own).exists() and checkpoint.read_raw(Path(own))["step"] >= head["step"]:
+    print("own")
+else:
+    print("unpack")
 EOF
+        ) || { echo "run_replication: $f could not be read (above); left as it is" >&2; continue; }
+        case $verdict in
+            own) continue ;;  # the same machine: its own checkpoint is as far on
+            other-budget*) echo "run_replication: $f was packed at a budget of ${verdict#* } steps, the study's is" \
+                                "another: not unpacked (its cell starts from step 0; the cell's commit removes the file)" >&2
+                           continue ;;
+        esac
+        if [ -e "$work/state.pt" ]; then
             echo "run_replication: $f is further on than $work's own checkpoint; that one moves to $work.older"
             rm -rf "$work.older" && mv "$work" "$work.older"
         fi
