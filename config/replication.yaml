@@ -68,7 +68,8 @@
 # job-hours = ~12.3 h of the machine, all five ~21 h. A job lost to a fresh machine costs at most ~2.1 h.
 # Measured hours (the cells' own wall_time, over the sessions a job spanned; qdp status): QDP-HRL seeds 0-4 4.43, 2.43,
 # 2.44, 4.36, 4.35 h (112-128 env steps/s per job beside the other; seeds 0, 3, 4 ran beside report rebuilds, test
-# suites and a three-seed job); TD3 seeds 0, 1, 3, 4 2.79, 2.56, 3.24, 3.05 h; PHRL seeds 0, 3, 4 2.99, 2.89, 3.12 h:
+# suites and a three-seed job); TD3 seeds 0, 1, 3, 4 2.79, 2.56, 3.24, 3.05 h; PHRL seeds 0, 3, 4 2.99, 2.89, 3.12 h
+# (PHRL seed 1 2.09 h as the only job, on two threads: THREADS=2 JOBS=1, ~140 env steps/s):
 # TD3 and PHRL took ~2x the plan (88-118 env steps/s per 200k-step block, not ~195). Most likely not TD3's cost: the
 # machine's rate moved ~2x between hours. QDP-HRL's seeds 1-2 (side by side, 2026-12-24 13:31-16:08) ran 116-127 per
 # block, seeds 3-4 (the same pair, 16:09-21:11) 54-70; where TD3 and QDP-HRL ran side by side (2026-12-25 01:20-02:15)
