@@ -6,7 +6,7 @@
 #   once:  git worktree add --detach ../replication <commit>     (the commit the study runs; never moved)
 #   JOBS=N (default 2): training jobs at a time;  THREADS=N (default 1): torch threads of each training job (one job
 #   on two threads finishes a seed in ~0.65x the time of one thread, beside nothing else: for a seed that must finish
-#   before the machine goes; two one-thread jobs make more steps in all, docs/performance.md);  METHODS="a b": only these methods' cells (default: every method);
+#   within a fixed time; two one-thread jobs make more steps in all, docs/performance.md);  METHODS="a b": only these methods' cells (default: every method);
 #   FIRST="a b" (default qdp-hrl): these methods' cells are scheduled first (e.g. one whose checkpoints wait here);
 #   STUDY=NAME (default replication): the study of config/NAME.yaml, its cells under results/<its name>/;
 #   PLAN_ONLY=1: restore the committed cells and packed partials into WORKTREE, say what would run, run nothing.

@@ -56,15 +56,28 @@ class EnvGroup:
         self.obs = self._next.copy()
         return self._next, self._reward, self._terminated, done
 
+    def replay_episode(self, k: int, episode: int, actions: np.ndarray):
+        """Reset env k into episode `episode` and step it with `actions` (steps, act_dim) float32; yields each step's
+        (obs, next_obs, reward, terminated) as the training loop stores them in B (float32), and leaves `obs[k]` at
+        the last observation."""
+        self.reset(k, episode)
+        obs = self.obs[k].copy()
+        for action in actions:
+            o2, r, terminated, _, _ = self.envs[k].step(action)
+            next_obs = np.asarray(o2, dtype=np.float32)
+            yield obs, next_obs, np.float32(r), np.float32(terminated)
+            obs = next_obs
+        self.obs[k] = obs
+
     def restore(self, episode: np.ndarray, episode_start: np.ndarray, step: int, actions: torch.Tensor,
                 expected_obs: np.ndarray, where: Path) -> None:
         """Bring each env back to a checkpointed state: reset it with the episode's seed and replay the episode's
         actions (B's `act`, a ring of actions.shape[1] slots); the result must equal `expected_obs`."""
         capacity = actions.shape[1]
-        for k, env in enumerate(self.envs):
-            self.reset(k, int(episode[k]))
-            for j in range(int(episode_start[k]), step):
-                self.obs[k] = env.step(actions[k, j % capacity].cpu().numpy())[0]
+        for k in range(len(self.envs)):
+            steps = np.arange(int(episode_start[k]), step) % capacity
+            for _ in self.replay_episode(k, int(episode[k]), actions[k].cpu().numpy()[steps]):
+                pass
         if not np.allclose(self.obs, expected_obs, atol=1e-5):
             raise ConfigError("resume failed: replaying the current episodes did not reproduce the checkpointed "
                               f"observations (the env is not deterministic here); delete {where} to start over")

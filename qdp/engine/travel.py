@@ -6,7 +6,7 @@ and its actions (qdp.tasks.make_env), so B's actions and the episode boundaries 
 drops s, r, s', terminated, stores B_h as the B rows it copies (the advised steps), with a digest of each episode's
 dropped rows and the work folder's other files (config.json, the logs); `unpack` replays every episode on this
 machine's envs, checks each against its digest, and writes the work folder with an ordinary checkpoint, which
-`qdp train` resumes as it resumes any. A Walker2d run at 900k steps packs into ~20 MB.
+`qdp train` resumes as it resumes any. A Walker2d PHRL run at 300k steps packs 56.0 MB into 9.9 MB.
 
 Only a buffer that has not wrapped can be packed (its first episodes' actions would be gone): a run whose
 total_steps exceed td3.buffer_size is refused by name.
@@ -199,9 +199,9 @@ def read(src: Path) -> dict:
 def replay(card, config: dict, act: np.ndarray, segments: list[np.ndarray], digests: list, progress=None) -> dict:
     """B's dropped fields brought back by replaying every episode: act (E, n, act_dim) -> {name: (E, n, ...)}.
 
-    Each episode is reset with its seed and stepped with its actions on this machine's env, exactly as the training
-    loop stores it (float32 observations and rewards); an episode whose rows differ from its digest is a
-    ConfigError (this machine's env does not reproduce the run's)."""
+    Each episode is reset with its seed and stepped with its actions on this machine's env (`EnvGroup.replay_episode`:
+    the rows as the training loop stores them); an episode whose rows differ from its digest is a ConfigError (this
+    machine's env does not reproduce the run's)."""
     from qdp.engine.envs import EnvGroup, training_render_mode
 
     seeds = tuple(config["seeds"])
@@ -210,16 +210,10 @@ def replay(card, config: dict, act: np.ndarray, segments: list[np.ndarray], dige
     out = {"obs": np.zeros((E, n, group.obs_dim), np.float32), "next_obs": np.zeros((E, n, group.obs_dim), np.float32),
            "rew": np.zeros((E, n), np.float32), "term": np.zeros((E, n), np.float32)}
     try:
-        for k, env in enumerate(group.envs):
-            starts = segments[k]
+        for k, starts in enumerate(segments):
             for episode, (a, b) in enumerate(zip(starts[:-1], starts[1:])):
-                group.reset(k, episode)
-                obs = group.obs[k].copy()
-                for j in range(a, b):
-                    out["obs"][k, j] = obs
-                    o2, r, terminated, _, _ = env.step(act[k, j])
-                    out["next_obs"][k, j], out["rew"][k, j], out["term"][k, j] = o2, r, float(terminated)
-                    obs = out["next_obs"][k, j]
+                for j, row in enumerate(group.replay_episode(k, episode, act[k, a:b]), start=a):
+                    out["obs"][k, j], out["next_obs"][k, j], out["rew"][k, j], out["term"][k, j] = row
                 rows = (out[name][k, a:b] for name in DROPPED)
                 if _episode_digest(*rows) != digests[k][episode]:
                     raise ConfigError(f"seed {seeds[k]}'s episode {episode} (steps {a}-{b}) replays differently on "
